@@ -1,1 +1,14 @@
-//! See ARCHITECTURE.md.
+//! `humanoid-nlp`: a sparse nonlinear-programming interface ([`Nlp`]) and
+//! solvers for it. It knows nothing about robots: collocation problems from
+//! the compiler and textbook test problems look the same here.
+//!
+//! * [`problem`]: the [`Nlp`] trait, constraint blocks (equalities,
+//!   inequalities, second-order cones), [`Options`], [`Solution`] and
+//!   [`SolveStatus`].
+
+pub mod problem;
+
+pub use problem::{
+    BlockKind, BlockViolation, ConstraintBlock, HessianMode, KktResiduals, LogSink, Nlp, Options,
+    ProblemError, Solution, SolveStatus, Structure,
+};
