@@ -376,7 +376,7 @@
   </joint>
   <!-- torso: upper body; frame on the waist axis, 0.06 m above the pelvis origin.
        Primitives (uniform density; centre in the link frame; I about the primitive centre):
-       - upper-body frame, power supply, wiring: box 100 x 180 x 190 mm (x*y*z), m 2.56 kg, centre (0 0 0.105),
+       - upper-body frame (steel profiles, plates), wiring, covers: box 100 x 180 x 190 mm (x*y*z), m 2.56 kg, centre (0 0 0.105),
          I = diag(0.0146133 0.00983467 0.00904533) kg m^2
        - l_shoulder_y motor-gear unit: cylinder r 15 mm, h 100 mm, axis y, m 0.35 kg, centre (0 0.07 0.18),
          I = diag(0.000311354 3.9375e-05 0.000311354) kg m^2
