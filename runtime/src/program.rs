@@ -1,0 +1,776 @@
+//! The runtime program: the only serialized hand-off from compiler to robot.
+//!
+//! A [`Program`] holds everything the walker needs and nothing of the
+//! compiler: per-joint full-stride references as cubic Hermite splines (the
+//! collocation states `q(t)` and `dq(t)` at the grid points, see
+//! [`spline`]), the phase schedule, PD gains, joint limits, motor data, the
+//! Jacobi compensation configuration (paper Sect. 5, eqs. 7 and 8) with its
+//! heuristic trajectory `Delta p_c(t)` (Sect. 6.2) and teach-in keyframes
+//! (Sect. 6.3), and the control rate.
+//!
+//! A program is bound to the robot it was made for by the SHA-256 of the
+//! robot model ([`model_hash`]: the URDF bytes and the model options) and
+//! carries the SHA-256 of the spec it came from.
+//!
+//! Two encodings share one payload (the postcard encoding of the program):
+//!
+//! * binary: `MAGIC (8) | version u32 LE | payload length u64 LE |
+//!   SHA-256(payload) (32) | payload`;
+//! * JSON: `{"format": "humanoid-program", "version": V, "checksum": hex,
+//!   "program": {...}}` where the checksum is the SHA-256 of the postcard
+//!   encoding of `program`. Floats round-trip exactly through JSON, so any
+//!   changed value changes the checksum while whitespace does not.
+//!
+//! [`Program::load`] checks, in this order: the envelope (magic or JSON
+//! shape), the format version, the checksum, the model hash, then the
+//! program's internal consistency ([`Program::validate`]). The format is
+//! described for users in `docs/program.md`.
+//!
+//! A compiler solves half a stride; [`Program::from_half_stride`] unrolls it
+//! into a full stride through a [`MirrorMap`]: for `t` in `[T/2, T]`,
+//! `q_j(t) = s_j q_{m(j)}(t - T/2)` with `m` the left/right joint pairing
+//! and `s_j` the sign of joint `j` under reflection in the sagittal plane.
+
+pub mod spline;
+
+use std::fmt;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+pub use spline::{HermiteSpline, Knot};
+
+/// The program format version this runtime reads and writes.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// First bytes of a binary program.
+pub const MAGIC: [u8; 8] = *b"HUMPROG\0";
+
+/// Value of the `format` field of a JSON program.
+pub const JSON_FORMAT: &str = "humanoid-program";
+
+const HEADER_LEN: usize = 8 + 4 + 8 + 32;
+
+/// A SHA-256 digest; hexadecimal in JSON, 32 raw bytes in binary.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Sha256Digest(pub [u8; 32]);
+
+impl Sha256Digest {
+    /// SHA-256 of `bytes`.
+    pub fn of(bytes: &[u8]) -> Self {
+        Self(Sha256::digest(bytes).into())
+    }
+
+    /// Lower-case hexadecimal, 64 characters.
+    pub fn to_hex(&self) -> String {
+        let mut s = String::with_capacity(64);
+        for b in self.0 {
+            s.push(char::from(HEX[usize::from(b >> 4)]));
+            s.push(char::from(HEX[usize::from(b & 15)]));
+        }
+        s
+    }
+
+    /// Parses 64 hexadecimal digits.
+    pub fn from_hex(s: &str) -> Option<Self> {
+        let b = s.as_bytes();
+        if b.len() != 64 {
+            return None;
+        }
+        let nib = |c: u8| match c {
+            b'0'..=b'9' => Some(c - b'0'),
+            b'a'..=b'f' => Some(c - b'a' + 10),
+            b'A'..=b'F' => Some(c - b'A' + 10),
+            _ => None,
+        };
+        let mut out = [0u8; 32];
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = (nib(b[2 * i])? << 4) | nib(b[2 * i + 1])?;
+        }
+        Some(Self(out))
+    }
+}
+
+const HEX: &[u8; 16] = b"0123456789abcdef";
+
+impl fmt::Debug for Sha256Digest {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.to_hex())
+    }
+}
+
+impl fmt::Display for Sha256Digest {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.to_hex())
+    }
+}
+
+impl Serialize for Sha256Digest {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        if s.is_human_readable() {
+            s.serialize_str(&self.to_hex())
+        } else {
+            self.0.serialize(s)
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Sha256Digest {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        if d.is_human_readable() {
+            let s = String::deserialize(d)?;
+            Self::from_hex(&s)
+                .ok_or_else(|| serde::de::Error::custom("expected 64 hexadecimal digits"))
+        } else {
+            <[u8; 32]>::deserialize(d).map(Self)
+        }
+    }
+}
+
+/// SHA-256 identifying a robot model: a domain tag, then the URDF bytes and
+/// the model options (e.g. `"root=floating"`), each prefixed by its length
+/// so that no two (urdf, options) pairs collide by concatenation.
+pub fn model_hash(urdf: &[u8], options: &str) -> Sha256Digest {
+    let mut h = Sha256::new();
+    h.update(b"humanoid-model-v1\0");
+    h.update((urdf.len() as u64).to_le_bytes());
+    h.update(urdf);
+    h.update((options.len() as u64).to_le_bytes());
+    h.update(options.as_bytes());
+    Sha256Digest(h.finalize().into())
+}
+
+/// Everything that can go wrong building, saving or loading a program.
+#[derive(Debug, thiserror::Error)]
+pub enum ProgramError {
+    /// Reading or writing the file failed.
+    #[error("cannot access program file {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The bytes are neither a binary program nor a JSON program.
+    #[error("not a humanoid program: {0}")]
+    NotAProgram(String),
+    /// The file declares a format version this runtime does not read.
+    #[error(
+        "program format version {found} is not supported (this runtime reads version {expected}); recompile the program"
+    )]
+    Version {
+        /// Version in the file.
+        found: u32,
+        /// [`FORMAT_VERSION`].
+        expected: u32,
+    },
+    /// The payload does not match its checksum: the file was changed or
+    /// damaged after it was written.
+    #[error("program is corrupted: payload checksum {computed} does not match the stored {stored}")]
+    Corrupted {
+        /// Checksum stored in the file.
+        stored: Sha256Digest,
+        /// Checksum of the payload as read.
+        computed: Sha256Digest,
+    },
+    /// The payload passed its checksum but cannot be decoded.
+    #[error("program payload cannot be decoded: {0}")]
+    Decode(String),
+    /// The program was made for a different robot model.
+    #[error(
+        "program was made for robot model {found}, but this robot's model is {expected}; recompile the program for this robot"
+    )]
+    ModelMismatch {
+        /// Model hash in the program.
+        found: Sha256Digest,
+        /// Model hash of the robot at hand.
+        expected: Sha256Digest,
+    },
+    /// The program is internally inconsistent.
+    #[error("invalid program: {0}")]
+    Invalid(String),
+    /// A half stride could not be unrolled into a full stride.
+    #[error("cannot unroll half stride: {0}")]
+    Unroll(String),
+}
+
+/// PD gains of one joint's position loop: `u = kp (q_d - q) + kd (dq_d - dq)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PdGains {
+    /// Proportional gain (Nm/rad, or V/rad when the loop commands voltage).
+    pub kp: f64,
+    /// Derivative gain (Nm s/rad, or V s/rad).
+    pub kd: f64,
+}
+
+/// Joint limits.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JointLimits {
+    /// Lower position limit (rad).
+    pub q_min: f64,
+    /// Upper position limit (rad).
+    pub q_max: f64,
+    /// Speed limit |dq| (rad/s).
+    pub dq_max: f64,
+    /// Joint torque limit |tau| (Nm).
+    pub tau_max: f64,
+}
+
+/// DC motor and gear of one joint: `U = R i + K G dq`, `tau = G K i`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MotorData {
+    /// Armature resistance R (ohm).
+    pub resistance: f64,
+    /// Torque constant K (Nm/A), equal to the back-EMF constant (V s/rad).
+    pub torque_constant: f64,
+    /// Gear ratio G (motor turns per joint turn).
+    pub gear_ratio: f64,
+    /// Supply voltage (V); the paper's robot uses 42 V.
+    pub supply_voltage: f64,
+    /// Amplifier current limit (A); 4 A for the paper's H-bridge.
+    pub current_limit: f64,
+}
+
+/// One actuated joint of the program.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JointProgram {
+    /// URDF joint name.
+    pub name: String,
+    /// Full-stride reference q_t(t) (rad) over `[0, stride_period]`.
+    pub reference: HermiteSpline,
+    /// Position loop gains.
+    pub gains: PdGains,
+    /// Limits.
+    pub limits: JointLimits,
+    /// Motor data.
+    pub motor: MotorData,
+}
+
+/// A phase of the stride.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Phase {
+    /// Phase name from the spec.
+    pub name: String,
+    /// Which half stride (0 or 1) it belongs to.
+    pub step: u8,
+    /// Start time (s), in `[0, stride_period]`.
+    pub start: f64,
+    /// End time (s).
+    pub end: f64,
+    /// Links of the feet in ground contact during the phase.
+    pub contacts: Vec<String>,
+}
+
+/// The point whose motion a Jacobi task modifies.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum TaskPoint {
+    /// A point fixed on a link, at `offset` (m) in the link frame.
+    Link {
+        /// URDF link name.
+        link: String,
+        /// Offset in the link frame (m).
+        offset: [f64; 3],
+    },
+    /// The centre of mass of the whole robot.
+    CenterOfMass,
+}
+
+/// Linear interpolation keyframe of a Cartesian offset.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CartesianKeyframe {
+    /// Time within the stride (s).
+    pub t: f64,
+    /// Offset Delta p_c (m) in x, y, z of the root (torso) frame; entries
+    /// of unselected directions are ignored.
+    pub dp: [f64; 3],
+}
+
+/// One Jacobi compensation task (paper Sect. 5).
+///
+/// The task coordinates `p_c` are the selected Cartesian directions of
+/// `point` in the root (torso) frame, as functions of the task's joints with
+/// the root held fixed. The walker drives `Delta q` so that the first-order
+/// shift `J Delta q` follows `Delta p_c(t)`, the sum of the heuristic and
+/// teach-in keyframes (see [`crate::walker`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JacobiTask {
+    /// Name for logs.
+    pub name: String,
+    /// The moved point.
+    pub point: TaskPoint,
+    /// Selected directions x, y, z (m_c = number of `true`, at least one).
+    pub directions: [bool; 3],
+    /// Joints the task may move (URDF names; N >= m_c).
+    pub joints: Vec<String>,
+    /// Gain K (1/s), m_c x m_c, row-major, positive definite.
+    pub gain: Vec<f64>,
+    /// Heuristic compensation trajectory Delta p_c(t) (paper Fig. 5).
+    pub heuristic: Vec<CartesianKeyframe>,
+    /// Teach-in keyframes added to the heuristic trajectory.
+    pub teach_in: Vec<CartesianKeyframe>,
+}
+
+/// Teach-in keyframe of one joint's offset Delta q.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JointKeyframe {
+    /// Time within the stride (s).
+    pub t: f64,
+    /// Offset (rad).
+    pub dq: f64,
+}
+
+/// Teach-in keyframes of one joint.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JointTeachIn {
+    /// URDF joint name.
+    pub joint: String,
+    /// Keyframes, sorted by time, linearly interpolated.
+    pub keyframes: Vec<JointKeyframe>,
+}
+
+/// The compensation configuration.
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct Compensation {
+    /// Jacobi tasks.
+    pub tasks: Vec<JacobiTask>,
+    /// Per-joint teach-in offsets.
+    pub joint_teach_in: Vec<JointTeachIn>,
+}
+
+/// A runtime program. See the module documentation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Program {
+    /// Robot name (for messages).
+    pub robot: String,
+    /// [`model_hash`] of the robot model the program was made for.
+    pub model_hash: Sha256Digest,
+    /// SHA-256 of the spec source the program came from.
+    pub spec_hash: Sha256Digest,
+    /// Control rate of the walker (Hz); the paper uses 250 Hz.
+    pub control_rate_hz: f64,
+    /// Duration of a full stride (two steps) T (s).
+    pub stride_period: f64,
+    /// Actuated joints, in the order the walker uses.
+    pub joints: Vec<JointProgram>,
+    /// Phase schedule over one stride.
+    pub phases: Vec<Phase>,
+    /// Compensation configuration.
+    pub compensation: Compensation,
+}
+
+/// Left/right pairing of joints and feet for unrolling a half stride.
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct MirrorMap {
+    /// Joint pairs (left, right); a joint in no pair maps to itself.
+    pub joint_pairs: Vec<(String, String)>,
+    /// Sign of each joint under reflection in the sagittal plane (joint name,
+    /// +1 or -1); joints not listed have sign +1. The sign of `j` applies to
+    /// the value taken from its mirror joint.
+    pub signs: Vec<(String, f64)>,
+    /// Foot link pairs (left, right) for the contacts of mirrored phases.
+    pub link_pairs: Vec<(String, String)>,
+}
+
+impl MirrorMap {
+    fn mirror<'a>(pairs: &'a [(String, String)], name: &'a str) -> &'a str {
+        for (l, r) in pairs {
+            if l == name {
+                return r;
+            }
+            if r == name {
+                return l;
+            }
+        }
+        name
+    }
+
+    /// The joint `name` takes its second-half value from.
+    pub fn mirror_joint<'a>(&'a self, name: &'a str) -> &'a str {
+        Self::mirror(&self.joint_pairs, name)
+    }
+
+    /// The mirror of foot link `name`.
+    pub fn mirror_link<'a>(&'a self, name: &'a str) -> &'a str {
+        Self::mirror(&self.link_pairs, name)
+    }
+
+    /// Sign of joint `name` (+1 unless listed).
+    pub fn sign(&self, name: &str) -> f64 {
+        self.signs
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(1.0, |(_, s)| *s)
+    }
+}
+
+/// What a compiler produces for half a stride: the program with `joints`
+/// references and `phases` covering `[0, half_period]` only.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HalfStride {
+    /// The program; `stride_period` is ignored and set to `2 half_period`,
+    /// every `phases[i].step` is set to 0 in the first half.
+    pub program: Program,
+    /// Duration of the half stride (s).
+    pub half_period: f64,
+}
+
+impl Program {
+    /// Unrolls a half stride into a full stride through `mirror`.
+    ///
+    /// Every joint's reference must start at 0 and end at `half_period`.
+    /// The second half of joint `j` is `s_j q_{m(j)}(t - T/2)`; its first
+    /// knot coincides with the last knot of the first half, so the value and
+    /// derivative there must agree within `tolerance` (rad, rad/s) — the
+    /// periodicity constraint of the gait. The merged knot takes the mean.
+    /// Phases are repeated with `step = 1` and mirrored contacts.
+    pub fn from_half_stride(
+        half: HalfStride,
+        mirror: &MirrorMap,
+        tolerance: f64,
+    ) -> Result<Self, ProgramError> {
+        let HalfStride {
+            mut program,
+            half_period: h,
+        } = half;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(ProgramError::Unroll(format!(
+                "half period {h} is not positive"
+            )));
+        }
+        for j in &program.joints {
+            j.reference
+                .validate()
+                .map_err(|e| ProgramError::Unroll(format!("joint {}: {e}", j.name)))?;
+            let (a, b) = (j.reference.start(), j.reference.end());
+            if a.abs() > 1e-9 || (b - h).abs() > 1e-9 {
+                return Err(ProgramError::Unroll(format!(
+                    "joint {} reference spans [{a}, {b}], expected [0, {h}]",
+                    j.name
+                )));
+            }
+        }
+        for (l, r) in &mirror.joint_pairs {
+            for n in [l, r] {
+                if !program.joints.iter().any(|j| &j.name == n) {
+                    return Err(ProgramError::Unroll(format!(
+                        "mirror map names joint {n}, which the program does not have"
+                    )));
+                }
+            }
+        }
+        let first: Vec<(String, HermiteSpline)> = program
+            .joints
+            .iter()
+            .map(|j| (j.name.clone(), j.reference.clone()))
+            .collect();
+        for (idx, joint) in program.joints.iter_mut().enumerate() {
+            let src_name = mirror.mirror_joint(&joint.name);
+            let src = first.iter().position(|(n, _)| n == src_name).unwrap_or(idx);
+            let s = mirror.sign(&joint.name);
+            let second = &first[src].1.knots;
+            let knots = &mut joint.reference.knots;
+            let (Some(last), Some(head)) = (knots.last_mut(), second.first()) else {
+                continue;
+            };
+            let (q2, dq2) = (s * head.q, s * head.dq);
+            if (last.q - q2).abs() > tolerance || (last.dq - dq2).abs() > tolerance {
+                return Err(ProgramError::Unroll(format!(
+                    "joint {} is not periodic: q(T/2) = {} but the mirrored start is {} (derivatives {} vs {})",
+                    joint.name, last.q, q2, last.dq, dq2
+                )));
+            }
+            last.q = 0.5 * (last.q + q2);
+            last.dq = 0.5 * (last.dq + dq2);
+            knots.extend(second.iter().skip(1).map(|k| Knot {
+                t: k.t + h,
+                q: s * k.q,
+                dq: s * k.dq,
+            }));
+        }
+        let mirrored: Vec<Phase> = program
+            .phases
+            .iter()
+            .map(|p| Phase {
+                name: p.name.clone(),
+                step: 1,
+                start: p.start + h,
+                end: p.end + h,
+                contacts: p
+                    .contacts
+                    .iter()
+                    .map(|c| mirror.mirror_link(c).to_string())
+                    .collect(),
+            })
+            .collect();
+        for p in &mut program.phases {
+            p.step = 0;
+        }
+        program.phases.extend(mirrored);
+        program.stride_period = 2.0 * h;
+        program.validate()?;
+        Ok(program)
+    }
+
+    /// Index of joint `name` in [`Self::joints`].
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+
+    /// Checks internal consistency: finite positive rate and period, unique
+    /// joint names, valid splines within the stride, ordered limits,
+    /// positive motor data, phases inside the stride, Jacobi tasks naming
+    /// known joints with m_c <= N and a K of size m_c x m_c, keyframes
+    /// sorted by time.
+    pub fn validate(&self) -> Result<(), ProgramError> {
+        let bad = |m: String| Err(ProgramError::Invalid(m));
+        if !(self.control_rate_hz.is_finite() && self.control_rate_hz > 0.0) {
+            return bad(format!("control rate {} Hz", self.control_rate_hz));
+        }
+        if !(self.stride_period.is_finite() && self.stride_period > 0.0) {
+            return bad(format!("stride period {} s", self.stride_period));
+        }
+        if self.joints.is_empty() {
+            return bad("no joints".into());
+        }
+        for (i, j) in self.joints.iter().enumerate() {
+            if self.joints[..i].iter().any(|o| o.name == j.name) {
+                return bad(format!("joint {} appears twice", j.name));
+            }
+            if let Err(e) = j.reference.validate() {
+                return bad(format!("joint {}: {e}", j.name));
+            }
+            if j.reference.start() < -1e-9 || j.reference.end() > self.stride_period + 1e-9 {
+                return bad(format!("joint {} reference leaves the stride", j.name));
+            }
+            let l = &j.limits;
+            let finite = [
+                l.q_min, l.q_max, l.dq_max, l.tau_max, j.gains.kp, j.gains.kd,
+            ]
+            .iter()
+            .all(|v| v.is_finite());
+            if !finite || l.q_min > l.q_max || l.dq_max <= 0.0 || l.tau_max <= 0.0 {
+                return bad(format!("joint {} has invalid limits", j.name));
+            }
+            if j.gains.kp < 0.0 || j.gains.kd < 0.0 {
+                return bad(format!("joint {} has negative gains", j.name));
+            }
+            let m = &j.motor;
+            let motor = [
+                m.resistance,
+                m.torque_constant,
+                m.gear_ratio,
+                m.supply_voltage,
+                m.current_limit,
+            ];
+            if !motor.iter().all(|v| v.is_finite() && *v > 0.0) {
+                return bad(format!("joint {} has invalid motor data", j.name));
+            }
+        }
+        for p in &self.phases {
+            if !(p.start >= -1e-9 && p.end >= p.start && p.end <= self.stride_period + 1e-9) {
+                return bad(format!("phase {} [{}, {}]", p.name, p.start, p.end));
+            }
+        }
+        let sorted = |ts: &mut dyn Iterator<Item = f64>| {
+            let mut prev = f64::NEG_INFINITY;
+            for t in ts {
+                if !(t.is_finite() && t >= prev) {
+                    return false;
+                }
+                prev = t;
+            }
+            true
+        };
+        for task in &self.compensation.tasks {
+            let mc = task.directions.iter().filter(|d| **d).count();
+            if mc == 0 {
+                return bad(format!("task {} selects no direction", task.name));
+            }
+            if task.joints.len() < mc {
+                return bad(format!(
+                    "task {} has {} joints for {mc} directions",
+                    task.name,
+                    task.joints.len()
+                ));
+            }
+            for n in &task.joints {
+                if self.joint_index(n).is_none() {
+                    return bad(format!("task {} names unknown joint {n}", task.name));
+                }
+            }
+            if task.gain.len() != mc * mc || !task.gain.iter().all(|g| g.is_finite()) {
+                return bad(format!("task {} gain is not {mc} x {mc}", task.name));
+            }
+            for keys in [&task.heuristic, &task.teach_in] {
+                let finite = keys.iter().all(|k| k.dp.iter().all(|v| v.is_finite()));
+                if !finite || !sorted(&mut keys.iter().map(|k| k.t)) {
+                    return bad(format!("task {} keyframes", task.name));
+                }
+            }
+        }
+        for t in &self.compensation.joint_teach_in {
+            if self.joint_index(&t.joint).is_none() {
+                return bad(format!("teach-in names unknown joint {}", t.joint));
+            }
+            let finite = t.keyframes.iter().all(|k| k.dq.is_finite());
+            if !finite || !sorted(&mut t.keyframes.iter().map(|k| k.t)) {
+                return bad(format!("teach-in keyframes of {}", t.joint));
+            }
+        }
+        Ok(())
+    }
+
+    /// The payload: postcard encoding of the program.
+    fn payload(&self) -> Result<Vec<u8>, ProgramError> {
+        postcard::to_allocvec(self).map_err(|e| ProgramError::Decode(e.to_string()))
+    }
+
+    /// The compact binary encoding (see the module documentation).
+    pub fn to_binary(&self) -> Result<Vec<u8>, ProgramError> {
+        let payload = self.payload()?;
+        let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
+        out.extend_from_slice(&MAGIC);
+        out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(&Sha256Digest::of(&payload).0);
+        out.extend_from_slice(&payload);
+        Ok(out)
+    }
+
+    /// The readable JSON encoding (see the module documentation).
+    pub fn to_json(&self) -> Result<String, ProgramError> {
+        let env = JsonEnvelopeRef {
+            format: JSON_FORMAT,
+            version: FORMAT_VERSION,
+            checksum: Sha256Digest::of(&self.payload()?),
+            program: self,
+        };
+        serde_json::to_string_pretty(&env).map_err(|e| ProgramError::Decode(e.to_string()))
+    }
+
+    /// Decodes a binary or JSON program (told apart by the magic) and checks
+    /// version, checksum, model hash and consistency.
+    pub fn from_bytes(bytes: &[u8], expected_model: &Sha256Digest) -> Result<Self, ProgramError> {
+        let program = if bytes.starts_with(&MAGIC) {
+            Self::decode_binary(bytes)?
+        } else {
+            Self::decode_json(bytes)?
+        };
+        if program.model_hash != *expected_model {
+            return Err(ProgramError::ModelMismatch {
+                found: program.model_hash,
+                expected: *expected_model,
+            });
+        }
+        program.validate()?;
+        Ok(program)
+    }
+
+    fn decode_binary(bytes: &[u8]) -> Result<Self, ProgramError> {
+        if bytes.len() < HEADER_LEN {
+            return Err(ProgramError::NotAProgram(format!(
+                "binary program of {} bytes is shorter than its {HEADER_LEN}-byte header",
+                bytes.len()
+            )));
+        }
+        let (head, payload) = bytes.split_at(HEADER_LEN);
+        let mut v = [0u8; 4];
+        v.copy_from_slice(&head[8..12]);
+        let version = u32::from_le_bytes(v);
+        if version != FORMAT_VERSION {
+            return Err(ProgramError::Version {
+                found: version,
+                expected: FORMAT_VERSION,
+            });
+        }
+        let mut l = [0u8; 8];
+        l.copy_from_slice(&head[12..20]);
+        let mut stored = [0u8; 32];
+        stored.copy_from_slice(&head[20..52]);
+        let stored = Sha256Digest(stored);
+        let computed = Sha256Digest::of(payload);
+        if u64::from_le_bytes(l) != payload.len() as u64 || computed != stored {
+            return Err(ProgramError::Corrupted { stored, computed });
+        }
+        postcard::from_bytes(payload).map_err(|e| ProgramError::Decode(e.to_string()))
+    }
+
+    fn decode_json(bytes: &[u8]) -> Result<Self, ProgramError> {
+        let head: JsonHead = serde_json::from_slice(bytes)
+            .map_err(|e| ProgramError::NotAProgram(format!("neither binary nor JSON: {e}")))?;
+        if head.format != JSON_FORMAT {
+            return Err(ProgramError::NotAProgram(format!(
+                "JSON format is {:?}, expected {JSON_FORMAT:?}",
+                head.format
+            )));
+        }
+        if head.version != FORMAT_VERSION {
+            return Err(ProgramError::Version {
+                found: head.version,
+                expected: FORMAT_VERSION,
+            });
+        }
+        let env: JsonEnvelope =
+            serde_json::from_slice(bytes).map_err(|e| ProgramError::Decode(e.to_string()))?;
+        let computed = Sha256Digest::of(&env.program.payload()?);
+        if computed != env.checksum {
+            return Err(ProgramError::Corrupted {
+                stored: env.checksum,
+                computed,
+            });
+        }
+        Ok(env.program)
+    }
+
+    /// Loads a program from `path` (binary or JSON) and checks it against
+    /// the robot at hand (see [`Self::from_bytes`]).
+    pub fn load(path: &Path, expected_model: &Sha256Digest) -> Result<Self, ProgramError> {
+        let bytes = std::fs::read(path).map_err(|source| ProgramError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_bytes(&bytes, expected_model)
+    }
+
+    /// Writes the program to `path`: JSON if the extension is `json`,
+    /// binary otherwise.
+    pub fn save(&self, path: &Path) -> Result<(), ProgramError> {
+        let bytes = if path.extension().is_some_and(|e| e == "json") {
+            self.to_json()?.into_bytes()
+        } else {
+            self.to_binary()?
+        };
+        std::fs::write(path, bytes).map_err(|source| ProgramError::Io {
+            path: path.display().to_string(),
+            source,
+        })
+    }
+
+    /// The phase active at stride time `t` (s, wrapped into the stride), the
+    /// first one listed if phases touch.
+    pub fn phase_at(&self, t: f64) -> Option<&Phase> {
+        let t = t.rem_euclid(self.stride_period);
+        self.phases.iter().find(|p| p.start <= t && t <= p.end)
+    }
+}
+
+#[derive(Serialize)]
+struct JsonEnvelopeRef<'a> {
+    format: &'a str,
+    version: u32,
+    checksum: Sha256Digest,
+    program: &'a Program,
+}
+
+#[derive(Deserialize)]
+struct JsonHead {
+    format: String,
+    version: u32,
+}
+
+#[derive(Deserialize)]
+struct JsonEnvelope {
+    checksum: Sha256Digest,
+    program: Program,
+}
