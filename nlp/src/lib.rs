@@ -12,3 +12,6 @@ pub use problem::{
     BlockKind, BlockViolation, ConstraintBlock, HessianMode, KktResiduals, LogSink, Nlp, Options,
     ProblemError, Solution, SolveStatus, Structure,
 };
+
+#[cfg(feature = "ipopt")]
+pub mod ipopt;

@@ -1,0 +1,988 @@
+//! IPOPT backend (cargo feature `ipopt`): solves any [`Nlp`] with the
+//! interior-point solver IPOPT (Wächter & Biegler 2006), linked from Debian's
+//! `coinor-libipopt-dev` through IPOPT's C interface (`IpStdCInterface.h`,
+//! declared by hand in [`ffi`]).
+//!
+//! # Problem mapping
+//!
+//! IPOPT solves `min f(x)` s.t. `x_L ≤ x ≤ x_U`, `c_L ≤ c(x) ≤ c_U`. The
+//! constraint vector `c` is built block by block from `g`:
+//!
+//! * equality rows: `c_r = g_r`, `c_L = c_U = rhs_r`;
+//! * inequality rows: `c_r = g_r` with the same sides (an infinite side is
+//!   passed as ±2·10¹⁹, which IPOPT reads as "none"); a row with both sides
+//!   infinite constrains nothing and is left out;
+//! * a second-order cone `‖(g_1..g_{k-1})‖ ≤ g_0` becomes two smooth rows
+//!
+//!   ```text
+//!     c_a = g_0 ≥ 0,        c_b = Σ_{i≥1} g_i² − g_0² ≤ 0,
+//!   ```
+//!
+//!   (only `c_a` when `k = 1`), whose Jacobian rows are `∇g_0` and
+//!   `2 Σ_i g_i ∇g_i − 2 g_0 ∇g_0`.
+//!
+//! # Multipliers
+//!
+//! IPOPT's Lagrangian is `f + μᵀc − z_Lᵀ(x − x_L) + z_Uᵀ(x − x_U)` with
+//! `z_L, z_U ≥ 0`, the same sign convention as [`crate::problem`] for rows;
+//! the bound multipliers are returned as `z = z_U − z_L`. For a cone with
+//! multipliers `μ_a ≤ 0` (of `c_a`) and `μ_b ≥ 0` (of `c_b`), stationarity
+//! `μ_a ∇g_0 + μ_b ∇c_b = Σ_i λ_i ∇g_i` gives the block's multipliers
+//!
+//! ```text
+//!   λ_0 = μ_a − 2 μ_b g_0,      λ_i = 2 μ_b g_i   (i ≥ 1),
+//! ```
+//!
+//! and `−λ` lies in the (self-dual) cone whenever `g_0 = ‖g_{1..}‖`.
+//!
+//! # Hessian
+//!
+//! With an exact Hessian ([`Nlp::has_hessian`]) IPOPT's Lagrangian Hessian
+//! is the problem's `σ∇²f + Σ λ_i ∇²g_i`, evaluated at the mapped `λ` above,
+//! plus the Gauss–Newton part of each cone's `c_b`,
+//! `2 μ_b (Σ_{i≥1} ∇g_i ∇g_iᵀ − ∇g_0 ∇g_0ᵀ)`, over the columns the cone's
+//! rows touch. Without one, IPOPT's limited-memory quasi-Newton
+//! (`hessian_approximation limited-memory`) is used.
+//!
+//! # Process-wide lock
+//!
+//! Debian's IPOPT 3.11 factorises with sequential MUMPS, which keeps global
+//! state and is not thread safe; [`solve`] therefore holds a process-wide
+//! lock for the duration of a solve (solves from several threads queue).
+//!
+//! # Panics and failed evaluations
+//!
+//! Callbacks never unwind into C: each runs under `catch_unwind`; a panic
+//! makes the callback report failure, IPOPT is stopped at the next iteration,
+//! the problem is freed, and the panic is then resumed on the Rust side of
+//! [`solve`]. A non-finite function value is reported to IPOPT as a failed
+//! evaluation, which makes it cut the step back (a rejected trial point).
+
+mod ffi;
+
+use std::any::Any;
+use std::ffi::CString;
+use std::os::raw::{c_int, c_void};
+use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
+use std::ptr;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use crate::problem::{
+    BlockKind, HessianMode, KktResiduals, LogSink, Nlp, Options, ProblemError, Solution,
+    SolveStatus, Structure,
+};
+use ffi::{Bool, Index, Number, UserDataPtr};
+
+/// What IPOPT reads as an infinite side (its `nlp_*_bound_inf` is ±1e19).
+const IPOPT_INF: f64 = 2e19;
+
+/// Serialises solves: sequential MUMPS is not thread safe.
+static SOLVE_LOCK: Mutex<()> = Mutex::new(());
+
+/// Solves `nlp` with IPOPT.
+///
+/// Options used: `tolerance` (IPOPT `tol`), `acceptable_tolerance`
+/// (`acceptable_tol`), `constraint_tolerance` (`constr_viol_tol`),
+/// `max_iterations` (`max_iter`), `time_limit` (wall clock, checked once per
+/// iteration), `hessian` (exact when the problem has one and the mode is not
+/// `QuasiNewton`, else limited-memory BFGS) and `log` (one line per
+/// iteration; IPOPT's own output is always off). IPOPT's other options keep
+/// their defaults; in particular it relaxes every side by
+/// `bound_relax_factor = 1e-8` relative (variable bounds are honoured again
+/// at the end, constraint sides may be violated by that much).
+///
+/// Returns `Err` only for an inconsistent declared structure (see
+/// [`Structure::of`]); how the solve ended is `Solution::status`.
+///
+/// # Panics
+///
+/// Resumes a panic raised by one of `nlp`'s methods, after IPOPT has been
+/// stopped and freed.
+pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError> {
+    let start = Instant::now();
+    let structure = Structure::of(nlp)?;
+    let exact = nlp.has_hessian() && options.hessian != HessianMode::QuasiNewton;
+    let map = Mapping::new(&structure, exact);
+
+    let n = structure.n;
+    let m_ip = map.rows.len();
+    let mut x_l: Vec<f64> = structure
+        .x_lower
+        .iter()
+        .map(|&v| v.max(-IPOPT_INF))
+        .collect();
+    let mut x_u: Vec<f64> = structure
+        .x_upper
+        .iter()
+        .map(|&v| v.min(IPOPT_INF))
+        .collect();
+    let mut c_l: Vec<f64> = map.rows.iter().map(|r| r.lower).collect();
+    let mut c_u: Vec<f64> = map.rows.iter().map(|r| r.upper).collect();
+    let mut x = vec![0.0; n];
+    nlp.initial_point(&mut x);
+
+    let (Ok(n_i), Ok(m_i), Ok(nj_i), Ok(nh_i)) = (
+        Index::try_from(n),
+        Index::try_from(m_ip),
+        Index::try_from(map.jac_len()),
+        Index::try_from(map.hess_len()),
+    ) else {
+        return Ok(failed(nlp, &structure, x, start));
+    };
+
+    let _guard = SOLVE_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    // SAFETY: the four bound arrays have lengths n, n, m_ip, m_ip and are
+    // copied by IPOPT; the callbacks match the header's signatures.
+    let problem = unsafe {
+        ffi::CreateIpoptProblem(
+            n_i,
+            x_l.as_mut_ptr(),
+            x_u.as_mut_ptr(),
+            m_i,
+            c_l.as_mut_ptr(),
+            c_u.as_mut_ptr(),
+            nj_i,
+            nh_i,
+            0,
+            eval_f,
+            eval_g,
+            eval_grad_f,
+            eval_jac_g,
+            eval_h,
+        )
+    };
+    if problem.is_null() {
+        return Ok(failed(nlp, &structure, x, start));
+    }
+    let problem = Problem(problem);
+
+    let mut ok = true;
+    ok &= problem.int("print_level", 0);
+    ok &= problem.str("sb", "yes");
+    ok &= problem.num("tol", options.tolerance);
+    ok &= problem.num("acceptable_tol", options.acceptable_tolerance);
+    ok &= problem.num("constr_viol_tol", options.constraint_tolerance);
+    ok &= problem.int(
+        "max_iter",
+        c_int::try_from(options.max_iterations).unwrap_or(c_int::MAX),
+    );
+    ok &= problem.str(
+        "hessian_approximation",
+        if exact { "exact" } else { "limited-memory" },
+    );
+    // SAFETY: `problem` is live; the callback matches the header.
+    ok &= unsafe { ffi::SetIntermediateCallback(problem.0, Some(intermediate)) } != 0;
+    if !ok {
+        return Ok(failed(nlp, &structure, x, start));
+    }
+
+    let mut bridge = Bridge::new(nlp, &structure, &map, options, start);
+    let mut obj = 0.0;
+    let mut mult_c = vec![0.0; m_ip];
+    let mut z_l = vec![0.0; n];
+    let mut z_u = vec![0.0; n];
+    // SAFETY: arrays have the lengths IPOPT expects (n, m_ip, n, n);
+    // `bridge` outlives the call and is only touched by the callbacks
+    // during it, one at a time, on this thread.
+    let code = unsafe {
+        ffi::IpoptSolve(
+            problem.0,
+            x.as_mut_ptr(),
+            ptr::null_mut(),
+            &mut obj,
+            mult_c.as_mut_ptr(),
+            z_l.as_mut_ptr(),
+            z_u.as_mut_ptr(),
+            (&mut bridge as *mut Bridge<'_>).cast::<c_void>(),
+        )
+    };
+    drop(problem);
+    drop(_guard);
+    if let Some(payload) = bridge.panic.take() {
+        resume_unwind(payload);
+    }
+    let status = match code {
+        ffi::status::SOLVE_SUCCEEDED => SolveStatus::Optimal,
+        ffi::status::SOLVED_TO_ACCEPTABLE_LEVEL | ffi::status::FEASIBLE_POINT_FOUND => {
+            SolveStatus::Acceptable
+        }
+        ffi::status::INFEASIBLE_PROBLEM_DETECTED => SolveStatus::Infeasible,
+        ffi::status::DIVERGING_ITERATES => SolveStatus::Unbounded,
+        ffi::status::MAXIMUM_ITERATIONS_EXCEEDED => SolveStatus::MaxIterations,
+        ffi::status::SEARCH_DIRECTION_BECOMES_TOO_SMALL => SolveStatus::LineSearchFailed,
+        ffi::status::MAXIMUM_CPUTIME_EXCEEDED => SolveStatus::TimeLimit,
+        ffi::status::USER_REQUESTED_STOP if bridge.timed_out => SolveStatus::TimeLimit,
+        ffi::status::USER_REQUESTED_STOP
+        | ffi::status::RESTORATION_FAILED
+        | ffi::status::ERROR_IN_STEP_COMPUTATION
+        | ffi::status::NOT_ENOUGH_DEGREES_OF_FREEDOM
+        | ffi::status::INVALID_PROBLEM_DEFINITION
+        | ffi::status::INVALID_OPTION
+        | ffi::status::INVALID_NUMBER_DETECTED
+        | ffi::status::UNRECOVERABLE_EXCEPTION
+        | ffi::status::NONIPOPT_EXCEPTION_THROWN
+        | ffi::status::INSUFFICIENT_MEMORY
+        | ffi::status::INTERNAL_ERROR => SolveStatus::NumericalError,
+        _ => SolveStatus::NumericalError,
+    };
+    let iterations = bridge.iterations;
+    drop(bridge);
+    Ok(finish(
+        nlp, &structure, &map, status, x, &mult_c, &z_l, &z_u, iterations, start,
+    ))
+}
+
+/// Owns an `IpoptProblem` and frees it on drop.
+struct Problem(ffi::IpoptProblem);
+
+impl Problem {
+    fn str(&self, key: &str, val: &str) -> bool {
+        let (Ok(k), Ok(v)) = (CString::new(key), CString::new(val)) else {
+            return false;
+        };
+        // SAFETY: live problem; IPOPT reads the NUL-terminated strings only.
+        unsafe { ffi::AddIpoptStrOption(self.0, k.as_ptr().cast_mut(), v.as_ptr().cast_mut()) != 0 }
+    }
+    fn num(&self, key: &str, val: f64) -> bool {
+        let Ok(k) = CString::new(key) else {
+            return false;
+        };
+        // SAFETY: as in `str`.
+        unsafe { ffi::AddIpoptNumOption(self.0, k.as_ptr().cast_mut(), val) != 0 }
+    }
+    fn int(&self, key: &str, val: c_int) -> bool {
+        let Ok(k) = CString::new(key) else {
+            return false;
+        };
+        // SAFETY: as in `str`.
+        unsafe { ffi::AddIpoptIntOption(self.0, k.as_ptr().cast_mut(), val) != 0 }
+    }
+}
+
+impl Drop for Problem {
+    fn drop(&mut self) {
+        // SAFETY: created by CreateIpoptProblem, freed exactly once.
+        unsafe { ffi::FreeIpoptProblem(self.0) }
+    }
+}
+
+/// Role of one row of the original `g` in IPOPT's constraint vector `c`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Role {
+    /// Passed through as row `c[q]`.
+    Direct(usize),
+    /// An inequality row with both sides infinite: not passed.
+    Dropped,
+    /// Row `k` (0 = axis) of cone number `cone`.
+    Cone { cone: usize, k: usize },
+}
+
+/// One row of IPOPT's `c` with its sides.
+#[derive(Clone, Copy, Debug)]
+struct IpRow {
+    lower: f64,
+    upper: f64,
+}
+
+/// A second-order-cone block, as two smooth rows.
+#[derive(Clone, Debug)]
+struct Cone {
+    /// Original row of the axis `g_0`.
+    first: usize,
+    /// Rows of the block.
+    dim: usize,
+    /// IPOPT row of `c_a = g_0`.
+    axis_row: usize,
+    /// IPOPT row of `c_b = Σ g_i² − g_0²` (`None` when `dim == 1`).
+    norm_row: Option<usize>,
+    /// Distinct columns touched by the block's rows, ascending.
+    cols: Vec<usize>,
+    /// `(row in block, slot in cols, Jacobian entry)` of the block's entries.
+    entries: Vec<(usize, usize, usize)>,
+    /// Offset of this cone's `c_b` Jacobian values in IPOPT's value array.
+    jac_offset: usize,
+    /// Offset of this cone's Gauss–Newton Hessian values.
+    hess_offset: usize,
+}
+
+/// Index bookkeeping between the problem's `g` and IPOPT's `c`.
+#[derive(Clone, Debug)]
+struct Mapping {
+    rows: Vec<IpRow>,
+    roles: Vec<Role>,
+    cones: Vec<Cone>,
+    /// `(IPOPT row, col, original entry)` of Jacobian entries copied as is.
+    jac_direct: Vec<(usize, usize, usize)>,
+    /// Whether the exact Hessian is passed.
+    exact: bool,
+    /// Lower-triangle pattern passed to IPOPT: the problem's, then the
+    /// cones' Gauss–Newton pairs.
+    hess: Vec<(usize, usize)>,
+    /// Number of leading entries of `hess` that are the problem's own.
+    hess_own: usize,
+}
+
+impl Mapping {
+    fn new(s: &Structure, exact: bool) -> Self {
+        let mut rows = Vec::new();
+        let mut roles = vec![Role::Dropped; s.m];
+        let mut cones = Vec::new();
+        for (b, block) in s.blocks.iter().enumerate() {
+            let off = s.block_offsets[b];
+            match &block.kind {
+                BlockKind::Equality { rhs } => {
+                    for (i, &r) in rhs.iter().enumerate() {
+                        roles[off + i] = Role::Direct(rows.len());
+                        rows.push(IpRow { lower: r, upper: r });
+                    }
+                }
+                BlockKind::Inequality { lower, upper } => {
+                    for (i, (&l, &u)) in lower.iter().zip(upper).enumerate() {
+                        if l == f64::NEG_INFINITY && u == f64::INFINITY {
+                            continue;
+                        }
+                        roles[off + i] = Role::Direct(rows.len());
+                        rows.push(IpRow {
+                            lower: l.max(-IPOPT_INF),
+                            upper: u.min(IPOPT_INF),
+                        });
+                    }
+                }
+                BlockKind::SecondOrderCone { dim } => {
+                    let cone = cones.len();
+                    for k in 0..*dim {
+                        roles[off + k] = Role::Cone { cone, k };
+                    }
+                    let axis_row = rows.len();
+                    rows.push(IpRow {
+                        lower: 0.0,
+                        upper: IPOPT_INF,
+                    });
+                    let norm_row = (*dim > 1).then(|| {
+                        rows.push(IpRow {
+                            lower: -IPOPT_INF,
+                            upper: 0.0,
+                        });
+                        rows.len() - 1
+                    });
+                    cones.push(Cone {
+                        first: off,
+                        dim: *dim,
+                        axis_row,
+                        norm_row,
+                        cols: Vec::new(),
+                        entries: Vec::new(),
+                        jac_offset: 0,
+                        hess_offset: 0,
+                    });
+                }
+            }
+        }
+        let mut jac_direct = Vec::new();
+        for (e, &(r, c)) in s.jacobian.iter().enumerate() {
+            match roles[r] {
+                Role::Direct(q) => jac_direct.push((q, c, e)),
+                Role::Dropped => {}
+                Role::Cone { cone, k } => {
+                    if k == 0 {
+                        jac_direct.push((cones[cone].axis_row, c, e));
+                    }
+                    cones[cone].entries.push((k, c, e));
+                }
+            }
+        }
+        let mut jac_offset = jac_direct.len();
+        let (mut hess, hess_own) = if exact {
+            (s.hessian.clone(), s.hessian.len())
+        } else {
+            (Vec::new(), 0)
+        };
+        for cone in &mut cones {
+            let mut cols: Vec<usize> = cone.entries.iter().map(|&(_, c, _)| c).collect();
+            cols.sort_unstable();
+            cols.dedup();
+            for entry in &mut cone.entries {
+                // `cols` holds every entry's column, so the search succeeds.
+                entry.1 = cols.binary_search(&entry.1).unwrap_or(0);
+            }
+            cone.cols = cols;
+            if cone.norm_row.is_some() {
+                cone.jac_offset = jac_offset;
+                jac_offset += cone.cols.len();
+                if exact {
+                    cone.hess_offset = hess.len();
+                    for i in 0..cone.cols.len() {
+                        for j in 0..=i {
+                            hess.push((cone.cols[i], cone.cols[j]));
+                        }
+                    }
+                }
+            }
+        }
+        Self {
+            rows,
+            roles,
+            cones,
+            jac_direct,
+            exact,
+            hess,
+            hess_own,
+        }
+    }
+
+    /// Number of Jacobian entries passed to IPOPT.
+    fn jac_len(&self) -> usize {
+        self.jac_direct.len()
+            + self
+                .cones
+                .iter()
+                .filter(|c| c.norm_row.is_some())
+                .map(|c| c.cols.len())
+                .sum::<usize>()
+    }
+
+    /// Number of Hessian entries passed to IPOPT (0 for quasi-Newton).
+    fn hess_len(&self) -> usize {
+        if self.exact { self.hess.len() } else { 0 }
+    }
+
+    /// IPOPT's multipliers `mu` (length `c`) to the problem's `lambda`
+    /// (length `m`), given the problem's constraint values `g` (length `m`).
+    fn multipliers(&self, mu: &[f64], g: &[f64], lambda: &mut [f64]) {
+        for (i, role) in self.roles.iter().enumerate() {
+            lambda[i] = match *role {
+                Role::Direct(q) => mu[q],
+                Role::Dropped => 0.0,
+                Role::Cone { cone, k } => {
+                    let c = &self.cones[cone];
+                    let mu_b = c.norm_row.map_or(0.0, |q| mu[q]);
+                    if k == 0 {
+                        mu[c.axis_row] - 2.0 * mu_b * g[i]
+                    } else {
+                        2.0 * mu_b * g[i]
+                    }
+                }
+            };
+        }
+    }
+}
+
+/// State the callbacks reach through IPOPT's user-data pointer.
+struct Bridge<'a> {
+    nlp: &'a dyn Nlp,
+    map: &'a Mapping,
+    /// Problem's `g` at the current x (length m).
+    g: Vec<f64>,
+    g_valid: bool,
+    /// Problem's Jacobian values at the current x.
+    jac: Vec<f64>,
+    jac_valid: bool,
+    /// Problem's multipliers mapped from IPOPT's (length m).
+    lambda: Vec<f64>,
+    /// Dense rows of a cone's Jacobian, `dim × cols` (scratch).
+    dense: Vec<f64>,
+    log: Option<LogSink>,
+    start: Instant,
+    time_limit: Option<f64>,
+    timed_out: bool,
+    iterations: usize,
+    panic: Option<Box<dyn Any + Send>>,
+}
+
+impl<'a> Bridge<'a> {
+    fn new(
+        nlp: &'a dyn Nlp,
+        s: &Structure,
+        map: &'a Mapping,
+        options: &Options,
+        start: Instant,
+    ) -> Self {
+        let dense_len = map
+            .cones
+            .iter()
+            .map(|c| c.dim * c.cols.len())
+            .max()
+            .unwrap_or(0);
+        let log = options.log.clone();
+        if let Some(sink) = &log
+            && let Ok(mut w) = sink.lock()
+        {
+            let _ = writeln!(
+                w,
+                "ipopt: n = {}, m = {} ({} IPOPT rows), jac nnz = {}, hessian = {}",
+                s.n,
+                s.m,
+                map.rows.len(),
+                map.jac_len(),
+                if map.exact { "exact" } else { "L-BFGS" }
+            );
+            let _ = writeln!(
+                w,
+                "{:>5} {:>15} {:>10} {:>10} {:>7} {:>10} {:>10} {:>10} {:>3} {:>9}",
+                "iter",
+                "objective",
+                "inf_pr",
+                "inf_du",
+                "lg(mu)",
+                "||d||",
+                "alpha_du",
+                "alpha_pr",
+                "ls",
+                "time[s]"
+            );
+        }
+        Self {
+            nlp,
+            map,
+            g: vec![0.0; s.m],
+            g_valid: false,
+            jac: vec![0.0; s.jacobian.len()],
+            jac_valid: false,
+            lambda: vec![0.0; s.m],
+            dense: vec![0.0; dense_len],
+            log,
+            start,
+            time_limit: options.time_limit,
+            timed_out: false,
+            iterations: 0,
+            panic: None,
+        }
+    }
+
+    fn new_x(&mut self, new_x: Bool) {
+        if new_x != 0 {
+            self.g_valid = false;
+            self.jac_valid = false;
+        }
+    }
+
+    fn ensure_g(&mut self, x: &[f64]) {
+        if !self.g_valid {
+            self.nlp.constraints(x, &mut self.g);
+            self.g_valid = true;
+        }
+    }
+
+    fn ensure_jac(&mut self, x: &[f64]) {
+        if !self.jac_valid {
+            self.nlp.jacobian_values(x, &mut self.jac);
+            self.jac_valid = true;
+        }
+    }
+
+    /// Fills `dense` with the Jacobian rows of `cone` over its columns.
+    fn fill_dense(&mut self, cone: usize) {
+        let c = &self.map.cones[cone];
+        let p = c.cols.len();
+        self.dense[..c.dim * p].fill(0.0);
+        for &(k, slot, e) in &c.entries {
+            self.dense[k * p + slot] += self.jac[e];
+        }
+    }
+}
+
+/// Runs a callback body on the bridge with panics caught; `false` (and the
+/// payload kept for `solve` to resume) on panic.
+fn guarded(user: UserDataPtr, body: impl FnOnce(&mut Bridge<'_>) -> bool) -> Bool {
+    if user.is_null() {
+        return 0;
+    }
+    // SAFETY: `user` is the `&mut Bridge` passed to IpoptSolve, alive for the
+    // whole solve; IPOPT calls back sequentially, so this borrow is unique.
+    let bridge = unsafe { &mut *user.cast::<Bridge<'_>>() };
+    if bridge.panic.is_some() {
+        return 0;
+    }
+    match catch_unwind(AssertUnwindSafe(|| body(&mut *bridge))) {
+        Ok(ok) => Bool::from(ok),
+        Err(payload) => {
+            bridge.panic = Some(payload);
+            0
+        }
+    }
+}
+
+/// Borrows an IPOPT array as a slice; empty for a null pointer or length 0.
+///
+/// # Safety
+/// `p` must be null or point to `len` valid numbers for the call's duration.
+unsafe fn slice<'s, T>(p: *const T, len: usize) -> &'s [T] {
+    if p.is_null() || len == 0 {
+        &[]
+    } else {
+        // SAFETY: guaranteed by the caller.
+        unsafe { std::slice::from_raw_parts(p, len) }
+    }
+}
+
+/// Mutable counterpart of [`slice`].
+///
+/// # Safety
+/// As for [`slice`], and the memory must not be aliased during the call.
+unsafe fn slice_mut<'s, T>(p: *mut T, len: usize) -> &'s mut [T] {
+    if p.is_null() || len == 0 {
+        &mut []
+    } else {
+        // SAFETY: guaranteed by the caller.
+        unsafe { std::slice::from_raw_parts_mut(p, len) }
+    }
+}
+
+fn len(i: Index) -> usize {
+    usize::try_from(i).unwrap_or(0)
+}
+
+extern "C" fn eval_f(
+    n: Index,
+    x: *mut Number,
+    new_x: Bool,
+    obj: *mut Number,
+    user: UserDataPtr,
+) -> Bool {
+    guarded(user, |b| {
+        b.new_x(new_x);
+        // SAFETY: IPOPT passes x of length n.
+        let x = unsafe { slice(x, len(n)) };
+        let f = b.nlp.objective(x);
+        if obj.is_null() || !f.is_finite() {
+            return false;
+        }
+        // SAFETY: non-null output scalar.
+        unsafe { *obj = f };
+        true
+    })
+}
+
+extern "C" fn eval_grad_f(
+    n: Index,
+    x: *mut Number,
+    new_x: Bool,
+    grad: *mut Number,
+    user: UserDataPtr,
+) -> Bool {
+    guarded(user, |b| {
+        b.new_x(new_x);
+        // SAFETY: IPOPT passes x and grad_f of length n.
+        let (x, grad) = unsafe { (slice(x, len(n)), slice_mut(grad, len(n))) };
+        b.nlp.gradient(x, grad);
+        grad.iter().all(|v| v.is_finite())
+    })
+}
+
+extern "C" fn eval_g(
+    n: Index,
+    x: *mut Number,
+    new_x: Bool,
+    m: Index,
+    c: *mut Number,
+    user: UserDataPtr,
+) -> Bool {
+    guarded(user, |b| {
+        b.new_x(new_x);
+        // SAFETY: IPOPT passes x of length n and c of length m.
+        let (x, c) = unsafe { (slice(x, len(n)), slice_mut(c, len(m))) };
+        b.ensure_g(x);
+        for (i, role) in b.map.roles.iter().enumerate() {
+            if let Role::Direct(q) = *role {
+                c[q] = b.g[i];
+            }
+        }
+        for cone in &b.map.cones {
+            let g = &b.g[cone.first..cone.first + cone.dim];
+            c[cone.axis_row] = g[0];
+            if let Some(q) = cone.norm_row {
+                c[q] = g[1..].iter().map(|v| v * v).sum::<f64>() - g[0] * g[0];
+            }
+        }
+        c.iter().all(|v| v.is_finite())
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+extern "C" fn eval_jac_g(
+    n: Index,
+    x: *mut Number,
+    new_x: Bool,
+    _m: Index,
+    nele: Index,
+    i_row: *mut Index,
+    j_col: *mut Index,
+    values: *mut Number,
+    user: UserDataPtr,
+) -> Bool {
+    guarded(user, |b| {
+        let map = b.map;
+        let nele = len(nele);
+        if values.is_null() {
+            // SAFETY: structure call: iRow and jCol have nele entries.
+            let (rows, cols) = unsafe { (slice_mut(i_row, nele), slice_mut(j_col, nele)) };
+            let mut t = 0;
+            let mut put = |r: usize, c: usize| {
+                // Sizes were checked to fit `Index` before the solve.
+                rows[t] = Index::try_from(r).unwrap_or(0);
+                cols[t] = Index::try_from(c).unwrap_or(0);
+                t += 1;
+            };
+            for &(q, c, _) in &map.jac_direct {
+                put(q, c);
+            }
+            for cone in &map.cones {
+                if let Some(q) = cone.norm_row {
+                    for &c in &cone.cols {
+                        put(q, c);
+                    }
+                }
+            }
+            return true;
+        }
+        b.new_x(new_x);
+        // SAFETY: value call: x has n entries, values has nele.
+        let (x, vals) = unsafe { (slice(x, len(n)), slice_mut(values, nele)) };
+        b.ensure_jac(x);
+        b.ensure_g(x);
+        for (t, &(_, _, e)) in map.jac_direct.iter().enumerate() {
+            vals[t] = b.jac[e];
+        }
+        for cone in &map.cones {
+            if cone.norm_row.is_some() {
+                let out = &mut vals[cone.jac_offset..cone.jac_offset + cone.cols.len()];
+                out.fill(0.0);
+                for &(k, slot, e) in &cone.entries {
+                    let gk = b.g[cone.first + k];
+                    let s = if k == 0 { -2.0 } else { 2.0 };
+                    out[slot] += s * gk * b.jac[e];
+                }
+            }
+        }
+        vals.iter().all(|v| v.is_finite())
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+extern "C" fn eval_h(
+    n: Index,
+    x: *mut Number,
+    new_x: Bool,
+    obj_factor: Number,
+    m: Index,
+    mu: *mut Number,
+    _new_lambda: Bool,
+    nele: Index,
+    i_row: *mut Index,
+    j_col: *mut Index,
+    values: *mut Number,
+    user: UserDataPtr,
+) -> Bool {
+    guarded(user, |b| {
+        let map = b.map;
+        let nele = len(nele);
+        if values.is_null() {
+            // SAFETY: structure call: iRow and jCol have nele entries.
+            let (rows, cols) = unsafe { (slice_mut(i_row, nele), slice_mut(j_col, nele)) };
+            for (t, &(r, c)) in map.hess.iter().enumerate().take(nele) {
+                rows[t] = Index::try_from(r).unwrap_or(0);
+                cols[t] = Index::try_from(c).unwrap_or(0);
+            }
+            return true;
+        }
+        b.new_x(new_x);
+        // SAFETY: value call: x (n), lambda (m) and values (nele) are valid.
+        let (x, mu, vals) =
+            unsafe { (slice(x, len(n)), slice(mu, len(m)), slice_mut(values, nele)) };
+        b.ensure_g(x);
+        map.multipliers(mu, &b.g, &mut b.lambda);
+        b.nlp
+            .hessian_values(x, obj_factor, &b.lambda, &mut vals[..map.hess_own]);
+        if map.cones.iter().any(|c| c.norm_row.is_some()) {
+            b.ensure_jac(x);
+        }
+        for (ci, cone) in map.cones.iter().enumerate() {
+            let Some(q) = cone.norm_row else { continue };
+            b.fill_dense(ci);
+            let p = cone.cols.len();
+            let w = 2.0 * mu[q];
+            let mut t = cone.hess_offset;
+            for i in 0..p {
+                for j in 0..=i {
+                    let mut v = -b.dense[i] * b.dense[j];
+                    for k in 1..cone.dim {
+                        v += b.dense[k * p + i] * b.dense[k * p + j];
+                    }
+                    vals[t] = w * v;
+                    t += 1;
+                }
+            }
+        }
+        vals.iter().all(|v| v.is_finite())
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+extern "C" fn intermediate(
+    alg_mod: Index,
+    iter: Index,
+    obj: Number,
+    inf_pr: Number,
+    inf_du: Number,
+    mu: Number,
+    d_norm: Number,
+    _regularization: Number,
+    alpha_du: Number,
+    alpha_pr: Number,
+    ls_trials: Index,
+    user: UserDataPtr,
+) -> Bool {
+    guarded(user, |b| {
+        b.iterations = len(iter);
+        let elapsed = b.start.elapsed().as_secs_f64();
+        if let Some(sink) = &b.log
+            && let Ok(mut w) = sink.lock()
+        {
+            let _ = writeln!(
+                w,
+                "{:>4}{} {:>15.8e} {:>10.3e} {:>10.3e} {:>7.2} {:>10.3e} {:>10.3e} {:>10.3e} {:>3} {:>9.4}",
+                iter,
+                if alg_mod == 1 { "r" } else { " " },
+                obj,
+                inf_pr,
+                inf_du,
+                mu.log10(),
+                d_norm,
+                alpha_du,
+                alpha_pr,
+                ls_trials,
+                elapsed
+            );
+        }
+        if b.time_limit.is_some_and(|t| elapsed > t) {
+            b.timed_out = true;
+            return false;
+        }
+        true
+    })
+}
+
+/// The solution at IPOPT's final point, with multipliers mapped back and the
+/// KKT residuals recomputed from the problem's own functions.
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    nlp: &dyn Nlp,
+    s: &Structure,
+    map: &Mapping,
+    status: SolveStatus,
+    x: Vec<f64>,
+    mu: &[f64],
+    z_l: &[f64],
+    z_u: &[f64],
+    iterations: usize,
+    start: Instant,
+) -> Solution {
+    let objective = nlp.objective(&x);
+    let mut g = vec![0.0; s.m];
+    nlp.constraints(&x, &mut g);
+    let mut lambda = vec![0.0; s.m];
+    map.multipliers(mu, &g, &mut lambda);
+    let mut z: Vec<f64> = z_u.iter().zip(z_l).map(|(u, l)| u - l).collect();
+
+    // r = ∇f + Jᵀλ (then + z).
+    let mut r = vec![0.0; s.n];
+    nlp.gradient(&x, &mut r);
+    let mut jac = vec![0.0; s.jacobian.len()];
+    nlp.jacobian_values(&x, &mut jac);
+    for (&(row, col), &v) in s.jacobian.iter().zip(&jac) {
+        r[col] += v * lambda[row];
+    }
+    // IPOPT treats fixed variables as parameters and returns no multiplier
+    // for them: recover it from stationarity.
+    for j in 0..s.n {
+        if s.x_lower[j] == s.x_upper[j] {
+            z[j] = -r[j];
+        }
+    }
+    let dual = r
+        .iter()
+        .zip(&z)
+        .map(|(a, b)| (a + b).abs())
+        .fold(0.0, f64::max);
+    let block_violations = s.block_violations(&g);
+    let primal = block_violations
+        .iter()
+        .map(|b| b.max_violation)
+        .fold(s.bound_violation(&x), f64::max);
+    let mut complementarity: f64 = 0.0;
+    for (k, b) in s.blocks.iter().enumerate() {
+        let rows = s.block_offsets[k]..s.block_offsets[k + 1];
+        match &b.kind {
+            BlockKind::Equality { .. } => {}
+            BlockKind::Inequality { lower, upper } => {
+                for (i, row) in rows.enumerate() {
+                    complementarity =
+                        complementarity.max(side_product(lambda[row], g[row], lower[i], upper[i]));
+                }
+            }
+            BlockKind::SecondOrderCone { .. } => {
+                let dot: f64 = rows.map(|row| lambda[row] * g[row]).sum();
+                complementarity = complementarity.max(dot.abs());
+            }
+        }
+    }
+    for j in 0..s.n {
+        complementarity = complementarity.max(side_product(z[j], x[j], s.x_lower[j], s.x_upper[j]));
+    }
+    Solution {
+        status,
+        x,
+        objective,
+        constraints: g,
+        constraint_multipliers: lambda,
+        bound_multipliers: z,
+        iterations,
+        kkt: KktResiduals {
+            primal,
+            dual,
+            complementarity,
+        },
+        block_violations,
+        solve_time: start.elapsed().as_secs_f64(),
+    }
+}
+
+/// Complementarity of a multiplier `y` of `l ≤ v ≤ u` (negative at the lower
+/// side, positive at the upper): `|y|` times the distance to the side its
+/// sign points at (`|y|` itself when that side is absent).
+fn side_product(y: f64, v: f64, l: f64, u: f64) -> f64 {
+    if l == u {
+        0.0
+    } else if y < 0.0 {
+        if l.is_finite() {
+            -y * (v - l).abs()
+        } else {
+            -y
+        }
+    } else if u.is_finite() {
+        y * (u - v).abs()
+    } else {
+        y
+    }
+}
+
+/// A `NumericalError` solution at the starting point, for when IPOPT could
+/// not be set up (sizes beyond `int`, rejected problem or option).
+fn failed(nlp: &dyn Nlp, s: &Structure, x: Vec<f64>, start: Instant) -> Solution {
+    let map = Mapping::new(s, false);
+    let mut sol = finish(
+        nlp,
+        s,
+        &map,
+        SolveStatus::NumericalError,
+        x,
+        &vec![0.0; map.rows.len()],
+        &vec![0.0; s.n],
+        &vec![0.0; s.n],
+        0,
+        start,
+    );
+    sol.solve_time = start.elapsed().as_secs_f64();
+    sol
+}
