@@ -1,0 +1,244 @@
+//! Test problems shared by the SQP and IPOPT test suites and benches.
+//!
+//! * [`hs`]: problems of the Hock-Schittkowski collection, written from their
+//!   published formulations in W. Hock and K. Schittkowski, *Test Examples
+//!   for Nonlinear Programming Codes*, Lecture Notes in Economics and
+//!   Mathematical Systems 187, Springer 1981 (optima and standard starting
+//!   points as published there and in K. Schittkowski, *An Updated Set of 306
+//!   Test Problems for Nonlinear Programming with Validated Optimal
+//!   Solutions*, report, Univ. Bayreuth 2009).
+//! * [`extra`]: second-order-cone problems with known solutions, infeasible
+//!   problems, and a problem with a redundant equality.
+//!
+//! Every problem is written once as scalar code over hyper-dual numbers
+//! ([`S`]); values, gradients, dense Jacobians and exact Lagrangian
+//! Hessians all come from that one definition (forward-mode AD), so a
+//! formulation cannot disagree with its own derivatives.
+#![allow(dead_code)]
+
+pub mod extra;
+pub mod hs;
+
+use humanoid_nlp::{ConstraintBlock, Nlp};
+use num_dual::HyperDual64;
+
+/// Scalar type the problems are written in.
+pub type S = HyperDual64;
+
+/// A constant of type [`S`].
+pub fn k(v: f64) -> S {
+    S::from(v)
+}
+
+/// A small dense test problem
+/// `min f(x)  s.t.  g_E(x) = 0,  lower ≤ g_I(x) ≤ upper,  cones,  x_L ≤ x ≤ x_U`.
+///
+/// `g` returns the equality rows first (`neq` of them), then the inequality
+/// rows (`ineq_lower.len()` of them), then the cone blocks (`cones` gives
+/// their dimensions).
+#[derive(Clone)]
+pub struct TestProblem {
+    /// Identifier, e.g. `"hs071"`.
+    pub name: &'static str,
+    /// Number of variables.
+    pub n: usize,
+    /// Standard starting point.
+    pub x0: Vec<f64>,
+    /// Variable lower bounds (`-∞` for none).
+    pub xl: Vec<f64>,
+    /// Variable upper bounds (`+∞` for none).
+    pub xu: Vec<f64>,
+    /// Number of equality rows `g_E(x) = 0`.
+    pub neq: usize,
+    /// Lower sides of the inequality rows.
+    pub ineq_lower: Vec<f64>,
+    /// Upper sides of the inequality rows.
+    pub ineq_upper: Vec<f64>,
+    /// Dimensions of the second-order-cone blocks.
+    pub cones: Vec<usize>,
+    /// Objective.
+    pub f: fn(&[S]) -> S,
+    /// Constraint rows (equalities, inequalities, cones).
+    pub g: fn(&[S]) -> Vec<S>,
+    /// Published optimal value.
+    pub f_star: f64,
+    /// Published optimal point, where given.
+    pub x_star: Option<Vec<f64>>,
+    /// Whether the exact Hessian is offered to the solver.
+    pub exact_hessian: bool,
+}
+
+impl TestProblem {
+    /// A problem with `n` free variables, no constraints, and start `x0`.
+    pub fn new(name: &'static str, x0: Vec<f64>, f: fn(&[S]) -> S, f_star: f64) -> Self {
+        let n = x0.len();
+        Self {
+            name,
+            n,
+            x0,
+            xl: vec![f64::NEG_INFINITY; n],
+            xu: vec![f64::INFINITY; n],
+            neq: 0,
+            ineq_lower: Vec::new(),
+            ineq_upper: Vec::new(),
+            cones: Vec::new(),
+            f,
+            g: |_| Vec::new(),
+            f_star,
+            x_star: None,
+            exact_hessian: true,
+        }
+    }
+
+    /// Sets the constraint function with `neq` equalities and `nge`
+    /// inequalities `g_I(x) ≥ 0`.
+    pub fn cons(mut self, g: fn(&[S]) -> Vec<S>, neq: usize, nge: usize) -> Self {
+        self.g = g;
+        self.neq = neq;
+        self.ineq_lower = vec![0.0; nge];
+        self.ineq_upper = vec![f64::INFINITY; nge];
+        self
+    }
+
+    /// Sets the two sides of the inequality rows explicitly.
+    pub fn sides(mut self, lower: Vec<f64>, upper: Vec<f64>) -> Self {
+        self.ineq_lower = lower;
+        self.ineq_upper = upper;
+        self
+    }
+
+    /// Appends second-order-cone blocks of the given dimensions (their rows
+    /// come last in `g`).
+    pub fn with_cones(mut self, cones: Vec<usize>) -> Self {
+        self.cones = cones;
+        self
+    }
+
+    /// Sets the variable bounds.
+    pub fn bounds(mut self, xl: Vec<f64>, xu: Vec<f64>) -> Self {
+        self.xl = xl;
+        self.xu = xu;
+        self
+    }
+
+    /// Sets the published optimal point.
+    pub fn x_star(mut self, x: Vec<f64>) -> Self {
+        self.x_star = Some(x);
+        self
+    }
+
+    /// Number of constraint rows.
+    pub fn m(&self) -> usize {
+        self.neq + self.ineq_lower.len() + self.cones.iter().sum::<usize>()
+    }
+
+    /// `x` lifted to [`S`], with unit `eps1` in coordinate `i` and unit
+    /// `eps2` in coordinate `j` where given.
+    fn lift(x: &[f64], i: Option<usize>, j: Option<usize>) -> Vec<S> {
+        x.iter()
+            .enumerate()
+            .map(|(p, &v)| {
+                let e1 = if Some(p) == i { 1.0 } else { 0.0 };
+                let e2 = if Some(p) == j { 1.0 } else { 0.0 };
+                S::new(v, e1, e2, 0.0)
+            })
+            .collect()
+    }
+
+    /// Whether `x` satisfies the solution check: `|f − f*| ≤ rel·max(1, |f*|)`.
+    pub fn objective_matches(&self, f: f64, rel: f64) -> bool {
+        (f - self.f_star).abs() <= rel * self.f_star.abs().max(1.0)
+    }
+}
+
+impl Nlp for TestProblem {
+    fn num_variables(&self) -> usize {
+        self.n
+    }
+
+    fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.copy_from_slice(&self.xl);
+        upper.copy_from_slice(&self.xu);
+    }
+
+    fn initial_point(&self, x0: &mut [f64]) {
+        x0.copy_from_slice(&self.x0);
+    }
+
+    fn blocks(&self) -> Vec<ConstraintBlock> {
+        let mut b = Vec::new();
+        if self.neq > 0 {
+            b.push(ConstraintBlock::zero("equalities", 0, self.neq));
+        }
+        if !self.ineq_lower.is_empty() {
+            b.push(ConstraintBlock::inequality(
+                "inequalities",
+                1,
+                self.ineq_lower.clone(),
+                self.ineq_upper.clone(),
+            ));
+        }
+        for (c, &dim) in self.cones.iter().enumerate() {
+            b.push(ConstraintBlock::cone(format!("cone{c}"), 2 + c as u32, dim));
+        }
+        b
+    }
+
+    fn objective(&self, x: &[f64]) -> f64 {
+        (self.f)(&Self::lift(x, None, None)).re
+    }
+
+    fn gradient(&self, x: &[f64], grad: &mut [f64]) {
+        for (i, gi) in grad.iter_mut().enumerate() {
+            *gi = (self.f)(&Self::lift(x, Some(i), None)).eps1;
+        }
+    }
+
+    fn constraints(&self, x: &[f64], g: &mut [f64]) {
+        let v = (self.g)(&Self::lift(x, None, None));
+        for (o, s) in g.iter_mut().zip(&v) {
+            *o = s.re;
+        }
+    }
+
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        (0..self.m())
+            .flat_map(|r| (0..self.n).map(move |c| (r, c)))
+            .collect()
+    }
+
+    fn jacobian_values(&self, x: &[f64], values: &mut [f64]) {
+        let m = self.m();
+        for c in 0..self.n {
+            let v = (self.g)(&Self::lift(x, Some(c), None));
+            for r in 0..m {
+                values[r * self.n + c] = v[r].eps1;
+            }
+        }
+    }
+
+    fn has_hessian(&self) -> bool {
+        self.exact_hessian
+    }
+
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        (0..self.n)
+            .flat_map(|r| (0..=r).map(move |c| (r, c)))
+            .collect()
+    }
+
+    fn hessian_values(&self, x: &[f64], sigma: f64, lambda: &[f64], values: &mut [f64]) {
+        let mut p = 0;
+        for r in 0..self.n {
+            for c in 0..=r {
+                let xs = Self::lift(x, Some(r), Some(c));
+                let mut l = (self.f)(&xs) * sigma;
+                for (gi, &li) in (self.g)(&xs).iter().zip(lambda) {
+                    l += *gi * li;
+                }
+                values[p] = l.eps1eps2;
+                p += 1;
+            }
+        }
+    }
+}
