@@ -4,3 +4,5 @@
 //! `urdf` reads a URDF description.
 
 pub mod urdf;
+pub mod ik;
+pub mod stability;

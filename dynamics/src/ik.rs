@@ -1,0 +1,371 @@
+//! Inverse kinematics of a leg: analytic for the paper's leg, Newton for any.
+//!
+//! # The paper's leg (Sect. 2.1)
+//!
+//! Six revolute joints from the hip frame `H` to the foot: hip roll (x), hip
+//! yaw (z), hip pitch (y), knee pitch (y), ankle pitch (y), ankle roll (x),
+//! all axes given in `H` at zero joint values ([`LegGeometry`]). Forward
+//! kinematics is
+//!
+//! ```text
+//! X_HF = Rx(q1) T(d1) Rz(q2) T(d2) Ry(q3) T(d3) Ry(q4) T(d4) Ry(q5) T(d5) Rx(q6) X_RF
+//! ```
+//!
+//! with `d1` along x (the roll and yaw axes meet, or the yaw joint sits on the
+//! roll axis) and `d2 .. d5` arbitrary. Following the paper, the three
+//! parallel pitch rotations are first taken as one, `theta = q3 + q4 + q5`:
+//!
+//! * The ankle-roll point `p_R` and the roll link orientation `R_R =
+//!   R0 Ry(theta) Rx(q6)` follow from the target foot pose (`R0 = Rx(q1)
+//!   Rz(q2)`).
+//! * The pitch axis `a = R0 e_y = [-sin q2, cos q1 cos q2, sin q1 cos q2]` is
+//!   normal to the foot's roll axis `u = R_R e_x`, and pitch rotations keep
+//!   y-components, so `a . (p_R - d1) = b` with `b` the sum of the lateral
+//!   (y) components of `d2 .. d5`. Writing `a = alpha e1 + beta e2` in an
+//!   orthonormal basis of the plane normal to `u` (`e1` along the part of
+//!   `w = p_R - d1` normal to `u`): `alpha = b / |w_perp|`, `beta = +-sqrt(1 -
+//!   alpha^2)`. The root is chosen by the lateral side of the foot relative to
+//!   the hip ([`LateralRoot`]): the default keeps the pitch axis on the `+y`
+//!   side of `H` (`a_y > 0`, hip roll and yaw in `(-pi/2, pi/2)`).
+//! * `q2 = asin(-a_x)`, `q1 = atan2(a_z, a_y)`; then `R0^T R_R = Ry(theta)
+//!   Rx(q6)` gives `theta = atan2(-M_20, M_00)` and `q6 = atan2(-M_12, M_11)`.
+//! * The rest is a planar 3-link manipulator in the x-z plane of `R0`: the
+//!   wrist `R0^T w - d2 - Ry(theta) d5` (x-z part) is reached by the links
+//!   `d3`, `d4`; the law of cosines gives the knee up to its sign, chosen by
+//!   the knee direction ([`KneeBend`]); then `q3` from the wrist direction and
+//!   `q5 = theta - q3 - q4`.
+//!
+//! Frames: `H` is the leg's hip frame (its pose in the base link is
+//! [`LegGeometry::base_to_hip`]), `F` the foot frame. Rotations `Ry(q)` act on
+//! `(x, z)` as `(c x + s z, -s x + c z)`.
+//!
+//! # Any leg: damped least squares
+//!
+//! [`newton_ik`] solves `FK(q) = X_target` for any chain of a [`Model`] by
+//! `dq = J^T (J J^T + lambda^2 I)^-1 e`, with the 6-D pose error `e` (linear
+//! position error and the rotation vector of `R_target R(q)^T`, world axes)
+//! and the world-aligned frame Jacobian of the foot restricted to the chain's
+//! joints.
+//!
+//! # Velocity IK
+//!
+//! The paper notes that the joint rates for given hip (or foot) velocities
+//! are a linear problem: `J_leg qdot = V_rel`, solved by LU when the leg has
+//! six joints ([`LegGeometry::velocity_ik`]) and by least squares otherwise
+//! ([`velocity_ik_least_squares`]).
+
+use nalgebra::{
+    DMatrix, DVector, Isometry3, Matrix3, Matrix6, RealField, Rotation3, Translation3,
+    UnitQuaternion, Vector3, Vector6,
+};
+
+/// Direction of the knee bend (paper Sect. 2.1): the sign of the knee angle
+/// measured from the fully extended leg.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KneeBend {
+    /// Relative knee angle >= 0 (about +y of `H`: the shank swings back, a
+    /// human knee).
+    Positive,
+    /// Relative knee angle <= 0.
+    Negative,
+}
+
+/// Which of the two pitch-axis roots to take (paper Sect. 2.1: the lateral
+/// displacement of the foot relative to the hip).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LateralRoot {
+    /// Pitch axis on the `+y` side of `H` (`a_y >= 0`): hip roll and yaw
+    /// within `(-pi/2, pi/2)`, the usual leg.
+    Near,
+    /// The other root (a leg turned about its own long axis).
+    Far,
+}
+
+/// Why an analytic or Newton IK gave no solution.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum IkError {
+    /// The target is out of reach; `by` is how far (m) or the cosine excess.
+    #[error("target out of reach of the leg ({what}, excess {by})")]
+    Unreachable {
+        /// Which sub-problem failed.
+        what: &'static str,
+        /// How much the geometric condition is violated.
+        by: f64,
+    },
+    /// The leg does not have the structure the analytic solution needs.
+    #[error("leg structure not supported by the analytic IK: {0}")]
+    Structure(String),
+    /// The Jacobian is singular (velocity IK).
+    #[error("leg Jacobian is singular")]
+    Singular,
+    /// Newton IK stopped without reaching the tolerance.
+    #[error("Newton IK did not converge: error {error} after {iterations} iterations")]
+    NotConverged {
+        /// Final pose error norm.
+        error: f64,
+        /// Iterations taken.
+        iterations: usize,
+    },
+}
+
+/// Geometry of the paper's 6-DoF leg (hip x-z-y, knee y, ankle y-x), all
+/// vectors in metres in the hip frame `H` at zero joint values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegGeometry<T: RealField + Copy> {
+    /// Pose of the hip frame `H` (origin on the hip roll axis, axes those of
+    /// the leg's joint axes) in the base link frame `B`.
+    pub base_to_hip: Isometry3<T>,
+    /// Hip roll joint to hip yaw joint, along x (m).
+    pub roll_to_yaw: T,
+    /// Hip yaw joint to hip pitch joint (m, `H` axes).
+    pub yaw_to_pitch: Vector3<T>,
+    /// Hip pitch joint to knee joint (m, `H` axes).
+    pub thigh: Vector3<T>,
+    /// Knee joint to ankle pitch joint (m, `H` axes).
+    pub shank: Vector3<T>,
+    /// Ankle pitch joint to ankle roll joint (m, `H` axes).
+    pub ankle: Vector3<T>,
+    /// Pose of the foot frame `F` in the ankle roll joint frame (axes of `H`
+    /// at zero joint values, origin at the roll joint).
+    pub roll_to_foot: Isometry3<T>,
+    /// `+1` or `-1` per joint: the model's joint angle is `sign * q_leg`
+    /// (a URDF axis may point along `-x`, `-y` or `-z`).
+    pub signs: [T; 6],
+}
+
+fn rx<T: RealField + Copy>(q: T) -> Matrix3<T> {
+    let (s, c) = q.sin_cos();
+    let (o, l) = (T::zero(), T::one());
+    Matrix3::new(l, o, o, o, c, -s, o, s, c)
+}
+
+fn ry<T: RealField + Copy>(q: T) -> Matrix3<T> {
+    let (s, c) = q.sin_cos();
+    let (o, l) = (T::zero(), T::one());
+    Matrix3::new(c, o, s, o, l, o, -s, o, c)
+}
+
+fn rz<T: RealField + Copy>(q: T) -> Matrix3<T> {
+    let (s, c) = q.sin_cos();
+    let (o, l) = (T::zero(), T::one());
+    Matrix3::new(c, -s, o, s, c, o, o, o, l)
+}
+
+fn iso<T: RealField + Copy>(r: Matrix3<T>, p: Vector3<T>) -> Isometry3<T> {
+    Isometry3::from_parts(
+        Translation3::from(p),
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r)),
+    )
+}
+
+/// Angle of the x-z vector `(x, z)` in the convention of `Ry`: `Ry(q)`
+/// turns a vector of angle `phi` into one of angle `phi + q`.
+fn xz_angle<T: RealField + Copy>(x: T, z: T) -> T {
+    x.atan2(z)
+}
+
+fn wrap<T: RealField + Copy>(a: T) -> T {
+    // atan2(sin a, cos a) maps into (-pi, pi] and keeps derivatives.
+    let (s, c) = a.sin_cos();
+    s.atan2(c)
+}
+
+impl<T: RealField + Copy> LegGeometry<T> {
+    /// The joint axes of the leg in `H` (unit vectors: x, z, y, y, y, x).
+    pub fn axes() -> [Vector3<T>; 6] {
+        [
+            Vector3::x(),
+            Vector3::z(),
+            Vector3::y(),
+            Vector3::y(),
+            Vector3::y(),
+            Vector3::x(),
+        ]
+    }
+
+    /// Forward kinematics in leg angles: pose `X_BF` of the foot in the base
+    /// link frame, and the six joint origins and axes in `B` (for the
+    /// Jacobian). `q` are leg angles (before [`LegGeometry::signs`]).
+    pub fn fk_leg_frames(&self, q: &[T; 6]) -> (Isometry3<T>, [Vector3<T>; 6], [Vector3<T>; 6]) {
+        let rots = [rx(q[0]), rz(q[1]), ry(q[2]), ry(q[3]), ry(q[4]), rx(q[5])];
+        let offsets = [
+            Vector3::new(self.roll_to_yaw, T::zero(), T::zero()),
+            self.yaw_to_pitch,
+            self.thigh,
+            self.shank,
+            self.ankle,
+        ];
+        let axes = Self::axes();
+        let r_bh = self.base_to_hip.rotation.to_rotation_matrix().into_inner();
+        let mut r = r_bh;
+        let mut p = self.base_to_hip.translation.vector;
+        let mut origins = [Vector3::zeros(); 6];
+        let mut world_axes = [Vector3::zeros(); 6];
+        for i in 0..6 {
+            origins[i] = p;
+            world_axes[i] = r * axes[i];
+            r *= rots[i];
+            if i < 5 {
+                p += r * offsets[i];
+            }
+        }
+        let x_br = iso(r, p);
+        (x_br * self.roll_to_foot, origins, world_axes)
+    }
+
+    /// Pose `X_BF` of the foot frame in the base link frame for model joint
+    /// angles `q` (rad, in the order hip roll, hip yaw, hip pitch, knee,
+    /// ankle pitch, ankle roll; [`LegGeometry::signs`] applied).
+    pub fn fk(&self, q: &[T; 6]) -> Isometry3<T> {
+        self.fk_leg_frames(&self.leg_angles(q)).0
+    }
+
+    fn leg_angles(&self, q: &[T; 6]) -> [T; 6] {
+        core::array::from_fn(|i| q[i] * self.signs[i])
+    }
+
+    /// Geometric Jacobian of the foot frame relative to the base, `B` axes:
+    /// rows 0..3 the linear velocity of the foot origin, rows 3..6 the angular
+    /// velocity, columns the model joint rates `q` (signs applied).
+    pub fn jacobian(&self, q: &[T; 6]) -> Matrix6<T> {
+        let (x_bf, origins, axes) = self.fk_leg_frames(&self.leg_angles(q));
+        let p = x_bf.translation.vector;
+        let mut j = Matrix6::zeros();
+        for i in 0..6 {
+            let a = axes[i] * self.signs[i];
+            let lin = a.cross(&(p - origins[i]));
+            j.fixed_view_mut::<3, 1>(0, i).copy_from(&lin);
+            j.fixed_view_mut::<3, 1>(3, i).copy_from(&a);
+        }
+        j
+    }
+
+    /// Velocity IK: model joint rates (rad/s) giving the foot a velocity
+    /// `v_rel` (m/s, foot origin) and angular velocity `w_rel` (rad/s)
+    /// relative to the base, both in `B` axes. LU of the 6x6 leg Jacobian.
+    pub fn velocity_ik(
+        &self,
+        q: &[T; 6],
+        v_rel: &Vector3<T>,
+        w_rel: &Vector3<T>,
+    ) -> Result<[T; 6], IkError> {
+        let j = self.jacobian(q);
+        let rhs = Vector6::new(v_rel.x, v_rel.y, v_rel.z, w_rel.x, w_rel.y, w_rel.z);
+        let x = j.lu().solve(&rhs).ok_or(IkError::Singular)?;
+        Ok(core::array::from_fn(|i| x[i]))
+    }
+
+    /// Every analytic solution (up to four: two pitch-axis roots times two
+    /// knee signs) for the foot pose `x_bf` (foot frame in the base link
+    /// frame), as model joint angles, each tagged with its branch.
+    pub fn solve_all(&self, x_bf: &Isometry3<T>) -> Vec<(LateralRoot, KneeBend, [T; 6])> {
+        let mut out = Vec::with_capacity(4);
+        for lat in [LateralRoot::Near, LateralRoot::Far] {
+            for knee in [KneeBend::Positive, KneeBend::Negative] {
+                if let Ok(q) = self.solve(x_bf, knee, lat) {
+                    out.push((lat, knee, q));
+                }
+            }
+        }
+        out
+    }
+
+    /// Analytic IK (module docs): model joint angles (rad) placing the foot
+    /// frame at `x_bf` (pose in the base link frame), on the branch given by
+    /// the knee direction and the lateral root.
+    pub fn solve(
+        &self,
+        x_bf: &Isometry3<T>,
+        knee: KneeBend,
+        lateral: LateralRoot,
+    ) -> Result<[T; 6], IkError> {
+        let zero = T::zero();
+        let one = T::one();
+        // Roll-link pose in H.
+        let x_hr = self.base_to_hip.inverse() * x_bf * self.roll_to_foot.inverse();
+        let r_r = x_hr.rotation.to_rotation_matrix().into_inner();
+        let p_r = x_hr.translation.vector;
+        let w = p_r - Vector3::new(self.roll_to_yaw, zero, zero);
+        let u = r_r.column(0).into_owned();
+        let b = self.yaw_to_pitch.y + self.thigh.y + self.shank.y + self.ankle.y;
+
+        // Pitch axis a: unit, a.u = 0, a.w = b.
+        let w_perp = w - u * u.dot(&w);
+        let wn = w_perp.norm();
+        if wn <= b.abs() || wn <= nalgebra::convert(1e-12) {
+            return Err(IkError::Unreachable {
+                what: "lateral offset exceeds the hip-ankle distance",
+                by: to_f64(b.abs() - wn),
+            });
+        }
+        let e1 = w_perp / wn;
+        let e2 = u.cross(&e1);
+        let alpha = b / wn;
+        let beta_abs = (one - alpha * alpha).sqrt();
+        let a_plus = e1 * alpha + e2 * beta_abs;
+        let a_minus = e1 * alpha - e2 * beta_abs;
+        let (near, far) = if a_plus.y >= a_minus.y {
+            (a_plus, a_minus)
+        } else {
+            (a_minus, a_plus)
+        };
+        let a = match lateral {
+            LateralRoot::Near => near,
+            LateralRoot::Far => far,
+        };
+        let q2 = (-a.x).max(-one).min(one).asin();
+        let q1 = a.z.atan2(a.y);
+        let r0 = rx(q1) * rz(q2);
+        let m = r0.transpose() * r_r;
+        let theta = (-m[(2, 0)]).atan2(m[(0, 0)]);
+        let q6 = (-m[(1, 2)]).atan2(m[(1, 1)]);
+
+        // Planar 3-link problem in the x-z plane of R0.
+        let t = r0.transpose() * w - self.yaw_to_pitch - ry(theta) * self.ankle;
+        let (wx, wz) = (t.x, t.z);
+        let (l3, l4) = (
+            Vector3::new(self.thigh.x, zero, self.thigh.z),
+            Vector3::new(self.shank.x, zero, self.shank.z),
+        );
+        let (n3, n4) = (l3.norm(), l4.norm());
+        let d2 = wx * wx + wz * wz;
+        let cos_rel = (d2 - n3 * n3 - n4 * n4) / (nalgebra::convert::<f64, T>(2.0) * n3 * n4);
+        if cos_rel > one || cos_rel < -one {
+            return Err(IkError::Unreachable {
+                what: "ankle out of reach of thigh and shank",
+                by: to_f64(cos_rel.abs() - one),
+            });
+        }
+        let rel = match knee {
+            KneeBend::Positive => cos_rel.acos(),
+            KneeBend::Negative => -cos_rel.acos(),
+        };
+        let phi3 = xz_angle(l3.x, l3.z);
+        let phi4 = xz_angle(l4.x, l4.z);
+        let q4 = wrap(rel + phi3 - phi4);
+        let reach = l3 + ry(q4) * l4;
+        let q3 = wrap(xz_angle(wx, wz) - xz_angle(reach.x, reach.z));
+        let q5 = wrap(theta - q3 - q4);
+        let leg = [q1, q2, q3, q4, q5, q6];
+        Ok(core::array::from_fn(|i| leg[i] * self.signs[i]))
+    }
+}
+
+/// Velocity IK for any chain: the least-squares (minimum-norm when
+/// underdetermined) `qdot` with `J qdot = v` by SVD, `J` (`m x n`, any
+/// frames, rows as `v`) and `v` (`m`). Singular values below `tol` times
+/// the largest are dropped.
+pub fn velocity_ik_least_squares(
+    j: &DMatrix<f64>,
+    v: &DVector<f64>,
+    tol: f64,
+) -> Result<DVector<f64>, IkError> {
+    let svd = j.clone().svd(true, true);
+    let smax = svd.singular_values.max();
+    svd.solve(v, tol * smax).map_err(|_| IkError::Singular)
+}
+
+fn to_f64<T: RealField + Copy>(x: T) -> f64 {
+    // Error figures only; a dual scalar reports its real part.
+    nalgebra::try_convert::<T, f64>(x).unwrap_or(f64::NAN)
+}

@@ -1,0 +1,195 @@
+//! Leg inverse kinematics: the analytic solution of the paper's leg against
+//! its own forward kinematics, at f64 and at dual scalars, and velocity IK.
+
+use humanoid_dynamics::ik::{KneeBend, LateralRoot, LegGeometry};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use num_dual::Dual64;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A leg like the paper's prototype (80 cm tall robot): offsets in metres,
+/// with small lateral and fore-aft offsets so that no term vanishes.
+fn paper_like_leg(rng: &mut ChaCha8Rng) -> LegGeometry<f64> {
+    let mut j = |s: f64| rng.random_range(-s..s);
+    LegGeometry {
+        base_to_hip: Isometry3::from_parts(
+            Translation3::new(j(0.02), 0.06 + j(0.01), -0.08 + j(0.01)),
+            UnitQuaternion::from_euler_angles(j(0.1), j(0.1), j(0.1)),
+        ),
+        roll_to_yaw: j(0.02),
+        yaw_to_pitch: Vector3::new(j(0.01), j(0.01), -0.03 + j(0.01)),
+        thigh: Vector3::new(j(0.02), j(0.01), -0.18 + j(0.02)),
+        shank: Vector3::new(j(0.02), j(0.01), -0.17 + j(0.02)),
+        ankle: Vector3::new(j(0.01), j(0.005), -0.03 + j(0.01)),
+        roll_to_foot: Isometry3::from_parts(
+            Translation3::new(0.02 + j(0.01), j(0.01), -0.04 + j(0.01)),
+            UnitQuaternion::from_euler_angles(j(0.2), j(0.2), j(0.2)),
+        ),
+        signs: [1.0, -1.0, 1.0, 1.0, -1.0, 1.0],
+    }
+}
+
+fn random_q(rng: &mut ChaCha8Rng) -> [f64; 6] {
+    [
+        rng.random_range(-0.5..0.5),
+        rng.random_range(-0.6..0.6),
+        rng.random_range(-1.0..0.8),
+        rng.random_range(0.05..1.8),
+        rng.random_range(-0.9..0.9),
+        rng.random_range(-0.5..0.5),
+    ]
+}
+
+fn pose_error(a: &Isometry3<f64>, b: &Isometry3<f64>) -> f64 {
+    let dp = (a.translation.vector - b.translation.vector).norm();
+    let dr = (a.rotation.inverse() * b.rotation).angle();
+    dp.max(dr)
+}
+
+fn knee_of(leg: &LegGeometry<f64>, q: &[f64; 6]) -> KneeBend {
+    // Relative knee angle from the extended leg, in leg angles.
+    let phi = |v: Vector3<f64>| v.x.atan2(v.z);
+    let rel = q[3] * leg.signs[3] + phi(leg.shank) - phi(leg.thigh);
+    if rel.sin() >= 0.0 {
+        KneeBend::Positive
+    } else {
+        KneeBend::Negative
+    }
+}
+
+/// IK(FK(q)) = q on the branch of q, for 200 random legs and postures; the
+/// other branches still reach the pose.
+#[test]
+fn analytic_ik_inverts_fk_on_random_legs() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2003);
+    let mut max_q_err: f64 = 0.0;
+    let mut max_pose_err: f64 = 0.0;
+    let mut branches = 0;
+    for _ in 0..200 {
+        let leg = paper_like_leg(&mut rng);
+        let q = random_q(&mut rng);
+        let target = leg.fk(&q);
+        let sol = leg
+            .solve(&target, knee_of(&leg, &q), LateralRoot::Near)
+            .expect("reachable by construction");
+        for i in 0..6 {
+            let d = (sol[i] - q[i]).sin().abs();
+            max_q_err = max_q_err.max(d);
+        }
+        for (_, _, qs) in leg.solve_all(&target) {
+            branches += 1;
+            max_pose_err = max_pose_err.max(pose_error(&leg.fk(&qs), &target));
+        }
+    }
+    println!(
+        "max joint error {max_q_err:e}, max pose error {max_pose_err:e}, {branches} branch solutions"
+    );
+    assert!(max_q_err < 1e-9, "joint error {max_q_err}");
+    assert!(max_pose_err < 1e-9, "pose error {max_pose_err}");
+    assert!(
+        branches >= 400,
+        "expected at least both knee branches each time"
+    );
+}
+
+/// A target beyond the stretched leg is reported, not answered.
+#[test]
+fn analytic_ik_reports_unreachable() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let leg = paper_like_leg(&mut rng);
+    let far = Isometry3::translation(0.0, 0.06, -1.0);
+    let r = leg.solve(&far, KneeBend::Positive, LateralRoot::Near);
+    assert!(matches!(
+        r,
+        Err(humanoid_dynamics::ik::IkError::Unreachable { .. })
+    ));
+}
+
+/// The derivatives of the analytic IK through dual numbers are the inverse
+/// of the leg Jacobian: d q / d(target) J = I, checked by seeding each joint
+/// of FK in turn, and against central differences of IK at f64.
+#[test]
+fn analytic_ik_derivatives_match_fd() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let leg = paper_like_leg(&mut rng);
+    let leg_d: LegGeometry<Dual64> = LegGeometry {
+        base_to_hip: leg.base_to_hip.cast(),
+        roll_to_yaw: Dual64::from(leg.roll_to_yaw),
+        yaw_to_pitch: leg.yaw_to_pitch.map(Dual64::from),
+        thigh: leg.thigh.map(Dual64::from),
+        shank: leg.shank.map(Dual64::from),
+        ankle: leg.ankle.map(Dual64::from),
+        roll_to_foot: leg.roll_to_foot.cast(),
+        signs: leg.signs.map(Dual64::from),
+    };
+    let q = random_q(&mut rng);
+    let knee = knee_of(&leg, &q);
+    let mut max_err: f64 = 0.0;
+    for k in 0..6 {
+        // IK(FK(q + eps e_k)) has derivative e_k.
+        let qd: [Dual64; 6] =
+            core::array::from_fn(|i| Dual64::new(q[i], if i == k { 1.0 } else { 0.0 }));
+        let target = leg_d.fk(&qd);
+        let sol = leg_d
+            .solve(&target, knee, LateralRoot::Near)
+            .expect("reachable");
+        for (i, s) in sol.iter().enumerate() {
+            let expect = if i == k { 1.0 } else { 0.0 };
+            max_err = max_err.max((s.eps - expect).abs());
+            assert!((s.re - q[i]).sin().abs() < 1e-9);
+        }
+    }
+    println!("max |dIK/dq o dFK/dq - I| = {max_err:e}");
+    assert!(max_err < 1e-8, "{max_err}");
+
+    // Central differences of IK with respect to the target's x position.
+    let h = 1e-6;
+    let target = leg.fk(&q);
+    let shift = |dx: f64| Isometry3::translation(dx, 0.0, 0.0) * target;
+    let plus = leg
+        .solve(&shift(h), knee, LateralRoot::Near)
+        .expect("reachable");
+    let minus = leg
+        .solve(&shift(-h), knee, LateralRoot::Near)
+        .expect("reachable");
+    let t_d = Isometry3::from_parts(
+        Translation3::from(
+            target.translation.vector.map(Dual64::from)
+                + Vector3::new(Dual64::new(0.0, 1.0), Dual64::from(0.0), Dual64::from(0.0)),
+        ),
+        target.rotation.cast(),
+    );
+    let sol_d = leg_d
+        .solve(&t_d, knee, LateralRoot::Near)
+        .expect("reachable");
+    let mut max_fd: f64 = 0.0;
+    for i in 0..6 {
+        let fd = (plus[i] - minus[i]) / (2.0 * h);
+        max_fd = max_fd.max((fd - sol_d[i].eps).abs());
+    }
+    println!("max |dIK/dx (AD) - FD| = {max_fd:e}");
+    assert!(max_fd < 1e-6, "{max_fd}");
+}
+
+/// Velocity IK: the joint rates it returns reproduce the requested foot
+/// twist through central differences of FK.
+#[test]
+fn analytic_leg_velocity_ik_matches_fk_rates() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let leg = paper_like_leg(&mut rng);
+    let q = random_q(&mut rng);
+    let v = Vector3::new(0.1, -0.05, 0.2);
+    let w = Vector3::new(-0.3, 0.2, 0.1);
+    let qd = leg.velocity_ik(&q, &v, &w).expect("regular posture");
+    let h = 1e-6;
+    let step = |s: f64| -> Isometry3<f64> {
+        let qs: [f64; 6] = core::array::from_fn(|i| q[i] + s * qd[i]);
+        leg.fk(&qs)
+    };
+    let (p, m) = (step(h), step(-h));
+    let v_fd = (p.translation.vector - m.translation.vector) / (2.0 * h);
+    let w_fd = (p.rotation * m.rotation.inverse()).scaled_axis() / (2.0 * h);
+    let err = (v_fd - v).norm().max((w_fd - w).norm());
+    println!("velocity IK twist error {err:e}");
+    assert!(err < 1e-7, "{err}");
+}
