@@ -87,8 +87,10 @@ static SOLVE_LOCK: Mutex<()> = Mutex::new(());
 /// `max_iterations` (`max_iter`), `time_limit` (wall clock, checked once per
 /// iteration), `hessian` (exact when the problem has one and the mode is not
 /// `QuasiNewton`, else limited-memory BFGS) and `log` (one line per
-/// iteration; IPOPT's own output is always off). IPOPT's other options keep
-/// their defaults; in particular it relaxes every side by
+/// iteration; IPOPT's own output is always off). `expect_infeasible_problem`
+/// is on, so that IPOPT enters its restoration phase (and can report
+/// infeasibility) when the multipliers blow up instead of looping. IPOPT's
+/// other options keep their defaults; in particular it relaxes every side by
 /// `bound_relax_factor = 1e-8` relative (variable bounds are honoured again
 /// at the end, constraint sides may be violated by that much).
 ///
@@ -160,6 +162,7 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
     let mut ok = true;
     ok &= problem.int("print_level", 0);
     ok &= problem.str("sb", "yes");
+    ok &= problem.str("expect_infeasible_problem", "yes");
     ok &= problem.num("tol", options.tolerance);
     ok &= problem.num("acceptable_tol", options.acceptable_tolerance);
     ok &= problem.num("constr_viol_tol", options.constraint_tolerance);

@@ -1,0 +1,166 @@
+//! The shared test problems (`tests/common`: 69 Hock-Schittkowski problems,
+//! second-order-cone problems, infeasible problems, a redundant equality)
+//! through the IPOPT backend, with the same check as the SQP suite: success
+//! status and objective within 1e-6 relative of the published optimum
+//! (`TestProblem::objective_matches`), from the standard starting points.
+//!
+//! IPOPT is Debian's 3.11.9 with its default options (MUMPS, adaptive
+//! barrier off, gradient-based scaling) except `expect_infeasible_problem`.
+#![cfg(feature = "ipopt")]
+
+mod common;
+
+use common::TestProblem;
+use humanoid_nlp::{HessianMode, Options, Solution, SolveStatus, ipopt};
+
+/// Hock-Schittkowski problems that IPOPT with the exact Hessian does not
+/// solve to the published optimum from the standard start, and why.
+const EXACT_MISSES: &[(&str, &str)] = &[
+    (
+        "hs002",
+        "converges to the other local minimum on the bound x2 = 1.5 (x1 ≈ -1.22, f = 4.9412)",
+    ),
+    (
+        "hs013",
+        "no constraint qualification holds at the optimum (a cusp); stops at f = 0.99458",
+    ),
+    (
+        "hs020",
+        "converges to the local minimum at the bound x1 = -0.5, x2 = √3/2 (f = 40.1987)",
+    ),
+    (
+        "hs044",
+        "nonconvex QP: converges to the vertex with f = -13 (published global -15)",
+    ),
+];
+
+/// The same for IPOPT's limited-memory BFGS Hessian.
+const LBFGS_MISSES: &[(&str, &str)] = &[
+    (
+        "hs013",
+        "no constraint qualification holds at the optimum (a cusp); stops at f = 0.99458",
+    ),
+    (
+        "hs020",
+        "converges to the local minimum at the bound x1 = -0.5, x2 = √3/2 (f = 40.1987)",
+    ),
+];
+
+fn run(p: &TestProblem, hessian: HessianMode) -> Solution {
+    ipopt::solve(
+        p,
+        &Options {
+            hessian,
+            ..Options::default()
+        },
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", p.name))
+}
+
+fn solved(p: &TestProblem, s: &Solution) -> bool {
+    s.status.is_success() && p.objective_matches(s.objective, 1e-6)
+}
+
+/// Runs the Hock-Schittkowski list in one Hessian mode, prints a table, and
+/// checks that exactly the `known` problems miss (so that both a regression
+/// and an improvement show up here).
+fn hock_schittkowski(hessian: HessianMode, known: &[(&str, &str)]) {
+    let problems = common::hs::all();
+    let mut misses = Vec::new();
+    for p in &problems {
+        let s = run(p, hessian);
+        let ok = solved(p, &s);
+        println!(
+            "{:8} {:?} {:>12} {:>4} it  f = {:>18.10e}  f* = {:>18.10e}  {}",
+            p.name,
+            hessian,
+            s.status.to_string(),
+            s.iterations,
+            s.objective,
+            p.f_star,
+            if ok { "ok" } else { "MISS" }
+        );
+        if !ok {
+            misses.push(p.name);
+        }
+    }
+    let solved = problems.len() - misses.len();
+    println!(
+        "IPOPT {hessian:?}: {solved}/{} Hock-Schittkowski problems solved to 1e-6 ({:.1} %)",
+        problems.len(),
+        100.0 * solved as f64 / problems.len() as f64
+    );
+    let known: Vec<&str> = known.iter().map(|&(name, _)| name).collect();
+    assert_eq!(misses, known, "misses differ from the documented list");
+    assert!(problems.len() >= 69);
+}
+
+#[test]
+fn hock_schittkowski_exact_hessian() {
+    hock_schittkowski(HessianMode::Auto, EXACT_MISSES);
+}
+
+#[test]
+fn hock_schittkowski_limited_memory() {
+    hock_schittkowski(HessianMode::QuasiNewton, LBFGS_MISSES);
+}
+
+#[test]
+fn second_order_cones_as_smooth_inequalities() {
+    for p in common::extra::cones() {
+        for hessian in [HessianMode::Auto, HessianMode::QuasiNewton] {
+            let s = run(&p, hessian);
+            assert!(
+                solved(&p, &s),
+                "{} {hessian:?}: {} f = {} (f* = {})",
+                p.name,
+                s.status,
+                s.objective,
+                p.f_star
+            );
+            let worst = s
+                .block_violations
+                .iter()
+                .map(|b| b.max_violation)
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-7, "{}: violation {worst}", p.name);
+            assert!(s.kkt.dual < 1e-6, "{}: {:?}", p.name, s.kkt);
+            if let Some(x) = &p.x_star {
+                for (a, b) in s.x.iter().zip(x) {
+                    assert!(
+                        (a - b).abs() < 1e-5 * (1.0 + b.abs()),
+                        "{}: {:?}",
+                        p.name,
+                        s.x
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn infeasible_problems_are_reported() {
+    for p in common::extra::infeasible() {
+        for hessian in [HessianMode::Auto, HessianMode::QuasiNewton] {
+            let s = run(&p, hessian);
+            assert_eq!(s.status, SolveStatus::Infeasible, "{} {hessian:?}", p.name);
+            assert!(s.kkt.primal > 0.1, "{}: {:?}", p.name, s.kkt);
+        }
+    }
+}
+
+/// With the exact Hessian IPOPT handles the rank-deficient Jacobian. (With
+/// L-BFGS, IPOPT 3.11 declares success at x with f ≈ 10, its equality
+/// multipliers near ±1e19 swamping its scaled dual test; the returned
+/// `kkt.dual` shows it. Not asserted here.)
+#[test]
+fn redundant_equality() {
+    let p = common::extra::redundant();
+    let s = run(&p, HessianMode::Auto);
+    assert!(solved(&p, &s), "{} f = {}", s.status, s.objective);
+    for v in &s.x {
+        assert!((v - 1.0).abs() < 1e-6, "{:?}", s.x);
+    }
+    assert!(s.kkt.dual < 1e-6 && s.kkt.primal < 1e-8, "{:?}", s.kkt);
+}
