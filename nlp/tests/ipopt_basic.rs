@@ -456,3 +456,78 @@ fn panic_in_callback_is_resumed_after_ipopt_returns() {
     // The solver is usable again afterwards.
     check_hs071(true, HessianMode::Auto);
 }
+
+/// min (x₀ − 1)² + (x₁ − 2)² + x₂² with x₁ fixed at 0 by its bounds, a row
+/// with no sides (x₀ + x₁ free, left out for IPOPT), an inequality row with
+/// equal sides x₀ − x₂ = 0.5, and x₂ ≤ 10. Solution x = (0.75, 0, 0.25),
+/// f = 4.125; multipliers: z₁ = −∂f/∂x₁ = 4, λ(free row) = 0,
+/// λ(x₀ − x₂) = −2(x₀ − 1) = 0.5.
+struct FixedAndFree;
+
+impl Nlp for FixedAndFree {
+    fn num_variables(&self) -> usize {
+        3
+    }
+    fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.copy_from_slice(&[f64::NEG_INFINITY, 0.0, f64::NEG_INFINITY]);
+        upper.copy_from_slice(&[f64::INFINITY, 0.0, 10.0]);
+    }
+    fn initial_point(&self, x0: &mut [f64]) {
+        x0.copy_from_slice(&[3.0, 0.0, -1.0]);
+    }
+    fn blocks(&self) -> Vec<ConstraintBlock> {
+        vec![ConstraintBlock::inequality(
+            "rows",
+            9,
+            vec![f64::NEG_INFINITY, 0.5],
+            vec![f64::INFINITY, 0.5],
+        )]
+    }
+    fn objective(&self, x: &[f64]) -> f64 {
+        (x[0] - 1.0).powi(2) + (x[1] - 2.0).powi(2) + x[2] * x[2]
+    }
+    fn gradient(&self, x: &[f64], g: &mut [f64]) {
+        g.copy_from_slice(&[2.0 * (x[0] - 1.0), 2.0 * (x[1] - 2.0), 2.0 * x[2]]);
+    }
+    fn constraints(&self, x: &[f64], g: &mut [f64]) {
+        g.copy_from_slice(&[x[0] + x[1], x[0] - x[2]]);
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        vec![(0, 0), (0, 1), (1, 0), (1, 2)]
+    }
+    fn jacobian_values(&self, _x: &[f64], v: &mut [f64]) {
+        v.copy_from_slice(&[1.0, 1.0, 1.0, -1.0]);
+    }
+    fn has_hessian(&self) -> bool {
+        true
+    }
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        vec![(0, 0), (1, 1), (2, 2)]
+    }
+    fn hessian_values(&self, _x: &[f64], sigma: f64, _l: &[f64], v: &mut [f64]) {
+        v.fill(2.0 * sigma);
+    }
+}
+
+#[test]
+fn fixed_variable_and_free_row() {
+    let sol = ipopt::solve(&FixedAndFree, &Options::default()).expect("consistent");
+    assert_eq!(sol.status, SolveStatus::Optimal);
+    assert!(close(sol.objective, 4.125, 1e-8), "f = {}", sol.objective);
+    for (a, b) in sol.x.iter().zip([0.75, 0.0, 0.25]) {
+        assert!(close(*a, b, 1e-7), "x = {:?}", sol.x);
+    }
+    assert_eq!(sol.constraint_multipliers[0], 0.0);
+    assert!(
+        close(sol.constraint_multipliers[1], 0.5, 1e-7),
+        "{:?}",
+        sol.constraint_multipliers
+    );
+    assert!(
+        close(sol.bound_multipliers[1], 4.0, 1e-7),
+        "{:?}",
+        sol.bound_multipliers
+    );
+    assert!(sol.bound_multipliers[0].abs() < 1e-8 && sol.bound_multipliers[2].abs() < 1e-8);
+    assert!(sol.kkt.dual < 1e-8, "{:?}", sol.kkt);
+}
