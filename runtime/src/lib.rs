@@ -1,12 +1,20 @@
 //! `humanoid-runtime`: what runs on the robot.
 //!
 //! * [`program`]: the versioned, checksummed, model-bound [`Program`] that
-//!   the compiler emits.
+//!   the compiler emits;
+//! * [`hardware`]: the [`hardware::Hardware`] and [`hardware::Clock`] traits;
+//! * [`walker`]: the real-time [`walker::Walker`] (configure / activate /
+//!   update / deactivate, Jacobi and teach-in compensation, faults);
+//! * [`testing`]: test doubles (scripted hardware, manual clock, synthetic
+//!   programs).
 //!
 //! This crate never links the parser or the solver: a robot runs a program,
 //! not a compiler.
 
+pub mod hardware;
 pub mod program;
 pub mod testing;
+pub mod walker;
 
 pub use program::{Program, ProgramError};
+pub use walker::{Mode, Walker};

@@ -2,10 +2,12 @@
 //! scripted hardware (see [`crate::hardware`]), for tests of code that uses
 //! the runtime and for the crate's own tests.
 
+use crate::hardware::{Clock, Hardware, Imu, JointSample};
 use crate::program::{
     Compensation, HalfStride, HermiteSpline, JointLimits, JointProgram, Knot, MotorData, PdGains,
     Phase, Program, Sha256Digest, model_hash,
 };
+use crate::walker::TaskKinematics;
 
 /// Motor data of the paper's robot class: 20 W, 42 V motors, 4 A H-bridge.
 /// R = 10 ohm, K = 0.05 Nm/A, G = 100.
@@ -129,5 +131,163 @@ pub fn half_stride() -> HalfStride {
     HalfStride {
         program,
         half_period: h,
+    }
+}
+
+/// A clock the test sets by hand.
+#[derive(Debug, Default)]
+pub struct ManualClock {
+    t: std::cell::Cell<f64>,
+}
+
+impl ManualClock {
+    /// A clock at time `t` (s).
+    pub fn at(t: f64) -> Self {
+        Self {
+            t: std::cell::Cell::new(t),
+        }
+    }
+
+    /// Moves the clock to `t` (s); a clock never goes back, so earlier
+    /// times are ignored.
+    pub fn set(&self, t: f64) {
+        if t > self.t.get() {
+            self.t.set(t);
+        }
+    }
+}
+
+impl Clock for ManualClock {
+    fn now(&self) -> f64 {
+        self.t.get()
+    }
+}
+
+/// A scripted hardware: each joint follows its setpoint as a first-order
+/// lag (`q += alpha (q_d - q)` per [`Self::step`]), the current is
+/// proportional to the tracking error, and faults can be injected per
+/// joint. Sample stamps are the time given to [`Self::step`].
+#[derive(Clone, Debug)]
+pub struct ScriptedHardware {
+    /// Joint names.
+    pub names: Vec<String>,
+    /// Joint positions (rad).
+    pub q: Vec<f64>,
+    /// Last setpoints received (rad).
+    pub setpoints: Vec<f64>,
+    /// Number of `write_positions` calls.
+    pub writes: usize,
+    /// Lag factor per step, in (0, 1].
+    pub alpha: f64,
+    /// Current per rad of tracking error (A/rad).
+    pub amps_per_rad: f64,
+    /// Time of the latest sample (s).
+    pub now: f64,
+    /// Injected: joint whose position reads NaN.
+    pub nan_joint: Option<usize>,
+    /// Injected: joint whose stamp is frozen at this time.
+    pub stale_joint: Option<(usize, f64)>,
+    /// Injected: offset added to one joint's reading (rad).
+    pub jump: Option<(usize, f64)>,
+    /// Injected: joint whose current reads this value (A).
+    pub forced_current: Option<(usize, f64)>,
+    /// Injected: joint that drifts away from its setpoint by this much (rad)
+    /// per [`Self::step`].
+    pub drift: Option<(usize, f64)>,
+    drifted: f64,
+}
+
+impl ScriptedHardware {
+    /// Joints `names` at positions `q0`.
+    pub fn new(names: &[&str], q0: &[f64]) -> Self {
+        Self {
+            names: names.iter().map(|s| s.to_string()).collect(),
+            q: q0.to_vec(),
+            setpoints: q0.to_vec(),
+            writes: 0,
+            alpha: 1.0,
+            amps_per_rad: 5.0,
+            now: 0.0,
+            nan_joint: None,
+            stale_joint: None,
+            jump: None,
+            forced_current: None,
+            drift: None,
+            drifted: 0.0,
+        }
+    }
+
+    /// Advances to time `t`: every joint moves toward its setpoint.
+    pub fn step(&mut self, t: f64) {
+        self.now = t;
+        for (q, s) in self.q.iter_mut().zip(&self.setpoints) {
+            *q += self.alpha * (s - *q);
+        }
+        if let Some((j, d)) = self.drift {
+            self.drifted += d;
+            self.q[j] = self.setpoints[j] + self.drifted;
+        }
+    }
+}
+
+impl Hardware for ScriptedHardware {
+    fn joint_names(&self) -> Vec<String> {
+        self.names.clone()
+    }
+
+    fn read_joints(&mut self, out: &mut [JointSample]) {
+        for (i, o) in out.iter_mut().enumerate() {
+            let q = self.q[i] + self.jump.filter(|j| j.0 == i).map_or(0.0, |j| j.1);
+            let current = self
+                .forced_current
+                .filter(|c| c.0 == i)
+                .map_or(self.amps_per_rad * (self.setpoints[i] - self.q[i]), |c| c.1);
+            *o = JointSample {
+                q: if self.nan_joint == Some(i) {
+                    f64::NAN
+                } else {
+                    q
+                },
+                dq: 0.0,
+                current,
+                pwm: current / 4.0,
+                stamp: self
+                    .stale_joint
+                    .filter(|s| s.0 == i)
+                    .map_or(self.now, |s| s.1),
+            };
+        }
+    }
+
+    fn read_imu(&mut self) -> Option<Imu> {
+        None
+    }
+
+    fn write_positions(&mut self, q_d: &[f64]) {
+        self.setpoints.copy_from_slice(q_d);
+        self.writes += 1;
+    }
+
+    fn write_torques(&mut self, _tau: &[f64]) -> bool {
+        false
+    }
+}
+
+/// Task kinematics with a constant Jacobian per task (3 x n, row-major),
+/// for testing the compensation law against known linear maps.
+#[derive(Clone, Debug)]
+pub struct ConstantJacobian {
+    /// One 3 x n row-major Jacobian per task.
+    pub jacobians: Vec<Vec<f64>>,
+}
+
+impl TaskKinematics for ConstantJacobian {
+    fn set_configuration(&mut self, _q: &[f64]) {}
+
+    fn point_jacobian(&mut self, task: usize, out: &mut [f64]) {
+        match self.jacobians.get(task) {
+            Some(j) if j.len() == out.len() => out.copy_from_slice(j),
+            _ => out.fill(0.0),
+        }
     }
 }

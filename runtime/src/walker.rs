@@ -1,0 +1,559 @@
+//! The real-time walker: executes a [`Program`] on a [`Hardware`].
+//!
+//! Lifecycle (as ros2_control's): [`Walker::configure`] allocates everything
+//! and matches the program's joints against the hardware's;
+//! [`Walker::activate`] starts a slow ramp from the measured posture to the
+//! program's start posture; [`Walker::update`] runs once per control tick
+//! (the paper: 250 Hz); [`Walker::deactivate`] holds the last setpoints and
+//! stops.
+//!
+//! Per tick, with stride time `tau = (t - t_0) mod T`:
+//!
+//! 1. `q_t(tau)` from the joint splines;
+//! 2. Jacobi compensation (paper Sect. 5): for each task with point `p_c`
+//!    (selected directions, root frame, m_c of them) and joints `a`,
+//!    `J = d p_c / d q_a` at the measured posture (eq. 7) and
+//!    `J# = J^T (J J^T)^-1` (eq. 8). The correction velocity is
+//!    `dq_c = J# K e` with `e = Delta p_c(tau) - J Delta q_a`: the paper's
+//!    `dp_c = K Delta p_c` with `Delta p_c` read as the remaining error of
+//!    the task coordinates, estimated to first order by `J Delta q`. It is
+//!    integrated (explicit Euler at the nominal period) into `Delta q`, so
+//!    that `J Delta q -> Delta p_c(tau)` with time constant `K^-1`.
+//!    `Delta p_c(tau)` is the heuristic trajectory (Sect. 6.2) plus the
+//!    teach-in keyframes (Sect. 6.3), both linearly interpolated;
+//! 3. per-joint teach-in offsets `Delta q_teach(tau)`, linearly interpolated;
+//! 4. `q_d = q_t + Delta q + Delta q_teach`, clamped to the position limits
+//!    and rate-limited to `dq_max` per tick;
+//! 5. setpoints written to the hardware.
+//!
+//! Faults — a non-finite or stale sample, an encoder jump, a late tick, a
+//! tracking error beyond its bound, a current held at its limit — switch to
+//! safe hold: the last setpoints written before the fault are repeated on
+//! every later tick. Every event is logged with its time in a preallocated
+//! [`EventLog`].
+//!
+//! `update` is real-time safe: it allocates nothing, locks nothing and does
+//! no IO (tested with a counting global allocator in
+//! `tests/no_alloc.rs`).
+
+pub mod events;
+
+pub use events::{Event, EventKind, EventLog};
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::hardware::{Hardware, JointSample};
+use crate::program::{CartesianKeyframe, JointKeyframe, Program, spline::lerp_keyframes};
+
+/// Fault bounds and activation ramp.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SafetyConfig {
+    /// A sample older than this is stale (s).
+    pub stale_timeout: f64,
+    /// Largest credible encoder change in one tick (rad).
+    pub encoder_jump: f64,
+    /// A tick later than `late_factor` nominal periods is a fault.
+    pub late_factor: f64,
+    /// Largest tolerated |setpoint - measured| (rad).
+    pub tracking_error: f64,
+    /// |current| at or above this fraction of the limit counts as saturated.
+    pub saturation_fraction: f64,
+    /// Consecutive saturated ticks that make a fault.
+    pub saturation_ticks: u32,
+    /// Joint speed of the activation ramp (rad/s).
+    pub ramp_speed: f64,
+    /// Shortest activation ramp (s).
+    pub min_ramp_time: f64,
+    /// Bound on each joint's Jacobi offset |Delta q| (rad).
+    pub max_compensation: f64,
+    /// Capacity of the event log.
+    pub log_capacity: usize,
+}
+
+impl Default for SafetyConfig {
+    fn default() -> Self {
+        Self {
+            stale_timeout: 0.02,
+            encoder_jump: 0.2,
+            late_factor: 3.0,
+            tracking_error: 0.3,
+            saturation_fraction: 0.99,
+            saturation_ticks: 50,
+            ramp_speed: 0.25,
+            min_ramp_time: 1.0,
+            max_compensation: 0.3,
+            log_capacity: 1024,
+        }
+    }
+}
+
+/// The kinematics of Jacobi tasks: point Jacobians at the measured posture.
+///
+/// The walker's tasks are indexed as in `program.compensation.tasks`.
+/// Implementations must be real-time safe (work in preallocated data).
+pub trait TaskKinematics {
+    /// Sets the measured joint positions `q` (rad, program joint order,
+    /// length = number of program joints) for the following Jacobians.
+    fn set_configuration(&mut self, q: &[f64]);
+
+    /// Writes the 3 x n Jacobian (row-major, rows x y z of the root frame,
+    /// columns the task's joints in `task.joints` order) of task `task`'s
+    /// point with respect to those joints, root held fixed, into `out`
+    /// (length 3 n).
+    fn point_jacobian(&mut self, task: usize, out: &mut [f64]);
+}
+
+/// Kinematics for programs without Jacobi tasks: every Jacobian is zero
+/// (a task would then be singular and skipped).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoKinematics;
+
+impl TaskKinematics for NoKinematics {
+    fn set_configuration(&mut self, _q: &[f64]) {}
+    fn point_jacobian(&mut self, _task: usize, out: &mut [f64]) {
+        out.fill(0.0);
+    }
+}
+
+/// Why configuration failed.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum WalkerError {
+    /// The program names a joint the hardware does not have.
+    #[error("program joint {0} is not among the hardware's joints")]
+    UnknownJoint(String),
+    /// The program is inconsistent.
+    #[error("invalid program: {0}")]
+    Invalid(String),
+}
+
+/// The walker's state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Mode {
+    /// Configured, not active: `update` does nothing.
+    Inactive,
+    /// Ramping from the activation posture to the program's start.
+    Activating {
+        /// Activation time (s).
+        t0: f64,
+        /// Ramp duration (s).
+        duration: f64,
+    },
+    /// Running the program, stride time 0 at `t0`.
+    Running {
+        /// Program start time (s).
+        t0: f64,
+    },
+    /// Holding the last safe setpoints after a fault.
+    SafeHold,
+    /// Deactivated: holding, and `update` writes nothing more.
+    Stopped,
+}
+
+struct Task {
+    /// Program joint indices of the task's joints.
+    joints: Vec<usize>,
+    /// Selected rows (0, 1, 2 for x, y, z).
+    rows: [usize; 3],
+    mc: usize,
+    /// K, m_c x m_c in the top-left block.
+    gain: Matrix3<f64>,
+    heuristic: Vec<CartesianKeyframe>,
+    teach: Vec<CartesianKeyframe>,
+    /// 3 x n Jacobian scratch.
+    jac: Vec<f64>,
+}
+
+/// The walker. See the module documentation.
+pub struct Walker {
+    program: Program,
+    safety: SafetyConfig,
+    period: f64,
+    /// Hardware index of each program joint.
+    hw_of: Vec<usize>,
+    n_hw: usize,
+    samples: Vec<JointSample>,
+    prev_q: Vec<f64>,
+    /// Setpoints in hardware order: the last written.
+    setpoint_hw: Vec<f64>,
+    /// Safe setpoints (hardware order) held in safe hold.
+    hold_hw: Vec<f64>,
+    /// Program-order buffers.
+    q_meas: Vec<f64>,
+    q_ref: Vec<f64>,
+    q_des: Vec<f64>,
+    dq_jacobi: Vec<f64>,
+    dq_teach: Vec<f64>,
+    q_start: Vec<f64>,
+    q_act: Vec<f64>,
+    saturated: Vec<u32>,
+    teach: Vec<Vec<JointKeyframe>>,
+    tasks: Vec<Task>,
+    mode: Mode,
+    last_t: f64,
+    first_tick: bool,
+    log: EventLog,
+}
+
+impl Walker {
+    /// Allocates everything for `program` on hardware whose joints are
+    /// `hardware_joints` (in hardware order). Every program joint must be a
+    /// hardware joint; hardware joints the program does not drive are held
+    /// at their position at activation.
+    pub fn configure(
+        program: Program,
+        hardware_joints: &[String],
+        safety: SafetyConfig,
+    ) -> Result<Self, WalkerError> {
+        program
+            .validate()
+            .map_err(|e| WalkerError::Invalid(e.to_string()))?;
+        let n = program.joints.len();
+        let mut hw_of = Vec::with_capacity(n);
+        for j in &program.joints {
+            let i = hardware_joints
+                .iter()
+                .position(|h| *h == j.name)
+                .ok_or_else(|| WalkerError::UnknownJoint(j.name.clone()))?;
+            hw_of.push(i);
+        }
+        let mut tasks = Vec::with_capacity(program.compensation.tasks.len());
+        for t in &program.compensation.tasks {
+            let joints: Vec<usize> = t
+                .joints
+                .iter()
+                .map(|n| {
+                    program
+                        .joint_index(n)
+                        .ok_or_else(|| WalkerError::UnknownJoint(n.clone()))
+                })
+                .collect::<Result<_, _>>()?;
+            let mut rows = [0usize; 3];
+            let mut mc = 0;
+            for (r, sel) in t.directions.iter().enumerate() {
+                if *sel {
+                    rows[mc] = r;
+                    mc += 1;
+                }
+            }
+            let mut gain = Matrix3::zeros();
+            for a in 0..mc {
+                for b in 0..mc {
+                    gain[(a, b)] = t.gain[a * mc + b];
+                }
+            }
+            tasks.push(Task {
+                jac: vec![0.0; 3 * joints.len()],
+                joints,
+                rows,
+                mc,
+                gain,
+                heuristic: t.heuristic.clone(),
+                teach: t.teach_in.clone(),
+            });
+        }
+        let mut teach = vec![Vec::new(); n];
+        for t in &program.compensation.joint_teach_in {
+            if let Some(i) = program.joint_index(&t.joint) {
+                teach[i].extend_from_slice(&t.keyframes);
+            }
+        }
+        let q_start: Vec<f64> = program
+            .joints
+            .iter()
+            .map(|j| j.reference.eval(0.0).0)
+            .collect();
+        let n_hw = hardware_joints.len();
+        Ok(Self {
+            period: 1.0 / program.control_rate_hz,
+            hw_of,
+            n_hw,
+            samples: vec![JointSample::default(); n_hw],
+            prev_q: vec![0.0; n_hw],
+            setpoint_hw: vec![0.0; n_hw],
+            hold_hw: vec![0.0; n_hw],
+            q_meas: vec![0.0; n],
+            q_ref: q_start.clone(),
+            q_des: q_start.clone(),
+            dq_jacobi: vec![0.0; n],
+            dq_teach: vec![0.0; n],
+            q_act: vec![0.0; n],
+            q_start,
+            saturated: vec![0; n],
+            teach,
+            tasks,
+            mode: Mode::Inactive,
+            last_t: 0.0,
+            first_tick: true,
+            log: EventLog::with_capacity(safety.log_capacity),
+            safety,
+            program,
+        })
+    }
+
+    /// Reads the current posture and starts the ramp to the program's start
+    /// posture, taking `max(min_ramp_time, max_i |dq_i| / ramp_speed)`.
+    /// Returns the ramp duration (s).
+    pub fn activate<H: Hardware>(&mut self, hw: &mut H, t: f64) -> f64 {
+        hw.read_joints(&mut self.samples);
+        let mut dist: f64 = 0.0;
+        for (h, s) in self.samples.iter().enumerate() {
+            let q = if s.q.is_finite() { s.q } else { 0.0 };
+            self.prev_q[h] = q;
+            self.setpoint_hw[h] = q;
+            self.hold_hw[h] = q;
+        }
+        for (i, &h) in self.hw_of.iter().enumerate() {
+            self.q_act[i] = self.prev_q[h];
+            dist = dist.max((self.q_start[i] - self.q_act[i]).abs());
+        }
+        let duration = self
+            .safety
+            .min_ramp_time
+            .max(dist / self.safety.ramp_speed.max(1e-9));
+        self.dq_jacobi.fill(0.0);
+        self.saturated.fill(0);
+        self.mode = Mode::Activating { t0: t, duration };
+        self.last_t = t;
+        self.first_tick = true;
+        self.log.push(t, EventKind::Activated { ramp: duration });
+        duration
+    }
+
+    /// Safe stop: holds the last setpoints (written once) and stops.
+    pub fn deactivate<H: Hardware>(&mut self, hw: &mut H, t: f64) {
+        if !matches!(self.mode, Mode::Inactive | Mode::Stopped) {
+            if !matches!(self.mode, Mode::SafeHold) {
+                self.hold_hw.copy_from_slice(&self.setpoint_hw);
+            }
+            hw.write_positions(&self.hold_hw);
+        }
+        self.mode = Mode::Stopped;
+        self.log.push(t, EventKind::Deactivated);
+    }
+
+    /// One control tick at time `t` (s, the same monotonic clock as the
+    /// hardware's sample stamps). Returns the mode after the tick.
+    ///
+    /// Real-time safe: allocates nothing, locks nothing, does no IO; its
+    /// cost is O(joints + task joints) plus `kin`'s Jacobians.
+    pub fn update<H: Hardware, K: TaskKinematics>(
+        &mut self,
+        hw: &mut H,
+        kin: &mut K,
+        t: f64,
+    ) -> Mode {
+        match self.mode {
+            Mode::Inactive | Mode::Stopped => return self.mode,
+            Mode::SafeHold => {
+                hw.read_joints(&mut self.samples);
+                hw.write_positions(&self.hold_hw);
+                return self.mode;
+            }
+            _ => {}
+        }
+        hw.read_joints(&mut self.samples);
+        if let Some(fault) = self.check_faults(t) {
+            self.log.push(t, fault);
+            self.enter_hold(hw, t);
+            return self.mode;
+        }
+        self.last_t = t;
+        for (i, &h) in self.hw_of.iter().enumerate() {
+            self.q_meas[i] = self.samples[h].q;
+        }
+        for (h, s) in self.samples.iter().enumerate() {
+            self.prev_q[h] = s.q;
+        }
+        match self.mode {
+            Mode::Activating { t0, duration } => {
+                let s = ((t - t0) / duration).clamp(0.0, 1.0);
+                let w = s * s * (3.0 - 2.0 * s);
+                for i in 0..self.q_des.len() {
+                    self.q_ref[i] = self.q_act[i] + w * (self.q_start[i] - self.q_act[i]);
+                    self.q_des[i] = self.q_ref[i];
+                }
+                if s >= 1.0 {
+                    self.mode = Mode::Running { t0: t };
+                    self.log.push(t, EventKind::Running);
+                }
+            }
+            Mode::Running { t0 } => self.running_tick(kin, t - t0),
+            _ => {}
+        }
+        self.clamp_and_write(hw);
+        self.mode
+    }
+
+    fn check_faults(&mut self, t: f64) -> Option<EventKind> {
+        let dt = t - self.last_t;
+        let late = !(dt.is_finite() && dt >= 0.0 && dt <= self.safety.late_factor * self.period);
+        if late && !self.first_tick {
+            return Some(EventKind::LateTick { dt });
+        }
+        self.first_tick = false;
+        let mut fault = None;
+        for (i, &h) in self.hw_of.iter().enumerate() {
+            let s = self.samples[h];
+            if !(s.q.is_finite()
+                && s.dq.is_finite()
+                && s.current.is_finite()
+                && s.stamp.is_finite())
+            {
+                return Some(EventKind::NonFinite { joint: i });
+            }
+            let age = t - s.stamp;
+            if age > self.safety.stale_timeout {
+                return Some(EventKind::Stale { joint: i, age });
+            }
+            let jump = s.q - self.prev_q[h];
+            if jump.abs() > self.safety.encoder_jump {
+                return Some(EventKind::EncoderJump { joint: i, jump });
+            }
+            let error = self.setpoint_hw[h] - s.q;
+            if fault.is_none() && error.abs() > self.safety.tracking_error {
+                fault = Some(EventKind::TrackingError { joint: i, error });
+            }
+            let limit = self.program.joints[i].motor.current_limit;
+            if s.current.abs() >= self.safety.saturation_fraction * limit {
+                self.saturated[i] += 1;
+                if fault.is_none() && self.saturated[i] >= self.safety.saturation_ticks {
+                    fault = Some(EventKind::CurrentSaturation {
+                        joint: i,
+                        current: s.current,
+                    });
+                }
+            } else {
+                self.saturated[i] = 0;
+            }
+        }
+        fault
+    }
+
+    fn enter_hold<H: Hardware>(&mut self, hw: &mut H, t: f64) {
+        self.hold_hw.copy_from_slice(&self.setpoint_hw);
+        self.mode = Mode::SafeHold;
+        self.log.push(t, EventKind::SafeHold);
+        hw.write_positions(&self.hold_hw);
+    }
+
+    fn running_tick<K: TaskKinematics>(&mut self, kin: &mut K, elapsed: f64) {
+        let tau = elapsed.rem_euclid(self.program.stride_period);
+        for (i, j) in self.program.joints.iter().enumerate() {
+            self.q_ref[i] = j.reference.eval(tau).0;
+            self.dq_teach[i] = lerp_keyframes(&self.teach[i], |k| (k.t, [k.dq]), tau)[0];
+        }
+        if !self.tasks.is_empty() {
+            kin.set_configuration(&self.q_meas);
+        }
+        let dt = self.period;
+        let bound = self.safety.max_compensation;
+        for (k, task) in self.tasks.iter_mut().enumerate() {
+            kin.point_jacobian(k, &mut task.jac);
+            let n = task.joints.len();
+            let key = |c: &CartesianKeyframe| (c.t, c.dp);
+            let h = lerp_keyframes(&task.heuristic, key, tau);
+            let th = lerp_keyframes(&task.teach, key, tau);
+            // e = Delta p_c - J Delta q, selected rows.
+            let mut e = Vector3::zeros();
+            let mut jjt = Matrix3::identity();
+            for a in 0..task.mc {
+                let ra = task.rows[a];
+                let mut jdq = 0.0;
+                for (c, &j) in task.joints.iter().enumerate() {
+                    jdq += task.jac[ra * n + c] * self.dq_jacobi[j];
+                }
+                e[a] = h[ra] + th[ra] - jdq;
+                for b in 0..task.mc {
+                    let rb = task.rows[b];
+                    let mut s = 0.0;
+                    for c in 0..n {
+                        s += task.jac[ra * n + c] * task.jac[rb * n + c];
+                    }
+                    jjt[(a, b)] = s;
+                }
+            }
+            let y = match jjt.try_inverse() {
+                Some(inv) if jjt.determinant().abs() > 1e-12 => inv * (task.gain * e),
+                _ => {
+                    self.log
+                        .push(self.last_t, EventKind::JacobiSingular { task: k });
+                    continue;
+                }
+            };
+            for (c, &j) in task.joints.iter().enumerate() {
+                let mut v = 0.0;
+                for a in 0..task.mc {
+                    v += task.jac[task.rows[a] * n + c] * y[a];
+                }
+                self.dq_jacobi[j] = (self.dq_jacobi[j] + dt * v).clamp(-bound, bound);
+            }
+        }
+        for i in 0..self.q_des.len() {
+            self.q_des[i] = self.q_ref[i] + self.dq_jacobi[i] + self.dq_teach[i];
+        }
+    }
+
+    fn clamp_and_write<H: Hardware>(&mut self, hw: &mut H) {
+        for (i, j) in self.program.joints.iter().enumerate() {
+            let h = self.hw_of[i];
+            let l = &j.limits;
+            let step = l.dq_max * self.period;
+            let prev = self.setpoint_hw[h];
+            let q = self.q_des[i].clamp(l.q_min, l.q_max);
+            let q = q.clamp(prev - step, prev + step);
+            self.q_des[i] = q;
+            self.setpoint_hw[h] = q;
+        }
+        hw.write_positions(&self.setpoint_hw);
+    }
+
+    /// The current mode.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// The event log.
+    pub fn events(&self) -> &EventLog {
+        &self.log
+    }
+
+    /// The program being run.
+    pub fn program(&self) -> &Program {
+        &self.program
+    }
+
+    /// Reference `q_t` of the last tick (rad, program joint order).
+    pub fn reference(&self) -> &[f64] {
+        &self.q_ref
+    }
+
+    /// Setpoints `q_d` written on the last tick (rad, program joint order).
+    pub fn desired(&self) -> &[f64] {
+        &self.q_des
+    }
+
+    /// Jacobi offsets `Delta q` (rad, program joint order).
+    pub fn jacobi_offsets(&self) -> &[f64] {
+        &self.dq_jacobi
+    }
+
+    /// Teach-in offsets of the last tick (rad, program joint order).
+    pub fn teach_offsets(&self) -> &[f64] {
+        &self.dq_teach
+    }
+
+    /// Measured joint positions of the last tick (rad, program joint order).
+    pub fn measured(&self) -> &[f64] {
+        &self.q_meas
+    }
+
+    /// Setpoints (rad) in hardware order, as last written.
+    pub fn setpoints(&self) -> &[f64] {
+        &self.setpoint_hw
+    }
+
+    /// Number of hardware joints.
+    pub fn hardware_joints(&self) -> usize {
+        self.n_hw
+    }
+}

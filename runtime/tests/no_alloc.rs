@@ -1,0 +1,101 @@
+//! `Walker::update` allocates nothing: counted by a global allocator, over
+//! ramp, running with Jacobi and teach-in compensation, a fault and safe hold.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use humanoid_runtime::Walker;
+use humanoid_runtime::program::{
+    CartesianKeyframe, JacobiTask, JointKeyframe, JointTeachIn, TaskPoint,
+};
+use humanoid_runtime::testing::{ConstantJacobian, ScriptedHardware, sine_program};
+use humanoid_runtime::walker::{Mode, SafetyConfig};
+
+struct Counting;
+
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator, only counting calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn update_allocates_nothing() {
+    let names = ["hip", "knee", "ankle"];
+    let mut p = sine_program(&names);
+    p.compensation.tasks.push(JacobiTask {
+        name: "shift".into(),
+        point: TaskPoint::CenterOfMass,
+        directions: [false, true, false],
+        joints: names.iter().map(|s| s.to_string()).collect(),
+        gain: vec![10.0],
+        heuristic: vec![
+            CartesianKeyframe {
+                t: 0.0,
+                dp: [0.0; 3],
+            },
+            CartesianKeyframe {
+                t: 0.5,
+                dp: [0.0, 0.01, 0.0],
+            },
+        ],
+        teach_in: vec![CartesianKeyframe {
+            t: 0.3,
+            dp: [0.0, 0.002, 0.0],
+        }],
+    });
+    p.compensation.joint_teach_in.push(JointTeachIn {
+        joint: "knee".into(),
+        keyframes: vec![
+            JointKeyframe { t: 0.1, dq: 0.0 },
+            JointKeyframe { t: 0.9, dq: 0.02 },
+        ],
+    });
+    let mut kin = ConstantJacobian {
+        jacobians: vec![vec![0.0, 0.0, 0.0, 0.3, 0.2, 0.1, 0.0, 0.0, 0.0]],
+    };
+    let hw_names: Vec<String> = names.iter().map(|s| s.to_string()).collect();
+    let mut hw = ScriptedHardware::new(&names, &[0.1, 0.1, 0.1]);
+    let mut w = Walker::configure(p, &hw_names, SafetyConfig::default()).expect("configure");
+    w.activate(&mut hw, 0.0);
+    let dt = 1.0 / 250.0;
+    let before = ALLOCS.load(Ordering::SeqCst);
+    let mut running = 0;
+    for k in 1..3000 {
+        let t = f64::from(k) * dt;
+        if k == 2900 {
+            hw.nan_joint = Some(0);
+        }
+        hw.step(t);
+        if let Mode::Running { .. } = w.update(&mut hw, &mut kin, t) {
+            running += 1;
+        }
+    }
+    let after = ALLOCS.load(Ordering::SeqCst);
+    assert_eq!(
+        after - before,
+        0,
+        "update allocated {} times",
+        after - before
+    );
+    assert!(running > 2000, "ran {running} ticks");
+    assert_eq!(w.mode(), Mode::SafeHold);
+    assert!(w.jacobi_offsets()[1].abs() > 1e-4);
+}
