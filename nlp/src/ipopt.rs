@@ -989,3 +989,237 @@ fn failed(nlp: &dyn Nlp, s: &Structure, x: Vec<f64>, start: Instant) -> Solution
     sol.solve_time = start.elapsed().as_secs_f64();
     sol
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ConstraintBlock;
+
+    /// Two cones with nonlinear rows: ‖(x₀ x₂, x₁)‖ ≤ 1 − x₂² and
+    /// ‖x₀ + x₁‖ ≤ x₂ (dimension 2), an equality x₀² + x₁ x₂ = 1 and
+    /// f = x₀⁴ + x₀ x₁ + sin x₂, with its exact Hessian.
+    struct Curvy;
+
+    impl Nlp for Curvy {
+        fn num_variables(&self) -> usize {
+            3
+        }
+        fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+            lower.fill(f64::NEG_INFINITY);
+            upper.fill(f64::INFINITY);
+        }
+        fn initial_point(&self, x0: &mut [f64]) {
+            x0.fill(0.1);
+        }
+        fn blocks(&self) -> Vec<ConstraintBlock> {
+            vec![
+                ConstraintBlock::cone("a", 0, 3),
+                ConstraintBlock::zero("e", 1, 1),
+                ConstraintBlock::cone("b", 2, 2),
+            ]
+        }
+        fn objective(&self, x: &[f64]) -> f64 {
+            x[0].powi(4) + x[0] * x[1] + x[2].sin()
+        }
+        fn gradient(&self, x: &[f64], g: &mut [f64]) {
+            g[0] = 4.0 * x[0].powi(3) + x[1];
+            g[1] = x[0];
+            g[2] = x[2].cos();
+        }
+        fn constraints(&self, x: &[f64], g: &mut [f64]) {
+            g[0] = 1.0 - x[2] * x[2];
+            g[1] = x[0] * x[2];
+            g[2] = x[1];
+            g[3] = x[0] * x[0] + x[1] * x[2] - 1.0;
+            g[4] = x[2];
+            g[5] = x[0] + x[1];
+        }
+        fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+            vec![
+                (0, 2),
+                (1, 0),
+                (1, 2),
+                (2, 1),
+                (3, 0),
+                (3, 1),
+                (3, 2),
+                (4, 2),
+                (5, 0),
+                (5, 1),
+            ]
+        }
+        fn jacobian_values(&self, x: &[f64], v: &mut [f64]) {
+            v.copy_from_slice(&[
+                -2.0 * x[2],
+                x[2],
+                x[0],
+                1.0,
+                2.0 * x[0],
+                x[2],
+                x[1],
+                1.0,
+                1.0,
+                1.0,
+            ]);
+        }
+        fn has_hessian(&self) -> bool {
+            true
+        }
+        fn hessian_structure(&self) -> Vec<(usize, usize)> {
+            vec![(0, 0), (1, 0), (2, 0), (2, 1), (2, 2)]
+        }
+        fn hessian_values(&self, x: &[f64], sigma: f64, l: &[f64], v: &mut [f64]) {
+            v[0] = sigma * 12.0 * x[0] * x[0] + 2.0 * l[3];
+            v[1] = sigma;
+            v[2] = l[1];
+            v[3] = l[3];
+            v[4] = -sigma * x[2].sin() - 2.0 * l[0];
+        }
+    }
+
+    /// `σ∇f + J_cᵀ μ` of IPOPT's reformulated problem, through the callbacks.
+    fn lagrangian_gradient(b: &mut Bridge<'_>, x: &[f64], sigma: f64, mu: &[f64]) -> Vec<f64> {
+        let user = (b as *mut Bridge<'_>).cast::<c_void>();
+        let mut x = x.to_vec();
+        let n = x.len() as Index;
+        let mut grad = vec![0.0; x.len()];
+        assert_eq!(
+            eval_grad_f(n, x.as_mut_ptr(), 1, grad.as_mut_ptr(), user),
+            1
+        );
+        let nj = b.map.jac_len();
+        let (mut r, mut c, mut v) = (vec![0; nj], vec![0; nj], vec![0.0; nj]);
+        let m = mu.len() as Index;
+        let nj = nj as Index;
+        let null = ptr::null_mut();
+        assert_eq!(
+            eval_jac_g(
+                n,
+                null,
+                0,
+                m,
+                nj,
+                r.as_mut_ptr(),
+                c.as_mut_ptr(),
+                null,
+                user
+            ),
+            1
+        );
+        assert_eq!(
+            eval_jac_g(
+                n,
+                x.as_mut_ptr(),
+                0,
+                m,
+                nj,
+                null.cast(),
+                null.cast(),
+                v.as_mut_ptr(),
+                user
+            ),
+            1
+        );
+        let mut out: Vec<f64> = grad.iter().map(|g| sigma * g).collect();
+        for ((&r, &c), &v) in r.iter().zip(&c).zip(&v) {
+            out[c as usize] += v * mu[r as usize];
+        }
+        out
+    }
+
+    #[test]
+    fn hessian_with_cone_terms_matches_finite_differences() {
+        let nlp = Curvy;
+        let s = Structure::of(&nlp).expect("consistent");
+        let map = Mapping::new(&s, true);
+        // Rows: cone a (axis, norm), equality, cone b (axis, norm).
+        assert_eq!(map.rows.len(), 5);
+        let opts = Options::default();
+        let mut b = Bridge::new(&nlp, &s, &map, &opts, Instant::now());
+        let x = [0.3, -0.7, 0.4];
+        let mu = [-0.2, 0.9, 1.3, -0.4, 0.6];
+        let sigma = 0.8;
+
+        let nh = map.hess_len();
+        let (mut r, mut c, mut v) = (vec![0; nh], vec![0; nh], vec![0.0; nh]);
+        let user = (&mut b as *mut Bridge<'_>).cast::<c_void>();
+        let null = ptr::null_mut();
+        let (n, m, nh_i) = (3, 5, nh as Index);
+        assert_eq!(
+            eval_h(
+                n,
+                null,
+                0,
+                sigma,
+                m,
+                null,
+                0,
+                nh_i,
+                r.as_mut_ptr(),
+                c.as_mut_ptr(),
+                null,
+                user
+            ),
+            1
+        );
+        let mut xv = x.to_vec();
+        let mut muv = mu.to_vec();
+        assert_eq!(
+            eval_h(
+                n,
+                xv.as_mut_ptr(),
+                1,
+                sigma,
+                m,
+                muv.as_mut_ptr(),
+                1,
+                nh_i,
+                null.cast(),
+                null.cast(),
+                v.as_mut_ptr(),
+                user
+            ),
+            1
+        );
+        let mut h = [[0.0; 3]; 3];
+        for ((&r, &c), &v) in r.iter().zip(&c).zip(&v) {
+            assert!(r >= c, "lower triangle");
+            h[r as usize][c as usize] += v;
+            if r != c {
+                h[c as usize][r as usize] += v;
+            }
+        }
+        let eps = 1e-6;
+        for j in 0..3 {
+            let (mut xp, mut xm) = (x, x);
+            xp[j] += eps;
+            xm[j] -= eps;
+            let gp = lagrangian_gradient(&mut b, &xp, sigma, &mu);
+            let gm = lagrangian_gradient(&mut b, &xm, sigma, &mu);
+            for i in 0..3 {
+                let fd = (gp[i] - gm[i]) / (2.0 * eps);
+                assert!(
+                    (fd - h[i][j]).abs() < 1e-6,
+                    "H[{i}][{j}] = {} vs {fd}",
+                    h[i][j]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn cone_multipliers_map_back() {
+        let nlp = Curvy;
+        let s = Structure::of(&nlp).expect("consistent");
+        let map = Mapping::new(&s, false);
+        let g = [2.0, 0.5, -1.0, 0.0, 3.0, 1.5];
+        let mu = [-0.25, 0.5, 7.0, -1.0, 2.0];
+        let mut lambda = [0.0; 6];
+        map.multipliers(&mu, &g, &mut lambda);
+        // Cone a: λ₀ = μ_a − 2μ_b g₀, λ_i = 2μ_b g_i; equality: μ; cone b.
+        let want = [-0.25 - 2.0, 0.5, -1.0, 7.0, -1.0 - 12.0, 6.0];
+        for (a, b) in lambda.iter().zip(want) {
+            assert!((a - b).abs() < 1e-14, "{lambda:?}");
+        }
+    }
+}
