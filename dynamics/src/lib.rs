@@ -1,8 +1,21 @@
 //! Rigid-body dynamics of legged robots from URDF, generic over the scalar.
 //!
 //! See ARCHITECTURE.md for where this crate sits. Modules, one per stage:
-//! `urdf` reads a URDF description.
+//! `urdf` reads a URDF description, `model` builds the immutable `Model`
+//! and the preallocated `Data`, `spatial` holds the 6-D algebra, and each
+//! algorithm has its own file.
 
-pub mod urdf;
+pub mod aba;
+pub mod com;
+pub mod crba;
+pub mod energy;
 pub mod ik;
+pub mod jacobian;
+pub mod kinematics;
+pub mod model;
+pub mod rnea;
+pub mod spatial;
 pub mod stability;
+pub mod urdf;
+
+pub use model::{BodyId, Data, JointId, LinkId, Model, ModelError, ModelOptions, RootJoint};

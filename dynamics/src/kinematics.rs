@@ -1,0 +1,182 @@
+//! Forward kinematics: body and link poses, spatial velocities and
+//! accelerations.
+//!
+//! For body `i` with parent `λ(i)`, joint placement `X_λJ` and joint
+//! transform `X_J(q_i)`:
+//! - pose: `X_λi = X_λJ X_J(q_i)`, `X_Wi = X_Wλ X_λi`;
+//! - velocity (body coordinates): `v_i = X_iλ v_λ + S_i q̇_i`;
+//! - acceleration: `a_i = X_iλ a_λ + S_i q̈_i + v_i × S_i q̇_i`
+//!
+//! (Featherstone 2008, eqs. 4.27–4.29 / RNEA forward pass). `S_i` in body
+//! coordinates is `[0; a]` for a revolute joint with unit axis `a`, `[a; 0]`
+//! for a prismatic one and the identity for a free joint (see
+//! [`crate::model`] for the ordering `[linear; angular]`). These are the
+//! kinematic quantities behind the paper's dynamics `M(q) q̈ + C(q, q̇) =
+//! τ + J^T F` (eq. 1): every algorithm of the crate starts from them.
+//!
+//! A link `L` welded to body `B` at `X_BL` has `X_WL = X_WB X_BL`; its origin
+//! moves with `v_L = v_B + ω_B × p_BL` (world-aligned after rotation by
+//! `R_WB`).
+
+use nalgebra::{DVector, Matrix3, RealField, Vector3};
+
+use crate::model::{BodyJoint, Data, LinkId, Model};
+use crate::spatial::{Motion, Transform, axis_angle, quat_to_matrix};
+
+/// `X_J(q)` of body `b`'s joint: rotation about / translation along the axis,
+/// or the free-joint pose `(R(ξ), p)`.
+#[inline]
+pub(crate) fn joint_transform<T: RealField + Copy>(
+    joint: &BodyJoint,
+    axis: &Vector3<T>,
+    q: &DVector<T>,
+    iq: usize,
+) -> Transform<T> {
+    match joint {
+        BodyJoint::Fixed => Transform::identity(),
+        BodyJoint::Revolute(_) => Transform::new(axis_angle(axis, q[iq]), Vector3::zeros()),
+        BodyJoint::Prismatic(_) => Transform::new(Matrix3::identity(), axis * q[iq]),
+        BodyJoint::Floating => Transform::new(
+            quat_to_matrix(q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]),
+            Vector3::new(q[iq], q[iq + 1], q[iq + 2]),
+        ),
+    }
+}
+
+/// `S_i x` for the joint of a body: `x` is read from `x[iv..iv+nv_i]`.
+#[inline]
+pub(crate) fn joint_motion<T: RealField + Copy>(
+    joint: &BodyJoint,
+    axis: &Vector3<T>,
+    x: &DVector<T>,
+    iv: usize,
+) -> Motion<T> {
+    match joint {
+        BodyJoint::Fixed => Motion::zero(),
+        BodyJoint::Revolute(_) => Motion {
+            lin: Vector3::zeros(),
+            ang: axis * x[iv],
+        },
+        BodyJoint::Prismatic(_) => Motion {
+            lin: axis * x[iv],
+            ang: Vector3::zeros(),
+        },
+        BodyJoint::Floating => Motion {
+            lin: Vector3::new(x[iv], x[iv + 1], x[iv + 2]),
+            ang: Vector3::new(x[iv + 3], x[iv + 4], x[iv + 5]),
+        },
+    }
+}
+
+/// Body poses for configuration `q` (length nq). Writes `data.x_parent`
+/// (`X_λi`) and `data.x_world` (`X_Wi`) for every body.
+pub fn forward_kinematics<T: RealField + Copy>(model: &Model, data: &mut Data<T>, q: &DVector<T>) {
+    for (i, b) in model.bodies.iter().enumerate() {
+        let xj = joint_transform(&b.joint, &data.axis[i], q, b.q_index);
+        let xp = data.placement[i].compose(&xj);
+        data.x_parent[i] = xp;
+        data.x_world[i] = match b.parent {
+            Some(p) => data.x_world[p.0].compose(&xp),
+            None => xp,
+        };
+    }
+}
+
+/// World poses of every URDF link (`data.link_pose[l] = X_WL`) from the body
+/// poses of the last [`forward_kinematics`] call.
+pub fn link_poses<T: RealField + Copy>(model: &Model, data: &mut Data<T>) {
+    for (l, link) in model.links.iter().enumerate() {
+        data.link_pose[l] = data.x_world[link.body.0].compose(&data.link_placement[l]);
+    }
+}
+
+/// Body poses and spatial velocities (body coordinates, `data.v`) for `q`
+/// (nq) and `v` (nv).
+pub fn forward_kinematics_velocity<T: RealField + Copy>(
+    model: &Model,
+    data: &mut Data<T>,
+    q: &DVector<T>,
+    v: &DVector<T>,
+) {
+    for (i, b) in model.bodies.iter().enumerate() {
+        let xj = joint_transform(&b.joint, &data.axis[i], q, b.q_index);
+        let xp = data.placement[i].compose(&xj);
+        data.x_parent[i] = xp;
+        let vj = joint_motion(&b.joint, &data.axis[i], v, b.v_index);
+        match b.parent {
+            Some(p) => {
+                data.x_world[i] = data.x_world[p.0].compose(&xp);
+                data.v[i] = xp.inv_act_motion(&data.v[p.0]) + vj;
+            }
+            None => {
+                data.x_world[i] = xp;
+                data.v[i] = vj;
+            }
+        }
+    }
+}
+
+/// Body poses, velocities and spatial accelerations (body coordinates,
+/// `data.a`, without gravity) for `q` (nq), `v` (nv) and `a = v̇` (nv).
+pub fn forward_kinematics_acceleration<T: RealField + Copy>(
+    model: &Model,
+    data: &mut Data<T>,
+    q: &DVector<T>,
+    v: &DVector<T>,
+    a: &DVector<T>,
+) {
+    for (i, b) in model.bodies.iter().enumerate() {
+        let xj = joint_transform(&b.joint, &data.axis[i], q, b.q_index);
+        let xp = data.placement[i].compose(&xj);
+        data.x_parent[i] = xp;
+        let vj = joint_motion(&b.joint, &data.axis[i], v, b.v_index);
+        let aj = joint_motion(&b.joint, &data.axis[i], a, b.v_index);
+        match b.parent {
+            Some(p) => {
+                data.x_world[i] = data.x_world[p.0].compose(&xp);
+                let vi = xp.inv_act_motion(&data.v[p.0]) + vj;
+                data.a[i] = xp.inv_act_motion(&data.a[p.0]) + aj + vi.cross_motion(&vj);
+                data.v[i] = vi;
+            }
+            None => {
+                data.x_world[i] = xp;
+                data.v[i] = vj;
+                data.a[i] = aj;
+            }
+        }
+    }
+}
+
+/// World-frame velocity of a link after [`forward_kinematics_velocity`]:
+/// returns `(v_WL, ω_WL)`, the world-frame linear velocity of the link
+/// frame origin and the world-frame angular velocity.
+pub fn link_velocity<T: RealField + Copy>(
+    model: &Model,
+    data: &Data<T>,
+    link: LinkId,
+) -> (Vector3<T>, Vector3<T>) {
+    let b = model.links[link.0].body.0;
+    let x = &data.x_world[b];
+    let vb = &data.v[b];
+    let p = data.link_placement[link.0].trans;
+    (x.rot * (vb.lin + vb.ang.cross(&p)), x.rot * vb.ang)
+}
+
+/// Classical world-frame acceleration of a link after
+/// [`forward_kinematics_acceleration`]: returns `(a_WL, α_WL)`, the second
+/// time derivative of the link origin's world position and the world-frame
+/// angular acceleration.
+pub fn link_acceleration<T: RealField + Copy>(
+    model: &Model,
+    data: &Data<T>,
+    link: LinkId,
+) -> (Vector3<T>, Vector3<T>) {
+    let b = model.links[link.0].body.0;
+    let x = &data.x_world[b];
+    let (vb, ab) = (&data.v[b], &data.a[b]);
+    let p = data.link_placement[link.0].trans;
+    // Spatial acceleration at the point, plus ω × v for the classical one.
+    let v_p = vb.lin + vb.ang.cross(&p);
+    let a_p = ab.lin + ab.ang.cross(&p) + vb.ang.cross(&v_p);
+    (x.rot * a_p, x.rot * ab.ang)
+}
