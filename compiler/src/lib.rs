@@ -1,1 +1,13 @@
-//! See ARCHITECTURE.md.
+//! humanoidc: `.gait` specs checked against a URDF robot, lowered to
+//! collocation NLPs, solved and emitted as runtime programs.
+//!
+//! Stages (see ARCHITECTURE.md): [`check`] turns a spec into the
+//! [`ir::Problem`] or coded [`diagnostic::Diagnostic`]s; [`cli`] is the
+//! command line.
+
+pub mod check;
+pub mod cli;
+pub mod diagnostic;
+pub mod ir;
+pub mod solve;
+pub mod source;

@@ -1,0 +1,157 @@
+//! The command line. Subcommands are variants of [`Command`]; each returns
+//! the process exit code (0 ok, 1 spec errors, 2 usage or IO).
+
+use crate::check::{CheckOutput, check_file};
+use crate::diagnostic::{render_all, to_json};
+use crate::ir::Problem;
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// humanoidc: a compiler for legged-robot gait problems.
+#[derive(Debug, Parser)]
+#[command(name = "humanoidc", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// How diagnostics are printed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum MessageFormat {
+    /// Human-readable, with source snippets.
+    #[default]
+    Human,
+    /// One JSON object per line.
+    Json,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Check specs against their robots and report every problem.
+    Check {
+        /// Spec files.
+        #[arg(required = true)]
+        specs: Vec<PathBuf>,
+        /// Diagnostic output format.
+        #[arg(long, value_enum, default_value_t)]
+        message_format: MessageFormat,
+    },
+    /// Print specs in canonical layout (comments kept).
+    Fmt {
+        /// Spec files.
+        #[arg(required = true)]
+        specs: Vec<PathBuf>,
+        /// Rewrite the files instead of printing.
+        #[arg(long)]
+        write: bool,
+    },
+}
+
+/// Parses the arguments and runs; returns the exit code.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    run(cli.command)
+}
+
+/// Runs one command.
+pub fn run(cmd: Command) -> i32 {
+    match cmd {
+        Command::Check {
+            specs,
+            message_format,
+        } => {
+            let mut worst = 0;
+            for s in specs {
+                let out = check_file(&s);
+                report(&out, message_format);
+                if out.ir.is_some() && message_format == MessageFormat::Human
+                    && let Some(p) = &out.ir {
+                        println!("{}: ok: {}", s.display(), summary(p));
+                    }
+                worst = worst.max(out.exit_code());
+            }
+            worst
+        }
+        Command::Fmt { specs, write } => {
+            let mut worst = 0;
+            for s in specs {
+                let text = match std::fs::read_to_string(&s) {
+                    Ok(t) => t,
+                    Err(e) => {
+                        eprintln!("error[E0009]: cannot read spec file `{}`: {e}", s.display());
+                        worst = 2;
+                        continue;
+                    }
+                };
+                let parsed = humanoid_grammar::parse(&text);
+                if !parsed.errors.is_empty() {
+                    let out = crate::check::check_source(&s, text);
+                    report(&out, MessageFormat::Human);
+                    worst = worst.max(1);
+                    continue;
+                }
+                let pretty = humanoid_grammar::format(&parsed.file, &text);
+                if write {
+                    if let Err(e) = std::fs::write(&s, pretty) {
+                        eprintln!("error: cannot write `{}`: {e}", s.display());
+                        worst = 2;
+                    }
+                } else {
+                    print!("{pretty}");
+                }
+            }
+            worst
+        }
+    }
+}
+
+fn report(out: &CheckOutput, format: MessageFormat) {
+    match format {
+        MessageFormat::Human => {
+            if !out.diagnostics.is_empty() {
+                eprintln!("{}", render_all(&out.sources, &out.diagnostics));
+            }
+        }
+        MessageFormat::Json => {
+            for d in &out.diagnostics {
+                println!("{}", to_json(&out.sources, d));
+            }
+        }
+    }
+}
+
+/// One-line summary of a checked problem.
+pub fn summary(p: &Problem) -> String {
+    let dof = p.robot.free_joints().count();
+    let base = match p.robot.base {
+        crate::ir::BaseKind::Floating => 6,
+        crate::ir::BaseKind::Planar => 3,
+        crate::ir::BaseKind::Fixed => 0,
+    };
+    let phases: Vec<String> = p
+        .gait
+        .phases
+        .iter()
+        .map(|ph| format!("{} ({} nodes)", ph.name, ph.nodes))
+        .collect();
+    format!(
+        "robot {} ({} joints free + {} base DoF, {} held), phases {}, {} nodes, {} constraints, {} cost terms",
+        p.robot.name,
+        dof,
+        base,
+        p.robot.joints.iter().filter(|j| j.held.is_some()).count(),
+        phases.join(" -> "),
+        p.gait.nodes(),
+        p.constraints.len(),
+        p.costs.len()
+    )
+}

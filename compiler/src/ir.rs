@@ -1,0 +1,618 @@
+//! The checked problem: what `check` hands to the later stages.
+//!
+//! Everything here is resolved (names are typed ids into the vectors of
+//! [`Problem`] and [`Robot`]), in SI units (m, kg, s, rad, N, N m, V, A,
+//! ohm) and consistent (every check of `compiler::check` passed). Source
+//! spans live in a side table, [`Spans`], indexed like the items, so that
+//! later stages can tag what they build with the spec line it came from.
+//!
+//! Frames: world z up, x forward, y left; a foot's sole frame is given in
+//! its link frame; contact forces are in the world frame at the foot's
+//! reference point `p_r` (paper Sect. 4.1).
+
+use crate::source::SrcSpan;
+use std::path::PathBuf;
+
+/// Index into [`Robot::joints`] (all URDF joints, in URDF order).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct JointId(pub usize);
+/// Index into [`Robot::links`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct LinkId(pub usize);
+/// Index into [`Problem::feet`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct FootId(pub usize);
+/// Index into [`Gait::phases`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct PhaseId(pub usize);
+
+/// The whole checked problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    /// The robot and its joint data.
+    pub robot: Robot,
+    /// Contact feet.
+    pub feet: Vec<Foot>,
+    /// Left/right map, if given.
+    pub mirror: Option<Mirror>,
+    /// Phases, events, step, period.
+    pub gait: Gait,
+    /// Periodicity (boundary conditions between end and start).
+    pub periodic: Option<Periodic>,
+    /// Path constraints and point constraints.
+    pub constraints: Vec<Constraint>,
+    /// Weighted cost terms (summed).
+    pub costs: Vec<CostTerm>,
+    /// Transcription options.
+    pub discretization: Discretization,
+    /// Solver options.
+    pub solver: SolverOptions,
+    /// Runtime configuration, if given.
+    pub runtime: Option<Runtime>,
+    /// Source spans of the items above.
+    pub spans: Spans,
+}
+
+/// How the robot's base moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BaseKind {
+    /// 6 DoF: x y z position and roll pitch yaw.
+    Floating,
+    /// 3 DoF in the x-z plane: x, z, pitch about y.
+    Planar,
+    /// Welded to the world.
+    Fixed,
+}
+
+/// URDF joint type, as the checker saw it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    /// Revolute (position in rad).
+    Revolute,
+    /// Continuous (rad, unbounded).
+    Continuous,
+    /// Prismatic (m).
+    Prismatic,
+    /// Fixed: no state.
+    Fixed,
+    /// Floating or planar joint inside the tree: not supported as a state.
+    Other,
+}
+
+/// An interval `[lower, upper]` in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    /// Lower bound.
+    pub lower: f64,
+    /// Upper bound.
+    pub upper: f64,
+}
+
+/// Motor and gear data of one joint (paper eq. 5 and Appendix A).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motor {
+    /// Armature resistance R (ohm).
+    pub resistance: f64,
+    /// Gear ratio G (1).
+    pub gear_ratio: f64,
+    /// Torque constant K (N m / A).
+    pub torque_constant: f64,
+    /// Supply voltage (V), if given.
+    pub voltage: Option<f64>,
+    /// Current limit (A), if given.
+    pub current_limit: Option<f64>,
+}
+
+/// One URDF joint with the spec's data merged in.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// URDF name.
+    pub name: String,
+    /// Type.
+    pub kind: JointKind,
+    /// Parent link.
+    pub parent: LinkId,
+    /// Child link.
+    pub child: LinkId,
+    /// Unit axis in the joint frame.
+    pub axis: [f64; 3],
+    /// `Some(value)` when the spec holds the joint fixed (rad or m).
+    pub held: Option<f64>,
+    /// Position bounds: URDF limits, replaced by spec overrides.
+    pub position: Option<Bounds>,
+    /// Velocity bounds (rad/s or m/s).
+    pub velocity: Option<Bounds>,
+    /// Torque or force bounds (N m or N).
+    pub torque: Option<Bounds>,
+    /// Motor data, if given.
+    pub motor: Option<Motor>,
+}
+
+impl Joint {
+    /// True for a joint that is a state of the problem (moves, not held).
+    pub fn is_free(&self) -> bool {
+        matches!(
+            self.kind,
+            JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic
+        ) && self.held.is_none()
+    }
+}
+
+/// The robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    /// Name in the spec.
+    pub name: String,
+    /// URDF file, resolved relative to the spec file that names it.
+    pub urdf: PathBuf,
+    /// Base kind.
+    pub base: BaseKind,
+    /// Link names in URDF order.
+    pub links: Vec<String>,
+    /// All URDF joints in URDF order.
+    pub joints: Vec<Joint>,
+}
+
+impl Robot {
+    /// Joints that are states (actuated and not held), in URDF order.
+    pub fn free_joints(&self) -> impl Iterator<Item = (JointId, &Joint)> {
+        self.joints
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| j.is_free())
+            .map(|(i, j)| (JointId(i), j))
+    }
+}
+
+/// Contact geometry of a foot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FootShape {
+    /// Flat rectangular sole: 6-D contact.
+    Sole {
+        /// Length along the sole's x axis (m), l_x.
+        length: f64,
+        /// Width along the sole's y axis (m), l_y.
+        width: f64,
+        /// Sole frame origin in the link frame (m).
+        offset: [f64; 3],
+        /// Reference point p_r in the sole frame, x and y (m).
+        reference: [f64; 2],
+    },
+    /// Point contact: 3-D force, no moment.
+    Point {
+        /// Contact point in the link frame (m).
+        offset: [f64; 3],
+    },
+}
+
+/// A named foot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Foot {
+    /// Name in the spec (`left`).
+    pub name: String,
+    /// The link the sole is attached to.
+    pub link: LinkId,
+    /// Geometry.
+    pub shape: FootShape,
+    /// Translational friction coefficient mu_t.
+    pub mu_t: f64,
+    /// Torsional friction coefficient mu_d (soles only).
+    pub mu_d: Option<f64>,
+    /// Hip link for the leg-reach constraint, if given.
+    pub hip: Option<LinkId>,
+}
+
+/// Sign of a mirrored state: `q_mirror = sign * q`.
+pub type Sign = f64;
+
+/// The left/right mirror map (an involution).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mirror {
+    /// Joint map: `(a, b, sign)` means `q_b <- sign * q_a`; contains both
+    /// directions of each pair and `(a, a, s)` for self-mapped joints.
+    pub joints: Vec<(JointId, JointId, Sign)>,
+    /// Foot pairs, both directions.
+    pub feet: Vec<(FootId, FootId)>,
+    /// Signs of rotational quantities about world x, y, z (paper: -1, 1, -1).
+    pub rotational: [Sign; 3],
+    /// Signs of linear quantities along world x, y, z (paper: 1, -1, 1).
+    pub linear: [Sign; 3],
+}
+
+impl Mirror {
+    /// The image of a joint.
+    pub fn joint(&self, j: JointId) -> Option<(JointId, Sign)> {
+        self.joints.iter().find(|m| m.0 == j).map(|m| (m.1, m.2))
+    }
+    /// The image of a foot (a foot not in a pair maps to itself).
+    pub fn foot(&self, f: FootId) -> FootId {
+        self.feet.iter().find(|m| m.0 == f).map_or(f, |m| m.1)
+    }
+}
+
+/// How long a phase lasts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Duration {
+    /// Fixed (s).
+    Fixed(f64),
+    /// Free within bounds (s).
+    Between(f64, f64),
+    /// A fraction of the period, within bounds (1 = 100 %).
+    FractionOfPeriod(f64, f64),
+}
+
+/// One phase.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Phase {
+    /// Name in the spec.
+    pub name: String,
+    /// Feet in contact, sorted.
+    pub contacts: Vec<FootId>,
+    /// Grid nodes (>= 2).
+    pub nodes: usize,
+    /// Duration.
+    pub duration: Duration,
+}
+
+/// What happens at a phase boundary.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EventKind {
+    /// The foot touches down with an inelastic impact (velocity jump by the
+    /// collision dynamics, paper Sect. 3.1 item 4).
+    Touchdown {
+        /// Which foot.
+        foot: FootId,
+        /// True for an inelastic impact (the only model offered).
+        inelastic: bool,
+    },
+    /// The foot lifts off.
+    Liftoff {
+        /// Which foot.
+        foot: FootId,
+        /// Impose f_c = 0 on that foot at the end of the phase before.
+        zero_force: bool,
+    },
+}
+
+/// An event after a phase.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event {
+    /// The phase it ends (the last phase's events end the half-stride).
+    pub after: PhaseId,
+    /// What.
+    pub kind: EventKind,
+}
+
+/// Period: fixed, bounded or free (sum of the phase durations).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Period {
+    /// Not given.
+    Free,
+    /// Fixed (s).
+    Fixed(f64),
+    /// Bounds (s).
+    Between(f64, f64),
+}
+
+/// The gait: step, period, phases in order and events.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gait {
+    /// Step length s (m): distance travelled over the half-stride.
+    pub step: f64,
+    /// Period of the half-stride.
+    pub period: Period,
+    /// Phases in order.
+    pub phases: Vec<Phase>,
+    /// Events, in order.
+    pub events: Vec<Event>,
+}
+
+impl Gait {
+    /// Total number of grid nodes.
+    pub fn nodes(&self) -> usize {
+        self.phases.iter().map(|p| p.nodes).sum()
+    }
+}
+
+/// Which quantities the periodicity map constrains.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PeriodicApply {
+    /// Joint and base positions.
+    pub positions: bool,
+    /// Joint and base velocities.
+    pub velocities: bool,
+    /// Contact forces (paper Sect. 3.1 item 2).
+    pub forces: bool,
+}
+
+/// Periodicity: state at the end = map(state at the start) + offset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Periodic {
+    /// Apply the mirror map (leg swap); otherwise identity.
+    pub mirror: bool,
+    /// Offset added to the base position (m), world x y z.
+    pub offset: [f64; 3],
+    /// What is constrained.
+    pub apply: PeriodicApply,
+}
+
+/// A time profile `f(t)`, in SI, evaluated per phase.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Expr {
+    /// A constant.
+    Const(f64),
+    /// Time since the start of the phase (s).
+    Time,
+    /// Duration of a phase (s).
+    Duration(PhaseId),
+    /// `a + b`.
+    Add(Box<Expr>, Box<Expr>),
+    /// `a - b`.
+    Sub(Box<Expr>, Box<Expr>),
+    /// `a * b`.
+    Mul(Box<Expr>, Box<Expr>),
+    /// `a / b`.
+    Div(Box<Expr>, Box<Expr>),
+    /// `a ^ b`.
+    Pow(Box<Expr>, Box<Expr>),
+    /// `-a`.
+    Neg(Box<Expr>),
+    /// `sin a`.
+    Sin(Box<Expr>),
+    /// `cos a`.
+    Cos(Box<Expr>),
+    /// `sqrt a`.
+    Sqrt(Box<Expr>),
+    /// `abs a`.
+    Abs(Box<Expr>),
+}
+
+impl Expr {
+    /// Value at time `t` (s) given each phase's duration (s, by [`PhaseId`]).
+    pub fn eval(&self, t: f64, durations: &[f64]) -> f64 {
+        let e = |x: &Expr| x.eval(t, durations);
+        match self {
+            Expr::Const(c) => *c,
+            Expr::Time => t,
+            Expr::Duration(p) => durations.get(p.0).copied().unwrap_or(f64::NAN),
+            Expr::Add(a, b) => e(a) + e(b),
+            Expr::Sub(a, b) => e(a) - e(b),
+            Expr::Mul(a, b) => e(a) * e(b),
+            Expr::Div(a, b) => e(a) / e(b),
+            Expr::Pow(a, b) => e(a).powf(e(b)),
+            Expr::Neg(a) => -e(a),
+            Expr::Sin(a) => e(a).sin(),
+            Expr::Cos(a) => e(a).cos(),
+            Expr::Sqrt(a) => e(a).sqrt(),
+            Expr::Abs(a) => e(a).abs(),
+        }
+    }
+}
+
+/// Joint quantities a `bounds` constraint applies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct BoundSet {
+    /// L_q <= q <= U_q.
+    pub position: bool,
+    /// Velocity bounds.
+    pub velocity: bool,
+    /// L_u <= u <= U_u.
+    pub torque: bool,
+}
+
+/// What a constraint imposes (paper Sect. 3.1).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ConstraintKind {
+    /// Magnitude constraints on states and controls (item 1), with the
+    /// merged bounds of [`Joint`].
+    Bounds(BoundSet),
+    /// sqrt(F_x^2 + F_y^2) <= mu_t F_z and |T_z| <= mu_d F_z (item 3).
+    FrictionCone,
+    /// |T_x| <= 0.5 F_z l_y, |T_y| <= 0.5 F_z l_x (item 3).
+    CopInSole,
+    /// dist(ZMP, HULL) <= 0 (item 3).
+    ZmpInHull,
+    /// FRI point (eq. 3) inside the sole (Sect. 4.1).
+    FriInSole,
+    /// z of the swing foot >= profile(t) (item 3).
+    SwingHeight {
+        /// The swing foot.
+        foot: FootId,
+        /// Lower bound on the height (m) as a function of time.
+        profile: Expr,
+    },
+    /// ||FO|| <= U_orient for the swing foot (item 3).
+    SwingOrientation {
+        /// The swing foot.
+        foot: FootId,
+        /// U_orient (rad).
+        max: f64,
+    },
+    /// dist(P_contact, P_hip) <= l for feet in contact (item 3).
+    LegReach {
+        /// l_hip-leg (m).
+        max: f64,
+    },
+    /// Stance feet stationary at fp_d and flat (fo = I_3) (item 4).
+    FootPlacement,
+    /// f_c,i = 0 at the end of the phase for these feet (item 2).
+    LiftoffForce {
+        /// Feet that lift off.
+        feet: Vec<FootId>,
+    },
+    /// F_z >= min for feet in contact (item 3).
+    NormalForce {
+        /// Minimum normal force (N).
+        min: f64,
+    },
+}
+
+/// A constraint with the phases it applies to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Constraint {
+    /// Name in the spec.
+    pub name: String,
+    /// Phases, in gait order.
+    pub phases: Vec<PhaseId>,
+    /// What.
+    pub kind: ConstraintKind,
+}
+
+/// Named cost terms (paper Sect. 4.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CostKind {
+    /// J_s1, eq. (4): integral of sum_i (N_x^2 + N_y^2) / F_z^2.
+    FriDeviation,
+    /// J_e1, eq. (5): integral of sum_i R_i (u_i / (G_i K_i))^2.
+    JouleLoss,
+    /// J_e2, eq. (6): integral of sum_i |u_i qd_i| / (m g v).
+    SpecificResistance,
+    /// Integral of sum_i u_i^2.
+    TorqueSquared,
+}
+
+/// One weighted term of the cost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostTerm {
+    /// Which term.
+    pub kind: CostKind,
+    /// Weight (>= 0).
+    pub weight: f64,
+    /// Divide by the step length s (eq. 5's 1/s).
+    pub per_step: bool,
+}
+
+/// Collocation scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scheme {
+    /// Hermite-Simpson (default).
+    HermiteSimpson,
+    /// Trapezoidal.
+    Trapezoidal,
+}
+
+/// Transcription options.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Discretization {
+    /// Scheme.
+    pub scheme: Scheme,
+    /// Grid refinement passes after the first solve.
+    pub refine: usize,
+}
+
+/// NLP backend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    /// SQP with Clarabel QP subproblems.
+    Sqp,
+    /// IPOPT (optional feature).
+    Ipopt,
+}
+
+/// Initial guess.
+#[derive(Debug, Clone, PartialEq)]
+pub enum InitialGuess {
+    /// Leg inverse-kinematics heuristic (paper Sect. 4.3).
+    Ik,
+    /// A solution file, resolved relative to the spec.
+    File(PathBuf),
+}
+
+/// Solver options.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverOptions {
+    /// Backend.
+    pub backend: Backend,
+    /// Optimality/feasibility tolerance.
+    pub tolerance: f64,
+    /// Iteration limit.
+    pub max_iterations: usize,
+    /// Initial guess.
+    pub initial_guess: InitialGuess,
+}
+
+/// PD gains of one joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PdGains {
+    /// The joint.
+    pub joint: JointId,
+    /// Proportional gain (N m / rad or N / m).
+    pub kp: f64,
+    /// Derivative gain (N m s / rad or N s / m).
+    pub kd: f64,
+}
+
+/// The point a Jacobi-compensation task moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TaskPoint {
+    /// A point on a link, in the link frame (m).
+    Link(LinkId, [f64; 3]),
+    /// The centre of mass.
+    Com,
+}
+
+/// A Jacobi compensation task (paper Sect. 5): p_c_dot = K Delta p_c.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Task {
+    /// Name in the spec.
+    pub name: String,
+    /// Which point.
+    pub point: TaskPoint,
+    /// World axes compensated: 0 = x, 1 = y, 2 = z.
+    pub directions: Vec<usize>,
+    /// Gain matrix K (1/s), row-major, directions x directions, positive
+    /// definite.
+    pub gain: Vec<f64>,
+}
+
+/// A heuristic compensation trajectory: keyframes of Delta p_c (m) over time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Compensation {
+    /// Index into [`Runtime::tasks`].
+    pub task: usize,
+    /// `(t, Delta p_c)` with strictly increasing t (s), one entry per task
+    /// direction.
+    pub keyframes: Vec<(f64, Vec<f64>)>,
+}
+
+/// Runtime configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Runtime {
+    /// Control rate (Hz).
+    pub rate: f64,
+    /// PD gains per joint.
+    pub pd: Vec<PdGains>,
+    /// Jacobi compensation tasks.
+    pub tasks: Vec<Task>,
+    /// Heuristic compensation trajectories.
+    pub compensation: Vec<Compensation>,
+    /// Teach-in file, resolved relative to the spec.
+    pub teach_in: Option<PathBuf>,
+}
+
+/// Spans of the items of a [`Problem`], indexed like them.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Spans {
+    /// The robot block.
+    pub robot: Option<SrcSpan>,
+    /// The `urdf` entry.
+    pub urdf: Option<SrcSpan>,
+    /// Per joint: the spec entries that gave it held value, bounds or motor.
+    pub joints: Vec<Vec<SrcSpan>>,
+    /// Per foot block.
+    pub feet: Vec<SrcSpan>,
+    /// The mirror block.
+    pub mirror: Option<SrcSpan>,
+    /// The gait block.
+    pub gait: Option<SrcSpan>,
+    /// Per phase block.
+    pub phases: Vec<SrcSpan>,
+    /// Per event entry.
+    pub events: Vec<SrcSpan>,
+    /// The periodic block.
+    pub periodic: Option<SrcSpan>,
+    /// Per constraint block.
+    pub constraints: Vec<SrcSpan>,
+    /// Per cost term entry.
+    pub costs: Vec<SrcSpan>,
+}
