@@ -1,7 +1,7 @@
 //! IPOPT backend (cargo feature `ipopt`): solves any [`Nlp`] with the
 //! interior-point solver IPOPT (Wächter & Biegler 2006), linked from Debian's
 //! `coinor-libipopt-dev` through IPOPT's C interface (`IpStdCInterface.h`,
-//! declared by hand in [`ffi`]).
+//! declared by hand in the private `ffi` module).
 //!
 //! # Problem mapping
 //!
