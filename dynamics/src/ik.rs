@@ -11,24 +11,34 @@
 //! X_HF = Rx(q1) T(d1) Rz(q2) T(d2) Ry(q3) T(d3) Ry(q4) T(d4) Ry(q5) T(d5) Rx(q6) X_RF
 //! ```
 //!
-//! with `d1` along x (the roll and yaw axes meet, or the yaw joint sits on the
-//! roll axis) and `d2 .. d5` arbitrary. Following the paper, the three
+//! with `d1 .. d5` arbitrary offsets. Following the paper, the three
 //! parallel pitch rotations are first taken as one, `theta = q3 + q4 + q5`:
 //!
 //! * The ankle-roll point `p_R` and the roll link orientation `R_R =
 //!   R0 Ry(theta) Rx(q6)` follow from the target foot pose (`R0 = Rx(q1)
 //!   Rz(q2)`).
-//! * The pitch axis `a = R0 e_y = [-sin q2, cos q1 cos q2, sin q1 cos q2]` is
-//!   normal to the foot's roll axis `u = R_R e_x`, and pitch rotations keep
-//!   y-components, so `a . (p_R - d1) = b` with `b` the sum of the lateral
-//!   (y) components of `d2 .. d5`. Writing `a = alpha e1 + beta e2` in an
-//!   orthonormal basis of the plane normal to `u` (`e1` along the part of
-//!   `w = p_R - d1` normal to `u`): `alpha = b / |w_perp|`, `beta = +-sqrt(1 -
-//!   alpha^2)`. The root is chosen by the lateral side of the foot relative to
-//!   the hip ([`LateralRoot`]): the default keeps the pitch axis on the `+y`
-//!   side of `H` (`a_y > 0`, hip roll and yaw in `(-pi/2, pi/2)`).
-//! * `q2 = asin(-a_x)`, `q1 = atan2(a_z, a_y)`; then `R0^T R_R = Ry(theta)
-//!   Rx(q6)` gives `theta = atan2(-M_20, M_00)` and `q6 = atan2(-M_12, M_11)`.
+//! * The pitch axis `a = R0 e_y` is normal to the foot's roll axis `u = R_R
+//!   e_x`, and pitch rotations keep y-components, so `a . (p_R - Rx(q1) d1)
+//!   = b` with `b` the sum of the lateral (y) components of `d2 .. d5`. In
+//!   the frame turned back by the hip roll (`u' = Rx(-q1) u`, `a' = Rz(q2)
+//!   e_y`) the first condition gives `q2 = atan2(s u'_y, s u_x)` with `s =
+//!   sign(u_x)` (hip yaw within `+-pi/2`), and the second becomes one
+//!   equation in the hip roll alone,
+//!
+//!   ```text
+//!   A cos q1 + B sin q1 = C + s b sqrt(u_x^2 + u'_y(q1)^2),
+//!   A = u_x p_Ry - u_y (p_Rx - d1x),  B = u_x p_Rz - u_z (p_Rx - d1x),
+//!   C = u_x d1y.
+//!   ```
+//!
+//!   Without lateral offset in the pitch chain (`b = 0`) this is closed form,
+//!   `q1 = atan2(B, A) +- acos(C / sqrt(A^2 + B^2))`; otherwise the same
+//!   formula is iterated as a fixed point (the right side varies slowly) and
+//!   polished by Newton steps. The sign, the root, is chosen by the lateral
+//!   side of the foot relative to the hip ([`LateralRoot`]): the default
+//!   takes the hip roll nearer zero.
+//! * `R0^T R_R = Ry(theta) Rx(q6)` gives `theta = atan2(-M_20, M_00)` and
+//!   `q6 = atan2(-M_12, M_11)`.
 //! * The rest is a planar 3-link manipulator in the x-z plane of `R0`: the
 //!   wrist `R0^T w - d2 - Ry(theta) d5` (x-z part) is reached by the links
 //!   `d3`, `d4`; the law of cosines gives the knee up to its sign, chosen by
@@ -115,8 +125,8 @@ pub struct LegGeometry<T: RealField + Copy> {
     /// Pose of the hip frame `H` (origin on the hip roll axis, axes those of
     /// the leg's joint axes) in the base link frame `B`.
     pub base_to_hip: Isometry3<T>,
-    /// Hip roll joint to hip yaw joint, along x (m).
-    pub roll_to_yaw: T,
+    /// Hip roll joint to hip yaw joint (m, `H` axes).
+    pub roll_to_yaw: Vector3<T>,
     /// Hip yaw joint to hip pitch joint (m, `H` axes).
     pub yaw_to_pitch: Vector3<T>,
     /// Hip pitch joint to knee joint (m, `H` axes).
@@ -189,7 +199,7 @@ impl<T: RealField + Copy> LegGeometry<T> {
     pub fn fk_leg_frames(&self, q: &[T; 6]) -> (Isometry3<T>, [Vector3<T>; 6], [Vector3<T>; 6]) {
         let rots = [rx(q[0]), rz(q[1]), ry(q[2]), ry(q[3]), ry(q[4]), rx(q[5])];
         let offsets = [
-            Vector3::new(self.roll_to_yaw, T::zero(), T::zero()),
+            self.roll_to_yaw,
             self.yaw_to_pitch,
             self.thigh,
             self.shank,
@@ -285,36 +295,88 @@ impl<T: RealField + Copy> LegGeometry<T> {
         let x_hr = self.base_to_hip.inverse() * x_bf * self.roll_to_foot.inverse();
         let r_r = x_hr.rotation.to_rotation_matrix().into_inner();
         let p_r = x_hr.translation.vector;
-        let w = p_r - Vector3::new(self.roll_to_yaw, zero, zero);
         let u = r_r.column(0).into_owned();
         let b = self.yaw_to_pitch.y + self.thigh.y + self.shank.y + self.ankle.y;
-
-        // Pitch axis a: unit, a.u = 0, a.w = b.
-        let w_perp = w - u * u.dot(&w);
-        let wn = w_perp.norm();
-        if wn <= b.abs() || wn <= nalgebra::convert(1e-12) {
+        let d1 = self.roll_to_yaw;
+        // sigma = sign(u_x) keeps cos(q2) > 0 (hip yaw within +-pi/2).
+        let sigma = if u.x >= zero { one } else { -one };
+        // Hip roll from f(q1) = 0 (module docs), first with b = 0 in closed
+        // form, then Newton on the exact equation.
+        let wx = p_r.x - d1.x;
+        let ca = u.x * p_r.y - u.y * wx;
+        let cb = u.x * p_r.z - u.z * wx;
+        let cc = u.x * d1.y;
+        let rho = (ca * ca + cb * cb).sqrt();
+        if rho <= cc.abs() || rho <= nalgebra::convert(1e-12) {
             return Err(IkError::Unreachable {
-                what: "lateral offset exceeds the hip-ankle distance",
-                by: to_f64(b.abs() - wn),
+                what: "hip roll: lateral offset exceeds the hip-ankle distance",
+                by: to_f64(cc.abs() - rho),
             });
         }
-        let e1 = w_perp / wn;
-        let e2 = u.cross(&e1);
-        let alpha = b / wn;
-        let beta_abs = (one - alpha * alpha).sqrt();
-        let a_plus = e1 * alpha + e2 * beta_abs;
-        let a_minus = e1 * alpha - e2 * beta_abs;
-        let (near, far) = if a_plus.y >= a_minus.y {
-            (a_plus, a_minus)
-        } else {
-            (a_minus, a_plus)
+        let base = cb.atan2(ca);
+        let spread = (cc / rho).acos();
+        let (r1, r2) = (wrap(base + spread), wrap(base - spread));
+        // The branch sign s of q1 = base + s acos(...) is fixed by the b = 0
+        // roots; the near root is the one closer to q1 = 0.
+        let near_sign = if r1.abs() <= r2.abs() { one } else { -one };
+        let s = match lateral {
+            LateralRoot::Near => near_sign,
+            LateralRoot::Far => -near_sign,
         };
-        let a = match lateral {
-            LateralRoot::Near => near,
-            LateralRoot::Far => far,
+        let n_of = |q1: T| {
+            let (s1, c1) = q1.sin_cos();
+            let uy = c1 * u.y + s1 * u.z;
+            (u.x * u.x + uy * uy).sqrt() * sigma
         };
-        let q2 = (-a.x).max(-one).min(one).asin();
-        let q1 = a.z.atan2(a.y);
+        // Fixed point on rho cos(q1 - base) = C + b n(q1), a contraction
+        // while |b| is small against the hip-ankle distance.
+        let mut q1 = wrap(base + spread * s);
+        for _ in 0..8 {
+            let c = (cc + b * n_of(q1)) / rho;
+            if c.abs() > one {
+                return Err(IkError::Unreachable {
+                    what: "hip roll: lateral offset exceeds the hip-ankle distance",
+                    by: to_f64(c.abs() - one),
+                });
+            }
+            q1 = wrap(base + c.acos() * s);
+        }
+        let f = |q1: T| -> (T, T) {
+            let (s1, c1) = q1.sin_cos();
+            let uy = c1 * u.y + s1 * u.z;
+            let duy = -s1 * u.y + c1 * u.z;
+            let wy = c1 * p_r.y + s1 * p_r.z - d1.y;
+            let dwy = -s1 * p_r.y + c1 * p_r.z;
+            let n = (u.x * u.x + uy * uy).sqrt() * sigma;
+            let val = -uy * wx + u.x * wy - b * n;
+            let der = -duy * wx + u.x * dwy - b * uy * duy / n;
+            (val, der)
+        };
+        let tol: T = nalgebra::convert(1e-15);
+        let mut converged = false;
+        for _ in 0..30 {
+            let (val, der) = f(q1);
+            if der.abs() <= nalgebra::convert(1e-14) {
+                break;
+            }
+            let step = val / der;
+            q1 -= step;
+            if converged {
+                // One more step after convergence settles dual parts.
+                break;
+            }
+            converged = step.abs() <= tol * (one + q1.abs());
+        }
+        if !converged || f(q1).0.abs() > nalgebra::convert(1e-9) {
+            return Err(IkError::Unreachable {
+                what: "hip roll equation has no root on this branch",
+                by: to_f64(f(q1).0),
+            });
+        }
+        let (s1, c1) = q1.sin_cos();
+        let uy = c1 * u.y + s1 * u.z;
+        let q2 = (sigma * uy).atan2(sigma * u.x);
+        let w = p_r - rx(q1) * d1;
         let r0 = rx(q1) * rz(q2);
         let m = r0.transpose() * r_r;
         let theta = (-m[(2, 0)]).atan2(m[(0, 0)]);

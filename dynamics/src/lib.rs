@@ -6,10 +6,14 @@
 //! algorithm has its own file.
 
 pub mod aba;
+pub mod centroidal;
 pub mod com;
+pub mod contact;
 pub mod crba;
+pub mod derivatives;
 pub mod energy;
 pub mod ik;
+pub mod impact;
 pub mod jacobian;
 pub mod kinematics;
 pub mod model;

@@ -16,7 +16,7 @@ fn paper_like_leg(rng: &mut ChaCha8Rng) -> LegGeometry<f64> {
             Translation3::new(j(0.02), 0.06 + j(0.01), -0.08 + j(0.01)),
             UnitQuaternion::from_euler_angles(j(0.1), j(0.1), j(0.1)),
         ),
-        roll_to_yaw: j(0.02),
+        roll_to_yaw: Vector3::new(0.03 + j(0.03), j(0.05), -0.04 + j(0.04)),
         yaw_to_pitch: Vector3::new(j(0.01), j(0.01), -0.03 + j(0.01)),
         thigh: Vector3::new(j(0.02), j(0.01), -0.18 + j(0.02)),
         shank: Vector3::new(j(0.02), j(0.01), -0.17 + j(0.02)),
@@ -29,13 +29,19 @@ fn paper_like_leg(rng: &mut ChaCha8Rng) -> LegGeometry<f64> {
     }
 }
 
+/// A walking posture: hip and knee anywhere in their working range, the
+/// ankle pitch chosen so that the sole stays within 0.6 rad of the hip
+/// frame's horizontal (model angles, signs of `paper_like_leg` applied).
 fn random_q(rng: &mut ChaCha8Rng) -> [f64; 6] {
+    let q3 = rng.random_range(-1.0..0.8);
+    let q4 = rng.random_range(0.05..1.8);
+    let foot_pitch: f64 = rng.random_range(-0.6..0.6);
     [
         rng.random_range(-0.5..0.5),
-        rng.random_range(-0.6..0.6),
-        rng.random_range(-1.0..0.8),
-        rng.random_range(0.05..1.8),
-        rng.random_range(-0.9..0.9),
+        -rng.random_range(-0.6..0.6),
+        q3,
+        q4,
+        -(foot_pitch - q3 - q4),
         rng.random_range(-0.5..0.5),
     ]
 }
@@ -69,9 +75,13 @@ fn analytic_ik_inverts_fk_on_random_legs() {
         let leg = paper_like_leg(&mut rng);
         let q = random_q(&mut rng);
         let target = leg.fk(&q);
-        let sol = leg
-            .solve(&target, knee_of(&leg, &q), LateralRoot::Near)
-            .expect("reachable by construction");
+        let sol = match leg.solve(&target, knee_of(&leg, &q), LateralRoot::Near) {
+            Ok(s) => s,
+            Err(e) => panic!(
+                "{e:?} q {q:?} far {:?}",
+                leg.solve(&target, knee_of(&leg, &q), LateralRoot::Far)
+            ),
+        };
         for i in 0..6 {
             let d = (sol[i] - q[i]).sin().abs();
             max_q_err = max_q_err.max(d);
@@ -114,7 +124,7 @@ fn analytic_ik_derivatives_match_fd() {
     let leg = paper_like_leg(&mut rng);
     let leg_d: LegGeometry<Dual64> = LegGeometry {
         base_to_hip: leg.base_to_hip.cast(),
-        roll_to_yaw: Dual64::from(leg.roll_to_yaw),
+        roll_to_yaw: leg.roll_to_yaw.map(Dual64::from),
         yaw_to_pitch: leg.yaw_to_pitch.map(Dual64::from),
         thigh: leg.thigh.map(Dual64::from),
         shank: leg.shank.map(Dual64::from),
