@@ -5,8 +5,10 @@
 //! * [`problem`]: the [`Nlp`] trait, constraint blocks (equalities,
 //!   inequalities, second-order cones), [`Options`], [`Solution`] and
 //!   [`SolveStatus`].
+//! * [`sqp`]: the SQP solver with Clarabel QP subproblems ([`sqp::solve`]).
 
 pub mod problem;
+pub mod sqp;
 
 pub use problem::{
     BlockKind, BlockViolation, ConstraintBlock, HessianMode, KktResiduals, LogSink, Nlp, Options,

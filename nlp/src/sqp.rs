@@ -1,0 +1,762 @@
+//! Sequential quadratic programming with Clarabel QP subproblems.
+//!
+//! **Scaling.** At the start point `x₀` the objective and every constraint
+//! row are scaled by gradient size (Wächter & Biegler 2006, §3.8):
+//! `s_f = min(1, 100/‖∇f(x₀)‖∞)`, `sᵢ = min(1, 100/‖∇gᵢ(x₀)‖∞)`, one common
+//! factor (the smallest) per cone block so that the cone is preserved. The
+//! solver works on `f̃ = s_f f`, `g̃ᵢ = sᵢ gᵢ` (sides scaled alike).
+//!
+//! **Step.** At `xₖ` with multipliers `λₖ` the elastic QP of [`qp`] gives a
+//! step `d`, new multipliers and the linearised ℓ1 violation `v_lin(d)`.
+//! The Hessian model is the exact `∇²L̃(xₖ, λₖ)` made convex by `δI`
+//! (inertia of a sparse LDLᵀ), or a block-structured damped BFGS
+//! ([`hessian`]).
+//!
+//! **Penalty and elastic mode.** The merit is the exact ℓ1 penalty
+//! `φ(x) = f̃(x) + ρ v(x)` with `v` the ℓ1 violation (cones:
+//! `max(0, ‖g̃₁..‖ − g̃₀)`). If the QP needs its elastic slacks
+//! (`v_lin(d) > 0`), `ρ` is raised tenfold and the QP re-solved, up to
+//! `ρ_max = 1e8`. At `ρ_max` the QP minimises the linearised violation first;
+//! when that cannot be reduced any more (`v − v_lin(d) ≤ 1e-6 v`, or no step
+//! decreases `φ`) while `v > 0`, the point is a stationary point of the
+//! violation and the problem is reported `Infeasible`.
+//!
+//! **Line search.** Backtracking on `φ` with the Armijo condition
+//! `φ(x + αd) ≤ φ(x) − η α Δ`, `Δ = −∇f̃ᵀd − ½dᵀHd + ρ(v − v_lin(d)) ≥ 0`,
+//! `η = 1e-4`, and one second-order correction (the QP re-solved with
+//! `g̃(x + d) − J̃d` in place of `g̃(x)`) when the full step is rejected,
+//! against the Maratos effect.
+//!
+//! **Termination.** On the KKT conditions of the scaled problem at `xₖ` with
+//! the QP's multipliers, `∇f̃ + J̃ᵀλ̃ + z̃ = 0` (dual), complementarity of
+//! every inequality side, bound and cone, both divided by
+//! `s_d = max(1, (‖λ̃‖₁ + ‖z̃‖₁)/(100 (m + n)))`, and on the unscaled primal
+//! violation, against [`Options::tolerance`] and
+//! [`Options::constraint_tolerance`].
+
+mod hessian;
+mod qp;
+
+use std::time::Instant;
+
+use crate::problem::{
+    BlockKind, HessianMode, KktResiduals, Nlp, Options, ProblemError, Solution, SolveStatus,
+    Structure,
+};
+use hessian::{Bfgs, Exact, exact_pattern};
+use qp::{ElasticQp, QpResult, Rows};
+
+const RHO_MAX: f64 = 1e8;
+const ARMIJO: f64 = 1e-4;
+
+/// Solves `nlp` by SQP. `Err` only for an inconsistent declaration (see
+/// [`ProblemError`]); how the solve ended is in [`Solution::status`].
+pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError> {
+    let st = Structure::of(nlp)?;
+    Ok(Sqp::new(nlp, st, options).run())
+}
+
+enum Model {
+    Exact(Box<Exact>),
+    Bfgs(Bfgs),
+}
+
+/// Values at one point of the scaled problem.
+#[derive(Clone)]
+struct Point {
+    x: Vec<f64>,
+    f: f64,
+    /// Scaled constraint values.
+    g: Vec<f64>,
+    /// ℓ1 and max violation of the scaled constraints.
+    v: f64,
+    vmax: f64,
+}
+
+struct Sqp<'a> {
+    nlp: &'a dyn Nlp,
+    st: Structure,
+    opt: &'a Options,
+    n: usize,
+    m: usize,
+    sf: f64,
+    row_scale: Vec<f64>,
+    rows: Rows,
+    start: Instant,
+    log: Option<crate::problem::LogSink>,
+}
+
+impl<'a> Sqp<'a> {
+    fn new(nlp: &'a dyn Nlp, st: Structure, opt: &'a Options) -> Self {
+        let (n, m) = (st.n, st.m);
+        Self {
+            nlp,
+            n,
+            m,
+            st,
+            opt,
+            sf: 1.0,
+            row_scale: vec![1.0; m],
+            rows: Rows {
+                eq: Vec::new(),
+                sides: Vec::new(),
+                cones: Vec::new(),
+            },
+            start: Instant::now(),
+            log: opt.log.clone(),
+        }
+    }
+
+    fn say(&self, line: std::fmt::Arguments<'_>) {
+        if let Some(sink) = &self.log
+            && let Ok(mut w) = sink.lock()
+        {
+            let _ = writeln!(w, "{line}");
+        }
+    }
+
+    /// Scaled rows from the blocks and the row scaling.
+    fn build_rows(&mut self) {
+        let mut rows = Rows {
+            eq: Vec::new(),
+            sides: Vec::new(),
+            cones: Vec::new(),
+        };
+        for (b, block) in self.st.blocks.iter().enumerate() {
+            let o = self.st.block_offsets[b];
+            match &block.kind {
+                BlockKind::Equality { rhs } => {
+                    for (r, &v) in rhs.iter().enumerate() {
+                        rows.eq.push((o + r, v * self.row_scale[o + r]));
+                    }
+                }
+                BlockKind::Inequality { lower, upper } => {
+                    for r in 0..lower.len() {
+                        let s = self.row_scale[o + r];
+                        let (l, u) = (lower[r], upper[r]);
+                        if l == u {
+                            rows.eq.push((o + r, l * s));
+                            continue;
+                        }
+                        if l.is_finite() {
+                            rows.sides.push((o + r, l * s, false));
+                        }
+                        if u.is_finite() {
+                            rows.sides.push((o + r, u * s, true));
+                        }
+                    }
+                }
+                BlockKind::SecondOrderCone { dim } => {
+                    if *dim == 1 {
+                        rows.sides.push((o, 0.0, false));
+                    } else {
+                        rows.cones.push((o, *dim));
+                    }
+                }
+            }
+        }
+        self.rows = rows;
+    }
+
+    /// Evaluates objective and scaled constraints at `x`.
+    fn point(&self, x: Vec<f64>) -> Point {
+        let f = self.nlp.objective(&x) * self.sf;
+        let mut g = vec![0.0; self.m];
+        self.nlp.constraints(&x, &mut g);
+        for (gi, s) in g.iter_mut().zip(&self.row_scale) {
+            *gi *= s;
+        }
+        let (v, vmax) = self.rows.violation(&g);
+        Point { x, f, g, v, vmax }
+    }
+
+    fn gradient(&self, x: &[f64], grad: &mut [f64]) {
+        self.nlp.gradient(x, grad);
+        for v in grad.iter_mut() {
+            *v *= self.sf;
+        }
+    }
+
+    /// `∇f̃ + J̃ᵀλ̃` (without the bound part) for raw Jacobian values `jv`.
+    fn lagrangian_gradient(&self, grad: &[f64], jv: &[f64], lambda: &[f64]) -> Vec<f64> {
+        let mut r = grad.to_vec();
+        for (k, &(i, j)) in self.st.jacobian.iter().enumerate() {
+            r[j] += jv[k] * self.row_scale[i] * lambda[i];
+        }
+        r
+    }
+
+    /// `‖H d + ∇f̃ + J̃ᵀλ̃ + z̃‖∞`, the stationarity residual of a QP solution.
+    fn qp_residual(
+        &self,
+        hv: &[f64],
+        pat: &[(usize, usize)],
+        grad: &[f64],
+        jv: &[f64],
+        r: &QpResult,
+    ) -> f64 {
+        let mut res = self.lagrangian_gradient(grad, jv, &r.lambda);
+        for (t, &(i, j)) in pat.iter().enumerate() {
+            res[i] += hv[t] * r.d[j];
+            if i != j {
+                res[j] += hv[t] * r.d[i];
+            }
+        }
+        res.iter()
+            .zip(&r.z)
+            .fold(0.0f64, |a, (v, z)| a.max((v + z).abs()))
+    }
+
+    /// Constraint rows in the inertia test (equality and one-sided rows, no
+    /// cone rows) and whether each is an equality.
+    fn inertia_rows(&self) -> (Vec<usize>, Vec<bool>) {
+        let mut rows: Vec<(usize, bool)> = self.rows.eq.iter().map(|e| (e.0, true)).collect();
+        rows.extend(self.rows.sides.iter().map(|s| (s.0, false)));
+        rows.sort_unstable();
+        rows.dedup_by_key(|r| r.0);
+        rows.into_iter().unzip()
+    }
+
+    /// ℓ1 and max violation of the linearised constraints `g̃ + J̃ d`.
+    fn linearised_violation(&self, g: &[f64], jv: &[f64], d: &[f64]) -> (f64, f64) {
+        let mut gl = g.to_vec();
+        for (k, &(i, j)) in self.st.jacobian.iter().enumerate() {
+            gl[i] += jv[k] * self.row_scale[i] * d[j];
+        }
+        self.rows.violation(&gl)
+    }
+
+    /// Scaled KKT residuals (dual, complementarity) at `p` with the QP's
+    /// multipliers.
+    fn kkt(&self, p: &Point, grad: &[f64], jv: &[f64], qp: &QpResult) -> (f64, f64) {
+        let mut r = self.lagrangian_gradient(grad, jv, &qp.lambda);
+        for (rj, zj) in r.iter_mut().zip(&qp.z) {
+            *rj += zj;
+        }
+        let l1: f64 = qp.lambda.iter().map(|v| v.abs()).sum::<f64>()
+            + qp.z.iter().map(|v| v.abs()).sum::<f64>();
+        let sd = (l1 / (100.0 * (self.m + self.n).max(1) as f64)).max(1.0);
+        let dual = r.iter().fold(0.0f64, |a, v| a.max(v.abs())) / sd;
+        let mut comp: f64 = 0.0;
+        for &(i, side, up) in &self.rows.sides {
+            let lam = qp.lambda[i];
+            // Only the multiplier part belonging to this side.
+            let part = if up { lam.max(0.0) } else { (-lam).max(0.0) };
+            let slack = if up { side - p.g[i] } else { p.g[i] - side };
+            comp = comp.max(part * slack.abs());
+        }
+        for j in 0..self.n {
+            let zj = qp.z[j];
+            if zj < 0.0 && self.st.x_lower[j].is_finite() {
+                comp = comp.max(-zj * (p.x[j] - self.st.x_lower[j]).abs());
+            }
+            if zj > 0.0 && self.st.x_upper[j].is_finite() {
+                comp = comp.max(zj * (self.st.x_upper[j] - p.x[j]).abs());
+            }
+        }
+        for &(f, k) in &self.rows.cones {
+            let dot: f64 = (0..k).map(|r| -qp.lambda[f + r] * p.g[f + r]).sum();
+            comp = comp.max(dot.abs());
+        }
+        (dual, comp / sd)
+    }
+
+    fn clamp(&self, x: &mut [f64]) {
+        for (j, v) in x.iter_mut().enumerate() {
+            *v = v.max(self.st.x_lower[j]).min(self.st.x_upper[j]);
+        }
+    }
+
+    fn run(mut self) -> Solution {
+        let (n, m) = (self.n, self.m);
+        let mut x0 = vec![0.0; n];
+        self.nlp.initial_point(&mut x0);
+        self.clamp(&mut x0);
+        let nj = self.st.jacobian.len();
+        let mut grad = vec![0.0; n];
+        let mut jv = vec![0.0; nj];
+
+        // Gradient-based scaling at the start point.
+        self.nlp.gradient(&x0, &mut grad);
+        self.nlp.jacobian_values(&x0, &mut jv);
+        let gmax = grad.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        self.sf = if gmax.is_finite() && gmax > 100.0 {
+            100.0 / gmax
+        } else {
+            1.0
+        };
+        let mut rmax = vec![0.0f64; m];
+        for (k, &(i, _)) in self.st.jacobian.iter().enumerate() {
+            rmax[i] = rmax[i].max(jv[k].abs());
+        }
+        for (s, &r) in self.row_scale.iter_mut().zip(&rmax) {
+            *s = if r.is_finite() && r > 100.0 {
+                (100.0 / r).max(1e-8)
+            } else {
+                1.0
+            };
+        }
+        for (b, block) in self.st.blocks.iter().enumerate() {
+            if let BlockKind::SecondOrderCone { .. } = block.kind {
+                let (o, e) = (self.st.block_offsets[b], self.st.block_offsets[b + 1]);
+                let s = self.row_scale[o..e].iter().fold(1.0f64, |a, &v| a.min(v));
+                self.row_scale[o..e].fill(s);
+            }
+        }
+        self.build_rows();
+
+        // Hessian model.
+        let use_exact = self.nlp.has_hessian() && self.opt.hessian != HessianMode::QuasiNewton;
+        let (mut model, hpat) = if use_exact {
+            let pat = exact_pattern(n, &self.st.hessian);
+            let krows = self.inertia_rows();
+            let kb: Vec<usize> = (0..n)
+                .filter(|&j| self.st.x_lower[j].is_finite() || self.st.x_upper[j].is_finite())
+                .collect();
+            let e = Exact::new(
+                n,
+                self.st.hessian.len(),
+                &pat,
+                &self.st.jacobian,
+                &krows.0,
+                &kb,
+            );
+            (Model::Exact(Box::new(e)), pat)
+        } else {
+            let b = Bfgs::new(n, &self.st.hessian);
+            let pat = b.pattern();
+            (Model::Bfgs(b), pat)
+        };
+        let mut hdecl = vec![0.0; self.st.hessian.len()];
+        let mut hval = vec![0.0; hpat.len()];
+        let mut qp = ElasticQp::new(
+            n,
+            m,
+            self.rows.clone(),
+            &self.st.x_lower,
+            &self.st.x_upper,
+            &self.st.jacobian,
+            &self.row_scale,
+            &hpat,
+        );
+        let mut feas_qp = ElasticQp::new(
+            n,
+            m,
+            self.rows.clone(),
+            &self.st.x_lower,
+            &self.st.x_upper,
+            &self.st.jacobian,
+            &self.row_scale,
+            &hpat,
+        );
+        let (pnz, anz) = qp.nnz();
+        self.say(format_args!(
+            "humanoid-nlp SQP: n = {n}, m = {m}, nnz(J) = {nj}, nnz(H) = {}, QP nnz(P) = {pnz}, nnz(A) = {anz}, Hessian {}",
+            self.st.hessian.len(),
+            if use_exact { "exact" } else { "damped BFGS" }
+        ));
+        self.say(format_args!(
+            "{:>5} {:>15} {:>10} {:>10} {:>9} {:>15} {:>5} {:>9} {:>8} {:>8}",
+            "iter", "objective", "primal", "dual", "step", "merit", "qpit", "time", "delta", "rho"
+        ));
+
+        let mut p = self.point(x0);
+        self.gradient(&p.x, &mut grad);
+        self.nlp.jacobian_values(&p.x, &mut jv);
+        let mut lambda = vec![0.0; m];
+        let mut zb = vec![0.0; n];
+        let mut rho: f64 = 10.0;
+        let mut status = SolveStatus::MaxIterations;
+        let mut iterations = 0;
+        let mut last_kkt = (f64::INFINITY, f64::INFINITY);
+        let mut alpha = 0.0;
+        let mut qp_iters = 0u32;
+        let mut acceptable_run = 0;
+
+        if !p.f.is_finite() || !p.v.is_finite() || grad.iter().any(|v| !v.is_finite()) {
+            status = SolveStatus::NumericalError;
+            return self.finish(status, &p, &lambda, &zb, 0, last_kkt);
+        }
+
+        for k in 0..=self.opt.max_iterations {
+            iterations = k;
+            if let Some(limit) = self.opt.time_limit
+                && self.start.elapsed().as_secs_f64() > limit
+            {
+                status = SolveStatus::TimeLimit;
+                break;
+            }
+            // Hessian model values.
+            let mut delta = 0.0;
+            match &mut model {
+                Model::Exact(e) => {
+                    let lam_raw: Vec<f64> = lambda
+                        .iter()
+                        .zip(&self.row_scale)
+                        .map(|(l, s)| l * s)
+                        .collect();
+                    self.nlp.hessian_values(&p.x, self.sf, &lam_raw, &mut hdecl);
+                    let (krows, is_eq) = self.inertia_rows();
+                    let mut active: Vec<bool> = krows
+                        .iter()
+                        .zip(&is_eq)
+                        .map(|(&i, &eq)| eq || lambda[i].abs() > 1e-8)
+                        .collect();
+                    active.extend(
+                        (0..n)
+                            .filter(|&j| {
+                                self.st.x_lower[j].is_finite() || self.st.x_upper[j].is_finite()
+                            })
+                            .map(|j| zb[j].abs() > 1e-8),
+                    );
+                    match e.convexify(&hdecl, &jv, &self.row_scale, &active, &mut hval) {
+                        Some(dl) => delta = dl,
+                        None => {
+                            status = SolveStatus::NumericalError;
+                            break;
+                        }
+                    }
+                }
+                Model::Bfgs(b) => b.values(&mut hval),
+            }
+
+            // QP with penalty steering (Byrd, Nocedal & Waltz 2008): if the
+            // step leaves linearised violation, compare with the smallest
+            // violation the linearisation allows (a feasibility QP) and raise
+            // ρ until the step achieves a tenth of that reduction.
+            let zeros = vec![0.0; n];
+            let lin_tol = 1e-7 + 1e-3 * p.vmax;
+            let gnorm = grad.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let mut attempt = |hval: &[f64], rho: f64, feas: bool| -> Option<QpResult> {
+                // The feasibility QP has its own Clarabel instance: its data
+                // scale differs, and Clarabel keeps its first equilibration.
+                let q = if feas { &mut feas_qp } else { &mut qp };
+                let gr = if feas { &zeros } else { &grad };
+                q.set(gr, &p.g, &jv, hval, &p.x, if feas { 1.0 } else { rho });
+                match q.solve() {
+                    Ok(mut r) => {
+                        let (lv, lvmax) = self.linearised_violation(&p.g, &jv, &r.d);
+                        r.lin_violation = lv;
+                        r.lin_vmax = lvmax;
+                        Some(r)
+                    }
+                    Err(e) => {
+                        self.say(format_args!("      QP failed ({:?})", e.0));
+                        None
+                    }
+                }
+            };
+            let mut res = None;
+            let mut extra_shift = 0.0;
+            let mut v_inf = None;
+            for _ in 0..8 {
+                if extra_shift > 0.0 {
+                    for (t, &(r, c)) in hpat.iter().enumerate() {
+                        if r == c {
+                            hval[t] += extra_shift;
+                        }
+                    }
+                    delta += extra_shift;
+                }
+                extra_shift = if extra_shift == 0.0 {
+                    1e-4
+                } else {
+                    extra_shift * 100.0
+                };
+                let Some(mut r) = attempt(&hval, rho, false) else {
+                    continue;
+                };
+                if quad(&hval, &hpat, &r.d) < 0.0
+                    || self.qp_residual(&hval, &hpat, &grad, &jv, &r) > 1e-6 * (1.0 + gnorm)
+                {
+                    // Negative curvature along the step, or a QP solution
+                    // that is not stationary (Clarabel on a model that is
+                    // convex only on the active null space): shift it.
+                    continue;
+                }
+                if r.lin_vmax > lin_tol {
+                    let fr = attempt(&hval, 1.0, true);
+                    let (vi, vimax) = fr.map_or((r.lin_violation, r.lin_vmax), |f| {
+                        (f.lin_violation, f.lin_vmax)
+                    });
+                    v_inf = Some(vi);
+                    for _ in 0..8 {
+                        let enough = if vimax <= lin_tol {
+                            r.lin_vmax <= lin_tol
+                        } else {
+                            p.v - r.lin_violation >= 0.1 * (p.v - vi)
+                        };
+                        if enough || rho >= RHO_MAX {
+                            break;
+                        }
+                        rho = (rho * 10.0).min(RHO_MAX);
+                        match attempt(&hval, rho, false) {
+                            Some(r2) => r = r2,
+                            None => break,
+                        }
+                    }
+                }
+                qp_iters = r.iterations;
+                res = Some(r);
+                break;
+            }
+            let Some(r) = res else {
+                status = SolveStatus::NumericalError;
+                break;
+            };
+
+            // Convergence at the current point with the QP multipliers.
+            let (dual, comp) = self.kkt(&p, &grad, &jv, &r);
+            last_kkt = (dual, comp);
+            let unscaled = self.unscaled_violation(&p);
+            let primal_ok = unscaled <= self.opt.constraint_tolerance
+                && p.vmax <= self.opt.tolerance.max(self.opt.constraint_tolerance);
+            self.say(format_args!(
+                "{:>5} {:>15.8e} {:>10.3e} {:>10.3e} {:>9.2e} {:>15.8e} {:>5} {:>9.3} {:>8.1e} {:>8.1e}",
+                k,
+                p.f / self.sf,
+                unscaled,
+                dual,
+                alpha,
+                p.f + rho * p.v,
+                qp_iters,
+                self.start.elapsed().as_secs_f64(),
+                delta,
+                rho
+            ));
+            if primal_ok && dual <= self.opt.tolerance && comp <= self.opt.tolerance {
+                lambda = r.lambda;
+                zb = r.z;
+                status = SolveStatus::Optimal;
+                break;
+            }
+            // Acceptable: 15 consecutive iterates within the acceptable
+            // tolerance (as IPOPT's acceptable_iter), so a solve that has
+            // stalled on noise at that level stops.
+            if self.acceptable(unscaled, dual, comp) {
+                acceptable_run += 1;
+            } else {
+                acceptable_run = 0;
+            }
+            if acceptable_run >= 15 {
+                lambda = r.lambda;
+                zb = r.z;
+                status = SolveStatus::Acceptable;
+                break;
+            }
+            if k == self.opt.max_iterations {
+                lambda = r.lambda;
+                zb = r.z;
+                break;
+            }
+            // Infeasibility: the linearisation allows no reduction of the
+            // violation (a stationary point of v that is not feasible).
+            let infeasible_point = p.vmax > (100.0 * self.opt.constraint_tolerance).max(1e-6);
+            let stationary_violation =
+                infeasible_point && v_inf.is_some_and(|vi| p.v - vi <= 1e-6 * p.v);
+            if stationary_violation {
+                status = SolveStatus::Infeasible;
+                break;
+            }
+
+            // Line search on the ℓ1 merit.
+            let d = &r.d;
+            let dhd = quad(&hval, &hpat, d);
+            let gd: f64 = grad.iter().zip(d).map(|(a, b)| a * b).sum();
+            let pred = (-gd - 0.5 * dhd + rho * (p.v - r.lin_violation)).max(0.0);
+            let phi0 = p.f + rho * p.v;
+            let dnorm = d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let xnorm = p.x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            if dnorm <= 1e-14 * (1.0 + xnorm) {
+                lambda = r.lambda;
+                zb = r.z;
+                status = if infeasible_point && v_inf.is_some() {
+                    SolveStatus::Infeasible
+                } else if self.acceptable(unscaled, dual, comp) {
+                    SolveStatus::Acceptable
+                } else {
+                    SolveStatus::LineSearchFailed
+                };
+                break;
+            }
+            let mut accepted: Option<Point> = None;
+            let mut a = 1.0;
+            let trial = |a: f64, dir: &[f64]| {
+                let mut x: Vec<f64> = p.x.iter().zip(dir).map(|(xi, di)| xi + a * di).collect();
+                self.clamp(&mut x);
+                self.point(x)
+            };
+            let ok = |t: &Point, a: f64| {
+                let phi = t.f + rho * t.v;
+                phi.is_finite() && phi <= phi0 - ARMIJO * a * pred + 1e-14 * phi0.abs()
+            };
+            let full = trial(1.0, d);
+            if ok(&full, 1.0) {
+                accepted = Some(full);
+            } else if full.v.is_finite() && r.lin_violation <= 1e-6 * (1.0 + p.v) {
+                // Second-order correction: g̃(x + d) − J̃ d as the constant.
+                let mut jd = vec![0.0; m];
+                for (kk, &(i, j)) in self.st.jacobian.iter().enumerate() {
+                    jd[i] += jv[kk] * self.row_scale[i] * d[j];
+                }
+                let gs: Vec<f64> = full.g.iter().zip(&jd).map(|(a, b)| a - b).collect();
+                qp.set_b(&gs, &p.x);
+                if let Ok(rs) = qp.solve() {
+                    let t = trial(1.0, &rs.d);
+                    if ok(&t, 1.0) {
+                        accepted = Some(t);
+                    }
+                }
+            }
+            if accepted.is_none() {
+                a = 0.5;
+                while a > 1e-12 {
+                    let t = trial(a, d);
+                    if ok(&t, a) {
+                        accepted = Some(t);
+                        break;
+                    }
+                    a *= 0.5;
+                }
+            }
+            let Some(newp) = accepted else {
+                lambda = r.lambda;
+                zb = r.z;
+                status = if infeasible_point && v_inf.is_some() {
+                    SolveStatus::Infeasible
+                } else if self.acceptable(unscaled, dual, comp) {
+                    SolveStatus::Acceptable
+                } else {
+                    SolveStatus::LineSearchFailed
+                };
+                break;
+            };
+            alpha = a;
+            let mut grad_new = vec![0.0; n];
+            let mut jv_new = vec![0.0; nj];
+            self.gradient(&newp.x, &mut grad_new);
+            self.nlp.jacobian_values(&newp.x, &mut jv_new);
+            if grad_new.iter().chain(&jv_new).any(|v| !v.is_finite()) {
+                status = SolveStatus::NumericalError;
+                break;
+            }
+            if let Model::Bfgs(b) = &mut model {
+                let s: Vec<f64> = newp.x.iter().zip(&p.x).map(|(a, b)| a - b).collect();
+                let l1 = self.lagrangian_gradient(&grad_new, &jv_new, &r.lambda);
+                let l0 = self.lagrangian_gradient(&grad, &jv, &r.lambda);
+                let y: Vec<f64> = l1.iter().zip(&l0).map(|(a, b)| a - b).collect();
+                b.update(&s, &y);
+            }
+            if newp.f < -1e30 {
+                p = newp;
+                status = SolveStatus::Unbounded;
+                break;
+            }
+            // Let the penalty come back down once feasible, so that a
+            // transient inconsistency does not freeze ρ at its maximum.
+            let lmax = r.lambda.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            if newp.vmax <= self.opt.constraint_tolerance && rho > 1e3 * (1.0 + lmax) {
+                rho = 10.0 * (1.0 + lmax);
+            }
+            lambda = r.lambda;
+            zb = r.z;
+            p = newp;
+            grad = grad_new;
+            jv = jv_new;
+        }
+        self.finish(status, &p, &lambda, &zb, iterations, last_kkt)
+    }
+
+    fn acceptable(&self, primal: f64, dual: f64, comp: f64) -> bool {
+        let t = self.opt.acceptable_tolerance;
+        primal <= t && dual <= t && comp <= t
+    }
+
+    /// Largest unscaled violation of constraints and bounds at `p`.
+    fn unscaled_violation(&self, p: &Point) -> f64 {
+        let g: Vec<f64> =
+            p.g.iter()
+                .zip(&self.row_scale)
+                .map(|(g, s)| g / s)
+                .collect();
+        self.st
+            .block_violations(&g)
+            .iter()
+            .map(|b| b.max_violation)
+            .fold(self.st.bound_violation(&p.x), f64::max)
+    }
+
+    fn finish(
+        &self,
+        status: SolveStatus,
+        p: &Point,
+        lambda: &[f64],
+        z: &[f64],
+        iterations: usize,
+        kkt: (f64, f64),
+    ) -> Solution {
+        let g: Vec<f64> =
+            p.g.iter()
+                .zip(&self.row_scale)
+                .map(|(g, s)| g / s)
+                .collect();
+        let lam: Vec<f64> = lambda
+            .iter()
+            .zip(&self.row_scale)
+            .map(|(l, s)| l * s / self.sf)
+            .collect();
+        let zz: Vec<f64> = z.iter().map(|v| v / self.sf).collect();
+        // Unscaled dual residual at the final point.
+        let mut grad = vec![0.0; self.n];
+        let mut jv = vec![0.0; self.st.jacobian.len()];
+        self.nlp.gradient(&p.x, &mut grad);
+        self.nlp.jacobian_values(&p.x, &mut jv);
+        for (k, &(i, j)) in self.st.jacobian.iter().enumerate() {
+            grad[j] += jv[k] * lam[i];
+        }
+        let dual = grad
+            .iter()
+            .zip(&zz)
+            .fold(0.0f64, |a, (r, z)| a.max((r + z).abs()));
+        let block_violations = self.st.block_violations(&g);
+        let primal = block_violations
+            .iter()
+            .map(|b| b.max_violation)
+            .fold(self.st.bound_violation(&p.x), f64::max);
+        let solution = Solution {
+            status,
+            objective: p.f / self.sf,
+            x: p.x.clone(),
+            constraints: g,
+            constraint_multipliers: lam,
+            bound_multipliers: zz,
+            iterations,
+            kkt: KktResiduals {
+                primal,
+                dual,
+                complementarity: kkt.1 * self.sf.recip(),
+            },
+            block_violations,
+            solve_time: self.start.elapsed().as_secs_f64(),
+        };
+        self.say(format_args!(
+            "SQP: {} after {} iterations, objective {:.10e}, primal {:.2e}, dual {:.2e}, {:.3} s",
+            status, iterations, solution.objective, primal, dual, solution.solve_time
+        ));
+        solution
+    }
+}
+
+/// `dᵀ H d` for upper-triangle model values `hv` on pattern `pat`.
+fn quad(hv: &[f64], pat: &[(usize, usize)], d: &[f64]) -> f64 {
+    pat.iter()
+        .zip(hv)
+        .map(|(&(r, c), &h)| {
+            if r == c {
+                h * d[r] * d[c]
+            } else {
+                2.0 * h * d[r] * d[c]
+            }
+        })
+        .sum()
+}
