@@ -5,6 +5,9 @@
 //! * [`hardware`]: the [`hardware::Hardware`] and [`hardware::Clock`] traits;
 //! * [`walker`]: the real-time [`walker::Walker`] (configure / activate /
 //!   update / deactivate, Jacobi and teach-in compensation, faults);
+//! * [`kinematics`]: Jacobi-task Jacobians from a `humanoid-dynamics` model;
+//! * [`sim`]: the simulator (floating base, flat-foot contact, DC motors,
+//!   250 Hz PD boards, model errors) and closed-loop runs;
 //! * [`testing`]: test doubles (scripted hardware, manual clock, synthetic
 //!   programs).
 //!
@@ -12,7 +15,9 @@
 //! not a compiler.
 
 pub mod hardware;
+pub mod kinematics;
 pub mod program;
+pub mod sim;
 pub mod testing;
 pub mod walker;
 

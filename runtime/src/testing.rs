@@ -291,3 +291,66 @@ impl TaskKinematics for ConstantJacobian {
         }
     }
 }
+
+/// The tud17 motor (docs/robots.md): R 4 ohm, K 0.0385 Nm/A, G 150,
+/// 42 V, 3 A.
+pub fn tud17_motor() -> MotorData {
+    MotorData {
+        resistance: 4.0,
+        torque_constant: 0.0385,
+        gear_ratio: 150.0,
+        supply_voltage: 42.0,
+        current_limit: 3.0,
+    }
+}
+
+/// A program holding every joint of `posture` (name, rad) constant over a
+/// 1 s stride at 250 Hz, gains kp = 100 Nm/rad, kd = 8 Nm s/rad,
+/// [`tud17_motor`], limits +-2.2 rad, 6.5 rad/s, 12 Nm, bound to
+/// `model_hash`.
+pub fn hold_program(posture: &[(&str, f64)], model_hash: Sha256Digest) -> Program {
+    let mut p = sine_program(&[]);
+    p.model_hash = model_hash;
+    p.robot = "tud17".into();
+    p.joints = posture
+        .iter()
+        .map(|(n, q)| {
+            let mut j = sine_joint(n, *q, 0.0, 1.0, 1);
+            j.gains = PdGains { kp: 100.0, kd: 8.0 };
+            j.motor = tud17_motor();
+            j.limits = JointLimits {
+                q_min: -2.2,
+                q_max: 2.2,
+                dq_max: 6.5,
+                tau_max: 12.0,
+            };
+            j
+        })
+        .collect();
+    p
+}
+
+/// A tud17 standing posture with slightly bent knees and flat feet:
+/// hip pitch -0.15, knee 0.3, ankle pitch -0.15 rad on both legs, every
+/// other joint 0.
+pub fn tud17_bent_knees() -> Vec<(&'static str, f64)> {
+    vec![
+        ("l_hip_x", 0.0),
+        ("l_hip_z", 0.0),
+        ("l_hip_y", -0.15),
+        ("l_knee", 0.3),
+        ("l_ankle_y", -0.15),
+        ("l_ankle_x", 0.0),
+        ("r_hip_x", 0.0),
+        ("r_hip_z", 0.0),
+        ("r_hip_y", -0.15),
+        ("r_knee", 0.3),
+        ("r_ankle_y", -0.15),
+        ("r_ankle_x", 0.0),
+        ("waist_z", 0.0),
+        ("l_shoulder_y", 0.0),
+        ("l_shoulder_x", 0.0),
+        ("r_shoulder_y", 0.0),
+        ("r_shoulder_x", 0.0),
+    ]
+}

@@ -1,0 +1,540 @@
+//! The simulator: a [`Hardware`] backed by the floating-base model of the
+//! robot standing on flat ground.
+//!
+//! # Dynamics and contact (velocity-level time stepping)
+//!
+//! With `M(q)` from CRBA (plus the reflected rotor inertia `G^2 J_rotor` on
+//! each actuated joint), `h(q, v) = C v + G` from RNEA and the joint torques
+//! `tau` of the drives ([`motor`]), one physics step of length `dt` is
+//!
+//! ```text
+//! v*    = v + dt M^-1 (tau - h)
+//! v+    = v* + M^-1 J^T lambda          (contact impulses lambda)
+//! q+    = q (+) dt v+                   (exact on SE(3) for the root)
+//! ```
+//!
+//! `J` stacks the world-aligned linear Jacobians (paper eq. 1's `J_c`) of
+//! the contact points: the four sole corners of each foot (or any points
+//! given). Per point the impulse `lambda = (l_x, l_y, l_n)` obeys the
+//! friction pyramid `|l_x|, |l_y| <= mu l_n`, `l_n >= 0`, and
+//! complementarity with the post-step normal velocity: `v_n+ >= -gap / dt`
+//! (points still above the ground may approach it but not pass it in this
+//! step: speculative contact), with `l_n = 0` where the bound is not
+//! active; tangential impulses stop sliding where the cone allows. The
+//! problem is solved by projected Gauss-Seidel on the Delassus matrix
+//! `W = J M^-1 J^T`, warm-started from the previous step.
+//!
+//! Penetration that remains (from linearisation) is removed by a
+//! position-level projection after the step (post-stabilisation, no
+//! Baumgarte term): normal-only impulses `mu >= 0` with `W_nn mu >= depth -
+//! slop` move the configuration by `M^-1 J_n^T mu` without touching the
+//! velocity, so no energy is injected. The scheme is first-order,
+//! dissipative in contact (zero restitution) and stable at a 1 kHz step; a
+//! sticking foot has zero tangential post-step velocity, hence no creep.
+//! Tested: a standing robot drifts < 1 mm in 10 s, a dropped box comes to
+//! rest (`tests/sim.rs`).
+//!
+//! # Drives and sensors
+//!
+//! Every actuated joint has a drive ([`motor::Drive`]) whose PD loop runs on
+//! a board tick at `pd_rate_hz` (250 Hz, the paper's microcontroller
+//! boards); the DC-motor model gives current and PWM ratio. The encoder
+//! reads the motor side: with model errors ([`perturb`]) the link lags it by
+//! the backlash and elasticity deflection. Sample stamps advance on each
+//! board tick. The IMU reports the root orientation and angular velocity,
+//! and as specific force the static value `R_WB^T (0, 0, 9.81)`.
+
+pub mod contact;
+pub mod motor;
+pub mod perturb;
+pub mod run;
+
+pub use perturb::Perturbation;
+pub use run::{RunOptions, RunReport, run_closed_loop};
+
+use humanoid_dynamics::{Data, LinkId, Model};
+use nalgebra::{DMatrix, DVector, Matrix6xX, Vector3};
+
+use crate::hardware::{Hardware, Imu, JointSample};
+use crate::program::{MotorData, PdGains, Program};
+use contact::Pgs;
+use motor::Drive;
+
+/// A rectangular sole: contact corners at `(+-half_length, +-half_width)`
+/// around `center` (m, link frame), in the link's x-y plane.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sole {
+    /// URDF link of the sole.
+    pub link: String,
+    /// Centre of the sole's bottom in the link frame (m).
+    pub center: [f64; 3],
+    /// Half length along the link's x (m).
+    pub half_length: f64,
+    /// Half width along the link's y (m).
+    pub half_width: f64,
+}
+
+/// Simulator settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimOptions {
+    /// Physics step (s).
+    pub dt: f64,
+    /// Rate of the joint PD loops (Hz); `1 / (pd_rate_hz dt)` must be whole.
+    pub pd_rate_hz: f64,
+    /// Coulomb friction coefficient.
+    pub friction: f64,
+    /// Contact soles.
+    pub soles: Vec<Sole>,
+    /// Rotor inertia of each motor (kg m^2), reflected as `G^2 J`.
+    pub rotor_inertia: f64,
+    /// Projected Gauss-Seidel sweeps per step.
+    pub pgs_iterations: usize,
+    /// Penetration left uncorrected (m).
+    pub slop: f64,
+    /// Contact points are considered within this gap (m).
+    pub margin: f64,
+    /// Gains and motor for joints the program does not list.
+    pub default_drive: (PdGains, MotorData),
+    /// Model errors.
+    pub perturbation: Perturbation,
+}
+
+impl SimOptions {
+    /// 1 kHz physics, 250 Hz PD, mu 0.8, soles 16 x 9 cm at the centre of
+    /// the `l_sole` and `r_sole` frames (tud17), 1.1e-6 kg m^2 rotors.
+    pub fn tud17() -> Self {
+        let sole = |link: &str| Sole {
+            link: link.into(),
+            center: [0.0; 3],
+            half_length: 0.08,
+            half_width: 0.045,
+        };
+        Self {
+            dt: 1e-3,
+            pd_rate_hz: 250.0,
+            friction: 0.8,
+            soles: vec![sole("l_sole"), sole("r_sole")],
+            rotor_inertia: 1.1e-6,
+            pgs_iterations: 40,
+            slop: 2e-5,
+            margin: 5e-3,
+            default_drive: (
+                PdGains { kp: 30.0, kd: 0.5 },
+                MotorData {
+                    resistance: 4.0,
+                    torque_constant: 0.0385,
+                    gear_ratio: 150.0,
+                    supply_voltage: 42.0,
+                    current_limit: 3.0,
+                },
+            ),
+            perturbation: Perturbation::default(),
+        }
+    }
+}
+
+/// Why a simulator could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// The URDF or model is unusable.
+    #[error("robot model: {0}")]
+    Model(String),
+    /// The options are inconsistent.
+    #[error("simulator options: {0}")]
+    Options(String),
+}
+
+struct Actuated {
+    name: String,
+    iq: usize,
+    iv: usize,
+    drive: Drive,
+    setpoint: f64,
+    backlash: f64,
+    stiffness: f64,
+    /// Torque of the previous physics step (for the encoder lag).
+    tau: f64,
+    /// Encoder reading of the last board tick.
+    q_enc: f64,
+    dq_enc: f64,
+}
+
+/// The simulator. See the module documentation.
+pub struct Simulator {
+    model: Model,
+    data: Data<f64>,
+    q: DVector<f64>,
+    v: DVector<f64>,
+    q_next: DVector<f64>,
+    tau: DVector<f64>,
+    joints: Vec<Actuated>,
+    contacts: Vec<(LinkId, Vector3<f64>)>,
+    armature: DVector<f64>,
+    jac6: Matrix6xX<f64>,
+    pgs: Pgs,
+    opts: SimOptions,
+    t: f64,
+    steps: u64,
+    board_every: u64,
+    stamp: f64,
+}
+
+impl Simulator {
+    /// A simulator of `model` (floating root) with the drives of `program`
+    /// (gains, motors; other actuated joints get `opts.default_drive`),
+    /// `opts.perturbation` applied to the model, standing at rest with the
+    /// joints at the program's start posture and the lowest contact point on
+    /// the ground.
+    pub fn new(mut model: Model, program: &Program, opts: SimOptions) -> Result<Self, SimError> {
+        if model.root != humanoid_dynamics::RootJoint::Floating {
+            return Err(SimError::Model(
+                "the simulator needs a floating root".into(),
+            ));
+        }
+        let ratio = 1.0 / (opts.pd_rate_hz * opts.dt);
+        if !(opts.dt > 0.0 && (ratio - ratio.round()).abs() < 1e-9 && ratio >= 1.0) {
+            return Err(SimError::Options(format!(
+                "PD rate {} Hz is not a whole fraction of the physics rate {} Hz",
+                opts.pd_rate_hz,
+                1.0 / opts.dt
+            )));
+        }
+        opts.perturbation
+            .apply(&mut model)
+            .map_err(SimError::Options)?;
+        let mut joints = Vec::new();
+        let mut armature = DVector::zeros(model.nv);
+        for j in &model.joints {
+            let (Some(_), Some(id)) = (j.body, model.joint_id(&j.name)) else {
+                continue;
+            };
+            let (Some(iq), Some(iv)) = (model.q_index(id), model.v_index(id)) else {
+                continue;
+            };
+            let (gains, motor) = program
+                .joints
+                .iter()
+                .find(|p| p.name == j.name)
+                .map_or(opts.default_drive, |p| (p.gains, p.motor));
+            armature[iv] = motor.gear_ratio * motor.gear_ratio * opts.rotor_inertia;
+            let (backlash, stiffness) = opts.perturbation.compliance(&j.name);
+            joints.push(Actuated {
+                name: j.name.clone(),
+                iq,
+                iv,
+                drive: Drive::new(gains, motor),
+                setpoint: 0.0,
+                backlash,
+                stiffness,
+                tau: 0.0,
+                q_enc: 0.0,
+                dq_enc: 0.0,
+            });
+        }
+        let mut contacts = Vec::new();
+        for s in &opts.soles {
+            let id = model
+                .link_id(&s.link)
+                .ok_or_else(|| SimError::Options(format!("unknown sole link {}", s.link)))?;
+            for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+                let c = Vector3::from(s.center);
+                contacts.push((
+                    id,
+                    c + Vector3::new(sx * s.half_length, sy * s.half_width, 0.0),
+                ));
+            }
+        }
+        let nv = model.nv;
+        let nc = contacts.len();
+        let data = Data::new(&model);
+        let q = model.neutral();
+        let mut sim = Self {
+            q_next: q.clone(),
+            q,
+            v: DVector::zeros(nv),
+            tau: DVector::zeros(nv),
+            joints,
+            contacts,
+            armature,
+            jac6: Matrix6xX::zeros(nv),
+            pgs: Pgs::new(nc, nv),
+            board_every: ratio.round() as u64,
+            data,
+            model,
+            opts,
+            t: 0.0,
+            steps: 0,
+            stamp: 0.0,
+        };
+        let start: Vec<(String, f64)> = program
+            .joints
+            .iter()
+            .map(|j| (j.name.clone(), j.reference.eval(0.0).0))
+            .collect();
+        for (name, value) in start {
+            sim.set_joint(&name, value);
+        }
+        sim.place_on_ground();
+        Ok(sim)
+    }
+
+    /// Sets a joint's position (rad) and its drive's setpoint.
+    pub fn set_joint(&mut self, name: &str, value: f64) {
+        if let Some(j) = self.joints.iter_mut().find(|j| j.name == name) {
+            self.q[j.iq] = value;
+            j.setpoint = value;
+            j.q_enc = value;
+        }
+    }
+
+    /// Moves the root vertically so that the lowest contact point touches
+    /// the ground (z = 0), at rest.
+    pub fn place_on_ground(&mut self) {
+        self.v.fill(0.0);
+        humanoid_dynamics::kinematics::forward_kinematics(&self.model, &mut self.data, &self.q);
+        let lowest = self
+            .contacts
+            .iter()
+            .map(|(l, o)| {
+                humanoid_dynamics::jacobian::point_position(&self.model, &self.data, *l, o)[2]
+            })
+            .fold(f64::INFINITY, f64::min);
+        if lowest.is_finite() {
+            self.q[2] -= lowest;
+        }
+    }
+
+    /// Sets the root pose: position (m) and quaternion `[x, y, z, w]`.
+    pub fn set_root(&mut self, p: [f64; 3], quat_xyzw: [f64; 4]) {
+        for (k, v) in p.iter().chain(&quat_xyzw).enumerate() {
+            self.q[k] = *v;
+        }
+        self.model.normalize(&mut self.q);
+    }
+
+    /// Advances the simulation by one physics step.
+    pub fn step(&mut self) {
+        if self.steps.is_multiple_of(self.board_every) {
+            self.stamp = self.t;
+            for j in &mut self.joints {
+                let lag = perturb::compliance_lag(j.tau, j.backlash, j.stiffness);
+                j.q_enc = self.q[j.iq] + lag;
+                j.dq_enc = self.v[j.iv];
+                j.drive.board_tick(j.setpoint, j.q_enc, j.dq_enc);
+            }
+        }
+        self.tau.fill(0.0);
+        for j in &mut self.joints {
+            let t = j.drive.torque(self.v[j.iv]);
+            j.tau = t;
+            self.tau[j.iv] = t;
+        }
+        let dt = self.opts.dt;
+        humanoid_dynamics::crba::crba(&self.model, &mut self.data, &self.q);
+        let mut m = self.data.mass_matrix.clone();
+        for i in 0..m.nrows() {
+            m[(i, i)] += self.armature[i];
+        }
+        // Contact Jacobians at q (crba left the body poses).
+        let nc = self.contacts.len();
+        let mut gaps = Vec::with_capacity(nc);
+        let mut jc = DMatrix::zeros(3 * nc, self.model.nv);
+        for (k, (l, o)) in self.contacts.iter().enumerate() {
+            let p = humanoid_dynamics::jacobian::point_position(&self.model, &self.data, *l, o);
+            humanoid_dynamics::jacobian::frame_jacobian(
+                &self.model,
+                &self.data,
+                *l,
+                o,
+                &mut self.jac6,
+            );
+            for r in 0..3 {
+                jc.row_mut(3 * k + r).copy_from(&self.jac6.row(r));
+            }
+            gaps.push(p[2]);
+        }
+        humanoid_dynamics::rnea::nonlinear_effects(&self.model, &mut self.data, &self.q, &self.v);
+        let h = self.data.tau.clone();
+        let Some(chol) = m.cholesky() else {
+            return;
+        };
+        let mut v_star = &self.v + chol.solve(&(&self.tau - h)) * dt;
+        let active: Vec<bool> = gaps.iter().map(|g| *g < self.opts.margin).collect();
+        let mut depth = Vec::with_capacity(nc);
+        if active.iter().any(|a| *a) {
+            let minv_jt = chol.solve(&jc.transpose());
+            let w = &jc * &minv_jt;
+            let u0 = &jc * &v_star;
+            let bias: Vec<f64> = gaps.iter().map(|g| -(g.max(0.0)) / dt).collect();
+            let lambda = self.pgs.solve(
+                &w,
+                &u0,
+                &bias,
+                &active,
+                self.opts.friction,
+                self.opts.pgs_iterations,
+            );
+            v_star += &minv_jt * lambda;
+            self.v.copy_from(&v_star);
+            self.model.integrate(&self.q, &self.v, dt, &mut self.q_next);
+            // Post-stabilisation of the remaining penetration.
+            let predicted = &jc * &self.v * dt;
+            for (k, g) in gaps.iter().enumerate() {
+                let z = g + predicted[3 * k + 2];
+                depth.push(if active[k] {
+                    (-z - self.opts.slop).max(0.0)
+                } else {
+                    0.0
+                });
+            }
+            if depth.iter().any(|d| *d > 0.0) {
+                let mu = self
+                    .pgs
+                    .project(&w, &depth, &active, self.opts.pgs_iterations);
+                let dv = &minv_jt * mu;
+                let q1 = self.q_next.clone();
+                self.model.integrate(&q1, &dv, 1.0, &mut self.q_next);
+            }
+        } else {
+            self.pgs.reset();
+            self.v.copy_from(&v_star);
+            self.model.integrate(&self.q, &self.v, dt, &mut self.q_next);
+        }
+        std::mem::swap(&mut self.q, &mut self.q_next);
+        self.t += dt;
+        self.steps += 1;
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// The (possibly perturbed) simulated model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Configuration `q` (nq, see `humanoid_dynamics::model`).
+    pub fn q(&self) -> &DVector<f64> {
+        &self.q
+    }
+
+    /// Velocity `v` (nv).
+    pub fn v(&self) -> &DVector<f64> {
+        &self.v
+    }
+
+    /// World position of the root (m).
+    pub fn root_position(&self) -> Vector3<f64> {
+        Vector3::new(self.q[0], self.q[1], self.q[2])
+    }
+
+    /// Root rotation `R_WB`.
+    pub fn root_rotation(&self) -> nalgebra::Matrix3<f64> {
+        humanoid_dynamics::spatial::quat_to_matrix(self.q[3], self.q[4], self.q[5], self.q[6])
+    }
+
+    /// True link angle of actuated joint `name` (rad).
+    pub fn joint_position(&self, name: &str) -> Option<f64> {
+        self.joints
+            .iter()
+            .find(|j| j.name == name)
+            .map(|j| self.q[j.iq])
+    }
+
+    /// (current A, PWM ratio) of joint `name`'s drive.
+    pub fn drive_state(&self, name: &str) -> Option<(f64, f64)> {
+        self.joints
+            .iter()
+            .find(|j| j.name == name)
+            .map(|j| (j.drive.current, j.drive.pwm()))
+    }
+
+    /// Lowest world z (m) of the origins of links not in `exclude`
+    /// (e.g. the feet), and that link's name.
+    pub fn lowest_link(&mut self, exclude: &[LinkId]) -> (f64, String) {
+        humanoid_dynamics::kinematics::forward_kinematics(&self.model, &mut self.data, &self.q);
+        humanoid_dynamics::kinematics::link_poses(&self.model, &mut self.data);
+        let mut best = (f64::INFINITY, String::new());
+        for (i, l) in self.model.links.iter().enumerate() {
+            if exclude.contains(&LinkId(i)) {
+                continue;
+            }
+            let z = self.data.link_pose[i].trans[2];
+            if z < best.0 {
+                best = (z, l.name.clone());
+            }
+        }
+        best
+    }
+
+    /// World heights (m) of the contact points.
+    pub fn contact_heights(&mut self) -> Vec<f64> {
+        self.contact_positions().iter().map(|p| p[2]).collect()
+    }
+
+    /// World positions (m) of the contact points (sole corners).
+    pub fn contact_positions(&mut self) -> Vec<Vector3<f64>> {
+        humanoid_dynamics::kinematics::forward_kinematics(&self.model, &mut self.data, &self.q);
+        self.contacts
+            .iter()
+            .map(|(l, o)| {
+                humanoid_dynamics::jacobian::point_position(&self.model, &self.data, *l, o)
+            })
+            .collect()
+    }
+
+    /// Total mechanical energy (J): kinetic of `M` (with rotors) plus
+    /// potential.
+    pub fn energy(&mut self) -> f64 {
+        humanoid_dynamics::crba::crba(&self.model, &mut self.data, &self.q);
+        let mut m = self.data.mass_matrix.clone();
+        for i in 0..m.nrows() {
+            m[(i, i)] += self.armature[i];
+        }
+        let ke = 0.5 * (self.v.transpose() * m * &self.v)[0];
+        ke + humanoid_dynamics::energy::potential_energy(&self.model, &mut self.data, &self.q)
+    }
+}
+
+impl Hardware for Simulator {
+    fn joint_names(&self) -> Vec<String> {
+        self.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    fn read_joints(&mut self, out: &mut [JointSample]) {
+        for (o, j) in out.iter_mut().zip(&self.joints) {
+            *o = JointSample {
+                q: j.q_enc,
+                dq: j.dq_enc,
+                current: j.drive.current,
+                pwm: j.drive.pwm(),
+                stamp: self.stamp,
+            };
+        }
+    }
+
+    fn read_imu(&mut self) -> Option<Imu> {
+        let g_b = self.root_rotation().transpose() * Vector3::new(0.0, 0.0, 9.81);
+        Some(Imu {
+            orientation: [self.q[6], self.q[3], self.q[4], self.q[5]],
+            angular_velocity: [self.v[3], self.v[4], self.v[5]],
+            linear_acceleration: [g_b[0], g_b[1], g_b[2]],
+        })
+    }
+
+    fn write_positions(&mut self, q_d: &[f64]) {
+        for (j, q) in self.joints.iter_mut().zip(q_d) {
+            j.setpoint = *q;
+            j.drive.torque_command = None;
+        }
+    }
+
+    fn write_torques(&mut self, tau: &[f64]) -> bool {
+        for (j, t) in self.joints.iter_mut().zip(tau) {
+            j.drive.torque_command = Some(*t);
+        }
+        true
+    }
+}

@@ -1,0 +1,106 @@
+//! The joint drive: a PD position loop on a motion-control board at 250 Hz
+//! (paper Appendix A) driving a DC motor through an H-bridge.
+//!
+//! On each board tick, with setpoint `q_d`, encoder reading `q_m` and joint
+//! speed `dq`, the board asks for the torque `tau_d = kp (q_d - q_m) - kd dq`,
+//! i.e. the current `i_d = tau_d / (K G)`, and sets the PWM voltage
+//! `U = R i_d + K G dq` (cancelling the back EMF), limited to the supply:
+//! `pwm = U / U_s` in [-1, 1]. The voltage is held until the next tick. On
+//! each physics step the armature current follows from the voltage balance
+//! (inductance neglected, the electrical time constant being far below
+//! 1 ms) `i = (U - K G dq) / R`, limited by the amplifier to `|i| <= i_max`,
+//! and the joint torque is `tau = G K i`.
+
+use crate::program::{MotorData, PdGains};
+
+/// One joint's board channel and motor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Drive {
+    /// PD gains (Nm/rad, Nm s/rad).
+    pub gains: PdGains,
+    /// Motor data.
+    pub motor: MotorData,
+    /// Held PWM voltage (V).
+    pub voltage: f64,
+    /// Torque mode: commanded joint torque (Nm) instead of the PD loop.
+    pub torque_command: Option<f64>,
+    /// Armature current of the last physics step (A).
+    pub current: f64,
+}
+
+impl Drive {
+    /// A drive at rest.
+    pub fn new(gains: PdGains, motor: MotorData) -> Self {
+        Self {
+            gains,
+            motor,
+            voltage: 0.0,
+            torque_command: None,
+            current: 0.0,
+        }
+    }
+
+    /// Board tick: sets the held voltage from the PD law (or the torque
+    /// command) at encoder reading `q_meas` (rad) and speed `dq` (rad/s).
+    pub fn board_tick(&mut self, setpoint: f64, q_meas: f64, dq: f64) {
+        let m = &self.motor;
+        let kg = m.torque_constant * m.gear_ratio;
+        let tau_d = self
+            .torque_command
+            .unwrap_or(self.gains.kp * (setpoint - q_meas) - self.gains.kd * dq);
+        let u = m.resistance * tau_d / kg + kg * dq;
+        self.voltage = u.clamp(-m.supply_voltage, m.supply_voltage);
+    }
+
+    /// Physics step: current and joint torque (Nm) at joint speed `dq`.
+    pub fn torque(&mut self, dq: f64) -> f64 {
+        let m = &self.motor;
+        let kg = m.torque_constant * m.gear_ratio;
+        let i = ((self.voltage - kg * dq) / m.resistance).clamp(-m.current_limit, m.current_limit);
+        self.current = i;
+        kg * i
+    }
+
+    /// PWM ratio in [-1, 1].
+    pub fn pwm(&self) -> f64 {
+        self.voltage / self.motor.supply_voltage
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::paper_motor;
+
+    #[test]
+    fn stalled_motor_current_and_torque() {
+        // R 10 ohm, K 0.05 Nm/A, G 100: 1 Nm asks for 0.2 A at 2 V.
+        let mut d = Drive::new(PdGains { kp: 10.0, kd: 0.0 }, paper_motor());
+        d.board_tick(0.1, 0.0, 0.0);
+        assert!((d.voltage - 2.0).abs() < 1e-12);
+        assert!((d.pwm() - 2.0 / 42.0).abs() < 1e-12);
+        assert!((d.torque(0.0) - 1.0).abs() < 1e-12);
+        assert!((d.current - 0.2).abs() < 1e-12);
+        // Back EMF at 2 rad/s is 10 V; the board adds it.
+        d.board_tick(0.1, 0.0, 2.0);
+        assert!((d.voltage - 12.0).abs() < 1e-12);
+        assert!((d.torque(2.0) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn supply_and_current_limits() {
+        let mut d = Drive::new(
+            PdGains {
+                kp: 1000.0,
+                kd: 0.0,
+            },
+            paper_motor(),
+        );
+        d.board_tick(1.0, 0.0, 0.0);
+        assert_eq!(d.voltage, 42.0);
+        assert_eq!(d.pwm(), 1.0);
+        // 42 V / 10 ohm = 4.2 A, limited to 4 A: 4 * 5 = 20 Nm.
+        assert!((d.torque(0.0) - 20.0).abs() < 1e-12);
+        assert_eq!(d.current, 4.0);
+    }
+}

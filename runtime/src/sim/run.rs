@@ -1,0 +1,331 @@
+//! Closed-loop runs: a [`Walker`] executing a program on the [`Simulator`],
+//! the library entry of `humanoidc run PROGRAM --sim`.
+//!
+//! The walker is activated at t = 0 (the simulated robot stands in the
+//! program's start posture, so the ramp just holds it for
+//! `min_ramp_time`), then runs `steps` half strides. The physics runs at
+//! `1 / dt`, the walker at the program's control rate. The run stops early
+//! on a fall (torso tilt beyond `tilt_bound`, or the origin of a link other
+//! than a foot's below `ground_clearance`) or on a safe hold.
+//!
+//! Tracking errors compare the setpoint written at a tick with the true
+//! link angle at that tick; the time series of the plotted joint (the left
+//! knee by default, as the paper's Figs. 4 and 6) holds the setpoint, the
+//! measured (encoder) and true angles, the motor current and the PWM ratio.
+
+use humanoid_dynamics::{LinkId, Model, ModelOptions};
+use serde::Serialize;
+
+use crate::hardware::Hardware;
+use crate::kinematics::ModelKinematics;
+use crate::program::{Program, model_hash};
+use crate::walker::{Mode, SafetyConfig, Walker};
+
+use super::{SimError, SimOptions, Simulator};
+
+/// The model options text hashed into a program's model hash for the
+/// floating-base model the simulator uses.
+pub const FLOATING_MODEL_OPTIONS: &str = "root=floating";
+
+/// Settings of a closed-loop run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Half strides (steps) to run.
+    pub steps: usize,
+    /// Simulator settings (soles, perturbation, ...).
+    pub sim: SimOptions,
+    /// Walker fault bounds.
+    pub safety: SafetyConfig,
+    /// Fall when the torso tilts more than this from upright (rad).
+    pub tilt_bound: f64,
+    /// Fall when a non-foot link origin comes below this height (m).
+    pub ground_clearance: f64,
+    /// Joint whose time series is recorded (default: `l_knee` if present,
+    /// else the first program joint).
+    pub plot_joint: Option<String>,
+}
+
+impl RunOptions {
+    /// 20 steps on [`SimOptions::tud17`], default safety, 0.5 rad tilt
+    /// bound, 2 cm clearance.
+    pub fn tud17() -> Self {
+        Self {
+            steps: 20,
+            sim: SimOptions::tud17(),
+            safety: SafetyConfig::default(),
+            tilt_bound: 0.5,
+            ground_clearance: 0.02,
+            plot_joint: None,
+        }
+    }
+}
+
+/// Why a run could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The URDF is not the model the program was made for.
+    #[error(
+        "the program was made for robot model {program}, this URDF is {urdf}; recompile the program for this robot"
+    )]
+    ModelMismatch {
+        /// Hash in the program.
+        program: String,
+        /// Hash of the URDF given.
+        urdf: String,
+    },
+    /// The URDF cannot be read.
+    #[error("cannot build the robot model: {0}")]
+    Model(String),
+    /// The simulator refused its options.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The walker refused the program.
+    #[error(transparent)]
+    Walker(#[from] crate::walker::WalkerError),
+}
+
+/// How a run fell.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Fall {
+    /// Time (s).
+    pub t: f64,
+    /// What happened.
+    pub reason: String,
+}
+
+/// Tracking statistics of one joint over the running part.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JointStats {
+    /// URDF joint name.
+    pub name: String,
+    /// Largest |setpoint - true angle| (rad).
+    pub max_error: f64,
+    /// RMS of the same (rad).
+    pub rms_error: f64,
+    /// Largest |motor current| (A).
+    pub peak_current: f64,
+}
+
+/// Time series of one joint at the walker's rate.
+#[derive(Clone, Debug, PartialEq, Default, Serialize)]
+pub struct Series {
+    /// Joint name.
+    pub joint: String,
+    /// Time (s).
+    pub t: Vec<f64>,
+    /// Setpoint q_d (rad).
+    pub desired: Vec<f64>,
+    /// Encoder reading (rad).
+    pub measured: Vec<f64>,
+    /// True link angle (rad).
+    pub actual: Vec<f64>,
+    /// Motor current (A).
+    pub current: Vec<f64>,
+    /// PWM ratio in [-1, 1].
+    pub pwm: Vec<f64>,
+    /// Torso roll (rad, + = toward the left).
+    pub roll: Vec<f64>,
+}
+
+/// What a closed-loop run measured.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunReport {
+    /// Half strides asked for.
+    pub steps_requested: usize,
+    /// Half strides completed before the end, a fall or a safe hold.
+    pub steps_completed: usize,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Forward (x) displacement of the root from the program start (m).
+    pub distance: f64,
+    /// Lateral (y) displacement of the root (m).
+    pub lateral: f64,
+    /// The fall, if any.
+    pub fall: Option<Fall>,
+    /// Whether the walker ended in safe hold.
+    pub safe_hold: bool,
+    /// Walker events (time s, description).
+    pub events: Vec<(f64, String)>,
+    /// Per-joint tracking and current.
+    pub joints: Vec<JointStats>,
+    /// Largest motor current of any joint (A).
+    pub peak_current: f64,
+    /// Largest torso tilt from upright (rad).
+    pub max_tilt: f64,
+    /// Largest |torso roll| (rad): the tilt toward the swing leg.
+    pub max_roll: f64,
+    /// RMS torso roll (rad).
+    pub rms_roll: f64,
+    /// Time series of the plotted joint.
+    pub series: Series,
+}
+
+/// Runs `program` in closed loop on the simulated robot of `urdf` (the
+/// URDF text the program was made for; checked against its model hash
+/// with [`FLOATING_MODEL_OPTIONS`]).
+pub fn run_closed_loop(
+    program: &Program,
+    urdf: &str,
+    options: &RunOptions,
+) -> Result<RunReport, RunError> {
+    let hash = model_hash(urdf.as_bytes(), FLOATING_MODEL_OPTIONS);
+    if hash != program.model_hash {
+        return Err(RunError::ModelMismatch {
+            program: program.model_hash.to_hex(),
+            urdf: hash.to_hex(),
+        });
+    }
+    let robot =
+        humanoid_dynamics::urdf::parse_urdf(urdf).map_err(|e| RunError::Model(e.to_string()))?;
+    let model = Model::from_urdf(&robot, &ModelOptions::default())
+        .map_err(|e| RunError::Model(e.to_string()))?;
+    run_model(program, model, options)
+}
+
+/// [`run_closed_loop`] on an already built (floating-root) model, without
+/// the hash check.
+pub fn run_model(
+    program: &Program,
+    model: Model,
+    options: &RunOptions,
+) -> Result<RunReport, RunError> {
+    let feet: Vec<LinkId> = {
+        let bodies: Vec<_> = options
+            .sim
+            .soles
+            .iter()
+            .filter_map(|s| model.link_id(&s.link))
+            .map(|l| model.links[l.0].body)
+            .collect();
+        (0..model.links.len())
+            .filter(|&i| bodies.contains(&model.links[i].body))
+            .map(LinkId)
+            .collect()
+    };
+    let mut sim = Simulator::new(model.clone(), program, options.sim.clone())?;
+    let mut kin = ModelKinematics::new(model, program)?;
+    let mut walker = Walker::configure(program.clone(), &sim.joint_names(), options.safety)?;
+    let dt = options.sim.dt;
+    let every = (1.0 / (program.control_rate_hz * dt)).round().max(1.0) as u64;
+    let ramp = walker.activate(&mut sim, 0.0);
+    let half = 0.5 * program.stride_period;
+    let t_end = ramp + options.steps as f64 * half + 0.5 * dt;
+    let n = program.joints.len();
+    let names: Vec<String> = program.joints.iter().map(|j| j.name.clone()).collect();
+    let plot = options
+        .plot_joint
+        .clone()
+        .filter(|p| names.contains(p))
+        .or_else(|| names.iter().find(|n| *n == "l_knee").cloned())
+        .unwrap_or_else(|| names[0].clone());
+    let plot_i = names.iter().position(|n| *n == plot).unwrap_or(0);
+    let mut max_err = vec![0.0f64; n];
+    let mut sq_err = vec![0.0f64; n];
+    let mut peak = vec![0.0f64; n];
+    let mut samples = 0usize;
+    let mut series = Series {
+        joint: plot.clone(),
+        ..Series::default()
+    };
+    let (mut max_tilt, mut max_roll, mut sq_roll) = (0.0f64, 0.0f64, 0.0f64);
+    let mut t0_run = None;
+    let mut x0 = sim.root_position();
+    let mut fall = None;
+    let mut k: u64 = 0;
+    let mut t_stop = 0.0;
+    while sim.time() < t_end {
+        if k.is_multiple_of(every) {
+            let t = sim.time();
+            let mode = walker.update(&mut sim, &mut kin, t);
+            if let Mode::Running { t0 } = mode {
+                if t0_run.is_none() {
+                    t0_run = Some(t0);
+                    x0 = sim.root_position();
+                }
+                for i in 0..n {
+                    let actual = sim.joint_position(&names[i]).unwrap_or(f64::NAN);
+                    let e = (walker.desired()[i] - actual).abs();
+                    max_err[i] = max_err[i].max(e);
+                    sq_err[i] += e * e;
+                    let (c, _) = sim.drive_state(&names[i]).unwrap_or((0.0, 0.0));
+                    peak[i] = peak[i].max(c.abs());
+                }
+                samples += 1;
+                let r = sim.root_rotation();
+                let roll = r[(2, 1)].atan2(r[(2, 2)]);
+                max_roll = max_roll.max(roll.abs());
+                sq_roll += roll * roll;
+                let (c, p) = sim.drive_state(&plot).unwrap_or((0.0, 0.0));
+                series.t.push(t);
+                series.desired.push(walker.desired()[plot_i]);
+                series.measured.push(walker.measured()[plot_i]);
+                series
+                    .actual
+                    .push(sim.joint_position(&plot).unwrap_or(f64::NAN));
+                series.current.push(c);
+                series.pwm.push(p);
+                series.roll.push(roll);
+            }
+            if mode == Mode::SafeHold {
+                t_stop = t;
+                break;
+            }
+            let r = sim.root_rotation();
+            let tilt = r[(2, 2)].clamp(-1.0, 1.0).acos();
+            max_tilt = max_tilt.max(tilt);
+            if tilt > options.tilt_bound {
+                fall = Some(Fall {
+                    t,
+                    reason: format!("torso tilt {tilt:.3} rad beyond {:.3}", options.tilt_bound),
+                });
+            } else {
+                let (z, link) = sim.lowest_link(&feet);
+                if z < options.ground_clearance {
+                    fall = Some(Fall {
+                        t,
+                        reason: format!("link {link} touched the ground (z = {z:.4} m)"),
+                    });
+                }
+            }
+            if fall.is_some() {
+                t_stop = t;
+                break;
+            }
+        }
+        sim.step();
+        k += 1;
+        t_stop = sim.time();
+    }
+    let steps_completed = t0_run.map_or(0, |t0| {
+        (((t_stop - t0) / half + 1e-9).floor().max(0.0) as usize).min(options.steps)
+    });
+    let p = sim.root_position();
+    let joints = (0..n)
+        .map(|i| JointStats {
+            name: names[i].clone(),
+            max_error: max_err[i],
+            rms_error: (sq_err[i] / samples.max(1) as f64).sqrt(),
+            peak_current: peak[i],
+        })
+        .collect();
+    Ok(RunReport {
+        steps_requested: options.steps,
+        steps_completed,
+        duration: sim.time(),
+        distance: p[0] - x0[0],
+        lateral: p[1] - x0[1],
+        fall,
+        safe_hold: walker.mode() == Mode::SafeHold,
+        events: walker
+            .events()
+            .iter()
+            .map(|e| (e.t, format!("{:?}", e.kind)))
+            .collect(),
+        joints,
+        peak_current: peak.iter().copied().fold(0.0, f64::max),
+        max_tilt,
+        max_roll,
+        rms_roll: (sq_roll / samples.max(1) as f64).sqrt(),
+        series,
+    })
+}

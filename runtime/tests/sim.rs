@@ -1,0 +1,101 @@
+//! The simulator: contact neither drifts nor explodes at 1 kHz.
+
+use humanoid_dynamics::{Model, ModelOptions};
+use humanoid_runtime::program::model_hash;
+use humanoid_runtime::sim::{SimOptions, Simulator, Sole};
+use humanoid_runtime::testing::{hold_program, sine_program, tud17_bent_knees};
+
+fn model(path: &str) -> Model {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    Model::from_urdf_file(&p, &ModelOptions::default()).expect("model")
+}
+
+#[test]
+fn dropped_box_comes_to_rest() {
+    let m = model("tests/data/box.urdf");
+    let mut opts = SimOptions::tud17();
+    opts.soles = vec![Sole {
+        link: "box".into(),
+        center: [0.0, 0.0, -0.05],
+        half_length: 0.1,
+        half_width: 0.1,
+    }];
+    let mut sim = Simulator::new(m, &sine_program(&[]), opts).expect("sim");
+    // 0.3 m up, tilted 0.4 rad about x and 0.2 about y: lands on a corner.
+    let (a, b) = (0.2f64, 0.1f64);
+    let q = [
+        a.sin() * b.cos(),
+        b.sin() * a.cos(),
+        -a.sin() * b.sin(),
+        a.cos() * b.cos(),
+    ];
+    sim.set_root([0.0, 0.0, 0.35], q);
+    let e0 = sim.energy();
+    let mut e_prev = e0;
+    let mut rises = 0.0f64;
+    for i in 0..3000 {
+        sim.step();
+        if i % 10 == 0 {
+            let e = sim.energy();
+            rises = rises.max(e - e_prev);
+            e_prev = e;
+        }
+    }
+    let speed = sim.v().norm();
+    let heights = sim.contact_heights();
+    println!(
+        "box after 3 s: |v| = {speed:.2e}, corner heights {heights:?}, energy rise {rises:.2e} J"
+    );
+    assert!(speed < 1e-3, "still moving: {speed}");
+    for h in &heights {
+        assert!(h.abs() < 1e-3, "corner at {h}");
+    }
+    // Resting flat: 0.05 m above ground, upright.
+    assert!((sim.root_position()[2] - 0.05).abs() < 1e-3);
+    assert!(sim.root_rotation()[(2, 2)] > 1.0 - 1e-6);
+    // Energy at rest = m g h of the centre; dissipative on the way.
+    assert!((sim.energy() - 9.81 * 0.05).abs() < 2e-3);
+    assert!(rises < 1e-3, "energy rose by {rises} J");
+}
+
+#[test]
+fn standing_robot_does_not_drift() {
+    let m = model("../specs/robots/tud17.urdf");
+    let program = hold_program(&tud17_bent_knees(), model_hash(b"", ""));
+    let mut sim = Simulator::new(m, &program, SimOptions::tud17()).expect("sim");
+    // The PD loops deflect under the gravity load (the knee sags by
+    // tau / kp = 0.018 rad) within about 2 s; then measure 10 s of standing.
+    for _ in 0..2000 {
+        sim.step();
+    }
+    let p0 = sim.root_position();
+    let c0 = sim.contact_positions();
+    let mut worst = 0.0f64;
+    for _ in 0..10_000 {
+        sim.step();
+        worst = worst.max((sim.root_position() - p0).norm());
+    }
+    let slide = sim
+        .contact_positions()
+        .iter()
+        .zip(&c0)
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, f64::max);
+    let p1 = sim.root_position();
+    println!(
+        "standing 10 s: root moved {:.3e} m (max {:.3e} m), z = {:.4} m, |v| = {:.2e}",
+        (p1 - p0).norm(),
+        worst,
+        p1[2],
+        sim.v().norm()
+    );
+    println!("sole corners moved at most {slide:.3e} m");
+    assert!(worst < 1e-3, "drifted {worst} m");
+    assert!(slide < 1e-5, "feet slid {slide} m");
+    assert!(sim.v().norm() < 1e-2);
+    let lowest = sim
+        .contact_heights()
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
+    assert!(lowest.abs() < 1e-3, "sole corner at {lowest}");
+}
