@@ -1,0 +1,169 @@
+//! Times the core algorithms on one random state.
+//!
+//! `cargo run --release -p humanoid-dynamics --example bench -- URDF [--fixed-base]`
+//! prints `fk_us`, `rnea_us`, `crba_us`, `aba_us` and `aba_derivatives_us`
+//! (microseconds per call), one per line. The ABA derivatives are the full
+//! Jacobian of `q̈ = ABA(q, v, τ)` with respect to q (tangent space), v and
+//! τ, by forward-mode AD with `num-dual` vector duals in chunks of
+//! `CHUNK` directions.
+
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Instant;
+
+use humanoid_dynamics::{Data, Model, ModelOptions, RootJoint, aba, crba, kinematics, rnea};
+use nalgebra::{Const, DMatrix, DVector, U1};
+use num_dual::DualSVec64;
+use rand::{Rng, SeedableRng};
+
+const CHUNK: usize = 8;
+type D = DualSVec64<CHUNK>;
+
+/// Microseconds per call of `f`, measured over at least 0.3 s.
+fn time<F: FnMut()>(mut f: F) -> f64 {
+    for _ in 0..100 {
+        f();
+    }
+    let mut n = 100usize;
+    loop {
+        let t = Instant::now();
+        for _ in 0..n {
+            f();
+        }
+        let dt = t.elapsed().as_secs_f64();
+        if dt > 0.3 {
+            return dt * 1e6 / n as f64;
+        }
+        n *= 2;
+    }
+}
+
+/// Full ABA Jacobian by chunked forward-mode AD: `out` is nv × 3nv,
+/// `[∂q̈/∂q | ∂q̈/∂v | ∂q̈/∂τ]` (q perturbed in the tangent space,
+/// `q ⊕ δ`).
+struct AbaDerivatives {
+    data: Data<D>,
+    q: DVector<D>,
+    dq: DVector<D>,
+    qd: DVector<D>,
+    v: DVector<D>,
+    tau: DVector<D>,
+}
+
+impl AbaDerivatives {
+    fn new(model: &Model) -> Self {
+        Self {
+            data: Data::new(model),
+            q: DVector::from_element(model.nq, D::from_re(0.0)),
+            dq: DVector::from_element(model.nv, D::from_re(0.0)),
+            qd: DVector::from_element(model.nq, D::from_re(0.0)),
+            v: DVector::from_element(model.nv, D::from_re(0.0)),
+            tau: DVector::from_element(model.nv, D::from_re(0.0)),
+        }
+    }
+
+    fn run(
+        &mut self,
+        model: &Model,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        tau: &DVector<f64>,
+        out: &mut DMatrix<f64>,
+    ) {
+        let nv = model.nv;
+        for k in 0..model.nq {
+            self.q[k] = D::from_re(q[k]);
+        }
+        let mut start = 0;
+        while start < 3 * nv {
+            for k in 0..nv {
+                self.dq[k] = D::from_re(0.0);
+                self.v[k] = D::from_re(v[k]);
+                self.tau[k] = D::from_re(tau[k]);
+            }
+            let end = (start + CHUNK).min(3 * nv);
+            for dir in start..end {
+                let (block, k) = (dir / nv, dir % nv);
+                let slot = dir - start;
+                match block {
+                    0 => self.dq[k] = self.dq[k].derivative(slot),
+                    1 => self.v[k] = self.v[k].derivative(slot),
+                    _ => self.tau[k] = self.tau[k].derivative(slot),
+                }
+            }
+            model.integrate(&self.q, &self.dq, D::from_re(1.0), &mut self.qd);
+            let qdd = aba::aba(model, &mut self.data, &self.qd, &self.v, &self.tau);
+            for r in 0..nv {
+                let e = qdd[r].eps.unwrap_generic(Const::<CHUNK>, U1);
+                for dir in start..end {
+                    out[(r, dir)] = e[dir - start];
+                }
+            }
+            start = end;
+        }
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let Some(urdf) = args.iter().find(|a| !a.starts_with("--")) else {
+        eprintln!("usage: bench URDF [--fixed-base]");
+        std::process::exit(2);
+    };
+    let root = if args.iter().any(|a| a == "--fixed-base") {
+        RootJoint::Fixed
+    } else {
+        RootJoint::Floating
+    };
+    let opts = ModelOptions {
+        root,
+        ..ModelOptions::default()
+    };
+    let model = match Model::from_urdf_file(Path::new(urdf), &opts) {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let mut q = model.neutral::<f64>();
+    for k in model.root_nq()..model.nq {
+        q[k] = rng.random_range(-1.0..1.0);
+    }
+    if root == RootJoint::Floating {
+        for k in 0..7 {
+            q[k] = rng.random_range(-1.0..1.0);
+        }
+        model.normalize(&mut q);
+    }
+    let v = DVector::from_fn(model.nv, |_, _| rng.random_range(-1.0..1.0));
+    let tau = DVector::from_fn(model.nv, |_, _| rng.random_range(-1.0..1.0));
+    let mut data = Data::<f64>::new(&model);
+    println!(
+        "# {urdf} nq={} nv={} bodies={} links={}",
+        model.nq,
+        model.nv,
+        model.bodies.len(),
+        model.links.len()
+    );
+
+    let fk = time(|| kinematics::forward_kinematics(&model, &mut data, black_box(&q)));
+    println!("fk_us {fk:.3}");
+    let t = time(|| {
+        black_box(rnea::rnea(&model, &mut data, black_box(&q), &v, &tau));
+    });
+    println!("rnea_us {t:.3}");
+    let t = time(|| {
+        black_box(crba::crba(&model, &mut data, black_box(&q)));
+    });
+    println!("crba_us {t:.3}");
+    let t = time(|| {
+        black_box(aba::aba(&model, &mut data, black_box(&q), &v, &tau));
+    });
+    println!("aba_us {t:.3}");
+    let mut ad = AbaDerivatives::new(&model);
+    let mut jac = DMatrix::zeros(model.nv, 3 * model.nv);
+    let t = time(|| ad.run(&model, black_box(&q), &v, &tau, &mut jac));
+    println!("aba_derivatives_us {t:.3}");
+}
