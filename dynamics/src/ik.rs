@@ -65,9 +65,14 @@
 //! ([`velocity_ik_least_squares`]).
 
 use nalgebra::{
-    DMatrix, DVector, Isometry3, Matrix3, Matrix6, RealField, Rotation3, Translation3,
+    DMatrix, DVector, Isometry3, Matrix3, Matrix6, Matrix6xX, RealField, Rotation3, Translation3,
     UnitQuaternion, Vector3, Vector6,
 };
+
+use crate::jacobian::frame_jacobian;
+use crate::kinematics::{forward_kinematics, link_poses};
+use crate::model::{BodyJoint, Data, JointId, LinkId, Model};
+use crate::spatial::Transform;
 
 /// Direction of the knee bend (paper Sect. 2.1): the sign of the knee angle
 /// measured from the fully extended leg.
@@ -265,6 +270,22 @@ impl<T: RealField + Copy> LegGeometry<T> {
         Ok(core::array::from_fn(|i| x[i]))
     }
 
+    /// The paper's stance-leg rates: model joint rates (rad/s) that keep the
+    /// foot still in the world while the base moves with linear velocity
+    /// `v_base` (m/s, of the base origin) and angular velocity `w_base`
+    /// (rad/s), both in base axes. The foot then moves relative to the base
+    /// with `v_rel = -(v_base + w_base x p_BF)`, `w_rel = -w_base`.
+    pub fn stance_rates(
+        &self,
+        q: &[T; 6],
+        v_base: &Vector3<T>,
+        w_base: &Vector3<T>,
+    ) -> Result<[T; 6], IkError> {
+        let p = self.fk(q).translation.vector;
+        let v_rel = -(v_base + w_base.cross(&p));
+        self.velocity_ik(q, &v_rel, &(-w_base))
+    }
+
     /// Every analytic solution (up to four: two pitch-axis roots times two
     /// knee signs) for the foot pose `x_bf` (foot frame in the base link
     /// frame), as model joint angles, each tagged with its branch.
@@ -410,6 +431,286 @@ impl<T: RealField + Copy> LegGeometry<T> {
         let q5 = wrap(theta - q3 - q4);
         let leg = [q1, q2, q3, q4, q5, q6];
         Ok(core::array::from_fn(|i| leg[i] * self.signs[i]))
+    }
+}
+
+/// The moving joints from `base` to `foot` (root side first), or an error
+/// naming what is wrong with the chain.
+pub fn leg_chain(model: &Model, base: LinkId, foot: LinkId) -> Result<Vec<JointId>, IkError> {
+    let mut joints = Vec::new();
+    let mut link = foot;
+    while link != base {
+        let Some(j) = model.links[link.0].parent_joint else {
+            return Err(IkError::Structure(format!(
+                "link `{}` is not below link `{}`",
+                model.links[foot.0].name, model.links[base.0].name
+            )));
+        };
+        if model.joints[j.0].body.is_some() {
+            joints.push(j);
+        }
+        link = model.joints[j.0].parent;
+    }
+    joints.reverse();
+    Ok(joints)
+}
+
+/// A leg of a [`Model`] prepared for the analytic IK.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelLeg {
+    /// Base link (the hip's parent, e.g. the pelvis).
+    pub base: LinkId,
+    /// Foot link.
+    pub foot: LinkId,
+    /// The six moving joints, hip roll first.
+    pub joints: [JointId; 6],
+    /// Their configuration indices in `q`.
+    pub q_indices: [usize; 6],
+    /// The leg's geometry read from the model at zero joint values.
+    pub geometry: LegGeometry<f64>,
+}
+
+impl ModelLeg {
+    /// Reads the leg from `base` to `foot` of `model`: it must have exactly
+    /// six moving revolute joints whose axes at zero joint values are, in
+    /// order, `x`, `z`, `y`, `y`, `y`, `x` of some frame (up to sign; the
+    /// frame is built from the first and third axes). The foot frame `F` is
+    /// the foot link's frame.
+    pub fn new(model: &Model, base: LinkId, foot: LinkId) -> Result<Self, IkError> {
+        let joints = leg_chain(model, base, foot)?;
+        let joints: [JointId; 6] = joints.try_into().map_err(|j: Vec<JointId>| {
+            IkError::Structure(format!(
+                "{} moving joints between base and foot, need 6",
+                j.len()
+            ))
+        })?;
+        let mut data = Data::<f64>::new(model);
+        let q0 = model.neutral::<f64>();
+        forward_kinematics(model, &mut data, &q0);
+        link_poses(model, &mut data);
+        let x_wb = data.link_pose[base.0];
+        let x_bw = x_wb.inverse();
+        let mut origins = [Vector3::zeros(); 6];
+        let mut axes = [Vector3::zeros(); 6];
+        let mut q_indices = [0; 6];
+        for (k, j) in joints.iter().enumerate() {
+            let joint = &model.joints[j.0];
+            let Some(b) = joint.body else {
+                return Err(IkError::Structure(format!(
+                    "joint `{}` does not move",
+                    joint.name
+                )));
+            };
+            let body = &model.bodies[b.0];
+            let BodyJoint::Revolute(axis) = body.joint else {
+                return Err(IkError::Structure(format!(
+                    "joint `{}` is not revolute",
+                    joint.name
+                )));
+            };
+            let x = x_bw.compose(&data.x_world[b.0]);
+            origins[k] = x.trans;
+            axes[k] = x.rot * axis;
+            q_indices[k] = body.q_index;
+        }
+        let ex = axes[0].normalize();
+        let ey = (axes[2] - ex * ex.dot(&axes[2])).normalize();
+        let ez = ex.cross(&ey);
+        let r_bh = Matrix3::from_columns(&[ex, ey, ez]);
+        let want = [ex, ez, ey, ey, ey, ex];
+        let names = [
+            "hip roll (x)",
+            "hip yaw (z)",
+            "hip pitch (y)",
+            "knee (y)",
+            "ankle pitch (y)",
+            "ankle roll (x)",
+        ];
+        let mut signs = [1.0; 6];
+        for k in 0..6 {
+            let c = axes[k].dot(&want[k]);
+            if (c.abs() - 1.0).abs() > 1e-6 {
+                return Err(IkError::Structure(format!(
+                    "joint `{}` should be the {} axis of the leg (cosine {c:.6})",
+                    model.joints[joints[k].0].name, names[k]
+                )));
+            }
+            signs[k] = c.signum();
+        }
+        let to_h = |d: Vector3<f64>| r_bh.transpose() * d;
+        let x_bf = x_bw.compose(&data.link_pose[foot.0]);
+        let geometry = LegGeometry {
+            base_to_hip: to_isometry(r_bh, origins[0]),
+            roll_to_yaw: to_h(origins[1] - origins[0]),
+            yaw_to_pitch: to_h(origins[2] - origins[1]),
+            thigh: to_h(origins[3] - origins[2]),
+            shank: to_h(origins[4] - origins[3]),
+            ankle: to_h(origins[5] - origins[4]),
+            roll_to_foot: to_isometry(r_bh.transpose() * x_bf.rot, to_h(x_bf.trans - origins[5])),
+            signs,
+        };
+        Ok(Self {
+            base,
+            foot,
+            joints,
+            q_indices,
+            geometry,
+        })
+    }
+
+    /// The leg's six joint values (rad) read from `q` (nq).
+    pub fn angles<T: RealField + Copy>(&self, q: &DVector<T>) -> [T; 6] {
+        core::array::from_fn(|k| q[self.q_indices[k]])
+    }
+
+    /// Analytic IK for the foot pose `x_bf` (foot link frame in the base
+    /// link frame): writes the six joint values into `q` (nq) and leaves the
+    /// other coordinates alone.
+    pub fn solve_into<T: RealField + Copy>(
+        &self,
+        q: &mut DVector<T>,
+        x_bf: &Isometry3<T>,
+        knee: KneeBend,
+        lateral: LateralRoot,
+    ) -> Result<(), IkError> {
+        let g = self.geometry_at::<T>();
+        let sol = g.solve(x_bf, knee, lateral)?;
+        for k in 0..6 {
+            q[self.q_indices[k]] = sol[k];
+        }
+        Ok(())
+    }
+
+    /// The geometry at scalar `T`.
+    pub fn geometry_at<T: RealField + Copy>(&self) -> LegGeometry<T> {
+        let g = &self.geometry;
+        let c = |v: Vector3<f64>| v.map(nalgebra::convert::<f64, T>);
+        LegGeometry {
+            base_to_hip: g.base_to_hip.cast(),
+            roll_to_yaw: c(g.roll_to_yaw),
+            yaw_to_pitch: c(g.yaw_to_pitch),
+            thigh: c(g.thigh),
+            shank: c(g.shank),
+            ankle: c(g.ankle),
+            roll_to_foot: g.roll_to_foot.cast(),
+            signs: g.signs.map(nalgebra::convert::<f64, T>),
+        }
+    }
+}
+
+fn to_isometry(r: Matrix3<f64>, p: Vector3<f64>) -> Isometry3<f64> {
+    iso(r, p)
+}
+
+/// Pose of `foot` in `base` (`X_BF`) after forward kinematics and link poses.
+pub fn relative_pose<T: RealField + Copy>(
+    data: &Data<T>,
+    base: LinkId,
+    foot: LinkId,
+) -> Transform<T> {
+    data.link_pose[base.0]
+        .inverse()
+        .compose(&data.link_pose[foot.0])
+}
+
+/// Options of [`newton_ik`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonOptions {
+    /// Stop when position error (m) and rotation error (rad) are below this.
+    pub tolerance: f64,
+    /// Iteration limit.
+    pub max_iterations: usize,
+    /// Damping `lambda` of the least-squares step.
+    pub damping: f64,
+}
+
+impl Default for NewtonOptions {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-12,
+            max_iterations: 100,
+            damping: 1e-6,
+        }
+    }
+}
+
+/// Newton (damped least squares) IK for any chain: moves the joints
+/// between `base` and `foot` (the others stay as in `q`) so that the pose
+/// of `foot` in `base` becomes `target` (`X_BF`). Each step solves
+/// `(J J^T + lambda^2 I) y = e`, `dq = J^T y`, with the pose error `e`
+/// (position error and rotation vector of `R_target R^T`, base axes) and the
+/// chain's columns of the foot's Jacobian in base axes. Returns the new `q`
+/// (nq) and the number of iterations.
+pub fn newton_ik(
+    model: &Model,
+    data: &mut Data<f64>,
+    q: &DVector<f64>,
+    base: LinkId,
+    foot: LinkId,
+    target: &Transform<f64>,
+    opts: &NewtonOptions,
+) -> Result<(DVector<f64>, usize), IkError> {
+    let chain = leg_chain(model, base, foot)?;
+    let cols: Vec<usize> = chain.iter().filter_map(|j| model.v_index(*j)).collect();
+    let mut q = q.clone();
+    let mut jac = Matrix6xX::zeros(model.nv);
+    let mut err_norm = f64::INFINITY;
+    for it in 0..opts.max_iterations {
+        forward_kinematics(model, data, &q);
+        link_poses(model, data);
+        let x = relative_pose(data, base, foot);
+        let e_p = target.trans - x.trans;
+        let e_r = rotation_log(&(target.rot * x.rot.transpose()));
+        err_norm = e_p.norm().max(e_r.norm());
+        if err_norm <= opts.tolerance {
+            return Ok((q, it));
+        }
+        frame_jacobian(model, data, foot, &Vector3::zeros(), &mut jac);
+        let r_bw = data.link_pose[base.0].rot.transpose();
+        let mut j = DMatrix::zeros(6, cols.len());
+        for (c, &col) in cols.iter().enumerate() {
+            let lin = r_bw * jac.fixed_view::<3, 1>(0, col);
+            let ang = r_bw * jac.fixed_view::<3, 1>(3, col);
+            for r in 0..3 {
+                j[(r, c)] = lin[r];
+                j[(r + 3, c)] = ang[r];
+            }
+        }
+        let e = DVector::from_iterator(6, e_p.iter().chain(e_r.iter()).copied());
+        let jjt = &j * j.transpose() + DMatrix::identity(6, 6) * (opts.damping * opts.damping);
+        let y = jjt.lu().solve(&e).ok_or(IkError::Singular)?;
+        let dq = j.transpose() * y;
+        let mut step = DVector::zeros(model.nv);
+        for (c, &col) in cols.iter().enumerate() {
+            step[col] = dq[c];
+        }
+        let mut next = q.clone();
+        model.integrate(&q, &step, 1.0, &mut next);
+        q = next;
+    }
+    Err(IkError::NotConverged {
+        error: err_norm,
+        iterations: opts.max_iterations,
+    })
+}
+
+/// Rotation vector of `r`, accurate near the identity (where the trace
+/// formula loses half the digits): from the skew part `v` and the angle
+/// `atan2(|v|, (tr r - 1) / 2)`.
+fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
+    let v = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    ) * 0.5;
+    let c = (r.trace() - 1.0) * 0.5;
+    let s = v.norm();
+    if c < 0.0 {
+        Rotation3::from_matrix_unchecked(*r).scaled_axis()
+    } else if s > 1e-300 {
+        v * (s.atan2(c) / s)
+    } else {
+        v
     }
 }
 

@@ -48,7 +48,9 @@ fn random_q(rng: &mut ChaCha8Rng) -> [f64; 6] {
 
 fn pose_error(a: &Isometry3<f64>, b: &Isometry3<f64>) -> f64 {
     let dp = (a.translation.vector - b.translation.vector).norm();
-    let dr = (a.rotation.inverse() * b.rotation).angle();
+    // Matrix difference: the quaternion angle loses half the digits near 0.
+    let dr = (a.rotation.to_rotation_matrix().matrix() - b.rotation.to_rotation_matrix().matrix())
+        .amax();
     dp.max(dr)
 }
 
@@ -202,4 +204,214 @@ fn analytic_leg_velocity_ik_matches_fk_rates() {
     let err = (v_fd - v).norm().max((w_fd - w).norm());
     println!("velocity IK twist error {err:e}");
     assert!(err < 1e-7, "{err}");
+}
+
+fn robot(name: &str) -> humanoid_dynamics::Model {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/robots")
+        .join(name);
+    humanoid_dynamics::Model::from_urdf_file(&path, &humanoid_dynamics::ModelOptions::default())
+        .expect("robot loads")
+}
+
+fn to_iso(x: &humanoid_dynamics::spatial::Transform<f64>) -> Isometry3<f64> {
+    let r = nalgebra::Rotation3::from_matrix_unchecked(x.rot);
+    Isometry3::from_parts(
+        Translation3::from(x.trans),
+        UnitQuaternion::from_rotation_matrix(&r),
+    )
+}
+
+/// Alexander's legs have the paper's structure (hip x-z-y, knee y, ankle
+/// y-x) with offsets between all hip axes: the geometry read from the
+/// model reproduces the model's FK, and the analytic IK recovers the joint
+/// values on both legs.
+#[test]
+fn analytic_ik_on_alexander_legs_matches_model_fk() {
+    use humanoid_dynamics::ik::{ModelLeg, relative_pose};
+    use humanoid_dynamics::kinematics::{forward_kinematics, link_poses};
+    let model = robot("alexander_v1.lowerBodyOnly.urdf");
+    let mut data = humanoid_dynamics::Data::<f64>::new(&model);
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let (mut fk_err, mut ik_err): (f64, f64) = (0.0, 0.0);
+    for side in ["LEFT", "RIGHT"] {
+        let base = model.link_id("PELVIS_LINK").expect("pelvis");
+        let foot = model.link_id(&format!("{side}_FOOT")).expect("foot");
+        let leg = ModelLeg::new(&model, base, foot).expect("paper leg structure");
+        for _ in 0..50 {
+            let mut q = model.neutral::<f64>();
+            let angles = [
+                rng.random_range(-0.3..0.3),
+                rng.random_range(-0.4..0.4),
+                rng.random_range(-1.0..0.5),
+                rng.random_range(0.1..1.6),
+                rng.random_range(-0.6..0.6),
+                rng.random_range(-0.3..0.3),
+            ];
+            for k in 0..6 {
+                q[leg.q_indices[k]] = angles[k];
+            }
+            forward_kinematics(&model, &mut data, &q);
+            link_poses(&model, &mut data);
+            let x_bf = to_iso(&relative_pose(&data, base, foot));
+            fk_err = fk_err.max(pose_error(&leg.geometry.fk(&angles), &x_bf));
+            let knee = knee_of(&leg.geometry, &angles);
+            let mut q2 = model.neutral::<f64>();
+            leg.solve_into(&mut q2, &x_bf, knee, LateralRoot::Near)
+                .expect("reachable");
+            for k in 0..6 {
+                ik_err = ik_err.max((q2[leg.q_indices[k]] - angles[k]).sin().abs());
+            }
+        }
+    }
+    println!("Alexander legs: geometry FK vs model FK {fk_err:e}, IK joint error {ik_err:e}");
+    assert!(fk_err < 1e-12, "{fk_err}");
+    assert!(ik_err < 1e-9, "{ik_err}");
+}
+
+/// A leg without the paper's structure is refused with the joint named.
+#[test]
+fn model_leg_rejects_other_structures() {
+    use humanoid_dynamics::ik::{IkError, ModelLeg};
+    let model = robot("human.urdf");
+    let base = model.link_id("middle_pelvis").expect("pelvis");
+    let foot = model.link_id("left_foot").expect("foot");
+    match ModelLeg::new(&model, base, foot) {
+        // The frame is built from the first and third axes, so the knee
+        // (about z) is the first joint found out of place.
+        Err(IkError::Structure(msg)) => assert!(msg.contains("left_knee_Z"), "{msg}"),
+        other => panic!("expected a structure error, got {other:?}"),
+    }
+}
+
+/// Newton IK on human.urdf's leg (hip z-x-y, knee z, ankle z-x: not the
+/// paper's) reaches a pose produced by FK from a distant start, and on
+/// Alexander agrees with the analytic IK.
+#[test]
+fn newton_ik_reaches_fk_targets() {
+    use humanoid_dynamics::ik::{ModelLeg, NewtonOptions, newton_ik, relative_pose};
+    use humanoid_dynamics::kinematics::{forward_kinematics, link_poses};
+    let human = robot("human.urdf");
+    let mut data = humanoid_dynamics::Data::<f64>::new(&human);
+    let base = human.link_id("middle_pelvis").expect("pelvis");
+    let foot = human.link_id("left_foot").expect("foot");
+    let mut rng = ChaCha8Rng::seed_from_u64(41);
+    let chain = humanoid_dynamics::ik::leg_chain(&human, base, foot).expect("chain");
+    let mut worst_it = 0;
+    for _ in 0..10 {
+        let mut q_goal = human.neutral::<f64>();
+        for j in &chain {
+            q_goal[human.q_index(*j).expect("moving")] = rng.random_range(-0.5..0.5);
+        }
+        forward_kinematics(&human, &mut data, &q_goal);
+        link_poses(&human, &mut data);
+        let target = relative_pose(&data, base, foot);
+        let mut q0 = q_goal.clone();
+        for j in &chain {
+            q0[human.q_index(*j).expect("moving")] += rng.random_range(-0.3..0.3);
+        }
+        let (q, it) = newton_ik(
+            &human,
+            &mut data,
+            &q0,
+            base,
+            foot,
+            &target,
+            &NewtonOptions::default(),
+        )
+        .expect("converges");
+        worst_it = worst_it.max(it);
+        forward_kinematics(&human, &mut data, &q);
+        link_poses(&human, &mut data);
+        let err = pose_error(&to_iso(&relative_pose(&data, base, foot)), &to_iso(&target));
+        assert!(err < 1e-11, "{err}");
+    }
+    println!("Newton IK on human.urdf left leg: at most {worst_it} iterations to 1e-12");
+
+    let alex = robot("alexander_v1.lowerBodyOnly.urdf");
+    let mut data = humanoid_dynamics::Data::<f64>::new(&alex);
+    let base = alex.link_id("PELVIS_LINK").expect("pelvis");
+    let foot = alex.link_id("LEFT_FOOT").expect("foot");
+    let leg = ModelLeg::new(&alex, base, foot).expect("paper leg");
+    let angles = [0.1, -0.2, -0.5, 0.9, -0.3, 0.05];
+    let mut q_goal = alex.neutral::<f64>();
+    for k in 0..6 {
+        q_goal[leg.q_indices[k]] = angles[k];
+    }
+    forward_kinematics(&alex, &mut data, &q_goal);
+    link_poses(&alex, &mut data);
+    let target = relative_pose(&data, base, foot);
+    let mut q0 = q_goal.clone();
+    for k in 0..6 {
+        q0[leg.q_indices[k]] += 0.2;
+    }
+    let (q, _) = newton_ik(
+        &alex,
+        &mut data,
+        &q0,
+        base,
+        foot,
+        &target,
+        &NewtonOptions::default(),
+    )
+    .expect("converges");
+    let mut qa = alex.neutral::<f64>();
+    leg.solve_into(
+        &mut qa,
+        &to_iso(&target),
+        KneeBend::Positive,
+        LateralRoot::Near,
+    )
+    .expect("reachable");
+    let diff = (0..6)
+        .map(|k| (q[leg.q_indices[k]] - qa[leg.q_indices[k]]).abs())
+        .fold(0.0, f64::max);
+    println!("Alexander: Newton vs analytic IK {diff:e}");
+    assert!(diff < 1e-9, "{diff}");
+}
+
+/// Stance-leg rates (paper Sect. 2.1): with the base moving at a given twist
+/// and the joints at the returned rates, the foot does not move in the
+/// world; least-squares velocity IK solves a redundant chain with minimum
+/// norm.
+#[test]
+fn stance_rates_keep_the_foot_still() {
+    use humanoid_dynamics::ik::velocity_ik_least_squares;
+    let mut rng = ChaCha8Rng::seed_from_u64(51);
+    let leg = paper_like_leg(&mut rng);
+    let q = random_q(&mut rng);
+    let v_b = Vector3::new(0.3, 0.05, -0.1);
+    let w_b = Vector3::new(0.1, -0.2, 0.3);
+    let qd = leg.stance_rates(&q, &v_b, &w_b).expect("regular");
+    // World pose of the foot: X_WB(t) X_BF(q(t)) with X_WB(t) = exp(t [v_b; w_b]) (body twist).
+    let h = 1e-6;
+    let foot_world = |s: f64| {
+        let base = Isometry3::from_parts(
+            Translation3::from(v_b * s),
+            UnitQuaternion::from_scaled_axis(w_b * s),
+        );
+        let qs: [f64; 6] = core::array::from_fn(|i| q[i] + s * qd[i]);
+        base * leg.fk(&qs)
+    };
+    let (p, m) = (foot_world(h), foot_world(-h));
+    let v = (p.translation.vector - m.translation.vector).norm() / (2.0 * h);
+    let w = (p.rotation * m.rotation.inverse()).angle() / (2.0 * h);
+    println!("stance rates: foot world velocity {v:e} m/s, angular {w:e} rad/s");
+    assert!(v < 1e-7 && w < 1e-7, "{v} {w}");
+
+    let j = nalgebra::DMatrix::from_fn(6, 7, |_, _| rng.random_range(-1.0..1.0));
+    let target = nalgebra::DVector::from_fn(6, |_, _| rng.random_range(-1.0..1.0));
+    let x = velocity_ik_least_squares(&j, &target, 1e-12).expect("full rank");
+    let residual = (&j * &x - &target).amax();
+    // Minimum norm: x lies in the row space of J.
+    let proj = j.transpose()
+        * (&j * j.transpose())
+            .lu()
+            .solve(&(&j * &x))
+            .expect("regular");
+    let off_row_space = (&x - proj).amax();
+    assert!(
+        residual < 1e-12 && off_row_space < 1e-12,
+        "{residual} {off_row_space}"
+    );
 }
