@@ -1,0 +1,332 @@
+//! Core algorithms against automatic differentiation and against each
+//! other, at `f64` and at `num-dual` scalars, on the shipped robots.
+
+use std::path::Path;
+
+use humanoid_dynamics::jacobian::{
+    bias_kinematics, frame_jacobian, frame_jacobian_dot_v, point_position,
+};
+use humanoid_dynamics::{Data, Model, ModelOptions, RootJoint, aba, com, crba, kinematics, rnea};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Vector3};
+use num_dual::{Dual64, DualSVec64};
+use rand::{Rng, SeedableRng};
+
+fn robot(file: &str, root: RootJoint) -> Model {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/robots")
+        .join(file);
+    let opts = ModelOptions {
+        root,
+        ..ModelOptions::default()
+    };
+    match Model::from_urdf_file(&path, &opts) {
+        Ok(m) => m,
+        Err(e) => panic!("{file}: {e}"),
+    }
+}
+
+fn random_state(model: &Model, seed: u64) -> (DVector<f64>, DVector<f64>, DVector<f64>) {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut q = model.neutral::<f64>();
+    for k in 0..model.nq {
+        q[k] = rng.random_range(-1.0..1.0);
+    }
+    if model.root == RootJoint::Floating {
+        model.normalize(&mut q);
+    }
+    let v = DVector::from_fn(model.nv, |_, _| rng.random_range(-1.0..1.0));
+    let w = DVector::from_fn(model.nv, |_, _| rng.random_range(-1.0..1.0));
+    (q, v, w)
+}
+
+fn dual(x: &DVector<f64>) -> DVector<Dual64> {
+    x.map(Dual64::from_re)
+}
+
+/// `q ⊕ t e_k` with a dual `t` (derivative 1): the configuration whose
+/// derivative is the tangent direction `k`.
+fn perturbed(model: &Model, q: &DVector<f64>, k: usize) -> DVector<Dual64> {
+    let mut dir = DVector::from_element(model.nv, Dual64::from_re(0.0));
+    dir[k] = Dual64::from_re(1.0);
+    let mut out = dual(q);
+    model.integrate(&dual(q), &dir, Dual64::from_re(0.0).derivative(), &mut out);
+    out
+}
+
+/// Angular velocity from `Ṙ` (derivative parts) and `R`: `vee(Ṙ R^T)`.
+fn omega(r: &Matrix3<Dual64>) -> Vector3<f64> {
+    let re = r.map(|x| x.re);
+    let d = r.map(|x| x.eps);
+    let w = d * re.transpose();
+    Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)])
+}
+
+fn check_jacobians(model: &Model, seed: u64) {
+    let (q, v, _) = random_state(model, seed);
+    let mut data = Data::<f64>::new(model);
+    let mut dd = Data::<Dual64>::new(model);
+    let offset = Vector3::new(0.03, -0.02, 0.05);
+    let offset_d = offset.map(Dual64::from_re);
+    kinematics::forward_kinematics(model, &mut data, &q);
+    com::com_jacobian(model, &mut data, &q);
+    let jc = data.com_jacobian.clone();
+    let mut jac = Matrix6xX::zeros(model.nv);
+    for (l, link) in model.links.iter().enumerate() {
+        kinematics::forward_kinematics(model, &mut data, &q);
+        frame_jacobian(
+            model,
+            &data,
+            humanoid_dynamics::LinkId(l),
+            &offset,
+            &mut jac,
+        );
+        for k in 0..model.nv {
+            let qd = perturbed(model, &q, k);
+            kinematics::forward_kinematics(model, &mut dd, &qd);
+            kinematics::link_poses(model, &mut dd);
+            let p = point_position(model, &dd, humanoid_dynamics::LinkId(l), &offset_d);
+            let w = omega(&dd.link_pose[l].rot);
+            for r in 0..3 {
+                assert!(
+                    (jac[(r, k)] - p[r].eps).abs() < 1e-12,
+                    "{} lin {r} col {k}",
+                    link.name
+                );
+                assert!(
+                    (jac[(r + 3, k)] - w[r]).abs() < 1e-12,
+                    "{} ang {r} col {k}",
+                    link.name
+                );
+            }
+            if l == 0 {
+                let c = com::center_of_mass(model, &mut dd, &qd);
+                for r in 0..3 {
+                    assert!((jc[(r, k)] - c[r].eps).abs() < 1e-12, "com {r} col {k}");
+                }
+            }
+        }
+    }
+    // J̇ v = d/dt (J(q(t)) v) along q(t) = q ⊕ t v (zero acceleration).
+    let mut qt = dual(&q);
+    model.integrate(
+        &dual(&q),
+        &dual(&v),
+        Dual64::from_re(0.0).derivative(),
+        &mut qt,
+    );
+    let vd = dual(&v);
+    let mut jd = Matrix6xX::zeros(model.nv);
+    bias_kinematics(model, &mut data, &q, &v);
+    for l in 0..model.links.len() {
+        let id = humanoid_dynamics::LinkId(l);
+        let want = frame_jacobian_dot_v(model, &data, id, &offset);
+        kinematics::forward_kinematics(model, &mut dd, &qt);
+        frame_jacobian(model, &dd, id, &offset_d, &mut jd);
+        let jv = &jd * &vd;
+        for r in 0..6 {
+            assert!(
+                (want[r] - jv[r].eps).abs() < 1e-11,
+                "{}: J̇v[{r}] {} vs {}",
+                model.links[l].name,
+                want[r],
+                jv[r].eps
+            );
+        }
+    }
+}
+
+#[test]
+fn jacobians_match_automatic_differentiation() {
+    check_jacobians(&robot("bolt.urdf", RootJoint::Floating), 1);
+    check_jacobians(&robot("ur5_robot.urdf", RootJoint::Fixed), 2);
+    check_jacobians(&robot("bolt.urdf", RootJoint::Planar), 3);
+}
+
+/// `M q̈ + nle = τ` and `ABA(τ) = q̈` at a generic scalar; `parts` lists a
+/// scalar's value and derivative parts, and every part must satisfy the
+/// identities.
+fn check_dynamics<T: nalgebra::RealField + Copy>(
+    model: &Model,
+    seed: u64,
+    lift: impl Fn(f64) -> T,
+    parts: impl Fn(T) -> Vec<f64>,
+) {
+    let (q, v, a) = random_state(model, seed);
+    let (q, v, a) = (q.map(&lift), v.map(&lift), a.map(&lift));
+    let mut data = Data::<T>::new(model);
+    let tau = rnea::rnea(model, &mut data, &q, &v, &a).clone();
+    let m: DMatrix<T> = crba::crba(model, &mut data, &q).clone();
+    let nle = rnea::nonlinear_effects(model, &mut data, &q, &v).clone();
+    let resid = &m * &a + nle - &tau;
+    let qdd = aba::aba(model, &mut data, &q, &v, &tau).clone();
+    let scale = tau
+        .iter()
+        .flat_map(|&t| parts(t))
+        .fold(1.0f64, |m, x| m.max(x.abs()));
+    for k in 0..model.nv {
+        for (i, x) in parts(resid[k]).into_iter().enumerate() {
+            assert!(
+                x.abs() < 1e-11 * scale,
+                "{}: M a + h != τ at {k} part {i}: {x}",
+                model.name
+            );
+        }
+        for (i, (x, y)) in parts(qdd[k]).into_iter().zip(parts(a[k])).enumerate() {
+            assert!(
+                (x - y).abs() < 1e-8,
+                "{}: ABA(RNEA(a)) != a at {k} part {i}",
+                model.name
+            );
+        }
+        for r in 0..model.nv {
+            let d = parts(m[(r, k)] - m[(k, r)]);
+            assert!(d.iter().all(|x| x.abs() < 1e-12), "M not symmetric");
+        }
+    }
+}
+
+#[test]
+fn dynamics_are_consistent_at_every_scalar() {
+    for (file, root) in [
+        ("bolt.urdf", RootJoint::Floating),
+        ("bolt.urdf", RootJoint::Planar),
+        ("ur5_robot.urdf", RootJoint::Fixed),
+        ("human.urdf", RootJoint::Floating),
+    ] {
+        let model = robot(file, root);
+        check_dynamics(&model, 5, |x| x, |x| vec![x]);
+        check_dynamics(
+            &model,
+            6,
+            |x| Dual64::from_re(x).derivative(),
+            |x| vec![x.re, x.eps],
+        );
+        check_dynamics(
+            &model,
+            7,
+            |x| DualSVec64::<3>::from_re(x).derivative(1),
+            |x| {
+                let mut p = vec![x.re];
+                p.extend(
+                    x.eps
+                        .unwrap_generic(nalgebra::Const::<3>, nalgebra::U1)
+                        .iter(),
+                );
+                p
+            },
+        );
+    }
+}
+
+#[test]
+fn aba_derivative_by_dual_matches_finite_differences() {
+    let model = robot("bolt.urdf", RootJoint::Floating);
+    let (q, v, tau) = random_state(&model, 9);
+    let mut d = Data::<Dual64>::new(&model);
+    let mut f = Data::<f64>::new(&model);
+    for k in 0..model.nv {
+        let qd = perturbed(&model, &q, k);
+        let ad = aba::aba(&model, &mut d, &qd, &dual(&v), &dual(&tau)).map(|x| x.eps);
+        let h = 1e-6;
+        let mut e = DVector::zeros(model.nv);
+        e[k] = h;
+        let (mut qp, mut qm) = (q.clone(), q.clone());
+        model.integrate(&q, &e, 1.0, &mut qp);
+        model.integrate(&q, &e, -1.0, &mut qm);
+        let ap = aba::aba(&model, &mut f, &qp, &v, &tau).clone();
+        let am = aba::aba(&model, &mut f, &qm, &v, &tau).clone();
+        let fd = (ap - am) / (2.0 * h);
+        let err = (&fd - &ad).amax() / (1.0 + ad.amax());
+        assert!(err < 1e-6, "direction {k}: {err}");
+    }
+}
+
+#[test]
+fn planar_root_restricts_the_floating_model() {
+    let fl = robot("bolt.urdf", RootJoint::Floating);
+    let pl = robot("bolt.urdf", RootJoint::Planar);
+    let (qp, _, _) = random_state(&pl, 11);
+    let (x, z, th) = (qp[0], qp[1], qp[2]);
+    let mut qf = fl.neutral::<f64>();
+    let r = Matrix3::new(
+        th.cos(),
+        0.0,
+        th.sin(),
+        0.0,
+        1.0,
+        0.0,
+        -th.sin(),
+        0.0,
+        th.cos(),
+    );
+    fl.set_floating_root(&mut qf, &Vector3::new(x, 0.0, z), &r);
+    for k in 3..pl.nq {
+        qf[k + 4] = qp[k];
+    }
+    let (mut dp, mut df) = (Data::<f64>::new(&pl), Data::<f64>::new(&fl));
+    kinematics::forward_kinematics(&pl, &mut dp, &qp);
+    kinematics::link_poses(&pl, &mut dp);
+    kinematics::forward_kinematics(&fl, &mut df, &qf);
+    kinematics::link_poses(&fl, &mut df);
+    for l in 0..pl.links.len() {
+        assert!((dp.link_pose[l].trans - df.link_pose[l].trans).norm() < 1e-14);
+        assert!((dp.link_pose[l].rot - df.link_pose[l].rot).norm() < 1e-14);
+    }
+    // M_planar = B^T M_floating B, with B mapping planar rates to floating
+    // velocities: ν = R^T (ẋ, 0, ż), ω = (0, θ̇, 0).
+    let mut b = DMatrix::zeros(fl.nv, pl.nv);
+    let rt = r.transpose();
+    for c in 0..3 {
+        b[(c, 0)] = rt[(c, 0)];
+        b[(c, 1)] = rt[(c, 2)];
+    }
+    b[(4, 2)] = 1.0;
+    for k in 3..pl.nv {
+        b[(k + 3, k)] = 1.0;
+    }
+    let mp = crba::crba(&pl, &mut dp, &qp).clone();
+    let mf = crba::crba(&fl, &mut df, &qf).clone();
+    let restricted = b.transpose() * mf * &b;
+    assert!((mp - restricted).amax() < 1e-12);
+}
+
+#[test]
+fn held_joint_equals_free_joint_at_that_value() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/robots/human.urdf");
+    let free = Model::from_urdf_file(&path, &ModelOptions::default()).expect("human loads");
+    let names = free.moving_joint_names();
+    let held_names: Vec<String> = names.iter().take(3).map(|s| s.to_string()).collect();
+    let held = ModelOptions {
+        held: held_names.iter().map(|n| (n.clone(), 0.4)).collect(),
+        ..ModelOptions::default()
+    };
+    let hm = Model::from_urdf_file(&path, &held).expect("held loads");
+    assert_eq!(hm.nv, free.nv - 3);
+    let (qh, _, _) = random_state(&hm, 13);
+    let mut qf = free.neutral::<f64>();
+    for k in 0..7 {
+        qf[k] = qh[k];
+    }
+    for (j, joint) in free.joints.iter().enumerate() {
+        let id = humanoid_dynamics::JointId(j);
+        let Some(iq) = free.q_index(id) else { continue };
+        qf[iq] = match hm.q_index(id) {
+            Some(ih) => qh[ih],
+            None => {
+                assert!(held_names.contains(&joint.name));
+                0.4
+            }
+        };
+    }
+    let (mut dh, mut df) = (Data::<f64>::new(&hm), Data::<f64>::new(&free));
+    kinematics::forward_kinematics(&hm, &mut dh, &qh);
+    kinematics::link_poses(&hm, &mut dh);
+    kinematics::forward_kinematics(&free, &mut df, &qf);
+    kinematics::link_poses(&free, &mut df);
+    for l in 0..free.links.len() {
+        assert!((dh.link_pose[l].trans - df.link_pose[l].trans).norm() < 1e-14);
+    }
+    let ch = com::center_of_mass(&hm, &mut dh, &qh);
+    let cf = com::center_of_mass(&free, &mut df, &qf);
+    assert!((ch - cf).norm() < 1e-14);
+}
