@@ -45,6 +45,7 @@ use nalgebra::{DMatrix, DVector, Matrix6xX, RealField, Vector3};
 use crate::jacobian::{bias_kinematics, frame_jacobian, frame_jacobian_dot_v, point_position};
 use crate::model::{Data, LinkId, Model, RootJoint};
 use crate::spatial::Transform;
+use crate::stability::Wrench;
 
 /// What a contact constrains.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -156,6 +157,39 @@ pub fn contact_jacobian<T: RealField + Copy>(
         }
     }
     (jc, gamma)
+}
+
+/// The contact forces `forces` (`n_c`, stacked as in
+/// [`ContactDynamics::forces`] or [`crate::impact::Impact::impulses`]) as
+/// one [`Wrench`] per contact, world axes, each about its contact origin
+/// (world frame, from the poses in `data`: run
+/// [`crate::kinematics::forward_kinematics`] first). Rows a contact does not
+/// constrain are zero. Feed a foot's wrench to
+/// [`crate::stability::fri`] (paper eq. 3) or
+/// [`crate::stability::pressure_point_on_plane`].
+pub fn contact_wrenches<T: RealField + Copy>(
+    model: &Model,
+    data: &Data<T>,
+    contacts: &[Contact],
+    forces: &DVector<T>,
+) -> Result<Vec<Wrench<T>>, ContactError> {
+    check_len("forces", contact_dim(model, contacts), forces.len())?;
+    let mut row = 0;
+    Ok(contacts
+        .iter()
+        .map(|c| {
+            let (mut lin, mut ang) = (Vector3::zeros(), Vector3::zeros());
+            for &k in c.rows(model) {
+                if k < 3 {
+                    lin[k] = forces[row];
+                } else {
+                    ang[k - 3] = forces[row];
+                }
+                row += 1;
+            }
+            Wrench::new(lin, ang, contact_point(model, data, c))
+        })
+        .collect())
 }
 
 /// Result of [`constrained_dynamics`].

@@ -4,7 +4,7 @@
 
 use humanoid_dynamics::centroidal::centroidal_momentum_rate;
 use humanoid_dynamics::contact::{
-    Contact, ContactKind, constrained_dynamics, contact_jacobian, contact_point,
+    Contact, ContactKind, constrained_dynamics, contact_jacobian, contact_wrenches,
 };
 use humanoid_dynamics::kinematics::{forward_kinematics, link_poses};
 use humanoid_dynamics::rnea::rnea;
@@ -93,8 +93,8 @@ fn cases() -> Vec<Case> {
     out
 }
 
-/// World wrenches of the contacts from the stacked forces (rows of
-/// `Contact::rows`), each about its contact point.
+/// World wrenches of the contacts from the stacked forces, each about its
+/// contact point.
 fn wrenches(
     model: &Model,
     data: &mut Data<f64>,
@@ -104,22 +104,7 @@ fn wrenches(
 ) -> Vec<Wrench<f64>> {
     forward_kinematics(model, data, q);
     link_poses(model, data);
-    let mut row = 0;
-    contacts
-        .iter()
-        .map(|c| {
-            let (mut lin, mut ang) = (Vector3::zeros(), Vector3::zeros());
-            for &k in c.rows(model) {
-                if k < 3 {
-                    lin[k] = f[row];
-                } else {
-                    ang[k - 3] = f[row];
-                }
-                row += 1;
-            }
-            Wrench::new(lin, ang, contact_point(model, data, c))
-        })
-        .collect()
+    contact_wrenches(model, data, contacts, f).expect("dimensions")
 }
 
 /// Standing still: with the joint torques that hold the robot statically
@@ -167,7 +152,11 @@ fn standing_still_contact_forces_carry_the_weight() {
             case.name, total.force.z
         );
         let base = tau.rows(0, nb).amax();
-        assert!(base < 1e-9 * weight, "{}: base needs actuation {base}", case.name);
+        assert!(
+            base < 1e-9 * weight,
+            "{}: base needs actuation {base}",
+            case.name
+        );
         assert!(qdd_err < 1e-9, "{}: qdd {qdd_err}", case.name);
         assert!(f_err < 1e-9, "{}: forces {f_err}", case.name);
         assert!(
@@ -362,4 +351,49 @@ fn stability_points_match_hand_values() {
         (fri_margin(&Vector3::<f64>::new(0.13, 0.09, 0.0), &c, 0.0, 0.1, 0.05) - 0.05).abs()
             < 1e-15
     );
+}
+
+/// Per-foot FRI (paper eq. 3) in double support: each foot's point from
+/// its own wrench, and the ZMP is their vertical-force-weighted mean (all on
+/// the ground plane z = 0); in static standing the feet's FRIs lie where
+/// their moments vanish.
+#[test]
+fn per_foot_fri_combines_to_the_zmp() {
+    let case = cases().remove(0);
+    let (model, contacts) = (&case.model, &case.contacts);
+    let nv = model.nv;
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let v = DVector::from_fn(nv, |_, _| rng.random_range(-0.3..0.3));
+    let mut data = Data::<f64>::new(model);
+    let zero = DVector::zeros(nv);
+    let g = rnea(model, &mut data, &case.q, &zero, &zero).clone();
+    let (jc, _) = contact_jacobian(model, &mut data, &case.q, &zero, contacts);
+    let f0 = jc
+        .columns(0, 6)
+        .transpose()
+        .svd(true, true)
+        .solve(&g.rows(0, 6).into_owned(), 1e-12)
+        .expect("svd");
+    let mut tau = &g - jc.transpose() * f0;
+    for i in 0..6 {
+        tau[i] = 0.0;
+    }
+    let r = constrained_dynamics(model, &mut data, &case.q, &v, &tau, contacts).expect("regular");
+    let w = wrenches(model, &mut data, &case.q, contacts, &r.forces);
+    let mut num = Vector3::zeros();
+    let mut den = 0.0;
+    for wi in &w {
+        // Eq. (3) wants the moment about p_r on the ground plane.
+        let p_r = Vector3::new(wi.point.x, wi.point.y, 0.0);
+        let at = wi.at(p_r);
+        let p_f = fri(&at.moment, &at.force, &p_r, 1e-9).expect("loaded foot");
+        let m = wi.at(p_f).moment;
+        assert!(m.x.abs() < 1e-10 && m.y.abs() < 1e-10, "{m:?}");
+        num += p_f * at.force.z;
+        den += at.force.z;
+    }
+    let z = zmp(&w, 0.0, 1e-9).expect("loaded");
+    let err = (num / den - z).norm();
+    println!("per-foot FRIs combine to the ZMP within {err:.1e} m");
+    assert!(err < 1e-12, "{err}");
 }
