@@ -21,7 +21,8 @@
 //! - c x dl/dt` (the term `dc/dt x l` vanishes since `l = m dc/dt`). It is
 //! the net external wrench about the CoM apart from gravity: with ground
 //! contacts only, `dl/dt = sum f + m g` and `dk_G/dt = sum n_G`, which
-//! [`crate::stability::zmp_from_momentum_rate`] turns into the ZMP.
+//! [`crate::stability::zmp_from_momentum_rate`] turns into the ZMP. At
+//! `qdd = 0` the rate is the bias `dA_G v`.
 //!
 //! All vectors are in world axes (kg m/s and kg m²/s).
 

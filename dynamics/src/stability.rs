@@ -145,19 +145,20 @@ pub fn zmp<T: RealField + Copy>(wrenches: &[Wrench<T>], ground_z: T, eps: T) -> 
 
 /// Zero-moment point from the motion instead of the contact forces: with
 /// total mass `mass` (kg), CoM `c` (m, world), rate of linear momentum
-/// `dl` (N) and rate of angular momentum about the CoM `dk` (N m), world
-/// axes, the ground must supply `f = dl - m g`, `n_c = dk` (gravity
-/// `g = [0, 0, -9.81]`). Returns the ZMP of that wrench on `z = ground_z`, or
-/// `None` when its vertical force is within `eps` of zero (free fall).
+/// `dl` (N), rate of angular momentum about the CoM `dk` (N m) and gravity
+/// `g` (m/s², e.g. the model's `[0, 0, -9.81]`), world axes, the ground must
+/// supply `f = dl - m g`, `n_c = dk`. Returns the ZMP of that wrench on
+/// `z = ground_z`, or `None` when its vertical force is within `eps` of zero
+/// (free fall).
 pub fn zmp_from_momentum_rate<T: RealField + Copy>(
     mass: T,
     c: &Vector3<T>,
     dl: &Vector3<T>,
     dk: &Vector3<T>,
+    g: &Vector3<T>,
     ground_z: T,
     eps: T,
 ) -> Option<Vector3<T>> {
-    let g = Vector3::new(T::zero(), T::zero(), convert(-9.81));
     let w = Wrench::new(dl - g * mass, *dk, *c);
     zmp(&[w], ground_z, eps)
 }

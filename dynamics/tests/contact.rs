@@ -249,7 +249,8 @@ fn zmp_from_forces_equals_zmp_from_momentum_rate() {
         let w = wrenches(model, &mut data, &case.q, contacts, &r.forces);
         let p_forces = zmp(&w, 0.0, 1e-9).expect("loaded");
         let (dl, dk, c) = centroidal_momentum_rate(model, &mut data, &case.q, &v, &r.qdd);
-        let p_motion = zmp_from_momentum_rate(c.mass, &c.com, &dl, &dk, 0.0, 1e-9).expect("loaded");
+        let p_motion = zmp_from_momentum_rate(c.mass, &c.com, &dl, &dk, &model.gravity, 0.0, 1e-9)
+            .expect("loaded");
         // A planar model's ZMP has no meaningful y (out-of-plane moments are
         // taken by the planar joint).
         let err = if model.root == RootJoint::Planar {
