@@ -4,13 +4,16 @@
 //! prints `fk_us`, `rnea_us`, `crba_us`, `aba_us` and `aba_derivatives_us`
 //! (microseconds per call), one per line. The ABA derivatives are the full
 //! Jacobian of `q̈ = ABA(q, v, τ)` with respect to q (tangent space), v and
-//! τ, by forward-mode AD with `num-dual` vector duals in chunks of
-//! `CHUNK` directions.
+//! τ, analytic ([`humanoid_dynamics::rnea_derivatives`]); for comparison
+//! `aba_derivatives_ad_us` times the same Jacobian by forward-mode AD with
+//! `num-dual` vector duals in chunks of `CHUNK` directions.
+//! With `--load-only` it prints the model's size and warnings and stops.
 
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
+use humanoid_dynamics::rnea_derivatives::{DerivativeData, aba_derivatives};
 use humanoid_dynamics::{Data, Model, ModelOptions, RootJoint, aba, crba, kinematics, rnea};
 use nalgebra::{Const, DMatrix, DVector, U1};
 use num_dual::DualSVec64;
@@ -126,6 +129,20 @@ fn main() {
             std::process::exit(2);
         }
     };
+    if args.iter().any(|a| a == "--load-only") {
+        println!(
+            "{urdf}: nq={} nv={} bodies={} links={} mass={:.3}",
+            model.nq,
+            model.nv,
+            model.bodies.len(),
+            model.links.len(),
+            model.total_mass
+        );
+        for w in &model.warnings {
+            println!("  warning: {w}");
+        }
+        return;
+    }
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let mut q = model.neutral::<f64>();
     for k in model.root_nq()..model.nq {
@@ -162,8 +179,24 @@ fn main() {
         black_box(aba::aba(&model, &mut data, black_box(&q), &v, &tau));
     });
     println!("aba_us {t:.3}");
+    let mut dd = DerivativeData::new(&model);
+    let t = time(|| {
+        black_box(aba_derivatives(
+            &model,
+            &mut data,
+            &mut dd,
+            black_box(&q),
+            &v,
+            &tau,
+        ));
+    });
+    println!("aba_derivatives_us {t:.3}");
     let mut ad = AbaDerivatives::new(&model);
     let mut jac = DMatrix::zeros(model.nv, 3 * model.nv);
     let t = time(|| ad.run(&model, black_box(&q), &v, &tau, &mut jac));
-    println!("aba_derivatives_us {t:.3}");
+    println!("aba_derivatives_ad_us {t:.3}");
+    let diff = (jac.columns(0, model.nv) - &dd.dqdd_dq).amax()
+        + (jac.columns(model.nv, model.nv) - &dd.dqdd_dv).amax()
+        + (jac.columns(2 * model.nv, model.nv) - &dd.minv).amax();
+    println!("# analytic vs AD max abs difference {diff:.3e}");
 }

@@ -18,6 +18,7 @@ pub mod jacobian;
 pub mod kinematics;
 pub mod model;
 pub mod rnea;
+pub mod rnea_derivatives;
 pub mod spatial;
 pub mod stability;
 pub mod urdf;

@@ -330,3 +330,52 @@ fn held_joint_equals_free_joint_at_that_value() {
     let cf = com::center_of_mass(&free, &mut df, &qf);
     assert!((ch - cf).norm() < 1e-14);
 }
+
+/// Analytic RNEA and ABA derivatives against forward-mode AD (one Dual64
+/// direction per column; q perturbed as `q ⊕ t e_k`).
+fn check_analytic_derivatives(model: &Model, seed: u64) {
+    use humanoid_dynamics::rnea_derivatives::{DerivativeData, aba_derivatives, rnea_derivatives};
+    let (q, v, a) = random_state(model, seed);
+    let tau = DVector::from_fn(model.nv, |i, _| 0.3 * (i as f64 + 1.0).sin());
+    let mut data = Data::<f64>::new(model);
+    let mut dd = DerivativeData::new(model);
+    rnea_derivatives(model, &mut data, &mut dd, &q, &v, &a);
+    let (dq, dv) = (dd.dtau_dq.clone(), dd.dtau_dv.clone());
+    assert!(
+        dq.amax() > 1e-2 && dv.amax() > 1e-2,
+        "derivatives should not vanish"
+    );
+    assert!(aba_derivatives(model, &mut data, &mut dd, &q, &v, &tau));
+    let mut dual_data = Data::<Dual64>::new(model);
+    let scale = |m: &DMatrix<f64>| 1.0 + m.amax();
+    for k in 0..model.nv {
+        let qk = perturbed(model, &q, k);
+        let mut vk = dual(&v);
+        let col = rnea::rnea(model, &mut dual_data, &qk, &dual(&v), &dual(&a)).map(|x| x.eps);
+        let err = (&col - dq.column(k)).amax() / scale(&dq);
+        assert!(err < 1e-12, "{}: dtau/dq column {k}: {err}", model.name);
+        let col = aba::aba(model, &mut dual_data, &qk, &dual(&v), &dual(&tau)).map(|x| x.eps);
+        let err = (&col - dd.dqdd_dq.column(k)).amax() / scale(&dd.dqdd_dq);
+        assert!(err < 1e-10, "{}: dqdd/dq column {k}: {err}", model.name);
+        vk[k] = Dual64::from_re(v[k]).derivative();
+        let col = rnea::rnea(model, &mut dual_data, &dual(&q), &vk, &dual(&a)).map(|x| x.eps);
+        let err = (&col - dv.column(k)).amax() / scale(&dv);
+        assert!(err < 1e-12, "{}: dtau/dv column {k}: {err}", model.name);
+        let col = aba::aba(model, &mut dual_data, &dual(&q), &vk, &dual(&tau)).map(|x| x.eps);
+        let err = (&col - dd.dqdd_dv.column(k)).amax() / scale(&dd.dqdd_dv);
+        assert!(err < 1e-10, "{}: dqdd/dv column {k}: {err}", model.name);
+        let mut tk = dual(&tau);
+        tk[k] = Dual64::from_re(tau[k]).derivative();
+        let col = aba::aba(model, &mut dual_data, &dual(&q), &dual(&v), &tk).map(|x| x.eps);
+        let err = (&col - dd.minv.column(k)).amax() / scale(&dd.minv);
+        assert!(err < 1e-10, "{}: dqdd/dtau column {k}: {err}", model.name);
+    }
+}
+
+#[test]
+fn analytic_derivatives_match_automatic_differentiation() {
+    check_analytic_derivatives(&robot("bolt.urdf", RootJoint::Floating), 21);
+    check_analytic_derivatives(&robot("bolt.urdf", RootJoint::Planar), 22);
+    check_analytic_derivatives(&robot("ur5_robot.urdf", RootJoint::Fixed), 23);
+    check_analytic_derivatives(&robot("human.urdf", RootJoint::Floating), 24);
+}
