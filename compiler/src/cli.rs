@@ -47,6 +47,34 @@ pub enum Command {
         #[arg(long)]
         write: bool,
     },
+    /// Print the structure of the collocation NLP a spec lowers to.
+    Nlp {
+        /// Spec file.
+        spec: PathBuf,
+    },
+    /// Check, lower and solve a spec, then write the results.
+    Compile {
+        /// Spec file.
+        spec: PathBuf,
+        /// Output directory (solution, trajectory, report, plots, program).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+        /// Solver backend, overriding the spec's.
+        #[arg(long, value_enum)]
+        backend: Option<BackendArg>,
+        /// No iteration log.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+}
+
+/// NLP backend on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BackendArg {
+    /// SQP with Clarabel QPs.
+    Sqp,
+    /// IPOPT (needs the `ipopt` feature).
+    Ipopt,
 }
 
 /// Parses the arguments and runs; returns the exit code.
@@ -80,6 +108,19 @@ pub fn run(cmd: Command) -> i32 {
                 worst = worst.max(out.exit_code());
             }
             worst
+        }
+        Command::Nlp { spec } => crate::solve::command::nlp_command(&spec),
+        Command::Compile {
+            spec,
+            out,
+            backend,
+            quiet,
+        } => {
+            let backend = backend.map(|b| match b {
+                BackendArg::Sqp => crate::ir::Backend::Sqp,
+                BackendArg::Ipopt => crate::ir::Backend::Ipopt,
+            });
+            crate::solve::command::compile_command(&spec, out.as_ref(), backend, quiet)
         }
         Command::Fmt { specs, write } => {
             let mut worst = 0;

@@ -8,6 +8,9 @@
 pub mod check;
 pub mod cli;
 pub mod diagnostic;
+pub mod guess;
 pub mod ir;
+pub mod lower;
+pub mod nlp_report;
 pub mod solve;
 pub mod source;

@@ -39,6 +39,11 @@
 //! the contact wrenches about the world origin; the GCoM is the CoM's ground
 //! projection `(c_x, c_y, 0)`.
 
+pub mod command;
+pub mod run;
+
+pub use run::{SolveError, SolveOptions, Solved, solve_problem};
+
 use serde::{Deserialize, Serialize};
 
 /// A source location in the spec: byte range and 1-based line/column of its
@@ -604,7 +609,10 @@ mod tests {
         // q(t) = t³ − t, v = 3t² − 1, a = 6t, sampled at t = 0 and 2.
         let q = |t: f64| t * t * t - t;
         let v = |t: f64| 3.0 * t * t - 1.0;
-        let g = gait(vec![node(0.0, q(0.0), v(0.0), 0.0), node(2.0, q(2.0), v(2.0), 12.0)]);
+        let g = gait(vec![
+            node(0.0, q(0.0), v(0.0), 0.0),
+            node(2.0, q(2.0), v(2.0), 12.0),
+        ]);
         for &t in &[0.3, 1.0, 1.7] {
             let s = g.sample(t).expect("sample");
             assert!((s.q[0] - q(t)).abs() < 1e-12, "q at {t}");

@@ -1,0 +1,1319 @@
+//! Lowering: the checked problem ([`crate::ir::Problem`]) to a sparse
+//! direct-collocation NLP ([`GaitNlp`], an implementation of
+//! [`humanoid_nlp::Nlp`]).
+//!
+//! The maths is in `docs/transcription.md`; in short, per phase `p` with
+//! `N_p` nodes and duration `T_p` (`h = T_p / (N_p − 1)`):
+//!
+//! * variables at every node `k`: `q_k` (nq), `v_k` (nv), the actuated
+//!   torques `τ_k` (nu); a phase duration where the spec leaves it free;
+//!   the lateral placement of every foot that is put down;
+//! * dynamics: contact-constrained forward dynamics `q̈ = FD_c(q, v, τ)`
+//!   (paper eq. 1 with `J_c q̈ + J̇_c v = 0`, so the contact wrenches are
+//!   functions of the node variables, not variables), transcribed by
+//!   Hermite–Simpson collocation in compressed form:
+//!   `q_m = (q_k + q_{k+1})/2 + h/8 (q̇_k − q̇_{k+1})`,
+//!   `v_m = (v_k + v_{k+1})/2 + h/8 (a_k − a_{k+1})`, `τ_m = (τ_k + τ_{k+1})/2`,
+//!   `q_{k+1} − q_k = h/6 (q̇_k + 4 q̇_m + q̇_{k+1})`,
+//!   `v_{k+1} − v_k = h/6 (a_k + 4 a_m + a_{k+1})`;
+//! * events (paper Sect. 3.1 item 4): `q` continuous, `v⁺` from the
+//!   inelastic impact map at a touchdown;
+//! * periodicity (item 2) through the mirror map, offset by the step;
+//! * path constraints (item 3) at every node, each a block of its kind
+//!   (friction cones as second-order cones, CoP/FRI as linear-in-wrench
+//!   inequalities, leg reach as a cone, swing height as an inequality);
+//! * costs (Sect. 4.2, eqs. 4–6 and torque squared) by the collocation's
+//!   quadrature.
+//!
+//! Every block carries a tag: the index of its [`Group`], which records the
+//! spec item (and span) it came from.
+
+pub mod kernel;
+pub mod robot;
+
+use std::collections::BTreeSet;
+
+use humanoid_nlp::{ConstraintBlock, Nlp};
+use num_dual::Dual64;
+
+use crate::ir::{self, ConstraintKind, CostKind, Duration, EventKind, Period};
+use crate::source::SrcSpan;
+use kernel::{Dur, Kernel, NodeShape, Target};
+pub use robot::{RobotError, RobotModel};
+
+/// Why a problem could not be lowered.
+#[derive(Debug, thiserror::Error)]
+pub enum LowerError {
+    /// The robot model could not be built.
+    #[error("robot model: {0}")]
+    Robot(#[from] RobotError),
+    /// A cost term needs motor data a joint does not have.
+    #[error("cost `joule_loss` needs motor data (R, G, K) for joint `{0}`")]
+    MissingMotor(String),
+    /// The gait has no phase.
+    #[error("the gait has no phase")]
+    NoPhase,
+}
+
+/// What kind of rows a group holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GroupKind {
+    /// Equalities.
+    Equality,
+    /// Inequalities.
+    Inequality,
+    /// Second-order cones.
+    Cone,
+    /// Variable bounds (no rows).
+    Bounds,
+}
+
+impl GroupKind {
+    /// Lower-case name for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            GroupKind::Equality => "equality",
+            GroupKind::Inequality => "inequality",
+            GroupKind::Cone => "cone",
+            GroupKind::Bounds => "bounds",
+        }
+    }
+}
+
+/// A group of blocks from one spec item (the block tag indexes these).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    /// Name (`dynamics`, `friction`, ...: the spec's constraint name where
+    /// there is one).
+    pub name: String,
+    /// What the rows are (e.g. `friction cone`).
+    pub what: String,
+    /// Row kind.
+    pub kind: GroupKind,
+    /// The spec item it came from.
+    pub span: Option<SrcSpan>,
+}
+
+/// A named range of variables (for reports).
+#[derive(Debug, Clone, PartialEq)]
+pub struct VarBlock {
+    /// Name.
+    pub name: String,
+    /// First variable.
+    pub start: usize,
+    /// Count.
+    pub len: usize,
+}
+
+/// Phase as laid out in the NLP.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhaseLayout {
+    /// Spec name.
+    pub name: String,
+    /// Feet in contact (IR foot indices).
+    pub contacts: Vec<usize>,
+    /// Nodes.
+    pub nodes: usize,
+    /// First variable of node 0.
+    pub first_var: usize,
+    /// Duration: fixed value or a variable index.
+    pub dur: DurLayout,
+}
+
+/// A phase duration in the NLP.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DurLayout {
+    /// Fixed (s).
+    Fixed(f64),
+    /// Variable index.
+    Var(usize),
+}
+
+#[derive(Debug, Clone)]
+struct Instance {
+    kernel: Kernel,
+    vars: Vec<usize>,
+    row: usize,
+    jac: usize,
+}
+
+#[derive(Debug, Clone)]
+struct CostInstance {
+    kernel: Kernel,
+    vars: Vec<usize>,
+    term: usize,
+    scale: f64,
+}
+
+/// A cost term as lowered.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CostInfo {
+    /// Spec name of the term.
+    pub name: String,
+    /// Weight.
+    pub weight: f64,
+    /// Normalisation factor applied to the integral (1/s, 1/(m g v)).
+    pub factor: f64,
+    /// Spec span.
+    pub span: Option<SrcSpan>,
+}
+
+/// The lowered NLP of a gait problem.
+#[derive(Debug, Clone)]
+pub struct GaitNlp {
+    /// The robot.
+    pub robot: RobotModel,
+    /// Node layout.
+    pub shape: NodeShape,
+    /// Phases.
+    pub phases: Vec<PhaseLayout>,
+    /// Variable blocks.
+    pub var_blocks: Vec<VarBlock>,
+    /// Block groups (tags).
+    pub groups: Vec<Group>,
+    /// Cost terms.
+    pub cost_terms: Vec<CostInfo>,
+    /// Step length (m).
+    pub step: f64,
+    /// Periodicity q/v row maps `(index at start, index at end, sign)`, for
+    /// the periodicity error of the result.
+    pub periodic_map: Option<(
+        Vec<(usize, usize, f64)>,
+        Vec<(usize, usize, f64)>,
+        Vec<usize>,
+    )>,
+    n: usize,
+    x_lower: Vec<f64>,
+    x_upper: Vec<f64>,
+    /// Initial point.
+    pub x0: Vec<f64>,
+    blocks: Vec<ConstraintBlock>,
+    instances: Vec<Instance>,
+    costs: Vec<CostInstance>,
+    m: usize,
+    jac: Vec<(usize, usize)>,
+    hess: Vec<(usize, usize)>,
+}
+
+struct Builder<'a> {
+    p: &'a ir::Problem,
+    r: &'a RobotModel,
+    groups: Vec<Group>,
+    blocks: Vec<ConstraintBlock>,
+    instances: Vec<Instance>,
+    m: usize,
+    jac: usize,
+}
+
+impl Builder<'_> {
+    fn group(&mut self, name: &str, what: &str, kind: GroupKind, span: Option<SrcSpan>) -> u32 {
+        if let Some(i) = self
+            .groups
+            .iter()
+            .position(|g| g.name == name && g.what == what && g.span == span)
+        {
+            return i as u32;
+        }
+        self.groups.push(Group {
+            name: name.to_string(),
+            what: what.to_string(),
+            kind,
+            span,
+        });
+        (self.groups.len() - 1) as u32
+    }
+
+    fn push(
+        &mut self,
+        tag: u32,
+        label: String,
+        kernel: Kernel,
+        vars: Vec<usize>,
+        lower: f64,
+        upper: f64,
+    ) {
+        let rows = kernel.rows(self.r);
+        let block = match self.groups[tag as usize].kind {
+            GroupKind::Cone => ConstraintBlock::cone(label, tag, rows),
+            GroupKind::Equality => ConstraintBlock::zero(label, tag, rows),
+            _ => ConstraintBlock::inequality(label, tag, vec![lower; rows], vec![upper; rows]),
+        };
+        self.blocks.push(block);
+        let nv = vars.len();
+        self.instances.push(Instance {
+            kernel,
+            vars,
+            row: self.m,
+            jac: self.jac,
+        });
+        self.m += rows;
+        self.jac += rows * nv;
+    }
+
+    fn push_cone(&mut self, tag: u32, label: String, kernel: Kernel, vars: Vec<usize>) {
+        self.push(tag, label, kernel, vars, 0.0, 0.0);
+    }
+
+    fn constraint_span(&self, pred: impl Fn(&ConstraintKind) -> bool) -> Option<SrcSpan> {
+        self.p
+            .constraints
+            .iter()
+            .position(|c| pred(&c.kind))
+            .and_then(|i| self.p.spans.constraints.get(i).copied())
+    }
+}
+
+impl GaitNlp {
+    /// Lowers `p` with `robot` built from it ([`RobotModel::from_ir`]).
+    pub fn new(p: &ir::Problem, robot: RobotModel) -> Result<Self, LowerError> {
+        if p.gait.phases.is_empty() {
+            return Err(LowerError::NoPhase);
+        }
+        let shape = NodeShape {
+            nq: robot.nq,
+            nv: robot.nv,
+            nu: robot.nu(),
+        };
+        let stride = shape.len();
+        let fixed_period = match p.gait.period {
+            Period::Fixed(t) => Some(t),
+            _ => None,
+        };
+        // Variables: nodes of every phase, then durations, then placements.
+        let mut phases = Vec::new();
+        let mut var_blocks = Vec::new();
+        let mut n = 0;
+        for ph in &p.gait.phases {
+            phases.push(PhaseLayout {
+                name: ph.name.clone(),
+                contacts: ph.contacts.iter().map(|f| f.0).collect(),
+                nodes: ph.nodes,
+                first_var: n,
+                dur: DurLayout::Fixed(0.0),
+            });
+            for (what, len) in [("q", shape.nq), ("v", shape.nv), ("tau", shape.nu)] {
+                var_blocks.push(VarBlock {
+                    name: format!("{}.{what}", ph.name),
+                    start: n,
+                    len: len * ph.nodes,
+                });
+            }
+            n += stride * ph.nodes;
+        }
+        let mut dur_bounds = Vec::new();
+        let dur_start = n;
+        for (i, ph) in p.gait.phases.iter().enumerate() {
+            let (lo, hi) = match ph.duration {
+                Duration::Fixed(d) => {
+                    phases[i].dur = DurLayout::Fixed(d);
+                    continue;
+                }
+                Duration::Between(a, b) => (a, b),
+                Duration::FractionOfPeriod(a, b) => match fixed_period {
+                    Some(t) => (a * t, b * t),
+                    None => (1e-3, f64::INFINITY),
+                },
+            };
+            phases[i].dur = DurLayout::Var(n);
+            dur_bounds.push((n, lo.max(1e-3), hi));
+            n += 1;
+        }
+        if n > dur_start {
+            var_blocks.push(VarBlock {
+                name: "durations".into(),
+                start: dur_start,
+                len: n - dur_start,
+            });
+        }
+        let node_vars = |ph: usize, k: usize| -> std::ops::Range<usize> {
+            let s = phases[ph].first_var + k * stride;
+            s..s + stride
+        };
+        let dur_of = |ph: usize, vars: &mut Vec<usize>| -> Dur {
+            match phases[ph].dur {
+                DurLayout::Fixed(d) => Dur::Fixed(d),
+                DurLayout::Var(i) => {
+                    vars.push(i);
+                    Dur::Var(vars.len() - 1)
+                }
+            }
+        };
+
+        let mut b = Builder {
+            p,
+            r: &robot,
+            groups: Vec::new(),
+            blocks: Vec::new(),
+            instances: Vec::new(),
+            m: 0,
+            jac: 0,
+        };
+        let planar = robot.planar;
+        let hs = p.discretization.scheme == ir::Scheme::HermiteSimpson;
+
+        // Dynamics defects.
+        for (pi, ph) in phases.iter().enumerate() {
+            let span = p.spans.phases.get(pi).copied();
+            let what = if hs {
+                "Hermite-Simpson defects"
+            } else {
+                "trapezoidal defects"
+            };
+            let tag = b.group("dynamics", what, GroupKind::Equality, span);
+            for k in 0..ph.nodes.saturating_sub(1) {
+                let mut vars: Vec<usize> = node_vars(pi, k).chain(node_vars(pi, k + 1)).collect();
+                let dur = dur_of(pi, &mut vars);
+                let intervals = ph.nodes - 1;
+                let kernel = if hs {
+                    Kernel::Defect {
+                        contacts: ph.contacts.clone(),
+                        dur,
+                        intervals,
+                    }
+                } else {
+                    Kernel::Trapezoid {
+                        contacts: ph.contacts.clone(),
+                        dur,
+                        intervals,
+                    }
+                };
+                b.push(
+                    tag,
+                    format!("dynamics[{}][{k}]", ph.name),
+                    kernel,
+                    vars,
+                    0.0,
+                    0.0,
+                );
+            }
+        }
+
+        // Events between phases and the contact set after the last one.
+        let events_after = |pi: usize| {
+            p.gait
+                .events
+                .iter()
+                .enumerate()
+                .filter(move |(_, e)| e.after.0 == pi)
+        };
+        let post_contacts = |pi: usize| -> (Vec<usize>, bool, Option<SrcSpan>) {
+            let mut set: BTreeSet<usize> = phases[pi].contacts.iter().copied().collect();
+            let mut touch = false;
+            let mut span = None;
+            for (ei, e) in events_after(pi) {
+                match e.kind {
+                    EventKind::Touchdown { foot, inelastic } => {
+                        set.insert(foot.0);
+                        touch |= inelastic;
+                        span = span.or(p.spans.events.get(ei).copied());
+                    }
+                    EventKind::Liftoff { foot, .. } => {
+                        set.remove(&foot.0);
+                    }
+                }
+            }
+            (set.into_iter().collect(), touch, span)
+        };
+        for pi in 0..phases.len().saturating_sub(1) {
+            let (post, touch, span) = post_contacts(pi);
+            let impact = if touch { post } else { Vec::new() };
+            let what = if impact.is_empty() {
+                "continuity of q and v"
+            } else {
+                "continuity of q, inelastic impact map for v"
+            };
+            let span = span.or(p.spans.phases.get(pi + 1).copied());
+            let tag = b.group("event", what, GroupKind::Equality, span);
+            let last = phases[pi].nodes - 1;
+            let vars = node_vars(pi, last).chain(node_vars(pi + 1, 0)).collect();
+            b.push(
+                tag,
+                format!("event[{}->{}]", phases[pi].name, phases[pi + 1].name),
+                Kernel::Continuity { impact },
+                vars,
+                0.0,
+                0.0,
+            );
+        }
+
+        // Foot placement: the first stance foot at the origin (fixes the
+        // translation gauge), other initial stance feet and every foot put
+        // down at `x = step` with a free lateral placement.
+        let place_span = b
+            .constraint_span(|k| matches!(k, ConstraintKind::FootPlacement))
+            .or(p.spans.gait);
+        let mut place_vars = Vec::new();
+        let place_tag = b.group(
+            "foot_placement",
+            "stance feet at fp_d, soles level",
+            GroupKind::Equality,
+            place_span,
+        );
+        let lateral = |n: &mut usize, place_vars: &mut Vec<usize>| -> usize {
+            place_vars.push(*n);
+            *n += 1;
+            *n - 1
+        };
+        let mut placements: Vec<(usize, usize, usize, Option<usize>, f64)> = Vec::new();
+        for (slot, &f) in phases[0].contacts.iter().enumerate() {
+            let y = if slot == 0 || planar {
+                None
+            } else {
+                Some(lateral(&mut n, &mut place_vars))
+            };
+            let x = if slot == 0 { 0.0 } else { f64::NAN };
+            placements.push((0, 0, f, y, x));
+        }
+        for (pi, ph) in phases.iter().enumerate() {
+            for (_, e) in events_after(pi) {
+                if let EventKind::Touchdown { foot, .. } = e.kind {
+                    let y = if planar {
+                        None
+                    } else {
+                        Some(lateral(&mut n, &mut place_vars))
+                    };
+                    placements.push((pi, ph.nodes - 1, foot.0, y, p.gait.step));
+                }
+            }
+        }
+        for (pi, k, f, y, x) in placements {
+            let mut vars: Vec<usize> = node_vars(pi, k).collect();
+            let mut axes = Vec::new();
+            if x.is_nan() {
+                vars.push(lateral(&mut n, &mut place_vars));
+                axes.push((0, Target::Var(vars.len() - 1)));
+            } else {
+                axes.push((0, Target::Const(x)));
+            }
+            if !planar {
+                match y {
+                    Some(iy) => {
+                        vars.push(iy);
+                        axes.push((1, Target::Var(vars.len() - 1)));
+                    }
+                    None => axes.push((1, Target::Const(0.0))),
+                }
+            }
+            axes.push((2, Target::Const(0.0)));
+            let flat = robot.feet[f].sole.is_some();
+            b.push(
+                place_tag,
+                format!(
+                    "foot_placement[{}][{}][{k}]",
+                    robot.feet[f].name, phases[pi].name
+                ),
+                Kernel::FootPlace {
+                    foot: f,
+                    axes,
+                    flat,
+                    planar,
+                    yaw: flat && !planar,
+                },
+                vars,
+                0.0,
+                0.0,
+            );
+        }
+        if !place_vars.is_empty() {
+            var_blocks.push(VarBlock {
+                name: "foot placements".into(),
+                start: place_vars[0],
+                len: place_vars.len(),
+            });
+        }
+
+        // Periodicity.
+        let mut periodic_map = None;
+        if let Some(per) = &p.periodic {
+            let span = p.spans.periodic;
+            let tag = b.group(
+                "periodic",
+                "mirrored start = end (+ step)",
+                GroupKind::Equality,
+                span,
+            );
+            let lp = phases.len() - 1;
+            let (post, touch, _) = post_contacts(lp);
+            let impact = if touch { post.clone() } else { Vec::new() };
+            let mirror = per.mirror.then_some(p.mirror.as_ref()).flatten();
+            let (rot, lin) = mirror.map_or(([1.0; 3], [1.0; 3]), |m| (m.rotational, m.linear));
+            let flat_start = phases[0]
+                .contacts
+                .iter()
+                .any(|&f| robot.feet[f].sole.is_some());
+            let mut q_map = Vec::new();
+            let mut v_map = Vec::new();
+            if planar {
+                if !flat_start || phases[0].contacts.is_empty() {
+                    q_map.push((2, 2, rot[1]));
+                }
+                v_map.extend([(0, 0, lin[0]), (1, 1, lin[2]), (2, 2, rot[1])]);
+            } else if robot.floating {
+                if !flat_start || phases[0].contacts.is_empty() {
+                    q_map.extend([(3, 3, rot[0]), (4, 4, rot[1]), (5, 5, rot[2])]);
+                }
+                for i in 0..3 {
+                    v_map.push((i, i, lin[i]));
+                    v_map.push((3 + i, 3 + i, rot[i]));
+                }
+                v_map.sort_by_key(|e| e.0);
+            }
+            for (k, id) in robot.act_ir.iter().enumerate() {
+                let (img, sign) = mirror.and_then(|m| m.joint(*id)).unwrap_or((*id, 1.0));
+                let Some(kb) = robot.act_ir.iter().position(|x| *x == img) else {
+                    continue;
+                };
+                q_map.push((robot.act_q[kb], robot.act_q[k], sign));
+                v_map.push((robot.act_v[kb], robot.act_v[k], sign));
+            }
+            q_map.sort_by_key(|e| e.0);
+            v_map.sort_by_key(|e| e.0);
+            if !per.apply.positions {
+                q_map.clear();
+            }
+            if !per.apply.velocities {
+                v_map.clear();
+            }
+            let last = phases[lp].nodes - 1;
+            let vars: Vec<usize> = node_vars(lp, last).chain(node_vars(0, 0)).collect();
+            periodic_map = Some((q_map.clone(), v_map.clone(), impact.clone()));
+            if !q_map.is_empty() || !v_map.is_empty() {
+                b.push(
+                    tag,
+                    "periodic[state]".into(),
+                    Kernel::Periodic {
+                        q_map,
+                        v_map,
+                        impact,
+                    },
+                    vars.clone(),
+                    0.0,
+                    0.0,
+                );
+            }
+            if per.apply.forces {
+                let ftag = b.group(
+                    "periodic",
+                    "mirrored contact wrenches",
+                    GroupKind::Equality,
+                    span,
+                );
+                for &fb in &phases[0].contacts {
+                    let fa = mirror.map_or(fb, |m| m.foot(ir::FootId(fb)).0);
+                    if !phases[lp].contacts.contains(&fa) || (touch && lp == 0) {
+                        continue;
+                    }
+                    let signs = [lin[0], lin[1], lin[2], rot[0], rot[1], rot[2]];
+                    b.push(
+                        ftag,
+                        format!("periodic[wrench {}]", robot.feet[fb].name),
+                        Kernel::PeriodicForce {
+                            contacts_a: phases[lp].contacts.clone(),
+                            foot_a: fa,
+                            contacts_b: phases[0].contacts.clone(),
+                            foot_b: fb,
+                            signs,
+                        },
+                        vars.clone(),
+                        0.0,
+                        0.0,
+                    );
+                }
+            }
+        }
+
+        // Zero-force nodes (lift-off): (phase, node, foot).
+        let mut zero: BTreeSet<(usize, usize, usize)> = BTreeSet::new();
+        let mut zero_span = Vec::new();
+        for (ei, e) in p.gait.events.iter().enumerate() {
+            if let EventKind::Liftoff {
+                foot,
+                zero_force: true,
+            } = e.kind
+            {
+                let pi = e.after.0;
+                if phases[pi].contacts.contains(&foot.0) && phases[pi].contacts.len() > 1 {
+                    zero.insert((pi, phases[pi].nodes - 1, foot.0));
+                    zero_span.push((
+                        (pi, phases[pi].nodes - 1, foot.0),
+                        p.spans.events.get(ei).copied(),
+                    ));
+                }
+            }
+        }
+        for (ci, con) in p.constraints.iter().enumerate() {
+            if let ConstraintKind::LiftoffForce { feet } = &con.kind {
+                for ph in &con.phases {
+                    let pi = ph.0;
+                    for f in feet {
+                        if phases[pi].contacts.contains(&f.0) {
+                            let key = (pi, phases[pi].nodes - 1, f.0);
+                            if zero.insert(key) {
+                                zero_span.push((key, p.spans.constraints.get(ci).copied()));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        for ((pi, k, f), span) in &zero_span {
+            let tag = b.group(
+                "liftoff_force",
+                "f_c = 0 at lift-off",
+                GroupKind::Equality,
+                *span,
+            );
+            let slot = phases[*pi]
+                .contacts
+                .iter()
+                .position(|x| x == f)
+                .unwrap_or(0);
+            b.push(
+                tag,
+                format!(
+                    "liftoff_force[{}][{}]",
+                    robot.feet[*f].name, phases[*pi].name
+                ),
+                Kernel::ZeroForce {
+                    contacts: phases[*pi].contacts.clone(),
+                    slot,
+                },
+                node_vars(*pi, *k).collect(),
+                0.0,
+                0.0,
+            );
+        }
+
+        // Path constraints.
+        let has_cop = p.constraints.iter().any(|c| {
+            matches!(
+                c.kind,
+                ConstraintKind::CopInSole | ConstraintKind::FriInSole
+            )
+        });
+        let mut bounds_spans: Vec<(usize, ir::BoundSet, Option<SrcSpan>)> = Vec::new();
+        let durations: Vec<f64> = phases
+            .iter()
+            .map(|ph| match ph.dur {
+                DurLayout::Fixed(d) => d,
+                DurLayout::Var(_) => f64::NAN,
+            })
+            .collect();
+        for (ci, con) in p.constraints.iter().enumerate() {
+            let span = p.spans.constraints.get(ci).copied();
+            let name = con.name.as_str();
+            for ph in &con.phases {
+                let pi = ph.0;
+                let phl = &phases[pi];
+                let contacts = phl.contacts.clone();
+                for k in 0..phl.nodes {
+                    let vars: Vec<usize> = node_vars(pi, k).collect();
+                    let lbl = |what: &str, f: usize| {
+                        format!("{name}.{what}[{}][{}][{k}]", robot.feet[f].name, phl.name)
+                    };
+                    match &con.kind {
+                        ConstraintKind::Bounds(set) => {
+                            if k == 0 {
+                                bounds_spans.push((pi, *set, span));
+                            }
+                        }
+                        ConstraintKind::FrictionCone => {
+                            for (slot, &f) in contacts.iter().enumerate() {
+                                if zero.contains(&(pi, k, f)) {
+                                    continue;
+                                }
+                                let tag = b.group(name, "friction cone", GroupKind::Cone, span);
+                                b.push_cone(
+                                    tag,
+                                    lbl("cone", f),
+                                    Kernel::FrictionCone {
+                                        contacts: contacts.clone(),
+                                        slot,
+                                    },
+                                    vars.clone(),
+                                );
+                                if robot.feet[f].sole.is_some()
+                                    && !planar
+                                    && robot.feet[f].mu_d.is_some()
+                                {
+                                    let tag = b.group(
+                                        name,
+                                        "torsional friction |T_z| <= mu_d F_z",
+                                        GroupKind::Inequality,
+                                        span,
+                                    );
+                                    b.push(
+                                        tag,
+                                        lbl("torsion", f),
+                                        Kernel::Torsion {
+                                            contacts: contacts.clone(),
+                                            slot,
+                                        },
+                                        vars.clone(),
+                                        0.0,
+                                        f64::INFINITY,
+                                    );
+                                }
+                            }
+                        }
+                        ConstraintKind::CopInSole
+                        | ConstraintKind::FriInSole
+                        | ConstraintKind::ZmpInHull => {
+                            if matches!(con.kind, ConstraintKind::ZmpInHull) && has_cop {
+                                continue;
+                            }
+                            let what = match con.kind {
+                                ConstraintKind::CopInSole => "CoP in sole |T| <= F_z l/2",
+                                ConstraintKind::FriInSole => "FRI (eq. 3) in sole",
+                                _ => "ZMP in hull (per-sole CoP)",
+                            };
+                            for (slot, &f) in contacts.iter().enumerate() {
+                                if robot.feet[f].sole.is_none() || zero.contains(&(pi, k, f)) {
+                                    continue;
+                                }
+                                let tag = b.group(name, what, GroupKind::Inequality, span);
+                                b.push(
+                                    tag,
+                                    lbl("sole", f),
+                                    Kernel::CopInSole {
+                                        contacts: contacts.clone(),
+                                        slot,
+                                    },
+                                    vars.clone(),
+                                    0.0,
+                                    f64::INFINITY,
+                                );
+                            }
+                        }
+                        ConstraintKind::NormalForce { min } => {
+                            for (slot, &f) in contacts.iter().enumerate() {
+                                if zero.contains(&(pi, k, f)) {
+                                    continue;
+                                }
+                                let tag = b.group(
+                                    name,
+                                    "normal force F_z >= min",
+                                    GroupKind::Inequality,
+                                    span,
+                                );
+                                b.push(
+                                    tag,
+                                    lbl("fz", f),
+                                    Kernel::NormalForce {
+                                        contacts: contacts.clone(),
+                                        slot,
+                                    },
+                                    vars.clone(),
+                                    *min,
+                                    f64::INFINITY,
+                                );
+                            }
+                        }
+                        ConstraintKind::SwingHeight { foot, profile } => {
+                            if k == 0 || k + 1 == phl.nodes || contacts.contains(&foot.0) {
+                                continue;
+                            }
+                            let tag = b.group(
+                                name,
+                                "swing height >= profile(t)",
+                                GroupKind::Inequality,
+                                span,
+                            );
+                            let mut vars = vars.clone();
+                            let dur = dur_of(pi, &mut vars);
+                            b.push(
+                                tag,
+                                lbl("height", foot.0),
+                                Kernel::SwingHeight {
+                                    foot: foot.0,
+                                    profile: profile.clone(),
+                                    node: k,
+                                    intervals: phl.nodes - 1,
+                                    dur,
+                                    durations: durations.clone(),
+                                    phase: pi,
+                                },
+                                vars,
+                                0.0,
+                                f64::INFINITY,
+                            );
+                        }
+                        ConstraintKind::SwingOrientation { foot, max } => {
+                            if contacts.contains(&foot.0) {
+                                continue;
+                            }
+                            let tag = b.group(
+                                name,
+                                "swing-foot orientation ||FO|| <= U",
+                                GroupKind::Cone,
+                                span,
+                            );
+                            b.push_cone(
+                                tag,
+                                lbl("orient", foot.0),
+                                Kernel::SwingOrientation {
+                                    foot: foot.0,
+                                    max: *max,
+                                },
+                                vars.clone(),
+                            );
+                        }
+                        ConstraintKind::LegReach { max } => {
+                            for &f in &contacts {
+                                let Some(hip) = robot.feet[f].hip else {
+                                    continue;
+                                };
+                                let tag = b.group(
+                                    name,
+                                    "leg reach |p_hip - p_contact| <= l",
+                                    GroupKind::Cone,
+                                    span,
+                                );
+                                b.push_cone(
+                                    tag,
+                                    lbl("reach", f),
+                                    Kernel::LegReach {
+                                        foot: f,
+                                        hip,
+                                        max: *max,
+                                    },
+                                    vars.clone(),
+                                );
+                            }
+                        }
+                        ConstraintKind::FootPlacement | ConstraintKind::LiftoffForce { .. } => {}
+                    }
+                }
+            }
+        }
+
+        // Period and duration fractions.
+        let var_durs: Vec<(usize, usize)> = phases
+            .iter()
+            .enumerate()
+            .filter_map(|(i, ph)| match ph.dur {
+                DurLayout::Var(v) => Some((i, v)),
+                _ => None,
+            })
+            .collect();
+        let fixed_sum: f64 = durations.iter().filter(|d| !d.is_nan()).sum();
+        if !var_durs.is_empty() {
+            let vars: Vec<usize> = var_durs.iter().map(|x| x.1).collect();
+            let ones = vec![1.0; vars.len()];
+            match p.gait.period {
+                Period::Fixed(t) => {
+                    let tag = b.group(
+                        "period",
+                        "sum of durations = period",
+                        GroupKind::Inequality,
+                        p.spans.gait,
+                    );
+                    b.push(
+                        tag,
+                        "period".into(),
+                        Kernel::Linear { coef: ones },
+                        vars.clone(),
+                        t - fixed_sum,
+                        t - fixed_sum,
+                    );
+                }
+                Period::Between(lo, hi) => {
+                    let tag = b.group(
+                        "period",
+                        "period bounds",
+                        GroupKind::Inequality,
+                        p.spans.gait,
+                    );
+                    b.push(
+                        tag,
+                        "period".into(),
+                        Kernel::Linear { coef: ones },
+                        vars.clone(),
+                        lo - fixed_sum,
+                        hi - fixed_sum,
+                    );
+                }
+                Period::Free => {}
+            }
+            if fixed_period.is_none() {
+                for (i, ph) in p.gait.phases.iter().enumerate() {
+                    if let Duration::FractionOfPeriod(a, bb) = ph.duration {
+                        let tag = b.group(
+                            "duration",
+                            "phase fraction of the period",
+                            GroupKind::Inequality,
+                            p.spans.phases.get(i).copied(),
+                        );
+                        for (frac, lo, hi) in
+                            [(a, 0.0, f64::INFINITY), (bb, f64::NEG_INFINITY, 0.0)]
+                        {
+                            let coef: Vec<f64> = var_durs
+                                .iter()
+                                .map(|&(j, _)| if j == i { 1.0 - frac } else { -frac })
+                                .collect();
+                            b.push(
+                                tag,
+                                format!("duration[{}]", ph.name),
+                                Kernel::Linear { coef },
+                                vars.clone(),
+                                lo + frac * fixed_sum,
+                                hi + frac * fixed_sum,
+                            );
+                        }
+                    }
+                }
+            }
+        }
+
+        // Bounds (variables).
+        let mut x_lower = vec![f64::NEG_INFINITY; n];
+        let mut x_upper = vec![f64::INFINITY; n];
+        for &(v, lo, hi) in &dur_bounds {
+            x_lower[v] = lo;
+            x_upper[v] = hi;
+        }
+        for (pi, set, span) in &bounds_spans {
+            let what = format!(
+                "{}{}{}",
+                if set.position { "q " } else { "" },
+                if set.velocity { "v " } else { "" },
+                if set.torque { "tau" } else { "" }
+            );
+            let con_name = p
+                .constraints
+                .iter()
+                .zip(&p.spans.constraints)
+                .find(|(_, s)| Some(**s) == *span)
+                .map_or("bounds".to_string(), |(c, _)| c.name.clone());
+            b.group(&con_name, what.trim(), GroupKind::Bounds, *span);
+            for k in 0..phases[*pi].nodes {
+                let base = node_vars(*pi, k).start;
+                for (a, id) in robot.act_ir.iter().enumerate() {
+                    let j = &p.robot.joints[id.0];
+                    let mut set_b = |idx: usize, bd: Option<ir::Bounds>| {
+                        if let Some(bd) = bd {
+                            x_lower[idx] = x_lower[idx].max(bd.lower);
+                            x_upper[idx] = x_upper[idx].min(bd.upper);
+                        }
+                    };
+                    if set.position {
+                        set_b(base + robot.act_q[a], j.position);
+                    }
+                    if set.velocity {
+                        set_b(base + shape.nq + robot.act_v[a], j.velocity);
+                    }
+                    if set.torque {
+                        set_b(base + shape.nq + shape.nv + a, j.torque);
+                    }
+                }
+            }
+        }
+        if robot.floating {
+            for pi in 0..phases.len() {
+                for k in 0..phases[pi].nodes {
+                    let base = node_vars(pi, k).start;
+                    for i in 3..7 {
+                        x_lower[base + i] = -1.0;
+                        x_upper[base + i] = 1.0;
+                    }
+                }
+            }
+        }
+
+        // Costs.
+        let mut cost_terms = Vec::new();
+        let mut costs = Vec::new();
+        let total_nominal: f64 = p
+            .gait
+            .phases
+            .iter()
+            .map(|ph| match ph.duration {
+                Duration::Fixed(d) => d,
+                Duration::Between(a, bb) => 0.5 * (a + bb),
+                Duration::FractionOfPeriod(a, bb) => 0.5 * (a + bb) * fixed_period.unwrap_or(1.0),
+            })
+            .sum();
+        for (ti, term) in p.costs.iter().enumerate() {
+            let span = p.spans.costs.get(ti).copied();
+            let mut factor = if term.per_step && p.gait.step > 0.0 {
+                1.0 / p.gait.step
+            } else {
+                1.0
+            };
+            let name = match term.kind {
+                CostKind::FriDeviation => "fri_deviation",
+                CostKind::JouleLoss => "joule_loss",
+                CostKind::SpecificResistance => "specific_resistance",
+                CostKind::TorqueSquared => "torque_squared",
+            };
+            if term.kind == CostKind::SpecificResistance {
+                let v = p.gait.step / total_nominal.max(1e-9);
+                factor /= robot.model.total_mass * 9.81 * v.max(1e-9);
+            }
+            let mut w = vec![1.0; shape.nu];
+            if term.kind == CostKind::JouleLoss {
+                for (a, id) in robot.act_ir.iter().enumerate() {
+                    let j = &p.robot.joints[id.0];
+                    let m = j
+                        .motor
+                        .ok_or_else(|| LowerError::MissingMotor(j.name.clone()))?;
+                    w[a] = m.resistance / (m.gear_ratio * m.torque_constant).powi(2);
+                }
+            }
+            cost_terms.push(CostInfo {
+                name: name.to_string(),
+                weight: term.weight,
+                factor,
+                span,
+            });
+            let scale = term.weight * factor;
+            for (pi, ph) in phases.iter().enumerate() {
+                let intervals = ph.nodes - 1;
+                match term.kind {
+                    CostKind::TorqueSquared
+                    | CostKind::JouleLoss
+                    | CostKind::SpecificResistance => {
+                        for k in 0..intervals {
+                            let mut vars: Vec<usize> =
+                                node_vars(pi, k).chain(node_vars(pi, k + 1)).collect();
+                            let dur = dur_of(pi, &mut vars);
+                            let kernel = if term.kind == CostKind::SpecificResistance {
+                                Kernel::PowerCost {
+                                    dur,
+                                    intervals,
+                                    act_v: robot.act_v.clone(),
+                                }
+                            } else {
+                                Kernel::TorqueCost {
+                                    w: w.clone(),
+                                    dur,
+                                    intervals,
+                                }
+                            };
+                            costs.push(CostInstance {
+                                kernel,
+                                vars,
+                                term: ti,
+                                scale,
+                            });
+                        }
+                    }
+                    CostKind::FriDeviation => {
+                        for k in 0..ph.nodes {
+                            let mut vars: Vec<usize> = node_vars(pi, k).collect();
+                            let dur = dur_of(pi, &mut vars);
+                            let weight = if k == 0 || k == intervals { 0.5 } else { 1.0 };
+                            if ph.contacts.is_empty() {
+                                continue;
+                            }
+                            costs.push(CostInstance {
+                                kernel: Kernel::FriCost {
+                                    contacts: ph.contacts.clone(),
+                                    weight,
+                                    dur,
+                                    intervals,
+                                },
+                                vars,
+                                term: ti,
+                                scale,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+
+        // Sparsity, declared once.
+        let mut jac = Vec::with_capacity(b.jac);
+        for inst in &b.instances {
+            let rows = inst.kernel.rows(&robot);
+            for r in 0..rows {
+                for &v in &inst.vars {
+                    jac.push((inst.row + r, v));
+                }
+            }
+        }
+        let mut hs_set: BTreeSet<(usize, usize)> = BTreeSet::new();
+        let all_vars = b
+            .instances
+            .iter()
+            .map(|i| &i.vars)
+            .chain(costs.iter().map(|c| &c.vars));
+        for vars in all_vars {
+            for &a in vars {
+                for &bb in vars {
+                    if a >= bb {
+                        hs_set.insert((a, bb));
+                    }
+                }
+            }
+        }
+        for j in 0..n {
+            hs_set.insert((j, j));
+        }
+        let Builder {
+            groups,
+            blocks,
+            instances,
+            m,
+            ..
+        } = b;
+        Ok(GaitNlp {
+            shape,
+            phases,
+            var_blocks,
+            groups,
+            cost_terms,
+            step: p.gait.step,
+            periodic_map,
+            n,
+            x_lower,
+            x_upper,
+            x0: vec![0.0; n],
+            blocks,
+            instances,
+            costs,
+            m,
+            jac,
+            hess: hs_set.into_iter().collect(),
+            robot,
+        })
+    }
+
+    /// Number of variables.
+    pub fn num_vars(&self) -> usize {
+        self.n
+    }
+
+    /// Number of constraint rows.
+    pub fn num_rows(&self) -> usize {
+        self.m
+    }
+
+    /// Variable lower and upper bounds.
+    pub fn bounds(&self) -> (&[f64], &[f64]) {
+        (&self.x_lower, &self.x_upper)
+    }
+
+    /// The constraint blocks (same as [`Nlp::blocks`]).
+    pub fn block_list(&self) -> &[ConstraintBlock] {
+        &self.blocks
+    }
+
+    /// Variable index of node `k` of phase `pi` (start of its `q`).
+    pub fn node_start(&self, pi: usize, k: usize) -> usize {
+        self.phases[pi].first_var + k * self.shape.len()
+    }
+
+    /// Duration of phase `pi` at `x`.
+    pub fn duration(&self, pi: usize, x: &[f64]) -> f64 {
+        match self.phases[pi].dur {
+            DurLayout::Fixed(d) => d,
+            DurLayout::Var(i) => x[i],
+        }
+    }
+
+    /// Values of each cost term (unweighted, normalised) at `x`.
+    pub fn cost_values(&self, x: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.cost_terms.len()];
+        let mut buf = [0.0];
+        for ci in &self.costs {
+            let loc: Vec<f64> = ci.vars.iter().map(|&v| x[v]).collect();
+            ci.kernel.eval(&self.robot, &self.shape, &loc, &mut buf);
+            out[ci.term] += buf[0] * self.cost_terms[ci.term].factor;
+        }
+        out
+    }
+
+    /// Evaluates one instance's Jacobian by forward-mode duals: calls
+    /// `put(row_in_instance, local_var, value)`.
+    fn dual_jacobian(
+        &self,
+        kernel: &Kernel,
+        vars: &[usize],
+        x: &[f64],
+        rows: usize,
+        mut put: impl FnMut(usize, usize, f64),
+    ) {
+        let mut loc: Vec<Dual64> = vars.iter().map(|&v| Dual64::from_re(x[v])).collect();
+        let mut out = vec![Dual64::from_re(0.0); rows];
+        for j in 0..vars.len() {
+            loc[j].eps = 1.0;
+            kernel.eval(&self.robot, &self.shape, &loc, &mut out);
+            loc[j].eps = 0.0;
+            for (r, o) in out.iter().enumerate() {
+                put(r, j, o.eps);
+            }
+        }
+    }
+}
+
+impl Nlp for GaitNlp {
+    fn num_variables(&self) -> usize {
+        self.n
+    }
+
+    fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.copy_from_slice(&self.x_lower);
+        upper.copy_from_slice(&self.x_upper);
+    }
+
+    fn initial_point(&self, x0: &mut [f64]) {
+        x0.copy_from_slice(&self.x0);
+    }
+
+    fn blocks(&self) -> Vec<ConstraintBlock> {
+        self.blocks.clone()
+    }
+
+    fn objective(&self, x: &[f64]) -> f64 {
+        let mut buf = [0.0];
+        let mut f = 0.0;
+        for ci in &self.costs {
+            let loc: Vec<f64> = ci.vars.iter().map(|&v| x[v]).collect();
+            ci.kernel.eval(&self.robot, &self.shape, &loc, &mut buf);
+            f += ci.scale * buf[0];
+        }
+        f
+    }
+
+    fn gradient(&self, x: &[f64], grad: &mut [f64]) {
+        grad.fill(0.0);
+        for ci in &self.costs {
+            self.dual_jacobian(&ci.kernel, &ci.vars, x, 1, |_, j, d| {
+                grad[ci.vars[j]] += ci.scale * d
+            });
+        }
+    }
+
+    fn constraints(&self, x: &[f64], g: &mut [f64]) {
+        for inst in &self.instances {
+            let rows = inst.kernel.rows(&self.robot);
+            let loc: Vec<f64> = inst.vars.iter().map(|&v| x[v]).collect();
+            inst.kernel.eval(
+                &self.robot,
+                &self.shape,
+                &loc,
+                &mut g[inst.row..inst.row + rows],
+            );
+        }
+    }
+
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        self.jac.clone()
+    }
+
+    fn jacobian_values(&self, x: &[f64], values: &mut [f64]) {
+        for inst in &self.instances {
+            let rows = inst.kernel.rows(&self.robot);
+            let nv = inst.vars.len();
+            self.dual_jacobian(&inst.kernel, &inst.vars, x, rows, |r, j, d| {
+                values[inst.jac + r * nv + j] = d
+            });
+        }
+    }
+
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        self.hess.clone()
+    }
+}

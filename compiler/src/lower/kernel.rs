@@ -1,0 +1,669 @@
+//! Node-local constraint and cost functions ("kernels").
+//!
+//! Every row of the NLP belongs to one kernel instance: a function of a
+//! small, fixed list of variables (the variables of one or two grid nodes,
+//! a phase duration, a foot placement). The Jacobian pattern of an instance
+//! is dense over its rows × its variables, which is exactly the node-local
+//! structure of the collocation NLP; values come from forward-mode dual
+//! numbers (`num_dual::Dual64`, one seed per local variable) run through the
+//! same generic code that computes the values.
+
+use humanoid_dynamics::Data;
+use nalgebra::{DVector, Vector3};
+
+use super::robot::{Real, RobotModel, c};
+use crate::ir::Expr;
+
+/// How the local variables of an instance are laid out: `[node a][node b]
+/// [extra...]` where a node is `[q (nq), v (nv), tau (nu)]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NodeShape {
+    /// `nq`.
+    pub nq: usize,
+    /// `nv`.
+    pub nv: usize,
+    /// Actuated joints.
+    pub nu: usize,
+}
+
+impl NodeShape {
+    /// Variables per node.
+    pub fn len(&self) -> usize {
+        self.nq + self.nv + self.nu
+    }
+}
+
+/// A time value that is a constant or a variable (phase duration).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Dur {
+    /// Fixed duration (s).
+    Fixed(f64),
+    /// The local variable at this index holds the duration.
+    Var(usize),
+}
+
+impl Dur {
+    fn get<T: Real>(&self, x: &[T]) -> T {
+        match *self {
+            Dur::Fixed(d) => c(d),
+            Dur::Var(i) => x[i],
+        }
+    }
+}
+
+/// A foot target coordinate: a constant or a local variable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Target {
+    /// Constant (m).
+    Const(f64),
+    /// Local variable index.
+    Var(usize),
+}
+
+/// What a kernel computes. Rows in the order documented per variant.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Kernel {
+    /// Hermite–Simpson defects of one interval (compressed form), rows
+    /// `[q defect (nq); v defect (nv)]`. Locals: node k, node k+1, then the
+    /// duration if variable. `h = T / intervals`.
+    Defect {
+        /// Feet in contact.
+        contacts: Vec<usize>,
+        /// Phase duration.
+        dur: Dur,
+        /// Intervals of the phase.
+        intervals: usize,
+    },
+    /// Trapezoidal defects: `x_{k+1} − x_k − h/2 (f_k + f_{k+1})`.
+    Trapezoid {
+        /// Feet in contact.
+        contacts: Vec<usize>,
+        /// Phase duration.
+        dur: Dur,
+        /// Intervals of the phase.
+        intervals: usize,
+    },
+    /// Event between node a (end of a phase) and node b (start of the
+    /// next): rows `[q_b − q_a (nq); v_b − v⁺(q_a, v_a) (nv)]` with `v⁺` the
+    /// impact map of `impact` (identity when empty).
+    Continuity {
+        /// Feet closed by the impact (and staying closed); empty: no impact.
+        impact: Vec<usize>,
+    },
+    /// Periodicity between node a (end) and node b (start): rows
+    /// `q_b[i] − s_i q_a[src_i]` for each `(i, src_i, s_i)` in `q_map`, then
+    /// `v_b[i] − s_i v⁺_a[src_i]` for each entry of `v_map`.
+    Periodic {
+        /// Position rows.
+        q_map: Vec<(usize, usize, f64)>,
+        /// Velocity rows.
+        v_map: Vec<(usize, usize, f64)>,
+        /// Impact at the end (empty: none).
+        impact: Vec<usize>,
+    },
+    /// Contact-force periodicity: forces of `foot_b` at node b (contact set
+    /// `contacts_b`) equal the mirrored forces of `foot_a` at node a.
+    /// Rows: the wrench components of foot b's contact rows. Locals: node
+    /// a, node b.
+    PeriodicForce {
+        /// Contacts at node a.
+        contacts_a: Vec<usize>,
+        /// Foot at node a.
+        foot_a: usize,
+        /// Contacts at node b.
+        contacts_b: Vec<usize>,
+        /// Foot at node b.
+        foot_b: usize,
+        /// Sign per wrench component `[F_x F_y F_z T_x T_y T_z]`.
+        signs: [f64; 6],
+    },
+    /// Foot position (and orientation rows for flat feet) at one node:
+    /// rows `p − target` for the listed axes, then, if `flat`, the rotation
+    /// entries `R[2][0]`, `R[2][1]` (sole level) and, if `yaw`, `R[1][0]`.
+    FootPlace {
+        /// Foot.
+        foot: usize,
+        /// `(axis, target)` pairs.
+        axes: Vec<(usize, Target)>,
+        /// Sole-level rows.
+        flat: bool,
+        /// Planar model: only the pitch row of a flat foot.
+        planar: bool,
+        /// Yaw row.
+        yaw: bool,
+    },
+    /// Swing height: row `z_foot − profile(t_node)` (≥ 0). Locals: node,
+    /// duration if variable.
+    SwingHeight {
+        /// Foot.
+        foot: usize,
+        /// Profile expression.
+        profile: Expr,
+        /// Node index in the phase.
+        node: usize,
+        /// Intervals of the phase.
+        intervals: usize,
+        /// Phase duration.
+        dur: Dur,
+        /// Durations of every phase for `Expr::Duration` (fixed ones; the
+        /// own phase's comes from `dur`).
+        durations: Vec<f64>,
+        /// Index of the own phase.
+        phase: usize,
+    },
+    /// Swing-foot orientation cone: rows `[U, roll, pitch, yaw]`.
+    SwingOrientation {
+        /// Foot.
+        foot: usize,
+        /// `U_orient`.
+        max: f64,
+    },
+    /// Leg reach cone: rows `[l, p_hip − p_foot]` (x, z in planar models).
+    LegReach {
+        /// Foot.
+        foot: usize,
+        /// Hip link.
+        hip: humanoid_dynamics::LinkId,
+        /// `l`.
+        max: f64,
+    },
+    /// Friction cone of one foot: rows `[μ F_z, F_x, (F_y)]` (cone).
+    FrictionCone {
+        /// Contacts at the node.
+        contacts: Vec<usize>,
+        /// Position of the foot in `contacts`.
+        slot: usize,
+    },
+    /// Torsional friction: rows `[μ_d F_z − T_z, μ_d F_z + T_z]` (≥ 0).
+    Torsion {
+        /// Contacts at the node.
+        contacts: Vec<usize>,
+        /// Position of the foot in `contacts`.
+        slot: usize,
+    },
+    /// CoP inside the sole: rows `0.5 F_z l_y ∓ T_x`, `0.5 F_z l_x ∓ T_y`
+    /// (sole-frame torques, ≥ 0); planar: the two `T_y` rows only.
+    CopInSole {
+        /// Contacts at the node.
+        contacts: Vec<usize>,
+        /// Position of the foot in `contacts`.
+        slot: usize,
+    },
+    /// Normal force: row `F_z` (≥ min).
+    NormalForce {
+        /// Contacts at the node.
+        contacts: Vec<usize>,
+        /// Position of the foot in `contacts`.
+        slot: usize,
+    },
+    /// Zero wrench of one foot: rows its contact forces (= 0).
+    ZeroForce {
+        /// Contacts at the node.
+        contacts: Vec<usize>,
+        /// Position of the foot in `contacts`.
+        slot: usize,
+    },
+    /// Linear sum `Σ coef_i x_i` (period and duration-fraction rows).
+    Linear {
+        /// Coefficient per local variable.
+        coef: Vec<f64>,
+    },
+    /// Cost of one interval by Simpson's rule on the torques (exact for
+    /// quadratics in linear torques): `h/6 (L_k + 4 L_m + L_{k+1})`, with
+    /// `L = Σ w_i τ_i²`. Locals: node k, node k+1, duration if variable.
+    TorqueCost {
+        /// Weight per actuated joint (1 for torque², `R/(G K)²` for Joule).
+        w: Vec<f64>,
+        /// Phase duration.
+        dur: Dur,
+        /// Intervals of the phase.
+        intervals: usize,
+    },
+    /// Specific-resistance integrand `Σ |τ_i q̇_i|` by the trapezoidal rule,
+    /// `|x|` smoothed as `sqrt(x² + ε²)`.
+    PowerCost {
+        /// Phase duration.
+        dur: Dur,
+        /// Intervals of the phase.
+        intervals: usize,
+        /// Velocity index of each actuated joint.
+        act_v: Vec<usize>,
+    },
+    /// FRI deviation integrand `Σ (N_x² + N_y²)/F_z²` at one node, times
+    /// its trapezoidal weight `w h`.
+    FriCost {
+        /// Contacts at the node.
+        contacts: Vec<usize>,
+        /// Trapezoid weight (½ at the ends, 1 inside).
+        weight: f64,
+        /// Phase duration.
+        dur: Dur,
+        /// Intervals of the phase.
+        intervals: usize,
+    },
+}
+
+/// Splits a node's locals at offset `o` into `(q, v, tau)`.
+fn node<T: Real>(s: &NodeShape, x: &[T], o: usize) -> (DVector<T>, DVector<T>, Vec<T>) {
+    let q = DVector::from_column_slice(&x[o..o + s.nq]);
+    let v = DVector::from_column_slice(&x[o + s.nq..o + s.nq + s.nv]);
+    let tau = x[o + s.nq + s.nv..o + s.len()].to_vec();
+    (q, v, tau)
+}
+
+/// Evaluates a generic `Expr` (the IR's `eval` at any scalar).
+pub fn eval_expr<T: Real>(e: &Expr, t: T, dur_self: Option<(usize, T)>, durations: &[f64]) -> T {
+    let r = |x: &Expr| eval_expr(x, t, dur_self, durations);
+    match e {
+        Expr::Const(v) => c(*v),
+        Expr::Time => t,
+        Expr::Duration(p) => match dur_self {
+            Some((i, d)) if i == p.0 => d,
+            _ => c(durations.get(p.0).copied().unwrap_or(f64::NAN)),
+        },
+        Expr::Add(a, b) => r(a) + r(b),
+        Expr::Sub(a, b) => r(a) - r(b),
+        Expr::Mul(a, b) => r(a) * r(b),
+        Expr::Div(a, b) => r(a) / r(b),
+        Expr::Pow(a, b) => r(a).powf(r(b)),
+        Expr::Neg(a) => -r(a),
+        Expr::Sin(a) => r(a).sin(),
+        Expr::Cos(a) => r(a).cos(),
+        Expr::Sqrt(a) => r(a).sqrt(),
+        Expr::Abs(a) => r(a).abs(),
+    }
+}
+
+fn fill_nan<T: Real>(out: &mut [T]) {
+    for o in out.iter_mut() {
+        *o = c(f64::NAN);
+    }
+}
+
+/// Wrench `[F; T]` of the foot in `slot` of `contacts` at the node at
+/// offset 0 of `x`.
+fn node_wrench<T: Real>(
+    r: &RobotModel,
+    s: &NodeShape,
+    data: &mut Data<T>,
+    x: &[T],
+    contacts: &[usize],
+    slot: usize,
+) -> Option<[T; 6]> {
+    let (q, v, tau) = node(s, x, 0);
+    let (_, f) = r.dynamics(data, &q, &v, &tau, contacts)?;
+    r.wrenches(contacts, &f).get(slot).copied()
+}
+
+impl Kernel {
+    /// Number of rows.
+    pub fn rows(&self, r: &RobotModel) -> usize {
+        let planar = r.planar;
+        match self {
+            Kernel::Defect { .. } | Kernel::Trapezoid { .. } | Kernel::Continuity { .. } => {
+                r.nq + r.nv
+            }
+            Kernel::Periodic { q_map, v_map, .. } => q_map.len() + v_map.len(),
+            Kernel::PeriodicForce { foot_b, .. } => r.feet[*foot_b].rows.len(),
+            Kernel::FootPlace {
+                axes,
+                flat,
+                planar,
+                yaw,
+                ..
+            } => {
+                axes.len()
+                    + match (*flat, *planar) {
+                        (false, _) => 0,
+                        (true, true) => 1,
+                        (true, false) => 2,
+                    }
+                    + usize::from(*yaw)
+            }
+            Kernel::SwingHeight { .. } | Kernel::NormalForce { .. } | Kernel::Linear { .. } => 1,
+            Kernel::SwingOrientation { .. } => {
+                if planar {
+                    2
+                } else {
+                    4
+                }
+            }
+            Kernel::LegReach { .. } => {
+                if planar {
+                    3
+                } else {
+                    4
+                }
+            }
+            Kernel::FrictionCone { .. } => {
+                if planar {
+                    2
+                } else {
+                    3
+                }
+            }
+            Kernel::Torsion { .. } => 2,
+            Kernel::CopInSole { .. } => {
+                if planar {
+                    2
+                } else {
+                    4
+                }
+            }
+            Kernel::ZeroForce { contacts, slot, .. } => r.feet[contacts[*slot]].rows.len(),
+            Kernel::TorqueCost { .. } | Kernel::PowerCost { .. } | Kernel::FriCost { .. } => 1,
+        }
+    }
+
+    /// Evaluates the kernel at locals `x`, writing `rows()` values to `out`.
+    /// Non-finite values mark a point outside the domain (singular contact
+    /// problem).
+    pub fn eval<T: Real>(&self, r: &RobotModel, s: &NodeShape, x: &[T], out: &mut [T]) {
+        let mut data = Data::<T>::new(&r.model);
+        let n = s.len();
+        let half: T = c(0.5);
+        match self {
+            Kernel::Defect {
+                contacts,
+                dur,
+                intervals,
+            } => {
+                let h = dur.get(x) / c(*intervals as f64);
+                let (q0, v0, u0) = node(s, x, 0);
+                let (q1, v1, u1) = node(s, x, n);
+                let Some((a0, _)) = r.dynamics(&mut data, &q0, &v0, &u0, contacts) else {
+                    return fill_nan(out);
+                };
+                let Some((a1, _)) = r.dynamics(&mut data, &q1, &v1, &u1, contacts) else {
+                    return fill_nan(out);
+                };
+                let qd0 = r.qdot(&q0, &v0);
+                let qd1 = r.qdot(&q1, &v1);
+                let eighth = h / c(8.0);
+                let qm = (&q0 + &q1) * half + (&qd0 - &qd1) * eighth;
+                let vm = (&v0 + &v1) * half + (&a0 - &a1) * eighth;
+                let um: Vec<T> = u0.iter().zip(&u1).map(|(a, b)| (*a + *b) * half).collect();
+                let Some((am, _)) = r.dynamics(&mut data, &qm, &vm, &um, contacts) else {
+                    return fill_nan(out);
+                };
+                let qdm = r.qdot(&qm, &vm);
+                let sixth = h / c(6.0);
+                let four: T = c(4.0);
+                for i in 0..s.nq {
+                    out[i] = q1[i] - q0[i] - sixth * (qd0[i] + four * qdm[i] + qd1[i]);
+                }
+                for i in 0..s.nv {
+                    out[s.nq + i] = v1[i] - v0[i] - sixth * (a0[i] + four * am[i] + a1[i]);
+                }
+            }
+            Kernel::Trapezoid {
+                contacts,
+                dur,
+                intervals,
+            } => {
+                let h = dur.get(x) / c(*intervals as f64);
+                let (q0, v0, u0) = node(s, x, 0);
+                let (q1, v1, u1) = node(s, x, n);
+                let Some((a0, _)) = r.dynamics(&mut data, &q0, &v0, &u0, contacts) else {
+                    return fill_nan(out);
+                };
+                let Some((a1, _)) = r.dynamics(&mut data, &q1, &v1, &u1, contacts) else {
+                    return fill_nan(out);
+                };
+                let qd0 = r.qdot(&q0, &v0);
+                let qd1 = r.qdot(&q1, &v1);
+                for i in 0..s.nq {
+                    out[i] = q1[i] - q0[i] - h * half * (qd0[i] + qd1[i]);
+                }
+                for i in 0..s.nv {
+                    out[s.nq + i] = v1[i] - v0[i] - h * half * (a0[i] + a1[i]);
+                }
+            }
+            Kernel::Continuity { impact } => {
+                let (qa, va, _) = node(s, x, 0);
+                let (qb, vb, _) = node(s, x, n);
+                let vp = if impact.is_empty() {
+                    va
+                } else {
+                    match r.impact(&mut data, &qa, &va, impact) {
+                        Some(v) => v,
+                        None => return fill_nan(out),
+                    }
+                };
+                for i in 0..s.nq {
+                    out[i] = qb[i] - qa[i];
+                }
+                for i in 0..s.nv {
+                    out[s.nq + i] = vb[i] - vp[i];
+                }
+            }
+            Kernel::Periodic {
+                q_map,
+                v_map,
+                impact,
+            } => {
+                let (qa, va, _) = node(s, x, 0);
+                let (qb, vb, _) = node(s, x, n);
+                let vp = if impact.is_empty() {
+                    va
+                } else {
+                    match r.impact(&mut data, &qa, &va, impact) {
+                        Some(v) => v,
+                        None => return fill_nan(out),
+                    }
+                };
+                let mut k = 0;
+                for &(i, src, sign) in q_map {
+                    out[k] = qb[i] - c::<T>(sign) * qa[src];
+                    k += 1;
+                }
+                for &(i, src, sign) in v_map {
+                    out[k] = vb[i] - c::<T>(sign) * vp[src];
+                    k += 1;
+                }
+            }
+            Kernel::PeriodicForce {
+                contacts_a,
+                foot_a,
+                contacts_b,
+                foot_b,
+                signs,
+            } => {
+                let sa = contacts_a.iter().position(|f| f == foot_a).unwrap_or(0);
+                let sb = contacts_b.iter().position(|f| f == foot_b).unwrap_or(0);
+                let Some(wa) = node_wrench(r, s, &mut data, x, contacts_a, sa) else {
+                    return fill_nan(out);
+                };
+                let Some(wb) = node_wrench(r, s, &mut data, &x[n..], contacts_b, sb) else {
+                    return fill_nan(out);
+                };
+                for (k, &i) in r.feet[*foot_b].rows.iter().enumerate() {
+                    out[k] = wb[i] - c::<T>(signs[i]) * wa[i];
+                }
+            }
+            Kernel::FootPlace {
+                foot,
+                axes,
+                flat,
+                planar,
+                yaw,
+            } => {
+                let (q, _, _) = node(s, x, 0);
+                r.kinematics(&mut data, &q);
+                let (p, rot) = r.foot_pose(&data, *foot);
+                let mut k = 0;
+                for &(axis, t) in axes {
+                    let target = match t {
+                        Target::Const(v) => c(v),
+                        Target::Var(i) => x[i],
+                    };
+                    out[k] = p[axis] - target;
+                    k += 1;
+                }
+                if *flat {
+                    out[k] = rot[(2, 0)];
+                    k += 1;
+                    if !*planar {
+                        out[k] = rot[(2, 1)];
+                        k += 1;
+                    }
+                }
+                if *yaw {
+                    out[k] = rot[(1, 0)];
+                }
+            }
+            Kernel::SwingHeight {
+                foot,
+                profile,
+                node: k,
+                intervals,
+                dur,
+                durations,
+                phase,
+            } => {
+                let (q, _, _) = node(s, x, 0);
+                r.kinematics(&mut data, &q);
+                let (p, _) = r.foot_pose(&data, *foot);
+                let d = dur.get(x);
+                let t = d * c(*k as f64) / c(*intervals as f64);
+                out[0] = p[2] - eval_expr(profile, t, Some((*phase, d)), durations);
+            }
+            Kernel::SwingOrientation { foot, max } => {
+                let (q, _, _) = node(s, x, 0);
+                r.kinematics(&mut data, &q);
+                let (_, rot) = r.foot_pose(&data, *foot);
+                out[0] = c(*max);
+                let pitch =
+                    (-rot[(2, 0)]).atan2((rot[(2, 1)].powi(2) + rot[(2, 2)].powi(2)).sqrt());
+                if r.planar {
+                    out[1] = pitch;
+                } else {
+                    out[1] = rot[(2, 1)].atan2(rot[(2, 2)]);
+                    out[2] = pitch;
+                    out[3] = rot[(1, 0)].atan2(rot[(0, 0)]);
+                }
+            }
+            Kernel::LegReach { foot, hip, max } => {
+                let (q, _, _) = node(s, x, 0);
+                r.kinematics(&mut data, &q);
+                let (p, _) = r.foot_pose(&data, *foot);
+                let h: Vector3<T> = r.link_origin(&data, *hip);
+                out[0] = c(*max);
+                if r.planar {
+                    out[1] = h[0] - p[0];
+                    out[2] = h[2] - p[2];
+                } else {
+                    out[1] = h[0] - p[0];
+                    out[2] = h[1] - p[1];
+                    out[3] = h[2] - p[2];
+                }
+            }
+            Kernel::FrictionCone { contacts, slot } => {
+                let Some(w) = node_wrench(r, s, &mut data, x, contacts, *slot) else {
+                    return fill_nan(out);
+                };
+                let mu = r.feet[contacts[*slot]].mu_t;
+                out[0] = c::<T>(mu) * w[2];
+                out[1] = w[0];
+                if !r.planar {
+                    out[2] = w[1];
+                }
+            }
+            Kernel::Torsion { contacts, slot } => {
+                let Some(w) = node_wrench(r, s, &mut data, x, contacts, *slot) else {
+                    return fill_nan(out);
+                };
+                let mu = r.feet[contacts[*slot]].mu_d.unwrap_or(0.0);
+                out[0] = c::<T>(mu) * w[2] - w[5];
+                out[1] = c::<T>(mu) * w[2] + w[5];
+            }
+            Kernel::CopInSole { contacts, slot } => {
+                let Some(w) = node_wrench(r, s, &mut data, x, contacts, *slot) else {
+                    return fill_nan(out);
+                };
+                let (q, _, _) = node(s, x, 0);
+                r.kinematics(&mut data, &q);
+                let f = contacts[*slot];
+                let (_, rot) = r.foot_pose(&data, f);
+                let t_sole = rot.transpose() * Vector3::new(w[3], w[4], w[5]);
+                let (lx, ly, pr) = r.feet[f].sole.unwrap_or((0.0, 0.0, [0.0, 0.0]));
+                // Sole spans [-l/2, l/2] about the sole origin; the torque is
+                // about p_r, so CoP − p_r = (−T_y, T_x)/F_z ∈ sole − p_r.
+                let fz = w[2];
+                out[0] = c::<T>(0.5 * lx - pr[0]) * fz + t_sole[1];
+                out[1] = c::<T>(0.5 * lx + pr[0]) * fz - t_sole[1];
+                if !r.planar {
+                    out[2] = c::<T>(0.5 * ly - pr[1]) * fz - t_sole[0];
+                    out[3] = c::<T>(0.5 * ly + pr[1]) * fz + t_sole[0];
+                }
+            }
+            Kernel::NormalForce { contacts, slot } => {
+                let Some(w) = node_wrench(r, s, &mut data, x, contacts, *slot) else {
+                    return fill_nan(out);
+                };
+                out[0] = w[2];
+            }
+            Kernel::ZeroForce { contacts, slot } => {
+                let Some(w) = node_wrench(r, s, &mut data, x, contacts, *slot) else {
+                    return fill_nan(out);
+                };
+                for (k, &i) in r.feet[contacts[*slot]].rows.iter().enumerate() {
+                    out[k] = w[i];
+                }
+            }
+            Kernel::Linear { coef } => {
+                out[0] = coef
+                    .iter()
+                    .zip(x)
+                    .fold(T::zero(), |acc, (a, b)| acc + c::<T>(*a) * *b);
+            }
+            Kernel::TorqueCost { w, dur, intervals } => {
+                let h = dur.get(x) / c(*intervals as f64);
+                let u0 = &x[s.nq + s.nv..n];
+                let u1 = &x[n + s.nq + s.nv..2 * n];
+                let mut acc = T::zero();
+                for i in 0..s.nu {
+                    let um = (u0[i] + u1[i]) * half;
+                    acc += c::<T>(w[i]) * (u0[i] * u0[i] + c::<T>(4.0) * um * um + u1[i] * u1[i]);
+                }
+                out[0] = acc * h / c(6.0);
+            }
+            Kernel::PowerCost {
+                dur,
+                intervals,
+                act_v,
+            } => {
+                let h = dur.get(x) / c(*intervals as f64);
+                let eps: T = c(1e-3);
+                let mut acc = T::zero();
+                for o in [0, n] {
+                    let v = &x[o + s.nq..o + s.nq + s.nv];
+                    let u = &x[o + s.nq + s.nv..o + n];
+                    for (i, &iv) in act_v.iter().enumerate() {
+                        let p = u[i] * v[iv];
+                        acc += (p * p + eps * eps).sqrt();
+                    }
+                }
+                out[0] = acc * h * half;
+            }
+            Kernel::FriCost {
+                contacts,
+                weight,
+                dur,
+                intervals,
+            } => {
+                let h = dur.get(x) / c(*intervals as f64);
+                let (q, v, tau) = node(s, x, 0);
+                let Some((_, f)) = r.dynamics(&mut data, &q, &v, &tau, contacts) else {
+                    return fill_nan(out);
+                };
+                let mut acc = T::zero();
+                for w in r.wrenches(contacts, &f) {
+                    let fz = w[2];
+                    acc += (w[3] * w[3] + w[4] * w[4]) / (fz * fz);
+                }
+                out[0] = acc * h * c(*weight);
+            }
+        }
+    }
+}

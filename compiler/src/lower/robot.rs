@@ -1,0 +1,321 @@
+//! The robot as the transcription sees it: the dynamics [`Model`] built
+//! from the checked IR (base kind, held joints), the actuated joints, and
+//! each foot as a dynamics [`Contact`] at its reference point.
+//!
+//! Every function here is generic over the scalar so that the NLP's
+//! Jacobians come from forward-mode dual numbers run through the same code.
+
+use humanoid_dynamics::contact::{Contact, ContactKind, constrained_dynamics};
+use humanoid_dynamics::impact::impact;
+use humanoid_dynamics::kinematics::{forward_kinematics, link_poses};
+use humanoid_dynamics::{Data, Model, ModelOptions, RootJoint};
+use nalgebra::{DVector, Matrix3, RealField, Vector3};
+
+use crate::ir;
+
+/// The scalar every kernel is generic over (`f64` and `num_dual::Dual64`).
+pub trait Real: RealField + Copy {}
+impl<T: RealField + Copy> Real for T {}
+
+/// `x` as a `T`.
+pub fn c<T: Real>(x: f64) -> T {
+    nalgebra::convert(x)
+}
+
+/// A foot: its contact frame and the data its constraints need.
+#[derive(Debug, Clone)]
+pub struct FootModel {
+    /// Spec name.
+    pub name: String,
+    /// URDF link name.
+    pub link_name: String,
+    /// The dynamics contact (origin at the reference point `p_r`).
+    pub contact: Contact,
+    /// Flat sole `(l_x, l_y)` and the reference point in the sole frame;
+    /// `None` for a point foot.
+    pub sole: Option<(f64, f64, [f64; 2])>,
+    /// Indices of the contact rows in `[F_x F_y F_z T_x T_y T_z]` order.
+    pub rows: Vec<usize>,
+    /// `μ_t`.
+    pub mu_t: f64,
+    /// `μ_d` (flat feet).
+    pub mu_d: Option<f64>,
+    /// Hip link for the leg-reach constraint.
+    pub hip: Option<humanoid_dynamics::LinkId>,
+}
+
+/// The robot model of a lowered problem.
+#[derive(Debug, Clone)]
+pub struct RobotModel {
+    /// Dynamics model (held joints welded).
+    pub model: Model,
+    /// `nq`.
+    pub nq: usize,
+    /// `nv`.
+    pub nv: usize,
+    /// Planar base (x, z, pitch).
+    pub planar: bool,
+    /// Floating base (quaternion in `q[3..7]`).
+    pub floating: bool,
+    /// Velocity index of each actuated joint, in IR free-joint order.
+    pub act_v: Vec<usize>,
+    /// Position index of each actuated joint.
+    pub act_q: Vec<usize>,
+    /// URDF name of each actuated joint.
+    pub act_names: Vec<String>,
+    /// IR joint id of each actuated joint.
+    pub act_ir: Vec<ir::JointId>,
+    /// Feet in IR order.
+    pub feet: Vec<FootModel>,
+    /// Names of the `nq` coordinates.
+    pub q_names: Vec<String>,
+    /// Names of the `nv` coordinates.
+    pub v_names: Vec<String>,
+}
+
+/// Why the robot of a problem could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum RobotError {
+    /// The dynamics library rejected the URDF.
+    #[error("{0}")]
+    Model(#[from] humanoid_dynamics::ModelError),
+    /// A name of the IR is not in the model.
+    #[error("`{0}` is not a moving joint or link of the dynamics model")]
+    Missing(String),
+}
+
+impl RobotModel {
+    /// Builds the model of `p.robot` and the feet of `p.feet`.
+    pub fn from_ir(p: &ir::Problem) -> Result<Self, RobotError> {
+        let root = match p.robot.base {
+            ir::BaseKind::Floating => RootJoint::Floating,
+            ir::BaseKind::Planar => RootJoint::Planar,
+            ir::BaseKind::Fixed => RootJoint::Fixed,
+        };
+        let held = p
+            .robot
+            .joints
+            .iter()
+            .filter_map(|j| j.held.map(|v| (j.name.clone(), v)))
+            .collect();
+        let opts = ModelOptions {
+            root,
+            held,
+            gravity: [0.0, 0.0, -9.81],
+        };
+        let model = Model::from_urdf_file(&p.robot.urdf, &opts)?;
+        let mut act_v = Vec::new();
+        let mut act_q = Vec::new();
+        let mut act_names = Vec::new();
+        let mut act_ir = Vec::new();
+        for (id, j) in p.robot.free_joints() {
+            let mj = model
+                .joint_id(&j.name)
+                .ok_or_else(|| RobotError::Missing(j.name.clone()))?;
+            let (Some(iq), Some(iv)) = (model.q_index(mj), model.v_index(mj)) else {
+                return Err(RobotError::Missing(j.name.clone()));
+            };
+            act_q.push(iq);
+            act_v.push(iv);
+            act_names.push(j.name.clone());
+            act_ir.push(id);
+        }
+        let mut feet = Vec::new();
+        for f in &p.feet {
+            let link_name = p.robot.links[f.link.0].clone();
+            let link = model
+                .link_id(&link_name)
+                .ok_or_else(|| RobotError::Missing(link_name.clone()))?;
+            let hip = match f.hip {
+                Some(h) => {
+                    let n = &p.robot.links[h.0];
+                    Some(
+                        model
+                            .link_id(n)
+                            .ok_or_else(|| RobotError::Missing(n.clone()))?,
+                    )
+                }
+                None => None,
+            };
+            let (offset, kind, sole) = match f.shape {
+                ir::FootShape::Sole {
+                    length,
+                    width,
+                    offset,
+                    reference,
+                } => (
+                    Vector3::new(
+                        offset[0] + reference[0],
+                        offset[1] + reference[1],
+                        offset[2],
+                    ),
+                    ContactKind::Flat,
+                    Some((length, width, reference)),
+                ),
+                ir::FootShape::Point { offset } => {
+                    (Vector3::from(offset), ContactKind::Point, None)
+                }
+            };
+            let contact = Contact::new(link, offset, kind);
+            let rows = contact.rows(&model).to_vec();
+            feet.push(FootModel {
+                name: f.name.clone(),
+                link_name,
+                contact,
+                sole,
+                rows,
+                mu_t: f.mu_t,
+                mu_d: f.mu_d,
+                hip,
+            });
+        }
+        let (nq, nv) = (model.nq, model.nv);
+        let mut q_names = Vec::new();
+        let mut v_names = Vec::new();
+        match root {
+            RootJoint::Floating => {
+                for n in [
+                    "base_x", "base_y", "base_z", "base_qx", "base_qy", "base_qz", "base_qw",
+                ] {
+                    q_names.push(n.to_string());
+                }
+                for n in [
+                    "base_vx", "base_vy", "base_vz", "base_wx", "base_wy", "base_wz",
+                ] {
+                    v_names.push(n.to_string());
+                }
+            }
+            RootJoint::Planar => {
+                for n in ["base_x", "base_z", "base_pitch"] {
+                    q_names.push(n.to_string());
+                    v_names.push(n.to_string());
+                }
+            }
+            RootJoint::Fixed => {}
+        }
+        let mut by_q: Vec<(usize, String)> = Vec::new();
+        let mut by_v: Vec<(usize, String)> = Vec::new();
+        for name in model.moving_joint_names() {
+            if let Some(j) = model.joint_id(name) {
+                if let (Some(iq), Some(iv)) = (model.q_index(j), model.v_index(j)) {
+                    by_q.push((iq, name.to_string()));
+                    by_v.push((iv, name.to_string()));
+                }
+            }
+        }
+        by_q.sort();
+        by_v.sort();
+        q_names.extend(by_q.into_iter().map(|x| x.1));
+        v_names.extend(by_v.into_iter().map(|x| x.1));
+        Ok(RobotModel {
+            planar: root == RootJoint::Planar,
+            floating: root == RootJoint::Floating,
+            model,
+            nq,
+            nv,
+            act_v,
+            act_q,
+            act_names,
+            act_ir,
+            feet,
+            q_names,
+            v_names,
+        })
+    }
+
+    /// Number of actuated joints.
+    pub fn nu(&self) -> usize {
+        self.act_v.len()
+    }
+
+    /// Contact rows of a set of feet.
+    pub fn contact_rows(&self, feet: &[usize]) -> usize {
+        feet.iter().map(|&f| self.feet[f].rows.len()).sum()
+    }
+
+    /// Contact-constrained dynamics at `q` (nq), `v` (nv) with actuated
+    /// torques `tau` (nu) and the feet `contacts` held: `(q̈ (nv), forces)`
+    /// with the forces stacked per foot in [`FootModel::rows`] order (world
+    /// axes, moments about each reference point). `None` when the contact
+    /// problem is singular.
+    pub fn dynamics<T: Real>(
+        &self,
+        data: &mut Data<T>,
+        q: &DVector<T>,
+        v: &DVector<T>,
+        tau: &[T],
+        contacts: &[usize],
+    ) -> Option<(DVector<T>, DVector<T>)> {
+        let mut tau_full = DVector::zeros(self.nv);
+        for (k, &iv) in self.act_v.iter().enumerate() {
+            tau_full[iv] = tau[k];
+        }
+        let cs: Vec<Contact> = contacts.iter().map(|&f| self.feet[f].contact).collect();
+        let r = constrained_dynamics(&self.model, data, q, v, &tau_full, &cs).ok()?;
+        Some((r.qdd, r.forces))
+    }
+
+    /// Post-impact velocity of the feet `contacts` closing (and staying
+    /// closed) at `q`, pre-impact velocity `v`.
+    pub fn impact<T: Real>(
+        &self,
+        data: &mut Data<T>,
+        q: &DVector<T>,
+        v: &DVector<T>,
+        contacts: &[usize],
+    ) -> Option<DVector<T>> {
+        let cs: Vec<Contact> = contacts.iter().map(|&f| self.feet[f].contact).collect();
+        impact(&self.model, data, q, v, &cs).ok().map(|i| i.v_plus)
+    }
+
+    /// Runs forward kinematics (body and link poses) at `q`.
+    pub fn kinematics<T: Real>(&self, data: &mut Data<T>, q: &DVector<T>) {
+        forward_kinematics(&self.model, data, q);
+        link_poses(&self.model, data);
+    }
+
+    /// World position of foot `f`'s reference point and the rotation of its
+    /// link, after [`RobotModel::kinematics`].
+    pub fn foot_pose<T: Real>(&self, data: &Data<T>, f: usize) -> (Vector3<T>, Matrix3<T>) {
+        let foot = &self.feet[f];
+        let x = &data.link_pose[foot.contact.link.0];
+        let off: Vector3<T> = foot.contact.placement.trans.map(c);
+        (x.rot * off + x.trans, x.rot)
+    }
+
+    /// World position of a link's origin after [`RobotModel::kinematics`].
+    pub fn link_origin<T: Real>(&self, data: &Data<T>, l: humanoid_dynamics::LinkId) -> Vector3<T> {
+        data.link_pose[l.0].trans
+    }
+
+    /// `q̇` from `(q, v)` (quaternion rates for a floating base).
+    pub fn qdot<T: Real>(&self, q: &DVector<T>, v: &DVector<T>) -> DVector<T> {
+        if self.nq == self.nv {
+            return v.clone();
+        }
+        let mut out = DVector::zeros(self.nq);
+        self.model.qdot(q, v, &mut out);
+        out
+    }
+
+    /// Centre of mass at `q`.
+    pub fn com<T: Real>(&self, data: &mut Data<T>, q: &DVector<T>) -> Vector3<T> {
+        humanoid_dynamics::com::center_of_mass(&self.model, data, q)
+    }
+
+    /// Expands stacked contact forces of `contacts` into per-foot wrenches
+    /// `[F_x F_y F_z T_x T_y T_z]` (zero in the unconstrained directions).
+    pub fn wrenches<T: Real>(&self, contacts: &[usize], forces: &DVector<T>) -> Vec<[T; 6]> {
+        let mut out = Vec::with_capacity(contacts.len());
+        let mut r = 0;
+        for &f in contacts {
+            let mut w = [T::zero(); 6];
+            for &i in &self.feet[f].rows {
+                w[i] = forces[r];
+                r += 1;
+            }
+            out.push(w);
+        }
+        out
+    }
+}

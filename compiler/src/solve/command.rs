@@ -1,0 +1,193 @@
+//! The `nlp` and `compile` subcommands (wired into [`crate::cli`]).
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+use humanoid_nlp::LogSink;
+
+use super::run::{SolveOptions, Solved, group_violations, solve_problem};
+use crate::check::{CheckOutput, check_file};
+use crate::diagnostic::{Diagnostic, render_all};
+use crate::ir;
+use crate::lower::GroupKind;
+
+/// Checks a spec, printing its diagnostics; `Err(exit code)` when it has
+/// errors.
+fn checked(spec: &Path) -> Result<CheckOutput, i32> {
+    let out = check_file(spec);
+    if !out.diagnostics.is_empty() {
+        eprintln!("{}", render_all(&out.sources, &out.diagnostics));
+    }
+    if out.ir.is_none() {
+        return Err(out.exit_code().max(1));
+    }
+    Ok(out)
+}
+
+/// `humanoidc nlp SPEC`: prints the NLP structure report.
+pub fn nlp_command(spec: &Path) -> i32 {
+    let out = match checked(spec) {
+        Ok(o) => o,
+        Err(c) => return c,
+    };
+    let Some(p) = &out.ir else { return 1 };
+    match super::run::lower_with_guess(p, None) {
+        Ok(nlp) => {
+            println!("nlp of {}", spec.display());
+            print!("{}", crate::nlp_report::report(&nlp, &out.sources));
+            0
+        }
+        Err(e) => {
+            eprintln!("error: cannot lower {}: {e}", spec.display());
+            1
+        }
+    }
+}
+
+/// Forwards log lines to an indicatif bar so that they print above it.
+struct BarWriter {
+    bar: indicatif::ProgressBar,
+    buf: Vec<u8>,
+}
+
+impl Write for BarWriter {
+    fn write(&mut self, data: &[u8]) -> std::io::Result<usize> {
+        self.buf.extend_from_slice(data);
+        while let Some(i) = self.buf.iter().position(|&b| b == b'\n') {
+            let line: Vec<u8> = self.buf.drain(..=i).collect();
+            let text = String::from_utf8_lossy(&line[..line.len() - 1]).into_owned();
+            self.bar.println(&text);
+            self.bar.tick();
+        }
+        Ok(data.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// `humanoidc compile SPEC [-o DIR]`: check, lower, solve, emit.
+pub fn compile_command(
+    spec: &Path,
+    out_dir: Option<&PathBuf>,
+    backend: Option<ir::Backend>,
+    quiet: bool,
+) -> i32 {
+    let out = match checked(spec) {
+        Ok(o) => o,
+        Err(c) => return c,
+    };
+    let Some(p) = &out.ir else { return 1 };
+    let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new_spinner();
+        b.set_message(format!("solving {}", spec.display()));
+        b.enable_steady_tick(std::time::Duration::from_millis(120));
+        b
+    });
+    let log: Option<LogSink> = if quiet {
+        None
+    } else if let Some(b) = &bar {
+        Some(Arc::new(Mutex::new(BarWriter {
+            bar: b.clone(),
+            buf: Vec::new(),
+        })))
+    } else {
+        Some(Arc::new(Mutex::new(std::io::stderr())))
+    };
+    let opts = SolveOptions {
+        backend,
+        log,
+        ..SolveOptions::default()
+    };
+    let solved = solve_problem(p, Some(&out.sources), &opts);
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let Solved {
+        gait,
+        nlp,
+        solution,
+    } = match solved {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {}: {e}", spec.display());
+            return 2;
+        }
+    };
+    println!(
+        "{}: {} after {} iterations in {:.3} s ({}), cost {:.6e}, KKT primal {:.1e} dual {:.1e} compl {:.1e}",
+        spec.display(),
+        gait.status,
+        gait.iterations,
+        gait.solve_time,
+        gait.backend,
+        gait.objective,
+        gait.kkt.primal,
+        gait.kkt.dual,
+        gait.kkt.complementarity
+    );
+    println!(
+        "  grid: {} (nodes {}), {} variables, {} equality / {} inequality / {} cone rows; periodicity error {:.1e}",
+        nlp.phases
+            .iter()
+            .map(|ph| ph.name.as_str())
+            .collect::<Vec<_>>()
+            .join(" -> "),
+        nlp.phases
+            .iter()
+            .map(|ph| ph.nodes.to_string())
+            .collect::<Vec<_>>()
+            .join("+"),
+        gait.dims.variables,
+        gait.dims.equalities,
+        gait.dims.inequalities,
+        gait.dims.cone_rows,
+        gait.periodicity_error
+    );
+    for c in &gait.cost_terms {
+        println!("  cost {} = {:.6e} (weight {})", c.name, c.value, c.weight);
+    }
+    if !gait.status.is_success() {
+        // Diagnose: the groups with the largest violations at the solver's
+        // final (elastic) point, each at its spec span.
+        let mut viol = group_violations(&nlp, &solution);
+        viol.retain(|&(_, _, v)| v > p.solver.tolerance.max(1e-6) || v.is_nan());
+        viol.sort_by(|a, b| b.2.total_cmp(&a.2).then(a.0.cmp(&b.0)));
+        let mut diags = Vec::new();
+        for &(g, rows, v) in viol.iter().take(6) {
+            let grp = &nlp.groups[g];
+            let msg = format!(
+                "constraint `{}` ({}) cannot be met: violated by {v:.3e} at the solver's final point",
+                grp.name, grp.what
+            );
+            let label = if grp.kind == GroupKind::Bounds {
+                "variable bounds".to_string()
+            } else {
+                format!("{rows} {} rows", grp.kind.name())
+            };
+            match grp.span {
+                Some(span) => diags.push(
+                    Diagnostic::error("E0901", msg, span, label)
+                        .with_hint("the problem is infeasible as specified: relax this constraint or the ones it conflicts with"),
+                ),
+                None => diags.push(Diagnostic::bare("E0901", msg)),
+            }
+        }
+        if diags.is_empty() {
+            diags.push(Diagnostic::bare(
+                "E0902",
+                format!(
+                    "the solver stopped without an optimal point: {}",
+                    gait.status
+                ),
+            ));
+        }
+        eprintln!("{}", render_all(&out.sources, &diags));
+        return 1;
+    }
+    if let Some(dir) = out_dir {
+        eprintln!("note: output writing to {} lands with compiler::emit", dir.display());
+    }
+    0
+}

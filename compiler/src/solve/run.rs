@@ -1,0 +1,436 @@
+//! Driving the solver: lower, initial guess, optional coarse-grid pass
+//! (DIRCOL's successive refinement: solve with about half the nodes per
+//! phase, interpolate, solve on the spec's grid), then the [`SolvedGait`].
+
+use std::time::Instant;
+
+use humanoid_dynamics::Data;
+use humanoid_nlp::{LogSink, Nlp, Options, Solution};
+use nalgebra::DVector;
+
+use super::{
+    BlockReport, CostTermValue, FootInfo, FootShape, GaitStatus, Kkt, NlpDims, NodeState,
+    PhaseTrajectory, RobotInfo, SolvedGait, SpecSpan, Wrench,
+};
+use crate::ir;
+use crate::lower::{GaitNlp, GroupKind, LowerError, RobotModel};
+use crate::source::{Sources, SrcSpan};
+
+/// Options of a solve beyond the spec's own.
+#[derive(Clone, Default)]
+pub struct SolveOptions {
+    /// Backend, overriding the spec.
+    pub backend: Option<ir::Backend>,
+    /// Iteration log.
+    pub log: Option<LogSink>,
+    /// Refinement passes, overriding the spec.
+    pub refine: Option<usize>,
+    /// A previous solution to start from, overriding the spec's guess.
+    pub guess: Option<SolvedGait>,
+}
+
+/// Why a solve could not run (how it ended is a status, not an error).
+#[derive(Debug, thiserror::Error)]
+pub enum SolveError {
+    /// Lowering failed.
+    #[error(transparent)]
+    Lower(#[from] LowerError),
+    /// The NLP structure was rejected by the solver (a lowering bug).
+    #[error("the solver rejected the NLP structure: {0}")]
+    Problem(#[from] humanoid_nlp::ProblemError),
+    /// The IPOPT backend was asked for but not compiled in.
+    #[error("this build has no IPOPT backend (build with `--features ipopt`)")]
+    NoIpopt,
+    /// The initial-guess file could not be read.
+    #[error("initial guess {path}: {message}")]
+    Guess {
+        /// File.
+        path: String,
+        /// Reason.
+        message: String,
+    },
+}
+
+/// Result of [`solve_problem`]: the solved gait and the NLP it came from.
+pub struct Solved {
+    /// The hand-off to `emit`.
+    pub gait: SolvedGait,
+    /// The lowered NLP (spec grid).
+    pub nlp: GaitNlp,
+    /// The raw solver result.
+    pub solution: Solution,
+}
+
+/// Lowers `p` and builds its initial guess (without solving).
+pub fn lower_with_guess(
+    p: &ir::Problem,
+    guess: Option<&SolvedGait>,
+) -> Result<GaitNlp, SolveError> {
+    let robot = RobotModel::from_ir(p).map_err(LowerError::from)?;
+    let mut nlp = GaitNlp::new(p, robot)?;
+    crate::guess::heuristic(p, &mut nlp);
+    if let Some(g) = guess {
+        crate::guess::from_solution(&mut nlp, g);
+    } else if let ir::InitialGuess::File(path) = &p.solver.initial_guess {
+        let text = std::fs::read_to_string(path).map_err(|e| SolveError::Guess {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let prev: SolvedGait = serde_json::from_str(&text).map_err(|e| SolveError::Guess {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        crate::guess::from_solution(&mut nlp, &prev);
+    }
+    Ok(nlp)
+}
+
+fn run_backend(
+    backend: ir::Backend,
+    nlp: &GaitNlp,
+    opts: &Options,
+) -> Result<Solution, SolveError> {
+    match backend {
+        ir::Backend::Sqp => Ok(humanoid_nlp::sqp::solve(nlp, opts)?),
+        ir::Backend::Ipopt => {
+            #[cfg(feature = "ipopt")]
+            {
+                Ok(humanoid_nlp::ipopt::solve(nlp, opts)?)
+            }
+            #[cfg(not(feature = "ipopt"))]
+            {
+                let _ = (nlp, opts);
+                Err(SolveError::NoIpopt)
+            }
+        }
+    }
+}
+
+/// Solver options from the spec.
+pub fn nlp_options(p: &ir::Problem, log: Option<LogSink>) -> Options {
+    Options {
+        tolerance: p.solver.tolerance,
+        acceptable_tolerance: (p.solver.tolerance * 100.0).max(1e-6),
+        constraint_tolerance: p.solver.tolerance,
+        max_iterations: p.solver.max_iterations,
+        log,
+        ..Options::default()
+    }
+}
+
+/// Lowers, guesses, refines and solves `p`.
+pub fn solve_problem(
+    p: &ir::Problem,
+    sources: Option<&Sources>,
+    opts: &SolveOptions,
+) -> Result<Solved, SolveError> {
+    let start = Instant::now();
+    let backend = opts.backend.unwrap_or(p.solver.backend);
+    let nlp_opts = nlp_options(p, opts.log.clone());
+    let refine = opts.refine.unwrap_or(p.discretization.refine);
+    let mut guess = opts.guess.clone();
+    // Coarse passes: each halves the nodes of every phase of the next.
+    for pass in (1..=refine).rev() {
+        let mut coarse = p.clone();
+        for ph in &mut coarse.gait.phases {
+            let mut n = ph.nodes;
+            for _ in 0..pass {
+                n = n.div_ceil(2).max(3);
+            }
+            ph.nodes = n;
+        }
+        let nlp = lower_with_guess(&coarse, guess.as_ref())?;
+        let sol = run_backend(backend, &nlp, &nlp_opts)?;
+        guess = Some(build_gait(&coarse, sources, &nlp, &sol, backend, 0.0));
+    }
+    let nlp = lower_with_guess(p, guess.as_ref())?;
+    let solution = run_backend(backend, &nlp, &nlp_opts)?;
+    let gait = build_gait(
+        p,
+        sources,
+        &nlp,
+        &solution,
+        backend,
+        start.elapsed().as_secs_f64(),
+    );
+    Ok(Solved {
+        gait,
+        nlp,
+        solution,
+    })
+}
+
+/// Converts a checker span to a [`SpecSpan`] (line/column from the text).
+pub fn spec_span(sources: Option<&Sources>, s: Option<SrcSpan>) -> Option<SpecSpan> {
+    let s = s?;
+    let (line, col) = sources
+        .and_then(|src| src.files.get(s.file.0))
+        .map_or((0, 0), |f| line_col(&f.text, s.start));
+    Some(SpecSpan {
+        start: s.start,
+        end: s.end,
+        line,
+        col,
+    })
+}
+
+fn line_col(text: &str, offset: usize) -> (u32, u32) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() as u32 + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) as u32 + 1;
+    (line, col)
+}
+
+/// The per-group largest violations of `sol` (in group order, bound groups
+/// with the largest bound violation of the whole problem).
+pub fn group_violations(nlp: &GaitNlp, sol: &Solution) -> Vec<(usize, usize, f64)> {
+    let mut rows = vec![0usize; nlp.groups.len()];
+    let mut worst = vec![0.0f64; nlp.groups.len()];
+    for (b, v) in nlp.block_list().iter().zip(&sol.block_violations) {
+        let g = b.tag as usize;
+        rows[g] += b.rows();
+        if v.max_violation > worst[g] || v.max_violation.is_nan() {
+            worst[g] = v.max_violation;
+        }
+    }
+    let (lo, hi) = nlp.bounds();
+    let bound_viol = sol
+        .x
+        .iter()
+        .zip(lo.iter().zip(hi))
+        .map(|(&v, (&l, &u))| (l - v).max(v - u).max(0.0))
+        .fold(0.0, f64::max);
+    (0..nlp.groups.len())
+        .map(|g| {
+            if nlp.groups[g].kind == GroupKind::Bounds {
+                (g, 0, bound_viol)
+            } else {
+                (g, rows[g], worst[g])
+            }
+        })
+        .collect()
+}
+
+/// Builds the [`SolvedGait`] of solution `sol` of `nlp`.
+pub fn build_gait(
+    p: &ir::Problem,
+    sources: Option<&Sources>,
+    nlp: &GaitNlp,
+    sol: &Solution,
+    backend: ir::Backend,
+    solve_time: f64,
+) -> SolvedGait {
+    let r = &nlp.robot;
+    let x = &sol.x;
+    let (nq, nv, nu) = (r.nq, r.nv, r.nu());
+    let mut data = Data::<f64>::new(&r.model);
+    let mut phases = Vec::new();
+    let mut t0 = 0.0;
+    for (pi, ph) in nlp.phases.iter().enumerate() {
+        let d = nlp.duration(pi, x);
+        let mut nodes = Vec::new();
+        for k in 0..ph.nodes {
+            let s0 = nlp.node_start(pi, k);
+            let q = DVector::from_column_slice(&x[s0..s0 + nq]);
+            let v = DVector::from_column_slice(&x[s0 + nq..s0 + nq + nv]);
+            let tau = x[s0 + nq + nv..s0 + nq + nv + nu].to_vec();
+            let (a, f) = r
+                .dynamics(&mut data, &q, &v, &tau, &ph.contacts)
+                .unwrap_or_else(|| (DVector::from_element(nv, f64::NAN), DVector::zeros(0)));
+            let ws = r.wrenches(&ph.contacts, &f);
+            let mut wrenches = vec![None; r.feet.len()];
+            for (slot, &fi) in ph.contacts.iter().enumerate() {
+                if let Some(w) = ws.get(slot) {
+                    wrenches[fi] = Some(Wrench {
+                        force: [w[0], w[1], w[2]],
+                        torque: [w[3], w[4], w[5]],
+                    });
+                }
+            }
+            r.kinematics(&mut data, &q);
+            let feet = (0..r.feet.len())
+                .map(|fi| {
+                    let (pp, _) = r.foot_pose(&data, fi);
+                    [pp.x, pp.y, pp.z]
+                })
+                .collect();
+            humanoid_dynamics::com::com_jacobian(&r.model, &mut data, &q);
+            let com = data.com;
+            let cv = &data.com_jacobian * &v;
+            nodes.push(NodeState {
+                t: t0 + d * k as f64 / (ph.nodes - 1).max(1) as f64,
+                q: q.as_slice().to_vec(),
+                v: v.as_slice().to_vec(),
+                a: a.as_slice().to_vec(),
+                tau,
+                wrenches,
+                feet,
+                com: [com.x, com.y, com.z],
+                com_vel: [cv[0], cv[1], cv[2]],
+            });
+        }
+        let collocation_error = (0..ph.nodes.saturating_sub(1))
+            .map(|k| interval_error(r, &nodes[k], &nodes[k + 1], &ph.contacts))
+            .collect();
+        phases.push(PhaseTrajectory {
+            name: ph.name.clone(),
+            contacts: ph.contacts.clone(),
+            nodes,
+            collocation_error,
+        });
+        t0 += d;
+    }
+    let values = nlp.cost_values(x);
+    let cost_terms = nlp
+        .cost_terms
+        .iter()
+        .zip(values)
+        .map(|(c, v)| CostTermValue {
+            name: c.name.clone(),
+            weight: c.weight,
+            value: v,
+            span: spec_span(sources, c.span),
+        })
+        .collect();
+    let violations = group_violations(nlp, sol)
+        .into_iter()
+        .map(|(g, rows, v)| {
+            let grp = &nlp.groups[g];
+            BlockReport {
+                name: format!("{} ({})", grp.name, grp.what),
+                kind: grp.kind.name().to_string(),
+                rows,
+                max_violation: v,
+                span: spec_span(sources, grp.span),
+            }
+        })
+        .collect();
+    let periodicity_error = nlp
+        .block_list()
+        .iter()
+        .zip(&sol.block_violations)
+        .filter(|(b, _)| b.name.starts_with("periodic["))
+        .map(|(_, v)| v.max_violation)
+        .fold(0.0, f64::max);
+    let dims = dims_of(nlp);
+    let robot = RobotInfo {
+        name: p.robot.name.clone(),
+        q_names: r.q_names.clone(),
+        v_names: r.v_names.clone(),
+        tau_names: r.act_names.clone(),
+        tau_v_index: r.act_v.clone(),
+        feet: r
+            .feet
+            .iter()
+            .map(|f| FootInfo {
+                name: f.name.clone(),
+                link: f.link_name.clone(),
+                shape: match f.sole {
+                    Some((length, width, _)) => FootShape::Flat { length, width },
+                    None => FootShape::Point,
+                },
+                mu_t: f.mu_t,
+            })
+            .collect(),
+        mass: r.model.total_mass,
+    };
+    SolvedGait {
+        robot,
+        phases,
+        step_length: p.gait.step,
+        duration: t0,
+        status: GaitStatus::from(sol.status),
+        iterations: sol.iterations,
+        solve_time,
+        backend: match backend {
+            ir::Backend::Sqp => "sqp".into(),
+            ir::Backend::Ipopt => "ipopt".into(),
+        },
+        kkt: Kkt {
+            primal: sol.kkt.primal,
+            dual: sol.kkt.dual,
+            complementarity: sol.kkt.complementarity,
+        },
+        objective: sol.objective,
+        cost_terms,
+        violations,
+        dims,
+        periodicity_error,
+    }
+}
+
+/// NLP dimensions of `nlp`.
+pub fn dims_of(nlp: &GaitNlp) -> NlpDims {
+    let mut d = NlpDims {
+        variables: nlp.num_variables(),
+        jacobian_nonzeros: nlp.jacobian_structure().len(),
+        hessian_nonzeros: nlp.hessian_structure().len(),
+        ..NlpDims::default()
+    };
+    for b in nlp.block_list() {
+        match &b.kind {
+            humanoid_nlp::BlockKind::Equality { rhs } => d.equalities += rhs.len(),
+            humanoid_nlp::BlockKind::Inequality { lower, upper } => {
+                for (l, u) in lower.iter().zip(upper) {
+                    if l == u {
+                        d.equalities += 1;
+                    } else {
+                        d.inequalities += 1;
+                    }
+                }
+            }
+            humanoid_nlp::BlockKind::SecondOrderCone { dim } => d.cone_rows += dim,
+        }
+    }
+    d
+}
+
+/// Collocation error estimate of one interval: RK4 integration (8 steps)
+/// of the contact dynamics from node `a` with the linear torque, compared
+/// with node `b` (infinity norm over q and v).
+fn interval_error(r: &RobotModel, a: &NodeState, b: &NodeState, contacts: &[usize]) -> f64 {
+    let h = b.t - a.t;
+    if !(h > 0.0) || r.nq != r.nv {
+        return 0.0;
+    }
+    let n = r.nv;
+    let mut data = Data::<f64>::new(&r.model);
+    let f = |s: f64, y: &DVector<f64>, data: &mut Data<f64>| -> DVector<f64> {
+        let q = y.rows(0, n).into_owned();
+        let v = y.rows(n, n).into_owned();
+        let tau: Vec<f64> = a
+            .tau
+            .iter()
+            .zip(&b.tau)
+            .map(|(x, z)| x + s * (z - x))
+            .collect();
+        let acc = r
+            .dynamics(data, &q, &v, &tau, contacts)
+            .map_or(DVector::from_element(n, f64::NAN), |d| d.0);
+        let mut out = DVector::zeros(2 * n);
+        out.rows_mut(0, n).copy_from(&v);
+        out.rows_mut(n, n).copy_from(&acc);
+        out
+    };
+    let mut y = DVector::zeros(2 * n);
+    y.rows_mut(0, n).copy_from_slice(&a.q);
+    y.rows_mut(n, n).copy_from_slice(&a.v);
+    let steps = 8;
+    let dt = h / steps as f64;
+    for i in 0..steps {
+        let s = i as f64 / steps as f64;
+        let ds = 1.0 / steps as f64;
+        let k1 = f(s, &y, &mut data);
+        let k2 = f(s + 0.5 * ds, &(&y + &k1 * (0.5 * dt)), &mut data);
+        let k3 = f(s + 0.5 * ds, &(&y + &k2 * (0.5 * dt)), &mut data);
+        let k4 = f(s + ds, &(&y + &k3 * dt), &mut data);
+        y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+    }
+    let mut err: f64 = 0.0;
+    for i in 0..n {
+        err = err
+            .max((y[i] - b.q[i]).abs())
+            .max((y[n + i] - b.v[i]).abs());
+    }
+    err
+}
