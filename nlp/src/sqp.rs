@@ -186,7 +186,8 @@ impl<'a> Sqp<'a> {
         r
     }
 
-    /// `‖H d + ∇f̃ + J̃ᵀλ̃ + z̃‖∞`, the stationarity residual of a QP solution.
+    /// `‖H d + q + J̃ᵀλ̃ + z̃‖∞` relative to its largest term: the
+    /// stationarity residual of a QP solution.
     fn qp_residual(
         &self,
         hv: &[f64],
@@ -195,16 +196,31 @@ impl<'a> Sqp<'a> {
         jv: &[f64],
         r: &QpResult,
     ) -> f64 {
-        let mut res = self.lagrangian_gradient(grad, jv, &r.lambda);
+        let res = self.lagrangian_gradient(grad, jv, &r.lambda);
+        let mut scale = res.iter().chain(&r.z).fold(0.0f64, |a, v| a.max(v.abs()));
+        let mut hd = vec![0.0; self.n];
         for (t, &(i, j)) in pat.iter().enumerate() {
-            res[i] += hv[t] * r.d[j];
+            hd[i] += hv[t] * r.d[j];
             if i != j {
-                res[j] += hv[t] * r.d[i];
+                hd[j] += hv[t] * r.d[i];
             }
         }
-        res.iter()
+        scale = hd.iter().fold(scale, |a, v| a.max(v.abs()));
+        let worst = res
+            .iter()
             .zip(&r.z)
-            .fold(0.0f64, |a, (v, z)| a.max((v + z).abs()))
+            .zip(&hd)
+            .fold(0.0f64, |a, ((v, z), h)| a.max((v + z + h).abs()));
+        worst / (1.0 + scale)
+    }
+
+    /// `‖J̃_E d‖²` over the equality rows.
+    fn eq_jd_squared(&self, jv: &[f64], d: &[f64]) -> f64 {
+        let mut jd = vec![0.0; self.m];
+        for (k, &(i, j)) in self.st.jacobian.iter().enumerate() {
+            jd[i] += jv[k] * self.row_scale[i] * d[j];
+        }
+        self.rows.eq.iter().map(|&(i, _)| jd[i] * jd[i]).sum()
     }
 
     /// Constraint rows in the inertia test (equality and one-sided rows, no
@@ -307,27 +323,49 @@ impl<'a> Sqp<'a> {
 
         // Hessian model.
         let use_exact = self.nlp.has_hessian() && self.opt.hessian != HessianMode::QuasiNewton;
-        let (mut model, hpat) = if use_exact {
-            let pat = exact_pattern(n, &self.st.hessian);
+        // Augmented-Lagrangian convexification: Clarabel needs a convex QP,
+        // and `H + μ J̃_Eᵀ J̃_E` is positive definite for μ large enough
+        // whenever `H` is positive definite on the null space of the
+        // equality rows (Finsler), while the QP solution on the linearised
+        // equalities is unchanged (the added term `μ/2 ‖J̃_E d + c_E‖²` vanishes
+        // there). The pairs below are the entries of `J̃_Eᵀ J̃_E`.
+        let mut jtj: Vec<(usize, usize, usize, f64)> = Vec::new();
+        let (mut model, hpat, mut pd_test) = if use_exact {
+            let mut by_row: Vec<Vec<usize>> = vec![Vec::new(); m];
+            for (k, &(i, _)) in self.st.jacobian.iter().enumerate() {
+                by_row[i].push(k);
+            }
+            for &(i, _) in &self.rows.eq {
+                let ks = &by_row[i];
+                for a in 0..ks.len() {
+                    for b in a..ks.len() {
+                        let (ca, cb) = (self.st.jacobian[ks[a]].1, self.st.jacobian[ks[b]].1);
+                        let w = if a != b && ca == cb { 2.0 } else { 1.0 };
+                        jtj.push((i, ks[a], ks[b], w));
+                    }
+                }
+            }
+            let mut declared = self.st.hessian.clone();
+            declared.extend(jtj.iter().map(|&(_, ka, kb, _)| {
+                let (ca, cb) = (self.st.jacobian[ka].1, self.st.jacobian[kb].1);
+                (ca.max(cb), ca.min(cb))
+            }));
+            let pat = exact_pattern(n, &declared);
             let krows = self.inertia_rows();
             let kb: Vec<usize> = (0..n)
                 .filter(|&j| self.st.x_lower[j].is_finite() || self.st.x_upper[j].is_finite())
                 .collect();
-            let e = Exact::new(
-                n,
-                self.st.hessian.len(),
-                &pat,
-                &self.st.jacobian,
-                &krows.0,
-                &kb,
-            );
-            (Model::Exact(Box::new(e)), pat)
+            let e = Exact::new(n, declared.len(), &pat, &self.st.jacobian, &krows.0, &kb);
+            let pd = Exact::new(n, declared.len(), &pat, &self.st.jacobian, &[], &[]);
+            (Model::Exact(Box::new(e)), pat, Some(Box::new(pd)))
         } else {
             let b = Bfgs::new(n, &self.st.hessian);
             let pat = b.pattern();
-            (Model::Bfgs(b), pat)
+            (Model::Bfgs(b), pat, None)
         };
-        let mut hdecl = vec![0.0; self.st.hessian.len()];
+        let nuser = self.st.hessian.len();
+        let mut hdecl = vec![0.0; nuser + jtj.len()];
+        let mut mu: f64 = 0.0;
         let mut hval = vec![0.0; hpat.len()];
         let mut qp = ElasticQp::new(
             n,
@@ -356,8 +394,18 @@ impl<'a> Sqp<'a> {
             if use_exact { "exact" } else { "damped BFGS" }
         ));
         self.say(format_args!(
-            "{:>5} {:>15} {:>10} {:>10} {:>9} {:>15} {:>5} {:>9} {:>8} {:>8}",
-            "iter", "objective", "primal", "dual", "step", "merit", "qpit", "time", "delta", "rho"
+            "{:>5} {:>15} {:>10} {:>10} {:>9} {:>15} {:>5} {:>9} {:>8} {:>8} {:>8}",
+            "iter",
+            "objective",
+            "primal",
+            "dual",
+            "step",
+            "merit",
+            "qpit",
+            "time",
+            "delta",
+            "mu",
+            "rho"
         ));
 
         let mut p = self.point(x0);
@@ -395,7 +443,9 @@ impl<'a> Sqp<'a> {
                         .zip(&self.row_scale)
                         .map(|(l, s)| l * s)
                         .collect();
-                    self.nlp.hessian_values(&p.x, self.sf, &lam_raw, &mut hdecl);
+                    self.nlp
+                        .hessian_values(&p.x, self.sf, &lam_raw, &mut hdecl[..nuser]);
+                    hdecl[nuser..].fill(0.0);
                     let (krows, is_eq) = self.inertia_rows();
                     let mut active: Vec<bool> = krows
                         .iter()
@@ -416,6 +466,37 @@ impl<'a> Sqp<'a> {
                             break;
                         }
                     }
+                    // Smallest μ of 0, μ_prev/10, ×10 … making the model
+                    // positive definite in the full space.
+                    if let Some(pd) = pd_test.as_mut() {
+                        let mut trial = if mu == 0.0 {
+                            0.0
+                        } else {
+                            (mu / 10.0).max(1e-3)
+                        };
+                        mu = f64::NAN;
+                        // μ beyond 1e6 would swamp the QP's conditioning.
+                        while trial <= 1e6 {
+                            for (t, &(i, ka, kb, w)) in jtj.iter().enumerate() {
+                                let s2 = self.row_scale[i] * self.row_scale[i];
+                                hval[nuser + t] = trial * w * s2 * jv[ka] * jv[kb];
+                            }
+                            if pd.positive_definite(&hval) {
+                                mu = trial;
+                                break;
+                            }
+                            trial = if trial == 0.0 { 1e-2 } else { trial * 10.0 };
+                        }
+                        if mu.is_nan() {
+                            // No μ helps (the model is convex only on the
+                            // null space of active inequalities, which
+                            // J̃_Eᵀ J̃_E does not see): give Clarabel the
+                            // inertia-corrected model; the QP loop below
+                            // shifts it further if Clarabel fails on it.
+                            hval[nuser..nuser + jtj.len()].fill(0.0);
+                            mu = 0.0;
+                        }
+                    }
                 }
                 Model::Bfgs(b) => b.values(&mut hval),
             }
@@ -425,14 +506,24 @@ impl<'a> Sqp<'a> {
             // violation the linearisation allows (a feasibility QP) and raise
             // ρ until the step achieves a tenth of that reduction.
             let zeros = vec![0.0; n];
+            // q = ∇f̃ + μ J̃_Eᵀ c_E (the linear part of μ/2 ‖J̃_E d + c_E‖²).
+            let mut grad_qp = grad.clone();
+            if mu > 0.0 {
+                let mut c = vec![0.0; m];
+                for &(i, r) in &self.rows.eq {
+                    c[i] = p.g[i] - r;
+                }
+                for (k, &(i, j)) in self.st.jacobian.iter().enumerate() {
+                    grad_qp[j] += mu * jv[k] * self.row_scale[i] * c[i];
+                }
+            }
             let lin_tol = 1e-7 + 1e-3 * p.vmax;
-            let gnorm = grad.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let mut attempt = |hval: &[f64], rho: f64, feas: bool| -> Option<QpResult> {
                 // The feasibility QP has its own Clarabel instance: its data
                 // scale differs, and Clarabel keeps its first equilibration.
                 let q = if feas { &mut feas_qp } else { &mut qp };
-                let gr = if feas { &zeros } else { &grad };
-                q.set(gr, &p.g, &jv, hval, &p.x, if feas { 1.0 } else { rho });
+                let gr = if feas { &zeros } else { &grad_qp };
+                q.set(gr, &p.g, &jv, hval, &p.x, if feas { 1e6 } else { rho });
                 match q.solve() {
                     Ok(mut r) => {
                         let (lv, lvmax) = self.linearised_violation(&p.g, &jv, &r.d);
@@ -449,6 +540,7 @@ impl<'a> Sqp<'a> {
             let mut res = None;
             let mut extra_shift = 0.0;
             let mut v_inf = None;
+            let mut fallback = None;
             for _ in 0..8 {
                 if extra_shift > 0.0 {
                     for (t, &(r, c)) in hpat.iter().enumerate() {
@@ -466,12 +558,14 @@ impl<'a> Sqp<'a> {
                 let Some(mut r) = attempt(&hval, rho, false) else {
                     continue;
                 };
-                if quad(&hval, &hpat, &r.d) < 0.0
-                    || self.qp_residual(&hval, &hpat, &grad, &jv, &r) > 1e-6 * (1.0 + gnorm)
-                {
-                    // Negative curvature along the step, or a QP solution
-                    // that is not stationary (Clarabel on a model that is
-                    // convex only on the active null space): shift it.
+                // Negative curvature along the step, or a QP solution that
+                // is not stationary (Clarabel on a model that is convex only
+                // on the active null space): shift the model and re-solve.
+                if quad(&hval, &hpat, &r.d) < 0.0 {
+                    continue;
+                }
+                if self.qp_residual(&hval, &hpat, &grad_qp, &jv, &r) > 1e-6 {
+                    fallback = Some(r);
                     continue;
                 }
                 if r.lin_vmax > lin_tol {
@@ -500,7 +594,7 @@ impl<'a> Sqp<'a> {
                 res = Some(r);
                 break;
             }
-            let Some(r) = res else {
+            let Some(r) = res.or(fallback) else {
                 status = SolveStatus::NumericalError;
                 break;
             };
@@ -512,7 +606,7 @@ impl<'a> Sqp<'a> {
             let primal_ok = unscaled <= self.opt.constraint_tolerance
                 && p.vmax <= self.opt.tolerance.max(self.opt.constraint_tolerance);
             self.say(format_args!(
-                "{:>5} {:>15.8e} {:>10.3e} {:>10.3e} {:>9.2e} {:>15.8e} {:>5} {:>9.3} {:>8.1e} {:>8.1e}",
+                "{:>5} {:>15.8e} {:>10.3e} {:>10.3e} {:>9.2e} {:>15.8e} {:>5} {:>9.3} {:>8.1e} {:>8.1e} {:>8.1e}",
                 k,
                 p.f / self.sf,
                 unscaled,
@@ -522,6 +616,7 @@ impl<'a> Sqp<'a> {
                 qp_iters,
                 self.start.elapsed().as_secs_f64(),
                 delta,
+                mu,
                 rho
             ));
             if primal_ok && dual <= self.opt.tolerance && comp <= self.opt.tolerance {
@@ -561,7 +656,7 @@ impl<'a> Sqp<'a> {
 
             // Line search on the ℓ1 merit.
             let d = &r.d;
-            let dhd = quad(&hval, &hpat, d);
+            let dhd = quad(&hval, &hpat, d) - mu * self.eq_jd_squared(&jv, d);
             let gd: f64 = grad.iter().zip(d).map(|(a, b)| a * b).sum();
             let pred = (-gd - 0.5 * dhd + rho * (p.v - r.lin_violation)).max(0.0);
             let phi0 = p.f + rho * p.v;

@@ -25,14 +25,6 @@ const UNSOLVED: &[(&str, &str)] = &[
         "hs020",
         "converges to the local minimiser f = 40.1987298 at x1 = -0.5",
     ),
-    (
-        "hs029",
-        "right optimum, but the dual residual stalls at 5e-6 (QP multiplier noise)",
-    ),
-    (
-        "hs081",
-        "indefinite Hessian: the inertia shift keeps progress linear, dual 1e-2 after 500 iterations",
-    ),
 ];
 
 #[test]

@@ -152,6 +152,16 @@ impl Exact {
             .is_some_and(|f| f.positive_inertia() == self.n && f.D.iter().all(|d| d.is_finite()))
     }
 
+    /// Whether the model with pattern values `vals` is positive definite
+    /// (for an instance built without test rows).
+    pub fn positive_definite(&mut self, vals: &[f64]) -> bool {
+        self.mat.nzval.fill(0.0);
+        for (t, &nz) in self.h_nz.iter().enumerate() {
+            self.mat.nzval[nz] += vals[t];
+        }
+        self.inertia_ok()
+    }
+
     /// Given the declared-entry values `hv` (length `ndecl`), the raw
     /// Jacobian values `jv` with the row scaling `row_scale`, and which
     /// test rows (constraint rows then bounds) are active, writes the
