@@ -15,7 +15,7 @@
 
 use nalgebra::{DVector, Matrix6, RealField, Vector3, Vector6};
 
-use crate::kinematics::{joint_motion, joint_transform};
+use crate::kinematics::{joint_motion, parent_transform};
 use crate::model::{BodyJoint, Data, Model};
 use crate::spatial::{Force, Motion};
 
@@ -34,7 +34,7 @@ pub fn aba<'a, T: RealField + Copy>(
     let nb = model.bodies.len();
     for (i, b) in model.bodies.iter().enumerate() {
         let axis = data.axis[i];
-        let xp = data.placement[i].compose(&joint_transform(&b.joint, &axis, q, b.q_index));
+        let xp = parent_transform(model, data, i, q);
         data.x_parent[i] = xp;
         let vj = joint_motion(&b.joint, &axis, v, b.v_index);
         let vi = match b.parent {

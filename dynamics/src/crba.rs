@@ -9,7 +9,7 @@
 
 use nalgebra::{DMatrix, DVector, RealField};
 
-use crate::kinematics::joint_transform;
+use crate::kinematics::parent_transform;
 use crate::model::{BodyJoint, Data, Model};
 use crate::spatial::{Force, Inertia};
 
@@ -66,7 +66,7 @@ pub fn crba<'a, T: RealField + Copy>(
     q: &DVector<T>,
 ) -> &'a DMatrix<T> {
     for (i, b) in model.bodies.iter().enumerate() {
-        let xp = data.placement[i].compose(&joint_transform(&b.joint, &data.axis[i], q, b.q_index));
+        let xp = parent_transform(model, data, i, q);
         data.x_parent[i] = xp;
         data.x_world[i] = match b.parent {
             Some(p) => data.x_world[p.0].compose(&xp),

@@ -11,7 +11,7 @@
 
 use nalgebra::{DVector, Matrix6xX, RealField, Vector3, Vector6};
 
-use crate::kinematics::{joint_motion, joint_transform};
+use crate::kinematics::{joint_motion, parent_transform};
 use crate::model::{BodyJoint, Data, LinkId, Model};
 use crate::spatial::Motion;
 
@@ -82,7 +82,7 @@ pub fn bias_kinematics<T: RealField + Copy>(
 ) {
     for (i, b) in model.bodies.iter().enumerate() {
         let axis = data.axis[i];
-        let xp = data.placement[i].compose(&joint_transform(&b.joint, &axis, q, b.q_index));
+        let xp = parent_transform(model, data, i, q);
         data.x_parent[i] = xp;
         let vj = joint_motion(&b.joint, &axis, v, b.v_index);
         match b.parent {

@@ -43,6 +43,69 @@ pub(crate) fn joint_transform<T: RealField + Copy>(
     }
 }
 
+/// `X_λi(q) = X_λJ X_J(q_i)` for body `i`, with fast paths for revolute
+/// joints about a coordinate axis (only two columns of the rotation change)
+/// and for prismatic joints.
+#[inline]
+pub(crate) fn parent_transform<T: RealField + Copy>(
+    model: &Model,
+    data: &Data<T>,
+    i: usize,
+    q: &DVector<T>,
+) -> Transform<T> {
+    let b = &model.bodies[i];
+    let p = &data.placement[i];
+    match b.joint {
+        BodyJoint::Revolute(_) => {
+            let kind = data.axis_kind[i];
+            if kind == AxisKind::General {
+                return p.compose(&joint_transform(&b.joint, &data.axis[i], q, b.q_index));
+            }
+            let (s, c) = q[b.q_index].sin_cos();
+            let s = if data.axis_negative[i] { -s } else { s };
+            let r = &p.rot;
+            let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
+            let (n0, n1, n2) = match kind {
+                AxisKind::X => (c0.into_owned(), c1 * c + c2 * s, c2 * c - c1 * s),
+                AxisKind::Y => (c0 * c - c2 * s, c1.into_owned(), c0 * s + c2 * c),
+                _ => (c0 * c + c1 * s, c1 * c - c0 * s, c2.into_owned()),
+            };
+            Transform::new(Matrix3::from_columns(&[n0, n1, n2]), p.trans)
+        }
+        BodyJoint::Prismatic(_) => {
+            Transform::new(p.rot, p.trans + p.rot * (data.axis[i] * q[b.q_index]))
+        }
+        _ => p.compose(&joint_transform(&b.joint, &data.axis[i], q, b.q_index)),
+    }
+}
+
+/// Which coordinate axis a joint axis is (sign kept separately).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum AxisKind {
+    /// ±x.
+    X,
+    /// ±y.
+    Y,
+    /// ±z.
+    Z,
+    /// Any other direction.
+    General,
+}
+
+/// Classifies a unit axis: `(kind, negative)`.
+pub(crate) fn classify_axis(a: &Vector3<f64>) -> (AxisKind, bool) {
+    for (k, kind) in [AxisKind::X, AxisKind::Y, AxisKind::Z]
+        .into_iter()
+        .enumerate()
+    {
+        let others = (0..3).filter(|&j| j != k).all(|j| a[j] == 0.0);
+        if others && a[k].abs() == 1.0 {
+            return (kind, a[k] < 0.0);
+        }
+    }
+    (AxisKind::General, false)
+}
+
 /// `S_i x` for the joint of a body: `x` is read from `x[iv..iv+nv_i]`.
 #[inline]
 pub(crate) fn joint_motion<T: RealField + Copy>(
@@ -72,8 +135,7 @@ pub(crate) fn joint_motion<T: RealField + Copy>(
 /// (`X_λi`) and `data.x_world` (`X_Wi`) for every body.
 pub fn forward_kinematics<T: RealField + Copy>(model: &Model, data: &mut Data<T>, q: &DVector<T>) {
     for (i, b) in model.bodies.iter().enumerate() {
-        let xj = joint_transform(&b.joint, &data.axis[i], q, b.q_index);
-        let xp = data.placement[i].compose(&xj);
+        let xp = parent_transform(model, data, i, q);
         data.x_parent[i] = xp;
         data.x_world[i] = match b.parent {
             Some(p) => data.x_world[p.0].compose(&xp),
@@ -99,8 +161,7 @@ pub fn forward_kinematics_velocity<T: RealField + Copy>(
     v: &DVector<T>,
 ) {
     for (i, b) in model.bodies.iter().enumerate() {
-        let xj = joint_transform(&b.joint, &data.axis[i], q, b.q_index);
-        let xp = data.placement[i].compose(&xj);
+        let xp = parent_transform(model, data, i, q);
         data.x_parent[i] = xp;
         let vj = joint_motion(&b.joint, &data.axis[i], v, b.v_index);
         match b.parent {
@@ -126,8 +187,7 @@ pub fn forward_kinematics_acceleration<T: RealField + Copy>(
     a: &DVector<T>,
 ) {
     for (i, b) in model.bodies.iter().enumerate() {
-        let xj = joint_transform(&b.joint, &data.axis[i], q, b.q_index);
-        let xp = data.placement[i].compose(&xj);
+        let xp = parent_transform(model, data, i, q);
         data.x_parent[i] = xp;
         let vj = joint_motion(&b.joint, &data.axis[i], v, b.v_index);
         let aj = joint_motion(&b.joint, &data.axis[i], a, b.v_index);

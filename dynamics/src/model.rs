@@ -890,6 +890,9 @@ pub struct Data<T: RealField + Copy> {
     pub(crate) inertia: Vec<Inertia<T>>,
     /// Per body: joint axis in body frame at scalar T (zero when none).
     pub(crate) axis: Vec<Vector3<T>>,
+    /// Per body: which coordinate axis the joint axis is, and its sign.
+    pub(crate) axis_kind: Vec<crate::kinematics::AxisKind>,
+    pub(crate) axis_negative: Vec<bool>,
     /// Per link: `X_BL` at scalar T (model constant).
     pub(crate) link_placement: Vec<Transform<T>>,
     /// Gravity in world coordinates.
@@ -954,7 +957,19 @@ impl<T: RealField + Copy> Data<T> {
                 _ => Vector3::zeros(),
             })
             .collect();
+        let kinds: Vec<_> = model
+            .bodies
+            .iter()
+            .map(|b| match b.joint {
+                BodyJoint::Revolute(a) | BodyJoint::Prismatic(a) => {
+                    crate::kinematics::classify_axis(&a)
+                }
+                _ => (crate::kinematics::AxisKind::General, false),
+            })
+            .collect();
         Data {
+            axis_kind: kinds.iter().map(|k| k.0).collect(),
+            axis_negative: kinds.iter().map(|k| k.1).collect(),
             placement: model
                 .bodies
                 .iter()

@@ -10,7 +10,7 @@
 
 use nalgebra::{DVector, RealField};
 
-use crate::kinematics::{joint_motion, joint_transform};
+use crate::kinematics::{joint_motion, parent_transform};
 use crate::model::{BodyJoint, Data, Model};
 use crate::spatial::{Force, Motion};
 
@@ -99,7 +99,7 @@ fn rnea_impl<'a, T: RealField + Copy>(
     };
     for (i, b) in model.bodies.iter().enumerate() {
         let axis = data.axis[i];
-        let xp = data.placement[i].compose(&joint_transform(&b.joint, &axis, q, b.q_index));
+        let xp = parent_transform(model, data, i, q);
         data.x_parent[i] = xp;
         let vj = match v {
             Some(v) => joint_motion(&b.joint, &axis, v, b.v_index),

@@ -266,14 +266,22 @@ impl<T: RealField + Copy> Transform<T> {
     /// Spatial inertia in B coordinates → A coordinates (see module docs).
     #[inline]
     pub fn act_inertia(&self, i: &Inertia<T>) -> Inertia<T> {
-        let rh = self.rot * i.h;
+        // With [a]×[b]× = b a^T − (a·b) 1 the shift terms are outer
+        // products: −(p y^T + y p^T) + 2 (y·p) 1 − m (p p^T − (p·p) 1).
+        let y = self.rot * i.h;
         let p = self.trans;
-        let sp = skew(&p);
-        let srh = skew(&rh);
+        let mut io = self.rot * i.i_o * self.rot.transpose();
+        let diag = (y.dot(&p) + y.dot(&p)) + p.dot(&p) * i.mass;
+        for r in 0..3 {
+            for c in 0..3 {
+                io[(r, c)] -= p[r] * y[c] + y[r] * p[c] + p[r] * p[c] * i.mass;
+            }
+            io[(r, r)] += diag;
+        }
         Inertia {
             mass: i.mass,
-            h: rh + p * i.mass,
-            i_o: self.rot * i.i_o * self.rot.transpose() - srh * sp - sp * srh - sp * sp * i.mass,
+            h: y + p * i.mass,
+            i_o: io,
         }
     }
     /// A 6×6 spatial inertia (e.g. articulated) in B coordinates → A
