@@ -19,7 +19,9 @@
 //! ```
 //!
 //! solved with a Cholesky factor of `M` and of the Schur complement
-//! `J M^-1 J^T`.
+//! `J M^-1 J^T`. [`constrained_dynamics_in`] does it in the preallocated
+//! buffers of a [`ContactWorkspace`] without allocating;
+//! [`constrained_dynamics`] is its allocating convenience form.
 //!
 //! # Contacts and their rows
 //!
@@ -204,7 +206,8 @@ pub struct ContactDynamics<T: RealField + Copy> {
 }
 
 /// Solves the KKT system of the module docs for given `M` (`nv x nv`), `h`
-/// (nv), `tau` (nv), `J` (`n_c x nv`) and `dJ v` (`n_c`).
+/// (nv), `tau` (nv), `J` (`n_c x nv`) and `dJ v` (`n_c`). Allocating form of
+/// [`solve_kkt_in`].
 pub fn solve_kkt<T: RealField + Copy>(
     m: &DMatrix<T>,
     h: &DVector<T>,
@@ -212,28 +215,156 @@ pub fn solve_kkt<T: RealField + Copy>(
     jc: &DMatrix<T>,
     gamma: &DVector<T>,
 ) -> Result<ContactDynamics<T>, ContactError> {
-    let chol = m.clone().cholesky().ok_or(ContactError::MassMatrix)?;
-    let qdd0 = chol.solve(&(tau - h));
-    if jc.nrows() == 0 {
-        return Ok(ContactDynamics {
-            qdd: qdd0,
-            forces: DVector::zeros(0),
-        });
+    let (nv, nc) = (m.nrows(), jc.nrows());
+    let mut ws = ContactWorkspace::with_dims(nv, nc);
+    ws.mass.copy_from(m);
+    ws.jc.copy_from(jc);
+    ws.gamma.copy_from(gamma);
+    ws.rhs.copy_from(tau);
+    ws.rhs -= h;
+    ws.factor_and_solve()?;
+    Ok(ContactDynamics {
+        qdd: ws.qdd,
+        forces: ws.forces,
+    })
+}
+
+/// Preallocated buffers of [`constrained_dynamics_in`] and
+/// [`crate::impact::impact_in`] for one model and one set of contacts:
+/// after a call the results are in [`ContactWorkspace::qdd`] (accelerations,
+/// or post-impact velocities) and [`ContactWorkspace::forces`] (contact
+/// forces, or impulses), with `J_c` and `dJ_c v` in `jc`, `gamma`.
+#[derive(Debug, Clone)]
+pub struct ContactWorkspace<T: RealField + Copy> {
+    /// Stacked contact Jacobian (`n_c x nv`).
+    pub jc: DMatrix<T>,
+    /// Stacked `dJ_c v` (`n_c`).
+    pub gamma: DVector<T>,
+    /// Accelerations (nv), or post-impact velocities for an impact.
+    pub qdd: DVector<T>,
+    /// Contact forces (`n_c`), or impulses for an impact.
+    pub forces: DVector<T>,
+    mass: DMatrix<T>,
+    minv_jt: DMatrix<T>,
+    schur: DMatrix<T>,
+    rhs: DVector<T>,
+    rc: DVector<T>,
+    j6: Matrix6xX<T>,
+}
+
+impl<T: RealField + Copy> ContactWorkspace<T> {
+    /// Buffers for `model` and `contacts`.
+    pub fn new(model: &Model, contacts: &[Contact]) -> Self {
+        Self::with_dims(model.nv, contact_dim(model, contacts))
     }
-    // M^-1 J^T, then the Schur complement J M^-1 J^T.
-    let minv_jt = chol.solve(&jc.transpose());
-    let schur = jc * &minv_jt;
-    let schur_chol = schur.cholesky().ok_or(ContactError::Redundant)?;
-    let forces = -schur_chol.solve(&(jc * &qdd0 + gamma));
-    let qdd = qdd0 + &minv_jt * &forces;
-    Ok(ContactDynamics { qdd, forces })
+
+    fn with_dims(nv: usize, nc: usize) -> Self {
+        Self {
+            jc: DMatrix::zeros(nc, nv),
+            gamma: DVector::zeros(nc),
+            qdd: DVector::zeros(nv),
+            forces: DVector::zeros(nc),
+            mass: DMatrix::zeros(nv, nv),
+            minv_jt: DMatrix::zeros(nv, nc),
+            schur: DMatrix::zeros(nc, nc),
+            rhs: DVector::zeros(nv),
+            rc: DVector::zeros(nc),
+            j6: Matrix6xX::zeros(nv),
+        }
+    }
+
+    /// With `mass`, `jc`, `gamma` and `rhs` (= `tau - h`, or `M v-` for an
+    /// impact with `gamma = 0`) filled: `qdd = M^-1 (rhs + J^T f)` with `f =
+    /// -(J M^-1 J^T)^-1 (J M^-1 rhs + gamma)`. Allocates nothing.
+    fn factor_and_solve(&mut self) -> Result<(), ContactError> {
+        if !cholesky_in_place(&mut self.mass) {
+            return Err(ContactError::MassMatrix);
+        }
+        self.qdd.copy_from(&self.rhs);
+        cholesky_solve(&self.mass, &mut self.qdd);
+        if self.jc.nrows() == 0 {
+            return Ok(());
+        }
+        self.minv_jt.tr_copy_from(&self.jc);
+        for c in 0..self.minv_jt.ncols() {
+            let mut col = self.minv_jt.column_mut(c);
+            cholesky_solve_view(&self.mass, &mut col);
+        }
+        self.jc.mul_to(&self.minv_jt, &mut self.schur);
+        if !cholesky_in_place(&mut self.schur) {
+            return Err(ContactError::Redundant);
+        }
+        self.rc.copy_from(&self.gamma);
+        self.rc.gemv(T::one(), &self.jc, &self.qdd, T::one());
+        cholesky_solve(&self.schur, &mut self.rc);
+        self.forces.copy_from(&self.rc);
+        self.forces.neg_mut();
+        self.qdd
+            .gemv(T::one(), &self.minv_jt, &self.forces, T::one());
+        Ok(())
+    }
+}
+
+/// Lower Cholesky factor `L` (`A = L L^T`) written over the lower triangle
+/// of the symmetric `a`; `false` when `a` is not positive definite.
+fn cholesky_in_place<T: RealField + Copy>(a: &mut DMatrix<T>) -> bool {
+    let n = a.nrows();
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if d <= T::zero() {
+            return false;
+        }
+        let l = d.sqrt();
+        a[(j, j)] = l;
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / l;
+        }
+    }
+    true
+}
+
+/// Solves `L L^T x = b` in place (`l` from [`cholesky_in_place`]).
+fn cholesky_solve<T: RealField + Copy>(l: &DMatrix<T>, b: &mut DVector<T>) {
+    let mut view = b.column_mut(0);
+    cholesky_solve_view(l, &mut view);
+}
+
+fn cholesky_solve_view<T: RealField + Copy, S>(
+    l: &DMatrix<T>,
+    b: &mut nalgebra::Matrix<T, nalgebra::Dyn, nalgebra::U1, S>,
+) where
+    S: nalgebra::StorageMut<T, nalgebra::Dyn, nalgebra::U1>,
+{
+    let n = l.nrows();
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
 }
 
 /// Contact-constrained forward dynamics at `q` (nq), `v` (nv), `tau` (nv,
 /// generalised forces paired with `v`): the accelerations and the contact
 /// forces for which every contact's acceleration vanishes. Uses
 /// [`crate::crba::crba`] for `M` and [`crate::rnea::nonlinear_effects`] for
-/// `h`; `data` is overwritten.
+/// `h`; `data` is overwritten. Allocating form of
+/// [`constrained_dynamics_in`].
 pub fn constrained_dynamics<T: RealField + Copy>(
     model: &Model,
     data: &mut Data<T>,
@@ -242,15 +373,81 @@ pub fn constrained_dynamics<T: RealField + Copy>(
     tau: &DVector<T>,
     contacts: &[Contact],
 ) -> Result<ContactDynamics<T>, ContactError> {
+    let mut ws = ContactWorkspace::new(model, contacts);
+    constrained_dynamics_in(model, data, &mut ws, q, v, tau, contacts)?;
+    Ok(ContactDynamics {
+        qdd: ws.qdd,
+        forces: ws.forces,
+    })
+}
+
+/// [`constrained_dynamics`] into the buffers of `ws` (made by
+/// [`ContactWorkspace::new`] for this model and these contacts): results in
+/// `ws.qdd` and `ws.forces`. Allocates nothing.
+pub fn constrained_dynamics_in<T: RealField + Copy>(
+    model: &Model,
+    data: &mut Data<T>,
+    ws: &mut ContactWorkspace<T>,
+    q: &DVector<T>,
+    v: &DVector<T>,
+    tau: &DVector<T>,
+    contacts: &[Contact],
+) -> Result<(), ContactError> {
     check_len("tau", model.nv, tau.len())?;
     check_len("v", model.nv, v.len())?;
     check_len("q", model.nq, q.len())?;
-    let (jc, gamma) = contact_jacobian(model, data, q, v, contacts);
+    check_len(
+        "workspace rows",
+        contact_dim(model, contacts),
+        ws.jc.nrows(),
+    )?;
+    check_len("workspace columns", model.nv, ws.jc.ncols())?;
+    contact_jacobian_in(model, data, ws, q, v, contacts);
     crate::crba::crba(model, data, q);
-    let m = data.mass_matrix.clone();
+    ws.mass.copy_from(&data.mass_matrix);
     crate::rnea::nonlinear_effects(model, data, q, v);
-    let h = data.tau.clone();
-    solve_kkt(&m, &h, tau, &jc, &gamma)
+    ws.rhs.copy_from(tau);
+    ws.rhs -= &data.tau;
+    ws.factor_and_solve()
+}
+
+/// `J_c` and `dJ_c v` into `ws.jc`, `ws.gamma` (see [`contact_jacobian`]).
+pub(crate) fn contact_jacobian_in<T: RealField + Copy>(
+    model: &Model,
+    data: &mut Data<T>,
+    ws: &mut ContactWorkspace<T>,
+    q: &DVector<T>,
+    v: &DVector<T>,
+    contacts: &[Contact],
+) {
+    bias_kinematics(model, data, q, v);
+    let mut row = 0;
+    for c in contacts {
+        let offset = c.placement.trans.map(nalgebra::convert);
+        frame_jacobian(model, data, c.link, &offset, &mut ws.j6);
+        let jdv = frame_jacobian_dot_v(model, data, c.link, &offset);
+        for &r in c.rows(model) {
+            ws.jc.row_mut(row).copy_from(&ws.j6.row(r));
+            ws.gamma[row] = jdv[r];
+            row += 1;
+        }
+    }
+}
+
+/// With `ws.jc` filled and `ws.rhs = M v-` (mass in `ws.mass`): the impact
+/// solve (zero `gamma`).
+pub(crate) fn impact_solve_in<T: RealField + Copy>(
+    ws: &mut ContactWorkspace<T>,
+    v_minus: &DVector<T>,
+) -> Result<(), ContactError> {
+    ws.gamma.fill(T::zero());
+    ws.rhs.gemv(T::one(), &ws.mass, v_minus, T::zero());
+    ws.factor_and_solve()
+}
+
+/// Copies `m` into the workspace's mass buffer.
+pub(crate) fn set_mass<T: RealField + Copy>(ws: &mut ContactWorkspace<T>, m: &DMatrix<T>) {
+    ws.mass.copy_from(m);
 }
 
 pub(crate) fn check_len(

@@ -22,7 +22,10 @@
 
 use nalgebra::{DMatrix, DVector, RealField};
 
-use crate::contact::{Contact, ContactError, check_len, contact_jacobian};
+use crate::contact::{
+    Contact, ContactError, ContactWorkspace, check_len, contact_dim, contact_jacobian_in,
+    impact_solve_in, set_mass, solve_kkt,
+};
 use crate::model::{Data, Model};
 
 /// Result of [`impact`].
@@ -42,23 +45,21 @@ pub fn solve_impact<T: RealField + Copy>(
     jc: &DMatrix<T>,
     v_minus: &DVector<T>,
 ) -> Result<Impact<T>, ContactError> {
-    let chol = m.clone().cholesky().ok_or(ContactError::MassMatrix)?;
-    if jc.nrows() == 0 {
-        return Ok(Impact {
-            v_plus: v_minus.clone(),
-            impulses: DVector::zeros(0),
-        });
-    }
-    let minv_jt = chol.solve(&jc.transpose());
-    let schur = (jc * &minv_jt).cholesky().ok_or(ContactError::Redundant)?;
-    let impulses = -schur.solve(&(jc * v_minus));
-    let v_plus = v_minus + &minv_jt * &impulses;
-    Ok(Impact { v_plus, impulses })
+    // The KKT system of contact dynamics with `tau - h = M v-` and no
+    // velocity product: its "acceleration" is v+ and its force Lambda.
+    let zero_h = DVector::zeros(m.nrows());
+    let zero_gamma = DVector::zeros(jc.nrows());
+    let r = solve_kkt(m, &zero_h, &(m * v_minus), jc, &zero_gamma)?;
+    Ok(Impact {
+        v_plus: r.qdd,
+        impulses: r.forces,
+    })
 }
 
 /// Inelastic impact of `contacts` at configuration `q` (nq) with pre-impact
 /// velocity `v_minus` (nv): post-impact velocity and impulses. `M` from
-/// [`crate::crba::crba`]; `data` is overwritten.
+/// [`crate::crba::crba`]; `data` is overwritten. Allocating form of
+/// [`impact_in`].
 pub fn impact<T: RealField + Copy>(
     model: &Model,
     data: &mut Data<T>,
@@ -66,10 +67,35 @@ pub fn impact<T: RealField + Copy>(
     v_minus: &DVector<T>,
     contacts: &[Contact],
 ) -> Result<Impact<T>, ContactError> {
+    let mut ws = ContactWorkspace::new(model, contacts);
+    impact_in(model, data, &mut ws, q, v_minus, contacts)?;
+    Ok(Impact {
+        v_plus: ws.qdd,
+        impulses: ws.forces,
+    })
+}
+
+/// [`impact`] into the buffers of `ws` ([`ContactWorkspace::new`] for this
+/// model and these contacts): `ws.qdd` holds `v+`, `ws.forces` the
+/// impulses. Allocates nothing.
+pub fn impact_in<T: RealField + Copy>(
+    model: &Model,
+    data: &mut Data<T>,
+    ws: &mut ContactWorkspace<T>,
+    q: &DVector<T>,
+    v_minus: &DVector<T>,
+    contacts: &[Contact],
+) -> Result<(), ContactError> {
     check_len("q", model.nq, q.len())?;
     check_len("v_minus", model.nv, v_minus.len())?;
-    let (jc, _) = contact_jacobian(model, data, q, v_minus, contacts);
+    check_len(
+        "workspace rows",
+        contact_dim(model, contacts),
+        ws.jc.nrows(),
+    )?;
+    check_len("workspace columns", model.nv, ws.jc.ncols())?;
+    contact_jacobian_in(model, data, ws, q, v_minus, contacts);
     crate::crba::crba(model, data, q);
-    let m = data.mass_matrix.clone();
-    solve_impact(&m, &jc, v_minus)
+    set_mass(ws, &data.mass_matrix);
+    impact_solve_in(ws, v_minus)
 }

@@ -398,3 +398,50 @@ fn per_foot_fri_combines_to_the_zmp() {
     println!("per-foot FRIs combine to the ZMP within {err:.1e} m");
     assert!(err < 1e-12, "{err}");
 }
+
+/// The non-allocating forms with one reused workspace give the same
+/// results as the allocating ones, and the impact map from a given M and J
+/// agrees with the model-driven one.
+#[test]
+fn workspace_forms_agree_with_allocating_forms() {
+    use humanoid_dynamics::contact::{ContactWorkspace, constrained_dynamics_in, solve_kkt};
+    use humanoid_dynamics::impact::{impact, impact_in, solve_impact};
+    let mut rng = ChaCha8Rng::seed_from_u64(29);
+    for case in cases() {
+        let (model, contacts) = (&case.model, &case.contacts);
+        let nv = model.nv;
+        let mut data = Data::<f64>::new(model);
+        let mut ws = ContactWorkspace::new(model, contacts);
+        let mut worst = 0.0f64;
+        for _ in 0..3 {
+            let v = DVector::from_fn(nv, |_, _| rng.random_range(-1.0..1.0));
+            let tau = DVector::from_fn(nv, |_, _| rng.random_range(-3.0..3.0));
+            let a = constrained_dynamics(model, &mut data, &case.q, &v, &tau, contacts)
+                .expect("regular");
+            constrained_dynamics_in(model, &mut data, &mut ws, &case.q, &v, &tau, contacts)
+                .expect("regular");
+            worst = worst
+                .max((&a.qdd - &ws.qdd).amax())
+                .max((&a.forces - &ws.forces).amax());
+            let m = humanoid_dynamics::crba::crba(model, &mut data, &case.q).clone();
+            let h =
+                humanoid_dynamics::rnea::nonlinear_effects(model, &mut data, &case.q, &v).clone();
+            let (jc, gamma) = contact_jacobian(model, &mut data, &case.q, &v, contacts);
+            let k = solve_kkt(&m, &h, &tau, &jc, &gamma).expect("regular");
+            worst = worst
+                .max((&a.qdd - &k.qdd).amax())
+                .max((&a.forces - &k.forces).amax());
+
+            let i = impact(model, &mut data, &case.q, &v, contacts).expect("regular");
+            impact_in(model, &mut data, &mut ws, &case.q, &v, contacts).expect("regular");
+            let s = solve_impact(&m, &jc, &v).expect("regular");
+            worst = worst
+                .max((&i.v_plus - &ws.qdd).amax())
+                .max((&i.impulses - &ws.forces).amax())
+                .max((&i.v_plus - &s.v_plus).amax())
+                .max((&i.impulses - &s.impulses).amax());
+        }
+        println!("{}: workspace vs allocating forms {worst:.1e}", case.name);
+        assert!(worst < 1e-10, "{}: {worst}", case.name);
+    }
+}
