@@ -445,3 +445,33 @@ fn workspace_forms_agree_with_allocating_forms() {
         assert!(worst < 1e-10, "{}: {worst}", case.name);
     }
 }
+
+/// A fixed-base arm (UR5) with its tool point held: full 3-D point rows,
+/// the tool does not accelerate, and Newton's law holds through RNEA.
+#[test]
+fn fixed_base_point_contact_holds_the_tool() {
+    let model = robot("ur5_robot.urdf", RootJoint::Fixed);
+    let tool = model.link_id("tool0").expect("tool0");
+    let contacts = [Contact::new(
+        tool,
+        Vector3::new(0.0, 0.0, 0.05),
+        ContactKind::Point,
+    )];
+    let mut rng = ChaCha8Rng::seed_from_u64(61);
+    let nv = model.nv;
+    let q = DVector::from_fn(model.nq, |_, _| rng.random_range(-1.5..1.5));
+    let v = DVector::from_fn(nv, |_, _| rng.random_range(-1.0..1.0));
+    let tau = DVector::from_fn(nv, |_, _| rng.random_range(-10.0..10.0));
+    let mut data = Data::<f64>::new(&model);
+    let r = constrained_dynamics(&model, &mut data, &q, &v, &tau, &contacts).expect("regular");
+    let (jc, gamma) = contact_jacobian(&model, &mut data, &q, &v, &contacts);
+    let acc = (&jc * &r.qdd + gamma).amax();
+    let id = rnea(&model, &mut data, &q, &v, &r.qdd).clone();
+    let newton = (id - &tau - jc.transpose() * &r.forces).amax() / tau.amax();
+    println!(
+        "ur5 tool held: contact acceleration {acc:.1e}, Newton residual rel {newton:.1e}, force {:?}",
+        r.forces.as_slice()
+    );
+    assert_eq!(r.forces.len(), 3);
+    assert!(acc < 1e-10 && newton < 1e-12, "{acc} {newton}");
+}
