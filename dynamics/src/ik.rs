@@ -665,17 +665,7 @@ pub fn newton_ik(
         if err_norm <= opts.tolerance {
             return Ok((q, it));
         }
-        frame_jacobian(model, data, foot, &Vector3::zeros(), &mut jac);
-        let r_bw = data.link_pose[base.0].rot.transpose();
-        let mut j = DMatrix::zeros(6, cols.len());
-        for (c, &col) in cols.iter().enumerate() {
-            let lin = r_bw * jac.fixed_view::<3, 1>(0, col);
-            let ang = r_bw * jac.fixed_view::<3, 1>(3, col);
-            for r in 0..3 {
-                j[(r, c)] = lin[r];
-                j[(r + 3, c)] = ang[r];
-            }
-        }
+        let j = chain_jacobian(model, data, base, foot, &cols, &mut jac);
         let e = DVector::from_iterator(6, e_p.iter().chain(e_r.iter()).copied());
         let jjt = &j * j.transpose() + DMatrix::identity(6, 6) * (opts.damping * opts.damping);
         let y = jjt.lu().solve(&e).ok_or(IkError::Singular)?;
@@ -692,6 +682,62 @@ pub fn newton_ik(
         error: err_norm,
         iterations: opts.max_iterations,
     })
+}
+
+/// Jacobian (`6 x cols.len()`, rows: linear velocity of the foot origin and
+/// angular velocity, both relative to the base and in base axes) of the
+/// chain's velocity columns `cols`, after kinematics with link poses.
+fn chain_jacobian(
+    model: &Model,
+    data: &Data<f64>,
+    base: LinkId,
+    foot: LinkId,
+    cols: &[usize],
+    jac: &mut Matrix6xX<f64>,
+) -> DMatrix<f64> {
+    // Chain joints are not ancestors of the base, so the foot's world
+    // Jacobian columns are already relative to the base.
+    frame_jacobian(model, data, foot, &Vector3::zeros(), jac);
+    let r_bw = data.link_pose[base.0].rot.transpose();
+    let mut j = DMatrix::zeros(6, cols.len());
+    for (c, &col) in cols.iter().enumerate() {
+        let lin = r_bw * jac.fixed_view::<3, 1>(0, col);
+        let ang = r_bw * jac.fixed_view::<3, 1>(3, col);
+        for r in 0..3 {
+            j[(r, c)] = lin[r];
+            j[(r + 3, c)] = ang[r];
+        }
+    }
+    j
+}
+
+/// Velocity IK for the chain from `base` to `foot` of a [`Model`] at `q`
+/// (nq): the least-squares (minimum-norm if redundant) rates of the chain's
+/// joints that give the foot the velocity `v_rel` (m/s, foot origin) and
+/// angular velocity `w_rel` (rad/s) relative to the base, base axes. Returns
+/// a full `nv` vector, zero outside the chain.
+pub fn chain_velocity_ik(
+    model: &Model,
+    data: &mut Data<f64>,
+    q: &DVector<f64>,
+    base: LinkId,
+    foot: LinkId,
+    v_rel: &Vector3<f64>,
+    w_rel: &Vector3<f64>,
+) -> Result<DVector<f64>, IkError> {
+    let chain = leg_chain(model, base, foot)?;
+    let cols: Vec<usize> = chain.iter().filter_map(|j| model.v_index(*j)).collect();
+    forward_kinematics(model, data, q);
+    link_poses(model, data);
+    let mut jac = Matrix6xX::zeros(model.nv);
+    let j = chain_jacobian(model, data, base, foot, &cols, &mut jac);
+    let target = DVector::from_iterator(6, v_rel.iter().chain(w_rel.iter()).copied());
+    let x = velocity_ik_least_squares(&j, &target, 1e-12)?;
+    let mut out = DVector::zeros(model.nv);
+    for (c, &col) in cols.iter().enumerate() {
+        out[col] = x[c];
+    }
+    Ok(out)
 }
 
 /// Rotation vector of `r`, accurate near the identity (where the trace

@@ -415,3 +415,48 @@ fn stance_rates_keep_the_foot_still() {
         "{residual} {off_row_space}"
     );
 }
+
+/// Velocity IK on a model chain (human.urdf's left leg): the returned rates
+/// move the foot relative to the pelvis with the requested twist (central
+/// differences of the relative pose), and only the chain's joints move.
+#[test]
+fn chain_velocity_ik_matches_relative_fk_rates() {
+    use humanoid_dynamics::ik::{chain_velocity_ik, leg_chain, relative_pose};
+    use humanoid_dynamics::kinematics::{forward_kinematics, link_poses};
+    let human = robot("human.urdf");
+    let mut data = humanoid_dynamics::Data::<f64>::new(&human);
+    let base = human.link_id("middle_pelvis").expect("pelvis");
+    let foot = human.link_id("left_foot").expect("foot");
+    let mut rng = ChaCha8Rng::seed_from_u64(71);
+    let mut q = human.neutral::<f64>();
+    for i in 7..human.nq {
+        q[i] = rng.random_range(-0.4..0.4);
+    }
+    let chain = leg_chain(&human, base, foot).expect("chain");
+    for j in &chain {
+        q[human.q_index(*j).expect("moving")] += 0.3;
+    }
+    let v_rel = Vector3::new(0.05, -0.1, 0.2);
+    let w_rel = Vector3::new(0.3, 0.1, -0.2);
+    let qd = chain_velocity_ik(&human, &mut data, &q, base, foot, &v_rel, &w_rel).expect("regular");
+    let chain_cols: Vec<usize> = chain.iter().filter_map(|j| human.v_index(*j)).collect();
+    for k in 0..human.nv {
+        if !chain_cols.contains(&k) {
+            assert_eq!(qd[k], 0.0);
+        }
+    }
+    let h = 1e-6;
+    let mut pose = |s: f64| {
+        let mut qs = q.clone();
+        human.integrate(&q, &qd, s, &mut qs);
+        forward_kinematics(&human, &mut data, &qs);
+        link_poses(&human, &mut data);
+        to_iso(&relative_pose(&data, base, foot))
+    };
+    let (p, m) = (pose(h), pose(-h));
+    let v = (p.translation.vector - m.translation.vector) / (2.0 * h);
+    let w = (p.rotation * m.rotation.inverse()).scaled_axis() / (2.0 * h);
+    let err = (v - v_rel).norm().max((w - w_rel).norm());
+    println!("chain velocity IK (human.urdf left leg): twist error {err:e}");
+    assert!(err < 1e-7, "{err}");
+}
