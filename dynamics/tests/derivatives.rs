@@ -116,7 +116,7 @@ fn random_state(
     (q, v, u)
 }
 
-const H: f64 = 1e-6;
+const H: f64 = 1e-5;
 
 /// Central differences of `f(q, v, u)` with respect to `q` (tangent), `v`
 /// and `u` (`nu` entries).
