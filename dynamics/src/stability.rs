@@ -133,6 +133,21 @@ pub fn fri<T: RealField + Copy>(
     ))
 }
 
+/// Eq. (3) for a foot wrench taken about any point (e.g. a contact origin
+/// of [`crate::contact::contact_wrenches`]): the moment is first moved to
+/// the reference point `p_r` below that point on the ground `z = ground_z`,
+/// then `p_f = [p_rx - N_y/F_z, p_ry + N_x/F_z, ground_z]` (world frame, m).
+/// `None` when `|F_z| <= eps`.
+pub fn fri_of_wrench<T: RealField + Copy>(
+    w: &Wrench<T>,
+    ground_z: T,
+    eps: T,
+) -> Option<Vector3<T>> {
+    let p_r = Vector3::new(w.point.x, w.point.y, ground_z);
+    let at = w.at(p_r);
+    fri(&at.moment, &at.force, &p_r, eps).map(|p| Vector3::new(p.x, p.y, ground_z))
+}
+
 /// Zero-moment point of the net contact wrench on the horizontal plane
 /// `z = ground_z` (world frame, m): the sum of `wrenches` (world axes, each
 /// about its own point) reduced to the point where its horizontal moment

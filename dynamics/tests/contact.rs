@@ -9,7 +9,8 @@ use humanoid_dynamics::contact::{
 use humanoid_dynamics::kinematics::{forward_kinematics, link_poses};
 use humanoid_dynamics::rnea::rnea;
 use humanoid_dynamics::stability::{
-    Wrench, foot_cop, fri, fri_margin, pressure_point_on_plane, zmp, zmp_from_momentum_rate,
+    Wrench, foot_cop, fri, fri_margin, fri_of_wrench, pressure_point_on_plane, zmp,
+    zmp_from_momentum_rate,
 };
 use humanoid_dynamics::{Data, Model, ModelOptions, RootJoint};
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
@@ -388,6 +389,7 @@ fn per_foot_fri_combines_to_the_zmp() {
         let p_r = Vector3::new(wi.point.x, wi.point.y, 0.0);
         let at = wi.at(p_r);
         let p_f = fri(&at.moment, &at.force, &p_r, 1e-9).expect("loaded foot");
+        assert_eq!(fri_of_wrench(wi, 0.0, 1e-9), Some(p_f));
         let m = wi.at(p_f).moment;
         assert!(m.x.abs() < 1e-10 && m.y.abs() < 1e-10, "{m:?}");
         num += p_f * at.force.z;
