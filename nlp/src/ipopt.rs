@@ -19,7 +19,11 @@
 //!   ```
 //!
 //!   (only `c_a` when `k = 1`), whose Jacobian rows are `∇g_0` and
-//!   `2 Σ_i g_i ∇g_i − 2 g_0 ∇g_0`.
+//!   `2 Σ_i g_i ∇g_i − 2 g_0 ∇g_0`. The form is exact, but at the cone's
+//!   apex (`g = 0`, e.g. a contact force that vanishes) `∇c_b = 0`: no
+//!   constraint qualification holds there, and IPOPT's violation tolerance
+//!   bounds `‖g_{1..}‖² − g_0²`, so the cone itself is met only to about the
+//!   square root of `constraint_tolerance` (test `ipopt_apex`).
 //!
 //! # Multipliers
 //!
