@@ -66,8 +66,13 @@ pub fn aba<'a, T: RealField + Copy>(
                 } else {
                     0
                 };
-                let u: Vector6<T> = ia.fixed_columns::<3>(off) * axis;
-                let d = axis.dot(&u.fixed_rows::<3>(off).into_owned());
+                let mut u: Vector6<T> = Vector6::zeros();
+                for r in 0..6 {
+                    u[r] = ia[(r, off)] * axis.x
+                        + ia[(r, off + 1)] * axis.y
+                        + ia[(r, off + 2)] * axis.z;
+                }
+                let d = axis.x * u[off] + axis.y * u[off + 1] + axis.z * u[off + 2];
                 let s_pa = if off == 3 {
                     axis.dot(&pa.ang)
                 } else {
@@ -81,9 +86,20 @@ pub fn aba<'a, T: RealField + Copy>(
                 if b.parent.is_none() {
                     continue;
                 }
-                let ia_a = ia - u * u.transpose() * dinv;
+                let mut ia_a = ia;
                 let c = data.bias_acc[i].to_vector();
-                let pa_a = pa.to_vector() + ia_a * c + u * (us * dinv);
+                let mut pa_a = pa.to_vector() + u * (us * dinv);
+                for col in 0..6 {
+                    let uc = u[col] * dinv;
+                    for r in 0..6 {
+                        ia_a[(r, col)] -= u[r] * uc;
+                    }
+                }
+                for col in 0..6 {
+                    for r in 0..6 {
+                        pa_a[r] += ia_a[(r, col)] * c[col];
+                    }
+                }
                 (ia_a, Force::from_vector(&pa_a))
             }
             BodyJoint::Floating => {

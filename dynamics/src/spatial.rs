@@ -30,6 +30,37 @@ pub fn skew<T: RealField + Copy>(a: &Vector3<T>) -> Matrix3<T> {
     Matrix3::new(z, -a.z, a.y, a.z, z, -a.x, -a.y, a.x, z)
 }
 
+/// `m v` for 3-D, written out so that it inlines (nalgebra's generic
+/// matrix-vector product is an out-of-line call in the hot loops).
+#[inline(always)]
+pub fn mv<T: RealField + Copy>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(
+        m[(0, 0)] * v.x + m[(0, 1)] * v.y + m[(0, 2)] * v.z,
+        m[(1, 0)] * v.x + m[(1, 1)] * v.y + m[(1, 2)] * v.z,
+        m[(2, 0)] * v.x + m[(2, 1)] * v.y + m[(2, 2)] * v.z,
+    )
+}
+
+/// `m^T v` for 3-D, written out (see [`mv`]).
+#[inline(always)]
+pub fn mtv<T: RealField + Copy>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(
+        m[(0, 0)] * v.x + m[(1, 0)] * v.y + m[(2, 0)] * v.z,
+        m[(0, 1)] * v.x + m[(1, 1)] * v.y + m[(2, 1)] * v.z,
+        m[(0, 2)] * v.x + m[(1, 2)] * v.y + m[(2, 2)] * v.z,
+    )
+}
+
+/// `a b` for 3 × 3, written out (see [`mv`]).
+#[inline(always)]
+pub fn mm<T: RealField + Copy>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+    Matrix3::from_columns(&[
+        mv(a, &b.column(0).into_owned()),
+        mv(a, &b.column(1).into_owned()),
+        mv(a, &b.column(2).into_owned()),
+    ])
+}
+
 /// A spatial motion vector (twist or spatial acceleration).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Motion<T: RealField + Copy> {
@@ -209,8 +240,8 @@ impl<T: RealField + Copy> Transform<T> {
     #[inline]
     pub fn compose(&self, b: &Transform<T>) -> Transform<T> {
         Transform {
-            rot: self.rot * b.rot,
-            trans: self.rot * b.trans + self.trans,
+            rot: mm(&self.rot, &b.rot),
+            trans: mv(&self.rot, &b.trans) + self.trans,
         }
     }
     /// `X_BA` from `X_AB`.
@@ -219,48 +250,46 @@ impl<T: RealField + Copy> Transform<T> {
         let rt = self.rot.transpose();
         Transform {
             rot: rt,
-            trans: -(rt * self.trans),
+            trans: -mv(&rt, &self.trans),
         }
     }
     /// Point in B → point in A.
     #[inline]
     pub fn transform_point(&self, p: &Vector3<T>) -> Vector3<T> {
-        self.rot * p + self.trans
+        mv(&self.rot, p) + self.trans
     }
     /// Motion in B coordinates → A coordinates.
     #[inline]
     pub fn act_motion(&self, m: &Motion<T>) -> Motion<T> {
-        let ang = self.rot * m.ang;
+        let ang = mv(&self.rot, &m.ang);
         Motion {
-            lin: self.rot * m.lin + self.trans.cross(&ang),
+            lin: mv(&self.rot, &m.lin) + self.trans.cross(&ang),
             ang,
         }
     }
     /// Motion in A coordinates → B coordinates.
     #[inline]
     pub fn inv_act_motion(&self, m: &Motion<T>) -> Motion<T> {
-        let rt = self.rot.transpose();
         Motion {
-            lin: rt * (m.lin - self.trans.cross(&m.ang)),
-            ang: rt * m.ang,
+            lin: mtv(&self.rot, &(m.lin - self.trans.cross(&m.ang))),
+            ang: mtv(&self.rot, &m.ang),
         }
     }
     /// Force in B coordinates → A coordinates.
     #[inline]
     pub fn act_force(&self, f: &Force<T>) -> Force<T> {
-        let lin = self.rot * f.lin;
+        let lin = mv(&self.rot, &f.lin);
         Force {
             lin,
-            ang: self.rot * f.ang + self.trans.cross(&lin),
+            ang: mv(&self.rot, &f.ang) + self.trans.cross(&lin),
         }
     }
     /// Force in A coordinates → B coordinates.
     #[inline]
     pub fn inv_act_force(&self, f: &Force<T>) -> Force<T> {
-        let rt = self.rot.transpose();
         Force {
-            lin: rt * f.lin,
-            ang: rt * (f.ang - self.trans.cross(&f.lin)),
+            lin: mtv(&self.rot, &f.lin),
+            ang: mtv(&self.rot, &(f.ang - self.trans.cross(&f.lin))),
         }
     }
     /// Spatial inertia in B coordinates → A coordinates (see module docs).
@@ -268,9 +297,9 @@ impl<T: RealField + Copy> Transform<T> {
     pub fn act_inertia(&self, i: &Inertia<T>) -> Inertia<T> {
         // With [a]×[b]× = b a^T − (a·b) 1 the shift terms are outer
         // products: −(p y^T + y p^T) + 2 (y·p) 1 − m (p p^T − (p·p) 1).
-        let y = self.rot * i.h;
+        let y = mv(&self.rot, &i.h);
         let p = self.trans;
-        let mut io = self.rot * i.i_o * self.rot.transpose();
+        let mut io = mm(&mm(&self.rot, &i.i_o), &self.rot.transpose());
         let diag = (y.dot(&p) + y.dot(&p)) + p.dot(&p) * i.mass;
         for r in 0..3 {
             for c in 0..3 {
@@ -295,14 +324,17 @@ impl<T: RealField + Copy> Transform<T> {
         let b = m.fixed_view::<3, 3>(0, 3);
         let d = m.fixed_view::<3, 3>(3, 3);
         // Rotate first: A' = R A R^T, B' = R B R^T, D' = R D R^T.
-        let a2 = r * a * rt;
-        let b2 = r * b * rt;
-        let d2 = r * d * rt;
+        let (a, b, d) = (a.into_owned(), b.into_owned(), d.into_owned());
+        let a2 = mm(&mm(&r, &a), &rt);
+        let b2 = mm(&mm(&r, &b), &rt);
+        let d2 = mm(&mm(&r, &d), &rt);
         // Then shift by p: [[1,0],[P,1]] [[A,B],[B^T,D]] [[1,P^T],[0,1]].
         let sp = skew(&self.trans);
-        let pa = sp * a2;
-        let bb = b2 + a2 * sp.transpose();
-        let dd = d2 + sp * b2 + (sp * b2).transpose() + pa * sp.transpose();
+        let spt = sp.transpose();
+        let pa = mm(&sp, &a2);
+        let bb = b2 + mm(&a2, &spt);
+        let pb = mm(&sp, &b2);
+        let dd = d2 + pb + pb.transpose() + mm(&pa, &spt);
         let mut out = Matrix6::zeros();
         out.fixed_view_mut::<3, 3>(0, 0).copy_from(&a2);
         out.fixed_view_mut::<3, 3>(0, 3).copy_from(&bb);
@@ -356,7 +388,7 @@ impl<T: RealField + Copy> Inertia<T> {
     pub fn apply(&self, v: &Motion<T>) -> Force<T> {
         Force {
             lin: v.lin * self.mass - self.h.cross(&v.ang),
-            ang: self.i_o * v.ang + self.h.cross(&v.lin),
+            ang: mv(&self.i_o, &v.ang) + self.h.cross(&v.lin),
         }
     }
     /// The 6×6 matrix in `[linear; angular]` order.
