@@ -569,11 +569,11 @@ impl<'a> Sqp<'a> {
                     continue;
                 }
                 if r.lin_vmax > lin_tol {
+                    // Without a feasibility QP solution the least violation
+                    // is unknown: steer on this QP alone, claim nothing.
                     let fr = attempt(&hval, 1.0, true);
-                    let (vi, vimax) = fr.map_or((r.lin_violation, r.lin_vmax), |f| {
-                        (f.lin_violation, f.lin_vmax)
-                    });
-                    v_inf = Some(vi);
+                    v_inf = fr.as_ref().map(|f| f.lin_violation);
+                    let (vi, vimax) = fr.map_or((0.0, 0.0), |f| (f.lin_violation, f.lin_vmax));
                     for _ in 0..8 {
                         let enough = if vimax <= lin_tol {
                             r.lin_vmax <= lin_tol

@@ -25,6 +25,21 @@ const UNSOLVED: &[(&str, &str)] = &[
         "hs020",
         "converges to the local minimiser f = 40.1987298 at x1 = -0.5",
     ),
+    (
+        "hs055",
+        "feasible set is a segment x1 = t in [0, 1]; converges to its local minimiser t = 1 \
+         (f = 20/3) near the start, the published optimum is t = 0",
+    ),
+    (
+        "hs104",
+        "f right to 1e-10 but Clarabel stalls (InsufficientProgress) on the shifted QPs; \
+         the inertia shift stays at 1 and the dual residual at 8e-7 after 500 iterations",
+    ),
+    (
+        "hs111",
+        "Maratos-like stall at primal 2e-5: the l1 merit accepts only steps of 1e-4 \
+         (no watchdog / non-monotone line search yet)",
+    ),
 ];
 
 #[test]

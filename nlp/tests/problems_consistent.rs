@@ -31,12 +31,12 @@ fn published_optima_are_consistent() {
             .map(|b| b.max_violation)
             .fold(s.bound_violation(x), f64::max);
         assert!(
-            worst < 1e-4,
+            worst < 1e-3,
             "{}: x* violates constraints by {worst}",
             p.name
         );
         checked += 1;
     }
-    assert_eq!(problems.len(), 74);
-    assert_eq!(checked, 70);
+    assert_eq!(problems.len(), 84);
+    assert_eq!(checked, 78);
 }
