@@ -1,11 +1,14 @@
 //! Test doubles the crate ships: synthetic programs, a manual clock and a
 //! scripted hardware (see [`crate::hardware`]), for tests of code that uses
-//! the runtime and for the crate's own tests.
+//! the runtime and for the crate's own tests; [`gait`] builds a synthetic
+//! tud17 walk.
+
+pub mod gait;
 
 use crate::hardware::{Clock, Hardware, Imu, JointSample};
 use crate::program::{
-    Compensation, HalfStride, HermiteSpline, JointLimits, JointProgram, Knot, MotorData, PdGains,
-    Phase, Program, Sha256Digest, model_hash,
+    CartesianKeyframe, Compensation, HalfStride, HermiteSpline, JacobiTask, JointLimits,
+    JointProgram, Knot, MotorData, PdGains, Phase, Program, Sha256Digest, TaskPoint, model_hash,
 };
 use crate::walker::TaskKinematics;
 
@@ -353,4 +356,47 @@ pub fn tud17_bent_knees() -> Vec<(&'static str, f64)> {
         ("r_shoulder_y", 0.0),
         ("r_shoulder_x", 0.0),
     ]
+}
+
+/// Jacobi tasks of the paper's heuristic compensation (Sect. 6.2) for
+/// tud17: for each leg, the sole centre in the pelvis frame, lateral (y)
+/// direction, the leg's six joints, K = `gain` (1/s). `keys` (time s,
+/// shift m) give the lateral shift of the pelvis toward the left foot
+/// during the left support; the left sole then moves by `-shift` relative
+/// to the pelvis. The right task gets the same keys half a stride later,
+/// toward the right foot (`+shift` for the right sole).
+pub fn tud17_hip_shift_tasks(gain: f64, keys: &[(f64, f64)], stride: f64) -> Vec<JacobiTask> {
+    let leg = |s: &str| {
+        ["hip_x", "hip_z", "hip_y", "knee", "ankle_y", "ankle_x"]
+            .iter()
+            .map(|j| format!("{s}_{j}"))
+            .collect::<Vec<_>>()
+    };
+    let frames = |sign: f64, shift: f64| {
+        let mut k: Vec<CartesianKeyframe> = keys
+            .iter()
+            .map(|(t, d)| CartesianKeyframe {
+                t: (t + shift).rem_euclid(stride),
+                dp: [0.0, sign * d, 0.0],
+            })
+            .collect();
+        k.sort_by(|a, b| a.t.total_cmp(&b.t));
+        k
+    };
+    ["l", "r"]
+        .iter()
+        .zip([(-1.0, 0.0), (1.0, 0.5 * stride)])
+        .map(|(s, (sign, shift))| JacobiTask {
+            name: format!("{s}_hip_shift"),
+            point: TaskPoint::Link {
+                link: format!("{s}_sole"),
+                offset: [0.0; 3],
+            },
+            directions: [false, true, false],
+            joints: leg(s),
+            gain: vec![gain],
+            heuristic: frames(sign, shift),
+            teach_in: Vec::new(),
+        })
+        .collect()
 }

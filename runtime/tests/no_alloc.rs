@@ -5,10 +5,15 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use humanoid_runtime::Walker;
+use humanoid_runtime::kinematics::ModelKinematics;
+use humanoid_runtime::program::model_hash;
 use humanoid_runtime::program::{
     CartesianKeyframe, JacobiTask, JointKeyframe, JointTeachIn, TaskPoint,
 };
-use humanoid_runtime::testing::{ConstantJacobian, ScriptedHardware, sine_program};
+use humanoid_runtime::testing::{
+    ConstantJacobian, ScriptedHardware, hold_program, sine_program, tud17_bent_knees,
+    tud17_hip_shift_tasks,
+};
 use humanoid_runtime::walker::{Mode, SafetyConfig};
 
 struct Counting;
@@ -98,4 +103,29 @@ fn update_allocates_nothing() {
     assert!(running > 2000, "ran {running} ticks");
     assert_eq!(w.mode(), Mode::SafeHold);
     assert!(w.jacobi_offsets()[1].abs() > 1e-4);
+
+    // The same with the tud17 model's Jacobians (two hip-shift tasks).
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/robots/tud17.urdf");
+    let model =
+        humanoid_dynamics::Model::from_urdf_file(&path, &Default::default()).expect("tud17");
+    let posture = tud17_bent_knees();
+    let mut p = hold_program(&posture, model_hash(b"", ""));
+    p.compensation.tasks = tud17_hip_shift_tasks(10.0, &[(0.0, 0.0), (0.5, 0.01)], 1.0);
+    let mut kin = ModelKinematics::new(model, &p).expect("kinematics");
+    let names: Vec<&str> = posture.iter().map(|j| j.0).collect();
+    let q0: Vec<f64> = posture.iter().map(|j| j.1).collect();
+    let hw_names: Vec<String> = names.iter().map(|s| s.to_string()).collect();
+    let mut hw = ScriptedHardware::new(&names, &q0);
+    let mut w = Walker::configure(p, &hw_names, SafetyConfig::default()).expect("configure");
+    w.activate(&mut hw, 0.0);
+    let before = ALLOCS.load(Ordering::SeqCst);
+    for k in 1..1000 {
+        let t = f64::from(k) * dt;
+        hw.step(t);
+        w.update(&mut hw, &mut kin, t);
+    }
+    let after = ALLOCS.load(Ordering::SeqCst);
+    assert_eq!(after - before, 0, "update with model kinematics allocated");
+    assert!(matches!(w.mode(), Mode::Running { .. }));
+    assert!(w.jacobi_offsets().iter().any(|d| d.abs() > 1e-4));
 }
