@@ -80,8 +80,10 @@ fn main() {
     let q0: Vec<f64> = posture.iter().map(|p| p.1).collect();
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut hw = ScriptedHardware::new(&refs, &q0);
-    let mut safety = SafetyConfig::default();
-    safety.min_ramp_time = 0.004;
+    let safety = SafetyConfig {
+        min_ramp_time: 0.004,
+        ..SafetyConfig::default()
+    };
     let mut walker = match Walker::configure(program, &names, safety) {
         Ok(w) => w,
         Err(e) => {
