@@ -6,20 +6,30 @@
 //! factor (the smallest) per cone block so that the cone is preserved. The
 //! solver works on `f̃ = s_f f`, `g̃ᵢ = sᵢ gᵢ` (sides scaled alike).
 //!
-//! **Step.** At `xₖ` with multipliers `λₖ` the elastic QP of [`qp`] gives a
+//! **Step.** At `xₖ` with multipliers `λₖ` the elastic QP (`sqp/qp.rs`) gives a
 //! step `d`, new multipliers and the linearised ℓ1 violation `v_lin(d)`.
-//! The Hessian model is the exact `∇²L̃(xₖ, λₖ)` made convex by `δI`
-//! (inertia of a sparse LDLᵀ), or a block-structured damped BFGS
-//! ([`hessian`]).
+//! The Hessian model is either the exact `∇²L̃(xₖ, λₖ)` or a
+//! block-structured damped BFGS (`sqp/hessian.rs`). Clarabel needs a convex QP,
+//! so the exact model is made convex in two stages: `δI` until a sparse
+//! LDLᵀ of the KKT-like matrix `[H + δI, Cᵀ; C, −D]` (equality and active
+//! rows `C`) has `n` positive pivots (H positive definite on their null
+//! space), then the augmented-Lagrangian term `μ J̃_Eᵀ J̃_E` with the
+//! smallest μ ≤ 1e6 that makes `H + δI + μ J̃_Eᵀ J̃_E` positive definite (the
+//! QP gains `μ J̃_Eᵀ c_E` in its linear part, so its solution on the
+//! linearised equalities is the Newton step of the unmodified model). If
+//! Clarabel still fails, or returns a non-stationary point, the diagonal
+//! is shifted further and the QP re-solved.
 //!
 //! **Penalty and elastic mode.** The merit is the exact ℓ1 penalty
 //! `φ(x) = f̃(x) + ρ v(x)` with `v` the ℓ1 violation (cones:
-//! `max(0, ‖g̃₁..‖ − g̃₀)`). If the QP needs its elastic slacks
-//! (`v_lin(d) > 0`), `ρ` is raised tenfold and the QP re-solved, up to
-//! `ρ_max = 1e8`. At `ρ_max` the QP minimises the linearised violation first;
-//! when that cannot be reduced any more (`v − v_lin(d) ≤ 1e-6 v`, or no step
-//! decreases `φ`) while `v > 0`, the point is a stationary point of the
-//! violation and the problem is reported `Infeasible`.
+//! `max(0, ‖g̃₁..‖ − g̃₀)`). When the QP step leaves linearised violation, a
+//! feasibility QP (same constraints, zero gradient, slack weight 1e6) gives
+//! the least violation `v_inf` the linearisation allows, and `ρ` is raised
+//! tenfold (up to 1e8) until the step reaches it (if `v_inf ≈ 0`) or a tenth
+//! of the possible reduction `v − v_inf` (steering, Byrd, Nocedal & Waltz
+//! 2008). When `v − v_inf ≤ 1e-6 v` with `v` above the tolerance, the point
+//! is a stationary point of the violation and the problem is reported
+//! `Infeasible`.
 //!
 //! **Line search.** Backtracking on `φ` with the Armijo condition
 //! `φ(x + αd) ≤ φ(x) − η α Δ`, `Δ = −∇f̃ᵀd − ½dᵀHd + ρ(v − v_lin(d)) ≥ 0`,
@@ -32,7 +42,12 @@
 //! every inequality side, bound and cone, both divided by
 //! `s_d = max(1, (‖λ̃‖₁ + ‖z̃‖₁)/(100 (m + n)))`, and on the unscaled primal
 //! violation, against [`Options::tolerance`] and
-//! [`Options::constraint_tolerance`].
+//! [`Options::constraint_tolerance`]; `Acceptable` after 15 consecutive
+//! iterates within [`Options::acceptable_tolerance`] (IPOPT's rule).
+//!
+//! Every step is O(nnz): Jacobian and Hessian values are copied into
+//! fixed-pattern CSC matrices, the LDLᵀ inertia tests reuse one symbolic
+//! analysis, and Clarabel keeps its KKT set-up through `update_P/A/q/b`.
 
 mod hessian;
 mod qp;
