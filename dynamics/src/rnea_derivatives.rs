@@ -42,7 +42,7 @@
 use nalgebra::{DMatrix, DVector, Matrix6, RealField, Vector6};
 
 use crate::model::{BodyJoint, Data, Model};
-use crate::spatial::{Force, Inertia, Motion, skew};
+use crate::spatial::{Force, Inertia, Motion, mm, skew};
 
 /// Workspace and results of [`rnea_derivatives`] / [`aba_derivatives`].
 #[derive(Debug, Clone)]
@@ -110,15 +110,30 @@ impl<T: RealField + Copy> DerivativeData<T> {
     }
 }
 
-/// `crm(v)` as a 6 × 6 matrix in `[linear; angular]` order: `crm(v) m = v × m`.
-fn crm_matrix<T: RealField + Copy>(v: &Motion<T>) -> Matrix6<T> {
-    let w = skew(&v.ang);
-    let l = skew(&v.lin);
-    let mut m = Matrix6::zeros();
-    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&w);
-    m.fixed_view_mut::<3, 3>(0, 3).copy_from(&l);
-    m.fixed_view_mut::<3, 3>(3, 3).copy_from(&w);
-    m
+/// `m x` for 6 × 6, written out so that it inlines.
+#[inline(always)]
+fn m6v<T: RealField + Copy>(m: &Matrix6<T>, x: &Vector6<T>) -> Vector6<T> {
+    let mut out = Vector6::zeros();
+    for c in 0..6 {
+        for r in 0..6 {
+            out[r] += m[(r, c)] * x[c];
+        }
+    }
+    out
+}
+
+/// `m^T x` for 6 × 6, written out so that it inlines.
+#[inline(always)]
+fn m6tv<T: RealField + Copy>(m: &Matrix6<T>, x: &Vector6<T>) -> Vector6<T> {
+    let mut out = Vector6::zeros();
+    for c in 0..6 {
+        let mut acc = T::zero();
+        for r in 0..6 {
+            acc += m[(r, c)] * x[r];
+        }
+        out[c] = acc;
+    }
+    out
 }
 
 /// World axis of coordinate `c` of body `b`'s joint.
@@ -165,20 +180,28 @@ pub fn rnea_derivatives<T: RealField + Copy>(
         let vw = x.act_motion(&data.v[i]);
         let iw = x.act_inertia(&data.inertia[i]);
         let h = iw.apply(&vw);
-        // B = crf(v) I − I crm(v) + H̄(h), with crf(v) = −crm(v)^T.
-        let i6 = iw.to_matrix6();
-        let xm = i6 * crm_matrix(&vw);
-        let mut b = -xm - xm.transpose();
+        // B = crf(v) I − I crm(v) + H̄(h), with crf(v) = −crm(v)^T, so
+        // B = −X − X^T + H̄(h) for X = I crm(v), formed blockwise:
+        // I = [[m 1, −[c]×], [[c]×, I_O]] (c = first moment),
+        // crm(v) = [[W, L], [0, W]], W = [ω]×, L = [v_lin]×.
+        let w = skew(&vw.ang);
+        let l = skew(&vw.lin);
+        let sc = skew(&iw.h);
+        let x00 = w * iw.mass;
+        let x01 = l * iw.mass - mm(&sc, &w);
+        let x10 = mm(&sc, &w);
+        let x11 = mm(&sc, &l) + mm(&iw.i_o, &w);
         let hl = skew(&h.lin);
         let ha = skew(&h.ang);
-        // H̄(h) c = c ×* h = [−[h_lin]× c_ang ; −[h_lin]× c_lin − [h_ang]× c_ang].
-        for r in 0..3 {
-            for c in 0..3 {
-                b[(r, 3 + c)] -= hl[(r, c)];
-                b[(3 + r, c)] -= hl[(r, c)];
-                b[(3 + r, 3 + c)] -= ha[(r, c)];
-            }
-        }
+        let mut b = Matrix6::zeros();
+        b.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(-x00 - x00.transpose()));
+        b.fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&(-x01 - x10.transpose() - hl));
+        b.fixed_view_mut::<3, 3>(3, 0)
+            .copy_from(&(-x10 - x01.transpose() - hl));
+        b.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(-x11 - x11.transpose() - ha));
         dd.vw[i] = vw;
         dd.aw[i] = x.act_motion(&data.a[i]);
         dd.ic[i] = iw;
@@ -198,7 +221,7 @@ pub fn rnea_derivatives<T: RealField + Copy>(
             let s = world_axis(data, &body.joint, i, c);
             dd.s[k] = s;
             dd.p[k] = dd.ic[i].apply(&s).to_vector();
-            dd.q[k] = dd.bc[i].transpose() * s.to_vector();
+            dd.q[k] = m6tv(&dd.bc[i], &s.to_vector());
         }
     }
     let a0 = Motion {
@@ -235,8 +258,8 @@ pub fn rnea_derivatives<T: RealField + Copy>(
             let ic = &dd.ic[i];
             let g = u.cross_force(&dd.fc[i]).to_vector()
                 - ic.apply(&alpha).to_vector()
-                - dd.bc[i] * cv6;
-            let hh = ic.apply(&beta).to_vector() + dd.bc[i] * u6;
+                - m6v(&dd.bc[i], &cv6);
+            let hh = ic.apply(&beta).to_vector() + m6v(&dd.bc[i], &u6);
             let mut anc = body.parent;
             while let Some(j) = anc {
                 let bj = &model.bodies[j.0];
