@@ -34,7 +34,8 @@ pub mod robot;
 use std::collections::BTreeSet;
 
 use humanoid_nlp::{ConstraintBlock, Nlp};
-use num_dual::Dual64;
+use nalgebra::{Const, U1};
+use num_dual::DualSVec64;
 
 use crate::ir::{self, ConstraintKind, CostKind, Duration, EventKind, Period};
 use crate::source::SrcSpan;
@@ -1225,8 +1226,9 @@ impl GaitNlp {
         out
     }
 
-    /// Evaluates one instance's Jacobian by forward-mode duals: calls
-    /// `put(row_in_instance, local_var, value)`.
+    /// Evaluates one instance's Jacobian by forward-mode duals, seeding
+    /// [`DUAL_WIDTH`] local variables per pass: calls `put(row_in_instance,
+    /// local_var, value)`.
     fn dual_jacobian(
         &self,
         kernel: &Kernel,
@@ -1235,18 +1237,28 @@ impl GaitNlp {
         rows: usize,
         mut put: impl FnMut(usize, usize, f64),
     ) {
-        let mut loc: Vec<Dual64> = vars.iter().map(|&v| Dual64::from_re(x[v])).collect();
-        let mut out = vec![Dual64::from_re(0.0); rows];
-        for j in 0..vars.len() {
-            loc[j].eps = 1.0;
+        type D = DualSVec64<DUAL_WIDTH>;
+        let base: Vec<D> = vars.iter().map(|&v| D::from_re(x[v])).collect();
+        let mut out = vec![D::from_re(0.0); rows];
+        for c0 in (0..vars.len()).step_by(DUAL_WIDTH) {
+            let mut loc = base.clone();
+            let c1 = (c0 + DUAL_WIDTH).min(vars.len());
+            for (j, l) in loc.iter_mut().enumerate().take(c1).skip(c0) {
+                *l = l.derivative(j - c0);
+            }
             kernel.eval(&self.robot, &self.shape, &loc, &mut out);
-            loc[j].eps = 0.0;
             for (r, o) in out.iter().enumerate() {
-                put(r, j, o.eps);
+                let eps = o.eps.clone().unwrap_generic(Const::<DUAL_WIDTH>, U1);
+                for j in c0..c1 {
+                    put(r, j, eps[j - c0]);
+                }
             }
         }
     }
 }
+
+/// Local variables seeded per forward-mode pass.
+pub const DUAL_WIDTH: usize = 8;
 
 impl Nlp for GaitNlp {
     fn num_variables(&self) -> usize {

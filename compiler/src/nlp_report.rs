@@ -156,17 +156,16 @@ pub fn report(nlp: &GaitNlp, sources: &Sources) -> String {
         let _ = writeln!(s);
         let n = nlp.num_variables();
         let m = nlp.num_rows();
-        let cols = PIC_COLS.min(n);
-        let prow = PIC_ROWS.min(m);
+        let cstep = n.div_ceil(PIC_COLS.min(n));
+        let rstep = m.div_ceil(PIC_ROWS.min(m));
+        let cols = n.div_ceil(cstep);
+        let prow = m.div_ceil(rstep);
         let _ = writeln!(
             s,
             "jacobian sparsity ({m} x {n}, one character per {} rows x {} columns):",
-            m.div_ceil(prow),
-            n.div_ceil(cols)
+            rstep, cstep
         );
         let mut grid = vec![vec![false; cols]; prow];
-        let rstep = m.div_ceil(prow);
-        let cstep = n.div_ceil(cols);
         for &(r, c) in &jac {
             grid[(r / rstep).min(prow - 1)][(c / cstep).min(cols - 1)] = true;
         }
