@@ -1,0 +1,229 @@
+//! Emission: a solved half stride written out as files a robotics engineer
+//! reads and a robot runs.
+//!
+//! [`write_all`] writes into one directory:
+//!
+//! | file | what | module |
+//! |---|---|---|
+//! | `solution.json` | the [`SolvedGait`] itself (serde); a spec's `initial_guess "solution.json"` restarts from it | here |
+//! | `trajectory.csv` | time, `q`, `v`, `tau` by URDF name, contact wrenches, CoP, FRI per foot, ZMP, GCoM; rows at the grid nodes (`kind = node`) and resampled at the control rate (`kind = control`) | [`table`] |
+//! | `report.md` | status, iterations, time, KKT residuals, cost terms, worst violation per constraint block with its spec line, NLP dimensions, grid | [`report`] |
+//! | `joint_angles.svg`, `torques.svg`, `ground.svg` | joint angles and torques over time; the ground-plane picture of GCoM, ZMP and per-foot FRI paths with the sole outlines (the paper's Fig. 2) | [`plot`] |
+//! | `program.json`, `program.bin` | the `humanoid_runtime::Program` (full stride unrolled through the mirror map) | [`program`] |
+//!
+//! # Derived quantities (paper Sect. 4.1)
+//!
+//! For a foot in contact with world-frame wrench `(F, T)` about its sole
+//! reference point `p_r` the FRI point is (eq. 3)
+//!
+//! ```text
+//!   p_f = [p_r,x − T_y/F_z,  p_r,y + T_x/F_z]
+//! ```
+//!
+//! ([`crate::solve::fri`]). The CoP is the centre of the normal pressure and
+//! therefore lies in the sole: it equals the FRI point while that point is
+//! inside the sole, and is the nearest sole point otherwise (the foot is
+//! then about to rotate about that edge, Goswami's FRI argument). Soles are
+//! axis-aligned rectangles `l_x × l_y` centred on `p_r`: the foot-placement
+//! constraint keeps stance feet flat and pointing along world x. A point
+//! foot's CoP is its contact point. The ZMP is eq. 3 for the net wrench about
+//! the world origin; the GCoM is `(c_x, c_y)`.
+//!
+//! # Determinism
+//!
+//! Every file is a function of its inputs only: no clocks, no hash-map
+//! orders, floats printed by round-trip shortest formatting
+//! ([`fmt_num`]). The same solved gait, problem and spec give the same bytes.
+
+pub mod plot;
+pub mod program;
+pub mod report;
+pub mod table;
+
+use std::path::{Path, PathBuf};
+
+use crate::ir::Problem;
+use crate::solve::{FootShape, SolvedGait};
+
+pub use program::{DEFAULT_CONTROL_RATE_HZ, build_program, model_options};
+
+/// Everything that can go wrong writing the outputs.
+#[derive(Debug, thiserror::Error)]
+pub enum EmitError {
+    /// A file could not be read or written.
+    #[error("cannot access `{path}`: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// Serialising or parsing JSON failed.
+    #[error("JSON of `{path}`: {message}")]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// What serde_json said.
+        message: String,
+    },
+    /// Drawing a plot failed.
+    #[error("cannot draw `{file}`: {message}")]
+    Plot {
+        /// The SVG file.
+        file: String,
+        /// What plotters said.
+        message: String,
+    },
+    /// The solved gait does not fit the problem (a joint without a
+    /// coordinate, a phase without nodes, ...).
+    #[error("solved gait does not match the problem: {0}")]
+    Mismatch(String),
+    /// The runtime refused the program.
+    #[error("cannot build the runtime program: {0}")]
+    Program(#[from] humanoid_runtime::ProgramError),
+}
+
+/// The spec a solved gait came from, for the report and the program's
+/// spec hash.
+#[derive(Clone, Copy, Debug)]
+pub struct SpecInput<'a> {
+    /// Spec file as the user named it (shown in the report).
+    pub path: &'a Path,
+    /// Its source text (hashed into the program).
+    pub source: &'a str,
+}
+
+/// The files written by [`write_all`], in writing order.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Emitted {
+    /// Paths of the files written.
+    pub files: Vec<PathBuf>,
+}
+
+/// File names inside the output directory.
+pub mod files {
+    /// The solved gait (JSON).
+    pub const SOLUTION: &str = "solution.json";
+    /// Node and control-rate samples (CSV).
+    pub const TRAJECTORY: &str = "trajectory.csv";
+    /// The solve report (Markdown).
+    pub const REPORT: &str = "report.md";
+    /// Joint angles over time.
+    pub const JOINT_ANGLES: &str = "joint_angles.svg";
+    /// Joint torques over time.
+    pub const TORQUES: &str = "torques.svg";
+    /// Ground-plane picture (paper Fig. 2).
+    pub const GROUND: &str = "ground.svg";
+    /// Runtime program, readable form.
+    pub const PROGRAM_JSON: &str = "program.json";
+    /// Runtime program, compact binary.
+    pub const PROGRAM_BIN: &str = "program.bin";
+}
+
+/// Writes every output of `solved` (for the checked problem `ir` and its
+/// spec) into `dir`, creating it if needed.
+///
+/// The URDF is read from `ir.robot.urdf` for the program's model hash. The
+/// files are written in the order of the module table; the program comes
+/// last, so that when the runtime refuses it (e.g. a half stride that is
+/// not periodic within [`program::PERIODICITY_TOLERANCE`]) the solution,
+/// trajectory, report and plots are already on disk and the error says why.
+pub fn write_all(
+    dir: &Path,
+    solved: &SolvedGait,
+    ir: &Problem,
+    spec: SpecInput<'_>,
+) -> Result<Emitted, EmitError> {
+    std::fs::create_dir_all(dir).map_err(|source| EmitError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let rate = program::control_rate(ir);
+    let mut out = Emitted { files: Vec::new() };
+    let mut put = |name: &str, bytes: &[u8]| -> Result<(), EmitError> {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).map_err(|source| EmitError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        out.files.push(path);
+        Ok(())
+    };
+    put(files::SOLUTION, solution_json(solved)?.as_bytes())?;
+    put(
+        files::TRAJECTORY,
+        table::trajectory_csv(solved, rate).as_bytes(),
+    )?;
+    put(
+        files::REPORT,
+        report::report_md(solved, spec.path, rate).as_bytes(),
+    )?;
+    put(
+        files::JOINT_ANGLES,
+        plot::joint_angles_svg(solved, rate)?.as_bytes(),
+    )?;
+    put(files::TORQUES, plot::torques_svg(solved, rate)?.as_bytes())?;
+    put(files::GROUND, plot::ground_svg(solved, rate)?.as_bytes())?;
+    let urdf = std::fs::read(&ir.robot.urdf).map_err(|source| EmitError::Io {
+        path: ir.robot.urdf.clone(),
+        source,
+    })?;
+    let prog = build_program(solved, ir, spec.source.as_bytes(), &urdf)?;
+    put(files::PROGRAM_JSON, prog.to_json()?.as_bytes())?;
+    put(files::PROGRAM_BIN, &prog.to_binary()?)?;
+    Ok(out)
+}
+
+/// `solution.json`: the solved gait, pretty-printed, newline-terminated.
+pub fn solution_json(solved: &SolvedGait) -> Result<String, EmitError> {
+    let mut s = serde_json::to_string_pretty(solved).map_err(|e| EmitError::Json {
+        path: PathBuf::from(files::SOLUTION),
+        message: e.to_string(),
+    })?;
+    s.push('\n');
+    Ok(s)
+}
+
+/// Reads a `solution.json` written by [`write_all`].
+pub fn read_solution(path: &Path) -> Result<SolvedGait, EmitError> {
+    let text = std::fs::read_to_string(path).map_err(|source| EmitError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    serde_json::from_str(&text).map_err(|e| EmitError::Json {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
+/// A float as text that parses back to the same value: shortest
+/// round-trip decimal for `1e-4 ≤ |x| < 1e7` (and zero, without a sign),
+/// shortest round-trip scientific otherwise; `nan`, `inf`, `-inf` for the
+/// non-finite.
+pub fn fmt_num(x: f64) -> String {
+    if x == 0.0 {
+        "0".into()
+    } else if x.is_nan() {
+        "nan".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf".into() } else { "-inf".into() }
+    } else if (1e-4..1e7).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// CoP of foot `foot` (index into `solved.robot.feet`) for the FRI point
+/// `fri` and sole reference point `p_r` (see the module docs): the FRI point
+/// clamped to the sole rectangle, or the contact point of a point foot.
+/// World frame, on the ground \[m\].
+pub fn cop(solved: &SolvedGait, foot: usize, p_r: [f64; 3], fri: [f64; 3]) -> [f64; 2] {
+    match solved.robot.feet.get(foot).map(|f| &f.shape) {
+        Some(FootShape::Flat { length, width }) => [
+            fri[0].clamp(p_r[0] - 0.5 * length, p_r[0] + 0.5 * length),
+            fri[1].clamp(p_r[1] - 0.5 * width, p_r[1] + 0.5 * width),
+        ],
+        _ => [p_r[0], p_r[1]],
+    }
+}

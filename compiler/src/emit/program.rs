@@ -1,0 +1,428 @@
+//! The runtime program: the solved half stride as a `humanoid_runtime`
+//! [`Program`], unrolled into a full stride by the runtime's own
+//! [`Program::from_half_stride`].
+//!
+//! # References
+//!
+//! Each joint's reference is the cubic Hermite spline through the grid
+//! nodes' `(t, q_j, v_j)`: the same cubic the collocation uses for the
+//! states (see [`crate::solve`]), so the runtime interpolates exactly what
+//! was optimised. Held joints get a constant reference at their held value,
+//! so that the walker keeps driving them.
+//!
+//! A phase boundary appears twice in the grid (end of one phase, start of
+//! the next). Equal states merge into one knot. An inelastic impact
+//! (paper Sect. 3.1 item 4) keeps `q` but makes `v` jump; a spline's knot
+//! times must increase strictly, so the post-impact knot is placed
+//! [`JUMP_DT`] after the pre-impact one, at `q + JUMP_DT v⁺`, which a
+//! walker sampling at a few hundred hertz sees as a jump. When the half
+//! stride itself ends in an impact, its last knot is the post-impact state
+//! (the mirrored start, which is what periodicity imposes) and the
+//! pre-impact state sits [`JUMP_DT`] before it.
+//!
+//! # Unrolling
+//!
+//! `q_j(t + T/2) = s_j q_{m(j)}(t)` with `m` the spec's left/right joint
+//! pairing and `s_j` its sign (`ir::Mirror`: `(a, b, s)` means
+//! `q_b ← s q_a`, so `s_b = s`), applied when the spec's periodicity maps
+//! through the mirror; otherwise the second step repeats the first. The
+//! runtime checks that the end of the half stride meets the mirrored start
+//! within [`PERIODICITY_TOLERANCE`].
+//!
+//! # What the spec may leave out
+//!
+//! Without a `runtime` block the control rate is
+//! [`DEFAULT_CONTROL_RATE_HZ`] (the paper's 250 Hz boards) and the gains
+//! are [`DEFAULT_GAINS`]. Without motor data a joint gets a unit motor
+//! (`R = 1 Ω`, `K = 1 N m/A`, `G = 1`, 42 V) whose current limit equals
+//! the torque limit. A bound the spec and URDF leave open becomes
+//! ±[`UNBOUNDED`]. Jacobi tasks may move every actuated (not held) joint.
+//!
+//! # Model binding
+//!
+//! The model hash is `humanoid_runtime::program::model_hash(urdf bytes,
+//! "root=<base>")` with `<base>` the spec's base kind ([`model_options`]);
+//! the spec hash is the SHA-256 of the spec source.
+
+use humanoid_runtime::Program;
+use humanoid_runtime::program::{
+    CartesianKeyframe, Compensation, HalfStride, HermiteSpline, JacobiTask, JointLimits,
+    JointProgram, Knot, MirrorMap, MotorData, PdGains, Phase, Sha256Digest, TaskPoint, model_hash,
+};
+
+use super::EmitError;
+use crate::ir::{self, BaseKind, EventKind, JointKind, Problem};
+use crate::solve::SolvedGait;
+
+/// Control rate when the spec has no `runtime` block \[Hz\].
+pub const DEFAULT_CONTROL_RATE_HZ: f64 = 250.0;
+/// `(kp, kd)` when the spec gives no PD gains for a joint \[N m/rad, N m s/rad\].
+pub const DEFAULT_GAINS: (f64, f64) = (40.0, 0.4);
+/// Stand-in for a bound that nothing gives (rad, rad/s or N m).
+pub const UNBOUNDED: f64 = 1e6;
+/// Time between the pre- and post-impact knots of a velocity jump \[s\].
+pub const JUMP_DT: f64 = 1e-6;
+/// Largest mismatch (rad, rad/s) between the end of the half stride and
+/// its mirrored start that the unrolling accepts.
+pub const PERIODICITY_TOLERANCE: f64 = 1e-4;
+/// Supply voltage when the motor data leave it open \[V\] (the paper's 42 V).
+pub const DEFAULT_SUPPLY_VOLTAGE: f64 = 42.0;
+
+/// Two node times closer than this are the same instant \[s\].
+const SAME_TIME: f64 = 1e-12;
+/// Two velocities closer than this are the same (rad/s).
+const SAME_VELOCITY: f64 = 1e-9;
+
+/// The control rate of the spec's `runtime` block, or the default \[Hz\].
+pub fn control_rate(ir: &Problem) -> f64 {
+    ir.runtime
+        .as_ref()
+        .map_or(DEFAULT_CONTROL_RATE_HZ, |r| r.rate)
+}
+
+/// Model options hashed with the URDF: `root=floating|planar|fixed`.
+pub fn model_options(base: BaseKind) -> &'static str {
+    match base {
+        BaseKind::Floating => "root=floating",
+        BaseKind::Planar => "root=planar",
+        BaseKind::Fixed => "root=fixed",
+    }
+}
+
+fn movable(j: &ir::Joint) -> bool {
+    matches!(
+        j.kind,
+        JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic
+    )
+}
+
+/// Joints the program drives: every free or held movable joint, URDF order.
+fn program_joints(ir: &Problem) -> Vec<(ir::JointId, &ir::Joint)> {
+    ir.robot
+        .joints
+        .iter()
+        .enumerate()
+        .filter(|(_, j)| movable(j) && (j.is_free() || j.held.is_some()))
+        .map(|(i, j)| (ir::JointId(i), j))
+        .collect()
+}
+
+/// The runtime's mirror map for `ir`, restricted to the joints in `names`:
+/// the spec's pairs and signs when periodicity maps through the mirror,
+/// the identity otherwise.
+pub fn mirror_map(ir: &Problem, names: &[String]) -> MirrorMap {
+    let through_mirror = ir.periodic.as_ref().is_some_and(|p| p.mirror);
+    let (Some(m), true) = (&ir.mirror, through_mirror) else {
+        return MirrorMap::default();
+    };
+    let name = |j: ir::JointId| ir.robot.joints.get(j.0).map(|j| j.name.clone());
+    let known = |n: &Option<String>| n.as_ref().is_some_and(|n| names.contains(n));
+    let mut map = MirrorMap::default();
+    for &(a, b, s) in &m.joints {
+        let (na, nb) = (name(a), name(b));
+        if !(known(&na) && known(&nb)) {
+            continue;
+        }
+        let (Some(na), Some(nb)) = (na, nb) else {
+            continue;
+        };
+        if a < b {
+            map.joint_pairs.push((na, nb.clone()));
+        }
+        if s != 1.0 {
+            map.signs.push((nb, s));
+        }
+    }
+    let link = |f: ir::FootId| {
+        ir.feet
+            .get(f.0)
+            .and_then(|f| ir.robot.links.get(f.link.0))
+            .cloned()
+    };
+    for &(a, b) in &m.feet {
+        if a < b
+            && let (Some(la), Some(lb)) = (link(a), link(b))
+        {
+            map.link_pairs.push((la, lb));
+        }
+    }
+    map
+}
+
+fn abs_max(b: Option<ir::Bounds>) -> Option<f64> {
+    b.map(|b| b.lower.abs().max(b.upper.abs()))
+        .filter(|x| x.is_finite() && *x > 0.0)
+}
+
+fn limits_and_motor(j: &ir::Joint) -> (JointLimits, MotorData) {
+    let (q_min, q_max) = j
+        .position
+        .map_or((-UNBOUNDED, UNBOUNDED), |b| (b.lower, b.upper));
+    let clamp = |x: f64| x.clamp(-UNBOUNDED, UNBOUNDED);
+    let motor_tau = j.motor.and_then(|m| {
+        m.current_limit
+            .map(|i| i * m.gear_ratio * m.torque_constant)
+    });
+    let tau_max = abs_max(j.torque).or(motor_tau).unwrap_or(UNBOUNDED);
+    let limits = JointLimits {
+        q_min: clamp(q_min),
+        q_max: clamp(q_max),
+        dq_max: abs_max(j.velocity).unwrap_or(UNBOUNDED),
+        tau_max,
+    };
+    let motor = match j.motor {
+        Some(m) => MotorData {
+            resistance: m.resistance,
+            torque_constant: m.torque_constant,
+            gear_ratio: m.gear_ratio,
+            supply_voltage: m.voltage.unwrap_or(DEFAULT_SUPPLY_VOLTAGE),
+            current_limit: m
+                .current_limit
+                .unwrap_or(tau_max / (m.gear_ratio * m.torque_constant)),
+        },
+        None => MotorData {
+            resistance: 1.0,
+            torque_constant: 1.0,
+            gear_ratio: 1.0,
+            supply_voltage: DEFAULT_SUPPLY_VOLTAGE,
+            current_limit: tau_max,
+        },
+    };
+    (limits, motor)
+}
+
+/// Knots of a free joint over the half stride (see the module docs);
+/// `end_dq` is the post-impact velocity when the half stride ends in an
+/// impact.
+fn knots(
+    solved: &SolvedGait,
+    iq: usize,
+    iv: usize,
+    end_dq: Option<f64>,
+) -> Result<Vec<Knot>, EmitError> {
+    let mut out: Vec<Knot> = Vec::new();
+    for p in &solved.phases {
+        for n in &p.nodes {
+            let (Some(&q), Some(&dq)) = (n.q.get(iq), n.v.get(iv)) else {
+                return Err(EmitError::Mismatch(format!(
+                    "a node of phase {} has {} positions and {} velocities",
+                    p.name,
+                    n.q.len(),
+                    n.v.len()
+                )));
+            };
+            match out.last() {
+                Some(last) if n.t - last.t <= SAME_TIME => {
+                    if (dq - last.dq).abs() > SAME_VELOCITY {
+                        let t = last.t + JUMP_DT;
+                        out.push(Knot {
+                            t,
+                            q: q + JUMP_DT * dq,
+                            dq,
+                        });
+                    }
+                }
+                Some(last) if n.t <= last.t => {
+                    return Err(EmitError::Mismatch(format!(
+                        "node times of phase {} go back from {} s to {} s",
+                        p.name, last.t, n.t
+                    )));
+                }
+                _ => out.push(Knot { t: n.t, q, dq }),
+            }
+        }
+    }
+    if let (Some(dq_plus), Some(last)) = (end_dq, out.pop()) {
+        out.push(Knot {
+            t: last.t - JUMP_DT,
+            q: last.q - JUMP_DT * last.dq,
+            dq: last.dq,
+        });
+        out.push(Knot {
+            t: last.t,
+            q: last.q,
+            dq: dq_plus,
+        });
+    }
+    Ok(out)
+}
+
+/// Builds the full-stride runtime program of `solved` (see the module
+/// docs). `spec_source` and `urdf` are the bytes hashed into the program.
+pub fn build_program(
+    solved: &SolvedGait,
+    ir: &Problem,
+    spec_source: &[u8],
+    urdf: &[u8],
+) -> Result<Program, EmitError> {
+    let r = &solved.robot;
+    let half = solved
+        .phases
+        .last()
+        .and_then(|p| p.nodes.last())
+        .map(|n| n.t)
+        .ok_or_else(|| EmitError::Mismatch("the solved gait has no nodes".into()))?;
+    let first = solved
+        .phases
+        .first()
+        .and_then(|p| p.nodes.first())
+        .ok_or_else(|| EmitError::Mismatch("the solved gait has no nodes".into()))?;
+    let joints = program_joints(ir);
+    let names: Vec<String> = joints.iter().map(|(_, j)| j.name.clone()).collect();
+    let mirror = mirror_map(ir, &names);
+    let last = ir.gait.phases.len().saturating_sub(1);
+    let ends_in_impact = ir.gait.events.iter().any(|e| {
+        e.after.0 == last
+            && matches!(
+                e.kind,
+                EventKind::Touchdown {
+                    inelastic: true,
+                    ..
+                }
+            )
+    });
+    let v_index = |n: &str| r.v_names.iter().position(|v| v == n);
+    let mut programs = Vec::with_capacity(joints.len());
+    for (jid, j) in &joints {
+        let reference = match j.held {
+            Some(value) if !j.is_free() => vec![
+                Knot {
+                    t: 0.0,
+                    q: value,
+                    dq: 0.0,
+                },
+                Knot {
+                    t: half,
+                    q: value,
+                    dq: 0.0,
+                },
+            ],
+            _ => {
+                let (Some(iq), Some(iv)) = (
+                    r.q_names.iter().position(|q| *q == j.name),
+                    v_index(&j.name),
+                ) else {
+                    return Err(EmitError::Mismatch(format!(
+                        "joint {} has no coordinate in the solved gait",
+                        j.name
+                    )));
+                };
+                let end_dq = if ends_in_impact {
+                    let src = mirror.mirror_joint(&j.name);
+                    let start = v_index(src).and_then(|i| first.v.get(i)).copied();
+                    start.map(|dq| mirror.sign(&j.name) * dq)
+                } else {
+                    None
+                };
+                knots(solved, iq, iv, end_dq)?
+            }
+        };
+        let (kp, kd) = ir
+            .runtime
+            .as_ref()
+            .and_then(|rt| rt.pd.iter().rev().find(|g| g.joint == *jid))
+            .map_or(DEFAULT_GAINS, |g| (g.kp, g.kd));
+        let (limits, motor) = limits_and_motor(j);
+        programs.push(JointProgram {
+            name: j.name.clone(),
+            reference: HermiteSpline::new(reference),
+            gains: PdGains { kp, kd },
+            limits,
+            motor,
+        });
+    }
+    let phases = solved
+        .phases
+        .iter()
+        .map(|p| Phase {
+            name: p.name.clone(),
+            step: 0,
+            start: p.t_start(),
+            end: p.t_end(),
+            contacts: p
+                .contacts
+                .iter()
+                .filter_map(|&i| r.feet.get(i).map(|f| f.link.clone()))
+                .collect(),
+        })
+        .collect();
+    let program = Program {
+        robot: ir.robot.name.clone(),
+        model_hash: model_hash(urdf, model_options(ir.robot.base)),
+        spec_hash: Sha256Digest::of(spec_source),
+        control_rate_hz: control_rate(ir),
+        stride_period: 2.0 * half,
+        joints: programs,
+        phases,
+        compensation: compensation(ir),
+    };
+    Ok(Program::from_half_stride(
+        HalfStride {
+            program,
+            half_period: half,
+        },
+        &mirror,
+        PERIODICITY_TOLERANCE,
+    )?)
+}
+
+/// The spec's Jacobi tasks and heuristic keyframes (paper Sect. 5, 6.2).
+fn compensation(ir: &Problem) -> Compensation {
+    let Some(rt) = &ir.runtime else {
+        return Compensation::default();
+    };
+    let free: Vec<String> = ir
+        .robot
+        .free_joints()
+        .filter(|(_, j)| movable(j))
+        .map(|(_, j)| j.name.clone())
+        .collect();
+    let tasks = rt
+        .tasks
+        .iter()
+        .enumerate()
+        .map(|(ti, t)| {
+            let mut directions = [false; 3];
+            for &d in &t.directions {
+                if let Some(slot) = directions.get_mut(d) {
+                    *slot = true;
+                }
+            }
+            let point = match t.point {
+                ir::TaskPoint::Link(l, offset) => TaskPoint::Link {
+                    link: ir.robot.links.get(l.0).cloned().unwrap_or_default(),
+                    offset,
+                },
+                ir::TaskPoint::Com => TaskPoint::CenterOfMass,
+            };
+            let heuristic = rt
+                .compensation
+                .iter()
+                .filter(|c| c.task == ti)
+                .flat_map(|c| &c.keyframes)
+                .map(|(time, dp_dirs)| {
+                    let mut dp = [0.0; 3];
+                    for (&d, &v) in t.directions.iter().zip(dp_dirs) {
+                        if let Some(slot) = dp.get_mut(d) {
+                            *slot = v;
+                        }
+                    }
+                    CartesianKeyframe { t: *time, dp }
+                })
+                .collect();
+            JacobiTask {
+                name: t.name.clone(),
+                point,
+                directions,
+                joints: free.clone(),
+                gain: t.gain.clone(),
+                heuristic,
+                teach_in: Vec::new(),
+            }
+        })
+        .collect();
+    Compensation {
+        tasks,
+        joint_teach_in: Vec::new(),
+    }
+}

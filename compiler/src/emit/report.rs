@@ -1,0 +1,158 @@
+//! `report.md`: how the solve ended and what the solution costs, in a form
+//! that reads well as text and renders as Markdown tables.
+//!
+//! Sections: solve (status, backend, iterations, wall time, objective, KKT
+//! residuals, periodicity error), cost terms (weight, unweighted and
+//! weighted value, spec line), constraint blocks (kind, rows, largest
+//! violation, spec line; the worst block is named above the table), NLP
+//! dimensions, and the grid (per phase: nodes, times, contacts, largest
+//! collocation error estimate). Residuals and violations are printed with
+//! four significant digits in scientific notation; nothing depends on the
+//! clock or on hash-map order.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::solve::{SolvedGait, SpecSpan};
+
+/// `x` in scientific notation with four significant digits (`0` for zero).
+fn sci(x: f64) -> String {
+    if x == 0.0 {
+        "0".into()
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+fn line(span: &Option<SpecSpan>) -> String {
+    span.as_ref()
+        .map_or_else(|| "—".into(), |s| format!("{}:{}", s.line, s.col))
+}
+
+/// The report text for `solved`, solved from the spec at `spec`, with
+/// control-rate samples at `rate` \[Hz\].
+pub fn report_md(solved: &SolvedGait, spec: &Path, rate: f64) -> String {
+    let mut o = String::new();
+    let spec_name = spec.display();
+    let _ = writeln!(o, "# Gait report: {} ({spec_name})\n", solved.robot.name);
+    let _ = writeln!(o, "## Solve\n");
+    let _ = writeln!(o, "| quantity | value |");
+    let _ = writeln!(o, "|---|---|");
+    let _ = writeln!(o, "| status | {} |", solved.status);
+    let _ = writeln!(o, "| backend | {} |", solved.backend);
+    let _ = writeln!(o, "| iterations | {} |", solved.iterations);
+    let _ = writeln!(o, "| solve time | {:.3} s |", solved.solve_time);
+    let _ = writeln!(o, "| objective | {} |", sci(solved.objective));
+    let _ = writeln!(
+        o,
+        "| KKT primal (max violation) | {} |",
+        sci(solved.kkt.primal)
+    );
+    let _ = writeln!(o, "| KKT dual (stationarity) | {} |", sci(solved.kkt.dual));
+    let _ = writeln!(
+        o,
+        "| KKT complementarity | {} |",
+        sci(solved.kkt.complementarity)
+    );
+    let _ = writeln!(
+        o,
+        "| periodicity error | {} |",
+        sci(solved.periodicity_error)
+    );
+    let _ = writeln!(o, "| step length | {} m |", solved.step_length);
+    let _ = writeln!(o, "| half-stride duration | {:.6} s |", solved.duration);
+    let _ = writeln!(o, "| control rate | {rate} Hz |");
+
+    let _ = writeln!(o, "\n## Cost terms\n");
+    let _ = writeln!(o, "| term | weight | value | weighted | spec line |");
+    let _ = writeln!(o, "|---|---|---|---|---|");
+    for c in &solved.cost_terms {
+        let _ = writeln!(
+            o,
+            "| {} | {} | {} | {} | {} |",
+            c.name,
+            c.weight,
+            sci(c.value),
+            sci(c.weight * c.value),
+            line(&c.span)
+        );
+    }
+    let total: f64 = solved.cost_terms.iter().map(|c| c.weight * c.value).sum();
+    let _ = writeln!(o, "| total | | | {} | |", sci(total));
+
+    let _ = writeln!(o, "\n## Constraint blocks\n");
+    let worst = solved
+        .violations
+        .iter()
+        .enumerate()
+        .max_by(|(ia, a), (ib, b)| a.max_violation.total_cmp(&b.max_violation).then(ib.cmp(ia)));
+    match worst {
+        Some((_, b)) => {
+            let _ = writeln!(
+                o,
+                "Largest violation: {} in `{}` ({}, spec line {}).\n",
+                sci(b.max_violation),
+                b.name,
+                b.kind,
+                line(&b.span)
+            );
+        }
+        None => {
+            let _ = writeln!(o, "No constraint blocks.\n");
+        }
+    }
+    let _ = writeln!(o, "| block | kind | rows | max violation | spec line |");
+    let _ = writeln!(o, "|---|---|---|---|---|");
+    for b in &solved.violations {
+        let _ = writeln!(
+            o,
+            "| {} | {} | {} | {} | {} |",
+            b.name,
+            b.kind,
+            b.rows,
+            sci(b.max_violation),
+            line(&b.span)
+        );
+    }
+
+    let d = &solved.dims;
+    let _ = writeln!(o, "\n## NLP dimensions\n");
+    let _ = writeln!(o, "| quantity | count |");
+    let _ = writeln!(o, "|---|---|");
+    let _ = writeln!(o, "| variables | {} |", d.variables);
+    let _ = writeln!(o, "| equality rows | {} |", d.equalities);
+    let _ = writeln!(o, "| inequality rows | {} |", d.inequalities);
+    let _ = writeln!(o, "| cone rows | {} |", d.cone_rows);
+    let _ = writeln!(o, "| Jacobian nonzeros | {} |", d.jacobian_nonzeros);
+    let _ = writeln!(o, "| Hessian nonzeros (lower) | {} |", d.hessian_nonzeros);
+
+    let _ = writeln!(o, "\n## Grid\n");
+    let _ = writeln!(
+        o,
+        "| phase | nodes | start [s] | end [s] | contacts | max collocation error |"
+    );
+    let _ = writeln!(o, "|---|---|---|---|---|---|");
+    for p in &solved.phases {
+        let contacts: Vec<&str> = p
+            .contacts
+            .iter()
+            .filter_map(|&i| solved.robot.feet.get(i).map(|f| f.name.as_str()))
+            .collect();
+        let err = p.collocation_error.iter().copied().fold(0.0, f64::max);
+        let _ = writeln!(
+            o,
+            "| {} | {} | {:.6} | {:.6} | {} | {} |",
+            p.name,
+            p.nodes.len(),
+            p.t_start(),
+            p.t_end(),
+            if contacts.is_empty() {
+                "none".to_string()
+            } else {
+                contacts.join(" ")
+            },
+            sci(err)
+        );
+    }
+    o
+}
