@@ -31,11 +31,17 @@
 //! is a stationary point of the violation and the problem is reported
 //! `Infeasible`.
 //!
-//! **Line search.** Backtracking on `φ` with the Armijo condition
-//! `φ(x + αd) ≤ φ(x) − η α Δ`, `Δ = −∇f̃ᵀd − ½dᵀHd + ρ(v − v_lin(d)) ≥ 0`,
-//! `η = 1e-4`, and one second-order correction (the QP re-solved with
-//! `g̃(x + d) − J̃d` in place of `g̃(x)`) when the full step is rejected,
-//! against the Maratos effect.
+//! **Line search.** Backtracking on `φ` with the non-monotone Armijo
+//! condition `φ(x + αd) ≤ φ_ref − η α Δ`,
+//! `Δ = −∇f̃ᵀd − ½dᵀHd + ρ(v − v_lin(d)) ≥ 0`, `η = 1e-4`, where `φ_ref` is
+//! the largest merit (at the current ρ) of the current and the last four
+//! iterates (Grippo, Lampariello & Lucidi 1986; Chamberlain et al.'s
+//! watchdog in the same spirit), and one second-order correction (the QP
+//! re-solved with `g̃(x + d) − J̃d` in place of `g̃(x)`) when the full step
+//! is rejected. Both are against the Maratos effect: near a curved feasible
+//! set a monotone ℓ1 merit with a large ρ accepts only tiny steps (HS111
+//! stalled at violation 2e-5 with steps of 1e-4 before the reference was
+//! non-monotone).
 //!
 //! **Termination.** On the KKT conditions of the scaled problem at `xₖ` with
 //! the QP's multipliers, `∇f̃ + J̃ᵀλ̃ + z̃ = 0` (dual), complementarity of
@@ -63,6 +69,8 @@ use qp::{ElasticQp, QpResult, Rows};
 
 const RHO_MAX: f64 = 1e8;
 const ARMIJO: f64 = 1e-4;
+/// Number of earlier merit values the line search may compare against.
+const NONMONOTONE: usize = 4;
 
 /// Solves `nlp` by SQP. `Err` only for an inconsistent declaration (see
 /// [`ProblemError`]); how the solve ended is in [`Solution::status`].
@@ -435,6 +443,10 @@ impl<'a> Sqp<'a> {
         let mut alpha = 0.0;
         let mut qp_iters = 0u32;
         let mut acceptable_run = 0;
+        // (f̃, v) of the last accepted iterates, for the non-monotone
+        // reference of the line search.
+        let mut history: std::collections::VecDeque<(f64, f64)> =
+            std::collections::VecDeque::with_capacity(NONMONOTONE);
 
         if !p.f.is_finite() || !p.v.is_finite() || grad.iter().any(|v| !v.is_finite()) {
             status = SolveStatus::NumericalError;
@@ -675,6 +687,10 @@ impl<'a> Sqp<'a> {
             let gd: f64 = grad.iter().zip(d).map(|(a, b)| a * b).sum();
             let pred = (-gd - 0.5 * dhd + rho * (p.v - r.lin_violation)).max(0.0);
             let phi0 = p.f + rho * p.v;
+            let phi_ref = history
+                .iter()
+                .map(|&(f, v)| f + rho * v)
+                .fold(phi0, f64::max);
             let dnorm = d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let xnorm = p.x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             if dnorm <= 1e-14 * (1.0 + xnorm) {
@@ -698,7 +714,7 @@ impl<'a> Sqp<'a> {
             };
             let ok = |t: &Point, a: f64| {
                 let phi = t.f + rho * t.v;
-                phi.is_finite() && phi <= phi0 - ARMIJO * a * pred + 1e-14 * phi0.abs()
+                phi.is_finite() && phi <= phi_ref - ARMIJO * a * pred + 1e-14 * phi0.abs()
             };
             let full = trial(1.0, d);
             if ok(&full, 1.0) {
@@ -768,6 +784,10 @@ impl<'a> Sqp<'a> {
             if newp.vmax <= self.opt.constraint_tolerance && rho > 1e3 * (1.0 + lmax) {
                 rho = 10.0 * (1.0 + lmax);
             }
+            if history.len() == NONMONOTONE {
+                history.pop_front();
+            }
+            history.push_back((p.f, p.v));
             lambda = r.lambda;
             zb = r.z;
             p = newp;

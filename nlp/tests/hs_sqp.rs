@@ -35,11 +35,6 @@ const UNSOLVED: &[(&str, &str)] = &[
         "f right to 1e-10 but Clarabel stalls (InsufficientProgress) on the shifted QPs; \
          the inertia shift stays at 1 and the dual residual at 8e-7 after 500 iterations",
     ),
-    (
-        "hs111",
-        "Maratos-like stall at primal 2e-5: the l1 merit accepts only steps of 1e-4 \
-         (no watchdog / non-monotone line search yet)",
-    ),
 ];
 
 #[test]
