@@ -48,6 +48,16 @@
 //! rows touch. Without one, IPOPT's limited-memory quasi-Newton
 //! (`hessian_approximation limited-memory`) is used.
 //!
+//! # Square problems
+//!
+//! When the number of free variables (`x_L < x_U`) equals the number of
+//! equality rows, IPOPT 3.11 treats the problem as a square system: it
+//! ignores the objective and stops at the first feasible point. That is
+//! right for a nonsingular system, but wrong when equality rows are
+//! redundant (HS055). Such a problem is given one phantom variable `y`
+//! (free, in no constraint, objective term `½y²`, so `y* = 0`), which makes
+//! it non-square without changing its solution.
+//!
 //! # Process-wide lock
 //!
 //! Debian's IPOPT 3.11 factorises with sequential MUMPS, which keeps global
@@ -112,6 +122,7 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
     let map = Mapping::new(&structure, exact);
 
     let n = structure.n;
+    let n_ip = map.n_ip();
     let m_ip = map.rows.len();
     let mut x_l: Vec<f64> = structure
         .x_lower
@@ -123,17 +134,20 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
         .iter()
         .map(|&v| v.min(IPOPT_INF))
         .collect();
+    x_l.resize(n_ip, -IPOPT_INF);
+    x_u.resize(n_ip, IPOPT_INF);
     let mut c_l: Vec<f64> = map.rows.iter().map(|r| r.lower).collect();
     let mut c_u: Vec<f64> = map.rows.iter().map(|r| r.upper).collect();
-    let mut x = vec![0.0; n];
-    nlp.initial_point(&mut x);
+    let mut x = vec![0.0; n_ip];
+    nlp.initial_point(&mut x[..n]);
 
     let (Ok(n_i), Ok(m_i), Ok(nj_i), Ok(nh_i)) = (
-        Index::try_from(n),
+        Index::try_from(n_ip),
         Index::try_from(m_ip),
         Index::try_from(map.jac_len()),
         Index::try_from(map.hess_len()),
     ) else {
+        x.truncate(n);
         return Ok(failed(nlp, &structure, x, start));
     };
 
@@ -159,6 +173,7 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
         )
     };
     if problem.is_null() {
+        x.truncate(n);
         return Ok(failed(nlp, &structure, x, start));
     }
     let problem = Problem(problem);
@@ -181,15 +196,16 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
     // SAFETY: `problem` is live; the callback matches the header.
     ok &= unsafe { ffi::SetIntermediateCallback(problem.0, Some(intermediate)) } != 0;
     if !ok {
+        x.truncate(n);
         return Ok(failed(nlp, &structure, x, start));
     }
 
     let mut bridge = Bridge::new(nlp, &structure, &map, options, start);
     let mut obj = 0.0;
     let mut mult_c = vec![0.0; m_ip];
-    let mut z_l = vec![0.0; n];
-    let mut z_u = vec![0.0; n];
-    // SAFETY: arrays have the lengths IPOPT expects (n, m_ip, n, n);
+    let mut z_l = vec![0.0; n_ip];
+    let mut z_u = vec![0.0; n_ip];
+    // SAFETY: arrays have the lengths IPOPT expects (n_ip, m_ip, n_ip, n_ip);
     // `bridge` outlives the call and is only touched by the callbacks
     // during it, one at a time, on this thread.
     let code = unsafe {
@@ -235,6 +251,9 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
     };
     let iterations = bridge.iterations;
     drop(bridge);
+    x.truncate(n);
+    z_l.truncate(n);
+    z_u.truncate(n);
     Ok(finish(
         nlp, &structure, &map, status, x, &mult_c, &z_l, &z_u, iterations, start,
     ))
@@ -328,6 +347,12 @@ struct Mapping {
     hess: Vec<(usize, usize)>,
     /// Number of leading entries of `hess` that are the problem's own.
     hess_own: usize,
+    /// Number of the problem's variables.
+    n: usize,
+    /// Whether IPOPT gets the phantom variable `y` (index `n`) that keeps a
+    /// square problem from being solved as a feasibility problem; when
+    /// exact, the last entry of `hess` is its `(n, n)`.
+    phantom: bool,
 }
 
 impl Mapping {
@@ -427,6 +452,12 @@ impl Mapping {
                 }
             }
         }
+        let free = (0..s.n).filter(|&j| s.x_lower[j] < s.x_upper[j]).count();
+        let equalities = rows.iter().filter(|r| r.lower == r.upper).count();
+        let phantom = equalities > 0 && equalities == free;
+        if phantom && exact {
+            hess.push((s.n, s.n));
+        }
         Self {
             rows,
             roles,
@@ -435,7 +466,14 @@ impl Mapping {
             exact,
             hess,
             hess_own,
+            n: s.n,
+            phantom,
         }
+    }
+
+    /// Number of variables passed to IPOPT.
+    fn n_ip(&self) -> usize {
+        self.n + usize::from(self.phantom)
     }
 
     /// Number of Jacobian entries passed to IPOPT.
@@ -651,7 +689,13 @@ extern "C" fn eval_f(
         b.new_x(new_x);
         // SAFETY: IPOPT passes x of length n.
         let x = unsafe { slice(x, len(n)) };
-        let f = b.nlp.objective(x);
+        let Some(xp) = x.get(..b.map.n) else {
+            return false;
+        };
+        let mut f = b.nlp.objective(xp);
+        if b.map.phantom {
+            f += 0.5 * x[b.map.n] * x[b.map.n];
+        }
         if obj.is_null() || !f.is_finite() {
             return false;
         }
@@ -672,7 +716,14 @@ extern "C" fn eval_grad_f(
         b.new_x(new_x);
         // SAFETY: IPOPT passes x and grad_f of length n.
         let (x, grad) = unsafe { (slice(x, len(n)), slice_mut(grad, len(n))) };
-        b.nlp.gradient(x, grad);
+        let nn = b.map.n;
+        let (Some(xp), Some(gp)) = (x.get(..nn), grad.get_mut(..nn)) else {
+            return false;
+        };
+        b.nlp.gradient(xp, gp);
+        if b.map.phantom {
+            grad[nn] = x[nn];
+        }
         grad.iter().all(|v| v.is_finite())
     })
 }
@@ -689,6 +740,9 @@ extern "C" fn eval_g(
         b.new_x(new_x);
         // SAFETY: IPOPT passes x of length n and c of length m.
         let (x, c) = unsafe { (slice(x, len(n)), slice_mut(c, len(m))) };
+        let Some(x) = x.get(..b.map.n) else {
+            return false;
+        };
         b.ensure_g(x);
         for (i, role) in b.map.roles.iter().enumerate() {
             if let Role::Direct(q) = *role {
@@ -746,6 +800,9 @@ extern "C" fn eval_jac_g(
         b.new_x(new_x);
         // SAFETY: value call: x has n entries, values has nele.
         let (x, vals) = unsafe { (slice(x, len(n)), slice_mut(values, nele)) };
+        let Some(x) = x.get(..map.n) else {
+            return false;
+        };
         b.ensure_jac(x);
         b.ensure_g(x);
         for (t, &(_, _, e)) in map.jac_direct.iter().enumerate() {
@@ -797,10 +854,12 @@ extern "C" fn eval_h(
         // SAFETY: value call: x (n), lambda (m) and values (nele) are valid.
         let (x, mu, vals) =
             unsafe { (slice(x, len(n)), slice(mu, len(m)), slice_mut(values, nele)) };
+        let (Some(x), Some(own)) = (x.get(..map.n), vals.get_mut(..map.hess_own)) else {
+            return false;
+        };
         b.ensure_g(x);
         map.multipliers(mu, &b.g, &mut b.lambda);
-        b.nlp
-            .hessian_values(x, obj_factor, &b.lambda, &mut vals[..map.hess_own]);
+        b.nlp.hessian_values(x, obj_factor, &b.lambda, own);
         if map.cones.iter().any(|c| c.norm_row.is_some()) {
             b.ensure_jac(x);
         }
@@ -820,6 +879,10 @@ extern "C" fn eval_h(
                     t += 1;
                 }
             }
+        }
+        if map.phantom {
+            // ∂²(½y²)/∂y² = 1, scaled by the objective factor.
+            vals[nele - 1] = obj_factor;
         }
         vals.iter().all(|v| v.is_finite())
     })

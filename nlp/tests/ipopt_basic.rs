@@ -531,3 +531,72 @@ fn fixed_variable_and_free_row() {
     assert!(sol.bound_multipliers[0].abs() < 1e-8 && sol.bound_multipliers[2].abs() < 1e-8);
     assert!(sol.kkt.dual < 1e-8, "{:?}", sol.kkt);
 }
+
+/// A square problem (2 variables, 2 equality rows) whose rows are
+/// redundant: min (x₀ − x₁)² s.t. x₀ + x₁ = 1, 2x₀ + 2x₁ = 2, from the
+/// feasible start (1, 0). IPOPT alone would stop at the start (f = 1), as
+/// for a square system; the phantom variable makes it optimise:
+/// x* = (½, ½), f* = 0.
+struct SquareRedundant;
+
+impl Nlp for SquareRedundant {
+    fn num_variables(&self) -> usize {
+        2
+    }
+    fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.fill(f64::NEG_INFINITY);
+        upper.fill(f64::INFINITY);
+    }
+    fn initial_point(&self, x0: &mut [f64]) {
+        x0.copy_from_slice(&[1.0, 0.0]);
+    }
+    fn blocks(&self) -> Vec<ConstraintBlock> {
+        vec![ConstraintBlock::equality("sum", 0, vec![1.0, 2.0])]
+    }
+    fn objective(&self, x: &[f64]) -> f64 {
+        (x[0] - x[1]).powi(2)
+    }
+    fn gradient(&self, x: &[f64], g: &mut [f64]) {
+        let d = 2.0 * (x[0] - x[1]);
+        g.copy_from_slice(&[d, -d]);
+    }
+    fn constraints(&self, x: &[f64], g: &mut [f64]) {
+        g.copy_from_slice(&[x[0] + x[1], 2.0 * x[0] + 2.0 * x[1]]);
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        vec![(0, 0), (0, 1), (1, 0), (1, 1)]
+    }
+    fn jacobian_values(&self, _x: &[f64], v: &mut [f64]) {
+        v.copy_from_slice(&[1.0, 1.0, 2.0, 2.0]);
+    }
+    fn has_hessian(&self) -> bool {
+        true
+    }
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        vec![(0, 0), (1, 0), (1, 1)]
+    }
+    fn hessian_values(&self, _x: &[f64], sigma: f64, _l: &[f64], v: &mut [f64]) {
+        v.copy_from_slice(&[2.0 * sigma, -2.0 * sigma, 2.0 * sigma]);
+    }
+}
+
+#[test]
+fn square_problem_with_redundant_rows_is_optimised() {
+    for hessian in [HessianMode::Auto, HessianMode::QuasiNewton] {
+        let sol = ipopt::solve(
+            &SquareRedundant,
+            &Options {
+                hessian,
+                ..Options::default()
+            },
+        )
+        .expect("consistent");
+        assert!(sol.status.is_success(), "{hessian:?}: {}", sol.status);
+        assert_eq!(sol.x.len(), 2);
+        assert!(sol.objective.abs() < 1e-10, "f = {}", sol.objective);
+        for v in &sol.x {
+            assert!((v - 0.5).abs() < 1e-6, "{:?}", sol.x);
+        }
+        assert!(sol.kkt.dual < 1e-6, "{:?}", sol.kkt);
+    }
+}
