@@ -1,4 +1,4 @@
-//! The shared test problems (`tests/common`: 69 Hock-Schittkowski problems,
+//! The shared test problems (`tests/common`: 79 Hock-Schittkowski problems,
 //! second-order-cone problems, infeasible problems, a redundant equality)
 //! through the IPOPT backend, with the same check as the SQP suite: success
 //! status and objective within 1e-6 relative of the published optimum
@@ -31,6 +31,10 @@ const EXACT_MISSES: &[(&str, &str)] = &[
     (
         "hs044",
         "nonconvex QP: converges to the vertex with f = -13 (published global -15)",
+    ),
+    (
+        "hs055",
+        "converges to the other local minimum at the bound x1 = 1 (f = 20/3)",
     ),
 ];
 
@@ -92,7 +96,7 @@ fn hock_schittkowski(hessian: HessianMode, known: &[(&str, &str)]) {
     );
     let known: Vec<&str> = known.iter().map(|&(name, _)| name).collect();
     assert_eq!(misses, known, "misses differ from the documented list");
-    assert!(problems.len() >= 69);
+    assert!(problems.len() >= 79);
 }
 
 #[test]
