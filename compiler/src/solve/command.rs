@@ -187,7 +187,26 @@ pub fn compile_command(
         return 1;
     }
     if let Some(dir) = out_dir {
-        eprintln!("note: output writing to {} lands with compiler::emit", dir.display());
+        let source = out
+            .sources
+            .files
+            .first()
+            .map_or(String::new(), |f| f.text.clone());
+        let input = crate::emit::SpecInput {
+            path: spec,
+            source: &source,
+        };
+        match crate::emit::write_all(dir, &gait, p, input) {
+            Ok(em) => {
+                for f in em.files {
+                    println!("  wrote {}", f.display());
+                }
+            }
+            Err(e) => {
+                eprintln!("error: writing {}: {e}", dir.display());
+                return 2;
+            }
+        }
     }
     0
 }
