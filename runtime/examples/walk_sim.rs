@@ -1,5 +1,5 @@
 //! Closed-loop run of the synthetic tud17 walk in the simulator:
-//! `cargo run --release -p humanoid-runtime --example walk_sim -- [STEPS] [PERTURB.toml] [SHIFT_M]`.
+//! `cargo run --release -p humanoid-runtime --example walk_sim -- [STEPS] [PERTURB.toml|-] [SHIFT_M] [KP] [KD] [SWAY_M] [STRIDE_S]`.
 //! SHIFT_M > 0 turns on the heuristic lateral hip-shift compensation.
 use humanoid_runtime::sim::{Perturbation, RunOptions, run_closed_loop};
 use humanoid_runtime::testing::gait::{WalkParams, tud17_walk};
@@ -14,7 +14,20 @@ fn main() {
     };
     let args: Vec<String> = std::env::args().collect();
     let steps: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(20);
-    let params = WalkParams::default();
+    let mut params = WalkParams::default();
+    let num = |i: usize| args.get(i).and_then(|s| s.parse::<f64>().ok());
+    if let Some(kp) = num(4) {
+        params.gains.kp = kp;
+    }
+    if let Some(kd) = num(5) {
+        params.gains.kd = kd;
+    }
+    if let Some(s) = num(6) {
+        params.sway = s;
+    }
+    if let Some(t) = num(7) {
+        params.stride = t;
+    }
     let mut program = match tud17_walk(&urdf, &params) {
         Ok(p) => p,
         Err(e) => {

@@ -152,7 +152,8 @@ struct Actuated {
     setpoint: f64,
     backlash: f64,
     stiffness: f64,
-    /// Torque of the previous physics step (for the encoder lag).
+    /// Joint torque low-passed with [`perturb::LAG_TIME_CONSTANT`] (for
+    /// the encoder lag).
     tau: f64,
     /// Encoder reading of the last board tick.
     q_enc: f64,
@@ -324,12 +325,13 @@ impl Simulator {
             }
         }
         self.tau.fill(0.0);
+        let dt = self.opts.dt;
+        let a = (dt / perturb::LAG_TIME_CONSTANT).min(1.0);
         for j in &mut self.joints {
             let t = j.drive.torque(self.v[j.iv]);
-            j.tau = t;
+            j.tau += a * (t - j.tau);
             self.tau[j.iv] = t;
         }
-        let dt = self.opts.dt;
         humanoid_dynamics::crba::crba(&self.model, &mut self.data, &self.q);
         let mut m = self.data.mass_matrix.clone();
         for i in 0..m.nrows() {

@@ -361,10 +361,11 @@ pub fn tud17_bent_knees() -> Vec<(&'static str, f64)> {
 /// Jacobi tasks of the paper's heuristic compensation (Sect. 6.2) for
 /// tud17: for each leg, the sole centre in the pelvis frame, lateral (y)
 /// direction, the leg's six joints, K = `gain` (1/s). `keys` (time s,
-/// shift m) give the lateral shift of the pelvis toward the left foot
-/// during the left support; the left sole then moves by `-shift` relative
-/// to the pelvis. The right task gets the same keys half a stride later,
-/// toward the right foot (`+shift` for the right sole).
+/// shift m, over the first half stride) give the lateral shift `d(t)` of
+/// the pelvis toward the left foot during the left support; the second half
+/// stride repeats them toward the right foot (`-d`). Both soles move by
+/// `-d(t)` relative to the pelvis, which keeps the legs consistent in
+/// double support and moves the pelvis by `+d` over the feet.
 pub fn tud17_hip_shift_tasks(gain: f64, keys: &[(f64, f64)], stride: f64) -> Vec<JacobiTask> {
     let leg = |s: &str| {
         ["hip_x", "hip_z", "hip_y", "knee", "ankle_y", "ankle_x"]
@@ -372,21 +373,23 @@ pub fn tud17_hip_shift_tasks(gain: f64, keys: &[(f64, f64)], stride: f64) -> Vec
             .map(|j| format!("{s}_{j}"))
             .collect::<Vec<_>>()
     };
-    let frames = |sign: f64, shift: f64| {
-        let mut k: Vec<CartesianKeyframe> = keys
-            .iter()
-            .map(|(t, d)| CartesianKeyframe {
-                t: (t + shift).rem_euclid(stride),
-                dp: [0.0, sign * d, 0.0],
-            })
-            .collect();
-        k.sort_by(|a, b| a.t.total_cmp(&b.t));
-        k
-    };
+    let half = 0.5 * stride;
+    let mut frames: Vec<CartesianKeyframe> = Vec::with_capacity(2 * keys.len());
+    for (offset, sign) in [(0.0, 1.0), (half, -1.0)] {
+        for (t, d) in keys {
+            let t = (t + offset).clamp(0.0, stride);
+            if frames.last().is_some_and(|k| k.t >= t) {
+                continue;
+            }
+            frames.push(CartesianKeyframe {
+                t,
+                dp: [0.0, -sign * d, 0.0],
+            });
+        }
+    }
     ["l", "r"]
         .iter()
-        .zip([(-1.0, 0.0), (1.0, 0.5 * stride)])
-        .map(|(s, (sign, shift))| JacobiTask {
+        .map(|s| JacobiTask {
             name: format!("{s}_hip_shift"),
             point: TaskPoint::Link {
                 link: format!("{s}_sole"),
@@ -395,7 +398,7 @@ pub fn tud17_hip_shift_tasks(gain: f64, keys: &[(f64, f64)], stride: f64) -> Vec
             directions: [false, true, false],
             joints: leg(s),
             gain: vec![gain],
-            heuristic: frames(sign, shift),
+            heuristic: frames.clone(),
             teach_in: Vec::new(),
         })
         .collect()

@@ -99,3 +99,75 @@ fn standing_robot_does_not_drift() {
         .fold(f64::INFINITY, f64::min);
     assert!(lowest.abs() < 1e-3, "sole corner at {lowest}");
 }
+
+#[test]
+fn perturbation_changes_mass_and_com() {
+    let nominal = model("../specs/robots/tud17.urdf");
+    let mut m = nominal.clone();
+    let p = humanoid_runtime::sim::Perturbation::from_toml(
+        "[[link]]\nname = \"torso\"\nmass_scale = 1.5\ncom_offset = [0.0, 0.02, 0.0]\n",
+    )
+    .expect("toml");
+    p.apply(&mut m).expect("apply");
+    // Torso 3.6 kg: +1.8 kg.
+    assert!((m.total_mass - nominal.total_mass - 1.8).abs() < 1e-9);
+    let q = m.neutral::<f64>();
+    let c0 = humanoid_dynamics::com::center_of_mass(
+        &nominal,
+        &mut humanoid_dynamics::Data::new(&nominal),
+        &q,
+    );
+    let c1 = humanoid_dynamics::com::center_of_mass(&m, &mut humanoid_dynamics::Data::new(&m), &q);
+    // Lateral CoM: 5.4 kg torso 2 cm to the left of a symmetric robot.
+    assert!(c0[1].abs() < 1e-9);
+    assert!(
+        (c1[1] - 5.4 * 0.02 / m.total_mass).abs() < 1e-9,
+        "{}",
+        c1[1]
+    );
+    assert!(p.apply(&mut m.clone()).is_ok());
+    let bad = humanoid_runtime::sim::Perturbation::from_toml("[[link]]\nname = \"nope\"\n")
+        .expect("toml");
+    assert!(bad.apply(&mut m).is_err());
+}
+
+#[test]
+fn closed_loop_run_reports_a_standing_program() {
+    use humanoid_runtime::sim::run::FLOATING_MODEL_OPTIONS;
+    use humanoid_runtime::sim::{RunOptions, run_closed_loop};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/robots/tud17.urdf");
+    let urdf = std::fs::read_to_string(path).expect("urdf");
+    let program = hold_program(
+        &tud17_bent_knees(),
+        model_hash(urdf.as_bytes(), FLOATING_MODEL_OPTIONS),
+    );
+    let mut opts = RunOptions::tud17();
+    opts.steps = 1;
+    opts.safety.min_ramp_time = 0.1;
+    let r = run_closed_loop(&program, &urdf, &opts).expect("run");
+    println!(
+        "standing run: {} step(s), distance {:.2e} m, knee max err {:.4} rad",
+        r.steps_completed, r.distance, r.joints[3].max_error
+    );
+    assert_eq!(r.steps_completed, 1);
+    assert!(r.fall.is_none() && !r.safe_hold);
+    // The root settles back by the PD sag (about 7 mm, see
+    // standing_robot_does_not_drift) and does not walk.
+    assert!(r.distance.abs() < 1e-2, "{}", r.distance);
+    // The PD sag of the knee under load: about tau / kp = 1.8 / 100 rad.
+    assert!(r.joints[3].name == "l_knee" && r.joints[3].max_error < 0.03);
+    assert_eq!(r.series.joint, "l_knee");
+    // 0.5 s at 250 Hz.
+    assert!(
+        (r.series.t.len() as i64 - 125).abs() <= 1,
+        "{}",
+        r.series.t.len()
+    );
+    assert!(r.peak_current > 0.0 && r.peak_current < 3.0);
+    // Another robot's URDF is refused.
+    let other = hold_program(
+        &tud17_bent_knees(),
+        model_hash(b"<robot/>", FLOATING_MODEL_OPTIONS),
+    );
+    assert!(run_closed_loop(&other, &urdf, &opts).is_err());
+}

@@ -21,8 +21,12 @@
 //! model only (the walker keeps the nominal one). Backlash and elasticity
 //! sit between the motor-side encoder and the link: under a joint torque
 //! `tau` the link lags the encoder by `b/2 tanh(tau / tau_b) + tau / k`
-//! (`tau_b` = 0.05 Nm smooths the play's reversal), so the PD loop sees the
-//! setpoint reached while the link sags against the load.
+//! (`tau_b` = 0.5 Nm smooths the play's reversal), so the PD loop sees the
+//! setpoint reached while the link sags against the load. The motor side
+//! is massless here, so `tau` is the joint torque low-passed with a 20 ms
+//! time constant, which stands in for the rotor's dynamics; the loop
+//! `tau -> lag -> PD` is stable for `kp / k < 1` and `kp b / (2 tau_b)`
+//! of order one or less (use a stiffness above the PD gain).
 
 use humanoid_dynamics::Model;
 use humanoid_dynamics::spatial::skew;
@@ -76,7 +80,10 @@ pub struct Perturbation {
 }
 
 /// Smoothing torque of the backlash reversal (Nm).
-pub const BACKLASH_SMOOTHING: f64 = 0.05;
+pub const BACKLASH_SMOOTHING: f64 = 0.5;
+
+/// Time constant of the torque filter driving the encoder lag (s).
+pub const LAG_TIME_CONSTANT: f64 = 0.02;
 
 impl Perturbation {
     /// Parses a perturbation file's text.
@@ -172,7 +179,7 @@ mod tests {
 
     #[test]
     fn lag_is_half_the_play_plus_the_spring() {
-        assert!((compliance_lag(10.0, 0.02, 200.0) - (0.01 + 0.05)).abs() < 1e-9);
+        assert!((compliance_lag(20.0, 0.02, 200.0) - (0.01 + 0.1)).abs() < 1e-9);
         assert_eq!(compliance_lag(0.0, 0.02, f64::INFINITY), 0.0);
     }
 }

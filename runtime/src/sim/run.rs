@@ -123,7 +123,8 @@ pub struct Series {
     pub current: Vec<f64>,
     /// PWM ratio in [-1, 1].
     pub pwm: Vec<f64>,
-    /// Torso roll (rad, + = toward the left).
+    /// Torso roll about world x (rad; + leans the torso toward -y, the
+    /// robot's right).
     pub roll: Vec<f64>,
 }
 

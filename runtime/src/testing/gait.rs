@@ -54,7 +54,7 @@ pub struct WalkParams {
 
 impl Default for WalkParams {
     /// T = 3 s, s = 4 cm, y_s = 6 cm, h = 3 cm, swing over 30..70 % of the
-    /// step, z_p = 0.35 m, knots every 50 ms, kp = 150 Nm/rad, kd = 5 Nm s/rad.
+    /// step, z_p = 0.35 m, knots every 50 ms, kp = 400 Nm/rad, kd = 6 Nm s/rad.
     fn default() -> Self {
         Self {
             stride: 3.0,
@@ -64,7 +64,7 @@ impl Default for WalkParams {
             swing: (0.3, 0.7),
             pelvis_height: 0.35,
             knot_dt: 0.05,
-            gains: PdGains { kp: 150.0, kd: 5.0 },
+            gains: PdGains { kp: 400.0, kd: 6.0 },
         }
     }
 }
