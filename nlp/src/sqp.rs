@@ -13,10 +13,16 @@
 //! so the exact model is made convex in two stages: `δI` until a sparse
 //! LDLᵀ of the KKT-like matrix `[H + δI, Cᵀ; C, −D]` (equality and active
 //! rows `C`) has `n` positive pivots (H positive definite on their null
-//! space), then the augmented-Lagrangian term `μ J̃_Eᵀ J̃_E` with the
-//! smallest μ ≤ 1e6 that makes `H + δI + μ J̃_Eᵀ J̃_E` positive definite (the
-//! QP gains `μ J̃_Eᵀ c_E` in its linear part, so its solution on the
-//! linearised equalities is the Newton step of the unmodified model). If
+//! space), then the augmented-Lagrangian term `μ J̃_Aᵀ J̃_A` with the
+//! smallest μ ≤ 1e6 that makes `H + δI + μ J̃_Aᵀ J̃_A` positive definite,
+//! where `A` holds the equality rows and the inequality sides whose
+//! multiplier is nonzero (the estimated active set) and `c_A` their
+//! residuals `g̃ − side`. The QP gains `μ J̃_Aᵀ c_A` in its linear part, so
+//! its solution with those rows active (`J̃_A d + c_A = 0`) is the Newton
+//! step of the unmodified model. Without the active inequalities in `A` a
+//! problem whose Lagrangian is indefinite off the active constraints'
+//! tangent space (HS104) gave Clarabel a nonconvex QP on every iteration,
+//! and the diagonal shifts that rescued it made the steps gradient-like. If
 //! Clarabel still fails, or returns a non-stationary point, the diagonal
 //! is shifted further and the QP re-solved.
 //!
@@ -237,13 +243,36 @@ impl<'a> Sqp<'a> {
         worst / (1.0 + scale)
     }
 
-    /// `‖J̃_E d‖²` over the equality rows.
-    fn eq_jd_squared(&self, jv: &[f64], d: &[f64]) -> f64 {
+    /// `‖J̃_A d‖²` over the rows `i` with `aug[i] = Some(_)` (the rows of
+    /// the augmented-Lagrangian term).
+    fn aug_jd_squared(&self, jv: &[f64], d: &[f64], aug: &[Option<f64>]) -> f64 {
         let mut jd = vec![0.0; self.m];
         for (k, &(i, j)) in self.st.jacobian.iter().enumerate() {
             jd[i] += jv[k] * self.row_scale[i] * d[j];
         }
-        self.rows.eq.iter().map(|&(i, _)| jd[i] * jd[i]).sum()
+        jd.iter()
+            .zip(aug)
+            .filter(|(_, a)| a.is_some())
+            .map(|(v, _)| v * v)
+            .sum()
+    }
+
+    /// Rows of the augmented-Lagrangian term at `p` with multipliers
+    /// `lambda`: `Some(c_i)` with the residual `c_i = g̃_i − side` for every
+    /// equality row and every inequality side whose multiplier is nonzero
+    /// (the estimated active set), `None` elsewhere (length m).
+    fn aug_rows(&self, p: &Point, lambda: &[f64]) -> Vec<Option<f64>> {
+        let mut aug = vec![None; self.m];
+        for &(i, r) in &self.rows.eq {
+            aug[i] = Some(p.g[i] - r);
+        }
+        for &(i, side, up) in &self.rows.sides {
+            let lam = lambda[i];
+            if (up && lam > 1e-8) || (!up && lam < -1e-8) {
+                aug[i] = Some(p.g[i] - side);
+            }
+        }
+        aug
     }
 
     /// Constraint rows in the inertia test (equality and one-sided rows, no
@@ -347,18 +376,24 @@ impl<'a> Sqp<'a> {
         // Hessian model.
         let use_exact = self.nlp.has_hessian() && self.opt.hessian != HessianMode::QuasiNewton;
         // Augmented-Lagrangian convexification: Clarabel needs a convex QP,
-        // and `H + μ J̃_Eᵀ J̃_E` is positive definite for μ large enough
+        // and `H + μ J̃_Aᵀ J̃_A` is positive definite for μ large enough
         // whenever `H` is positive definite on the null space of the
-        // equality rows (Finsler), while the QP solution on the linearised
-        // equalities is unchanged (the added term `μ/2 ‖J̃_E d + c_E‖²` vanishes
-        // there). The pairs below are the entries of `J̃_Eᵀ J̃_E`.
+        // equality and active rows (Finsler), while the QP solution with
+        // those rows active is unchanged (the added term
+        // `μ/2 ‖J̃_A d + c_A‖²` vanishes there). The pairs below are the
+        // entries of `J̃ᵢᵀ J̃ᵢ` for every equality and inequality row; the
+        // inactive rows' values are zero on each iteration.
         let mut jtj: Vec<(usize, usize, usize, f64)> = Vec::new();
         let (mut model, hpat, mut pd_test) = if use_exact {
             let mut by_row: Vec<Vec<usize>> = vec![Vec::new(); m];
             for (k, &(i, _)) in self.st.jacobian.iter().enumerate() {
                 by_row[i].push(k);
             }
-            for &(i, _) in &self.rows.eq {
+            let mut aug_candidates: Vec<usize> = self.rows.eq.iter().map(|e| e.0).collect();
+            aug_candidates.extend(self.rows.sides.iter().map(|s| s.0));
+            aug_candidates.sort_unstable();
+            aug_candidates.dedup();
+            for &i in &aug_candidates {
                 let ks = &by_row[i];
                 for a in 0..ks.len() {
                     for b in a..ks.len() {
@@ -389,6 +424,7 @@ impl<'a> Sqp<'a> {
         let nuser = self.st.hessian.len();
         let mut hdecl = vec![0.0; nuser + jtj.len()];
         let mut mu: f64 = 0.0;
+        let mut aug: Vec<Option<f64>> = vec![None; m];
         let mut hval = vec![0.0; hpat.len()];
         let mut qp = ElasticQp::new(
             n,
@@ -496,6 +532,7 @@ impl<'a> Sqp<'a> {
                     // Smallest μ of 0, μ_prev/10, ×10 … making the model
                     // positive definite in the full space.
                     if let Some(pd) = pd_test.as_mut() {
+                        aug = self.aug_rows(&p, &lambda);
                         let mut trial = if mu == 0.0 {
                             0.0
                         } else {
@@ -506,7 +543,8 @@ impl<'a> Sqp<'a> {
                         while trial <= 1e6 {
                             for (t, &(i, ka, kb, w)) in jtj.iter().enumerate() {
                                 let s2 = self.row_scale[i] * self.row_scale[i];
-                                hval[nuser + t] = trial * w * s2 * jv[ka] * jv[kb];
+                                let on = if aug[i].is_some() { 1.0 } else { 0.0 };
+                                hval[nuser + t] = on * trial * w * s2 * jv[ka] * jv[kb];
                             }
                             if pd.positive_definite(&hval) {
                                 mu = trial;
@@ -516,10 +554,10 @@ impl<'a> Sqp<'a> {
                         }
                         if mu.is_nan() {
                             // No μ helps (the model is convex only on the
-                            // null space of active inequalities, which
-                            // J̃_Eᵀ J̃_E does not see): give Clarabel the
-                            // inertia-corrected model; the QP loop below
-                            // shifts it further if Clarabel fails on it.
+                            // null space of rows the multiplier estimate
+                            // misses): give Clarabel the inertia-corrected
+                            // model; the QP loop below shifts it further if
+                            // Clarabel fails on it.
                             hval[nuser..nuser + jtj.len()].fill(0.0);
                             mu = 0.0;
                         }
@@ -533,15 +571,13 @@ impl<'a> Sqp<'a> {
             // violation the linearisation allows (a feasibility QP) and raise
             // ρ until the step achieves a tenth of that reduction.
             let zeros = vec![0.0; n];
-            // q = ∇f̃ + μ J̃_Eᵀ c_E (the linear part of μ/2 ‖J̃_E d + c_E‖²).
+            // q = ∇f̃ + μ J̃_Aᵀ c_A (the linear part of μ/2 ‖J̃_A d + c_A‖²).
             let mut grad_qp = grad.clone();
             if mu > 0.0 {
-                let mut c = vec![0.0; m];
-                for &(i, r) in &self.rows.eq {
-                    c[i] = p.g[i] - r;
-                }
                 for (k, &(i, j)) in self.st.jacobian.iter().enumerate() {
-                    grad_qp[j] += mu * jv[k] * self.row_scale[i] * c[i];
+                    if let Some(c) = aug[i] {
+                        grad_qp[j] += mu * jv[k] * self.row_scale[i] * c;
+                    }
                 }
             }
             let lin_tol = 1e-7 + 1e-3 * p.vmax;
@@ -683,7 +719,7 @@ impl<'a> Sqp<'a> {
 
             // Line search on the ℓ1 merit.
             let d = &r.d;
-            let dhd = quad(&hval, &hpat, d) - mu * self.eq_jd_squared(&jv, d);
+            let dhd = quad(&hval, &hpat, d) - mu * self.aug_jd_squared(&jv, d, &aug);
             let gd: f64 = grad.iter().zip(d).map(|(a, b)| a * b).sum();
             let pred = (-gd - 0.5 * dhd + rho * (p.v - r.lin_violation)).max(0.0);
             let phi0 = p.f + rho * p.v;

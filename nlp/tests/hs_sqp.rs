@@ -30,11 +30,6 @@ const UNSOLVED: &[(&str, &str)] = &[
         "feasible set is a segment x1 = t in [0, 1]; converges to its local minimiser t = 1 \
          (f = 20/3) near the start, the published optimum is t = 0",
     ),
-    (
-        "hs104",
-        "f right to 1e-10 but Clarabel stalls (InsufficientProgress) on the shifted QPs; \
-         the inertia shift stays at 1 and the dual residual at 8e-7 after 500 iterations",
-    ),
 ];
 
 #[test]
