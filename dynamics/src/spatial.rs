@@ -51,14 +51,10 @@ pub fn mtv<T: RealField + Copy>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
     )
 }
 
-/// `a b` for 3 × 3, written out (see [`mv`]).
+/// `a b` for 3 × 3 (nalgebra's product, which inlines at this size).
 #[inline(always)]
 pub fn mm<T: RealField + Copy>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
-    Matrix3::from_columns(&[
-        mv(a, &b.column(0).into_owned()),
-        mv(a, &b.column(1).into_owned()),
-        mv(a, &b.column(2).into_owned()),
-    ])
+    a * b
 }
 
 /// A spatial motion vector (twist or spatial acceleration).
