@@ -66,6 +66,26 @@ pub enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Walk a compiled program in closed loop in the simulator.
+    Run {
+        /// Program file (`program.json` or `program.bin`).
+        program: PathBuf,
+        /// Run in the simulator (the only backend so far).
+        #[arg(long, required = true)]
+        sim: bool,
+        /// URDF of the robot the program was compiled for.
+        #[arg(long)]
+        urdf: PathBuf,
+        /// Half strides to walk.
+        #[arg(long, default_value_t = 20)]
+        steps: usize,
+        /// TOML file of model errors for the simulator.
+        #[arg(long)]
+        perturb: Option<PathBuf>,
+        /// Output directory (run.json, knee.svg, current_pwm.svg).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+    },
 }
 
 /// NLP backend on the command line.
@@ -101,15 +121,31 @@ pub fn run(cmd: Command) -> i32 {
             for s in specs {
                 let out = check_file(&s);
                 report(&out, message_format);
-                if out.ir.is_some() && message_format == MessageFormat::Human
-                    && let Some(p) = &out.ir {
-                        println!("{}: ok: {}", s.display(), summary(p));
-                    }
+                if out.ir.is_some()
+                    && message_format == MessageFormat::Human
+                    && let Some(p) = &out.ir
+                {
+                    println!("{}: ok: {}", s.display(), summary(p));
+                }
                 worst = worst.max(out.exit_code());
             }
             worst
         }
         Command::Nlp { spec } => crate::solve::command::nlp_command(&spec),
+        Command::Run {
+            program,
+            sim: _,
+            urdf,
+            steps,
+            perturb,
+            out,
+        } => crate::emit::run::run_command(&crate::emit::run::RunArgs {
+            program,
+            urdf,
+            steps,
+            perturb,
+            out,
+        }),
         Command::Compile {
             spec,
             out,

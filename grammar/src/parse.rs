@@ -65,11 +65,27 @@ pub fn parse(src: &str) -> Parsed {
         },
         Err(whole) => {
             let mut items = Vec::new();
-            let mut errors = Vec::new();
+            let mut errors: Vec<SyntaxError> = Vec::new();
+            let mut failed = false;
             for (start, end) in split_chunks(src) {
+                // After a broken item, indented pieces and a lone `}` are
+                // its remains: one error for them, not one per line.
+                let at_line_start = start == 0 || src[..start].ends_with('\n');
+                let remains = failed && (!at_line_start || src[start..end].trim() == "}");
                 match parse_rule(Rule::chunk, &src[start..end], start) {
-                    Ok(mut it) => items.append(&mut it),
-                    Err(e) => errors.push(e),
+                    Ok(mut it) => {
+                        items.append(&mut it);
+                        failed = false;
+                    }
+                    Err(mut e) => {
+                        if e.found == "end of file" && end < src.len() {
+                            e.found = "end of line".to_string();
+                        }
+                        if !remains {
+                            errors.push(e);
+                        }
+                        failed = true;
+                    }
                 }
             }
             if errors.is_empty() {
@@ -332,8 +348,14 @@ impl Builder {
     }
 
     fn entry(&self, p: Pair<Rule>) -> Entry {
-        let span = self.span(&p);
-        let terms = p.into_inner().filter_map(|q| self.term(q)).collect();
+        let whole = self.span(&p);
+        let terms: Vec<Term> = p.into_inner().filter_map(|q| self.term(q)).collect();
+        // The key's lookahead makes pest swallow trailing blanks and a
+        // trailing comment; the entry is exactly its terms.
+        let span = match (terms.first(), terms.last()) {
+            (Some(a), Some(b)) => a.span().join(b.span()),
+            _ => whole,
+        };
         Entry { terms, span }
     }
 
@@ -373,7 +395,7 @@ impl Builder {
                 let mut it = p.into_inner();
                 let mut lhs = self.expr(it.next()?)?;
                 while let Some(op) = it.next() {
-                    let op = match op.as_str() {
+                    let op = match op.as_str().trim() {
                         "+" => BinOp::Add,
                         "-" => BinOp::Sub,
                         "*" => BinOp::Mul,

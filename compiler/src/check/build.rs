@@ -440,14 +440,15 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
     if let Some((_, g)) = gait_blocks.first() {
         for s in &g.body {
             if let Stmt::Block(p) = s
-                && p.kind.name == "phase" {
-                    ctx.phases.push(block_name_text(p));
-                }
+                && p.kind.name == "phase"
+            {
+                ctx.phases.push(block_name_text(p));
+            }
         }
     }
     let mirror = get("mirror")
         .first()
-        .and_then(|(f, b)| mirror(c, &ctx, &mut spans, *f, b, &feet));
+        .and_then(|(f, b)| mirror(c, &ctx, &mut spans, *f, b, &feet, robot.as_ref()));
     let gait = match gait_blocks.first() {
         Some((f, b)) => gait(
             c,
@@ -569,117 +570,116 @@ fn robot(
     spans.robot = Some(c.sp(f, b.span));
     let mut path = None;
     if let Some(e) = c.required(&fl, "urdf", b)
-        && c.arity(f, e, 1, "urdf \"path/to/robot.urdf\"") {
-            match &e.terms[1] {
-                Term::Str(s) => {
-                    let p = c.dir(f).join(&s.value);
-                    spans.urdf = Some(c.sp(f, s.span));
-                    match humanoid_dynamics::urdf::read_urdf(&p) {
-                        Ok(u) => {
-                            for w in &u.warnings {
-                                c.push(Diagnostic::warning(
-                                    "W0003",
-                                    format!("URDF: {w}"),
-                                    c.sp(f, s.span),
-                                    "read with a warning",
-                                ));
-                            }
-                            let links: Vec<String> =
-                                u.links.iter().map(|l| l.name.clone()).collect();
-                            let link_id =
-                                |n: &str| LinkId(links.iter().position(|l| l == n).unwrap_or(0));
-                            let joints = u
-                                .joints
-                                .iter()
-                                .map(|j| {
-                                    use humanoid_dynamics::urdf::UrdfJointKind as K;
-                                    let kind = match j.kind {
-                                        K::Revolute => JointKind::Revolute,
-                                        K::Continuous => JointKind::Continuous,
-                                        K::Prismatic => JointKind::Prismatic,
-                                        K::Fixed => JointKind::Fixed,
-                                        _ => JointKind::Other,
-                                    };
-                                    let n = j.axis.iter().map(|a| a * a).sum::<f64>().sqrt();
-                                    let axis = if n > 0.0 {
-                                        j.axis.map(|a| a / n)
-                                    } else {
-                                        [1.0, 0.0, 0.0]
-                                    };
-                                    let lim = j.limit.as_ref().filter(|_| kind != JointKind::Fixed);
-                                    ir::Joint {
-                                        name: j.name.clone(),
-                                        kind,
-                                        parent: link_id(&j.parent),
-                                        child: link_id(&j.child),
-                                        axis,
-                                        held: None,
-                                        position: lim
-                                            .filter(|_| kind != JointKind::Continuous)
-                                            .map(|l| Bounds {
-                                                lower: l.lower,
-                                                upper: l.upper,
-                                            }),
-                                        velocity: lim.filter(|l| l.velocity > 0.0).map(|l| {
-                                            Bounds {
-                                                lower: -l.velocity,
-                                                upper: l.velocity,
-                                            }
-                                        }),
-                                        torque: lim.filter(|l| l.effort > 0.0).map(|l| Bounds {
-                                            lower: -l.effort,
-                                            upper: l.effort,
-                                        }),
-                                        motor: None,
-                                    }
-                                })
-                                .collect();
-                            ctx.urdf = Some(Urdf { links, joints });
+        && c.arity(f, e, 1, "urdf \"path/to/robot.urdf\"")
+    {
+        match &e.terms[1] {
+            Term::Str(s) => {
+                let p = c.dir(f).join(&s.value);
+                spans.urdf = Some(c.sp(f, s.span));
+                match humanoid_dynamics::urdf::read_urdf(&p) {
+                    Ok(u) => {
+                        for w in &u.warnings {
+                            c.push(Diagnostic::warning(
+                                "W0003",
+                                format!("URDF: {w}"),
+                                c.sp(f, s.span),
+                                "read with a warning",
+                            ));
                         }
-                        Err(err) => {
-                            use humanoid_dynamics::urdf::UrdfError;
-                            let (code, what) = match &err {
-                                UrdfError::Io { .. } => ("E0100", "cannot read URDF"),
-                                _ => ("E0101", "invalid URDF"),
-                            };
-                            c.push(
-                                Diagnostic::error(
-                                    code,
-                                    format!("{what} `{}`", p.display()),
-                                    c.sp(f, s.span),
-                                    err.to_string(),
-                                )
-                                .with_hint("the URDF path is relative to the spec file"),
-                            );
-                        }
+                        let links: Vec<String> = u.links.iter().map(|l| l.name.clone()).collect();
+                        let link_id =
+                            |n: &str| LinkId(links.iter().position(|l| l == n).unwrap_or(0));
+                        let joints = u
+                            .joints
+                            .iter()
+                            .map(|j| {
+                                use humanoid_dynamics::urdf::UrdfJointKind as K;
+                                let kind = match j.kind {
+                                    K::Revolute => JointKind::Revolute,
+                                    K::Continuous => JointKind::Continuous,
+                                    K::Prismatic => JointKind::Prismatic,
+                                    K::Fixed => JointKind::Fixed,
+                                    _ => JointKind::Other,
+                                };
+                                let n = j.axis.iter().map(|a| a * a).sum::<f64>().sqrt();
+                                let axis = if n > 0.0 {
+                                    j.axis.map(|a| a / n)
+                                } else {
+                                    [1.0, 0.0, 0.0]
+                                };
+                                let lim = j.limit.as_ref().filter(|_| kind != JointKind::Fixed);
+                                ir::Joint {
+                                    name: j.name.clone(),
+                                    kind,
+                                    parent: link_id(&j.parent),
+                                    child: link_id(&j.child),
+                                    axis,
+                                    held: None,
+                                    position: lim.filter(|_| kind != JointKind::Continuous).map(
+                                        |l| Bounds {
+                                            lower: l.lower,
+                                            upper: l.upper,
+                                        },
+                                    ),
+                                    velocity: lim.filter(|l| l.velocity > 0.0).map(|l| Bounds {
+                                        lower: -l.velocity,
+                                        upper: l.velocity,
+                                    }),
+                                    torque: lim.filter(|l| l.effort > 0.0).map(|l| Bounds {
+                                        lower: -l.effort,
+                                        upper: l.effort,
+                                    }),
+                                    motor: None,
+                                }
+                            })
+                            .collect();
+                        ctx.urdf = Some(Urdf { links, joints });
                     }
-                    path = Some(p);
+                    Err(err) => {
+                        use humanoid_dynamics::urdf::UrdfError;
+                        let (code, what) = match &err {
+                            UrdfError::Io { .. } => ("E0100", "cannot read URDF"),
+                            _ => ("E0101", "invalid URDF"),
+                        };
+                        c.push(
+                            Diagnostic::error(
+                                code,
+                                format!("{what} `{}`", p.display()),
+                                c.sp(f, s.span),
+                                err.to_string(),
+                            )
+                            .with_hint("the URDF path is relative to the spec file"),
+                        );
+                    }
                 }
-                t => {
-                    c.push(Diagnostic::error(
-                        "E0006",
-                        "the URDF path must be a quoted string",
-                        c.sp(f, t.span()),
-                        "expected \"path\"",
-                    ));
-                }
+                path = Some(p);
+            }
+            t => {
+                c.push(Diagnostic::error(
+                    "E0006",
+                    "the URDF path must be a quoted string",
+                    c.sp(f, t.span()),
+                    "expected \"path\"",
+                ));
             }
         }
+    }
     let mut base = BaseKind::Floating;
     if let Some(e) = c.one(&fl, "base")
-        && c.arity(f, e, 1, "base floating | planar | fixed") {
-            match c.keyword(
-                f,
-                &e.terms[1],
-                &["floating", "planar", "fixed"],
-                "base kind",
-            ) {
-                Some(0) => base = BaseKind::Floating,
-                Some(1) => base = BaseKind::Planar,
-                Some(_) => base = BaseKind::Fixed,
-                None => {}
-            }
+        && c.arity(f, e, 1, "base floating | planar | fixed")
+    {
+        match c.keyword(
+            f,
+            &e.terms[1],
+            &["floating", "planar", "fixed"],
+            "base kind",
+        ) {
+            Some(0) => base = BaseKind::Floating,
+            Some(1) => base = BaseKind::Planar,
+            Some(_) => base = BaseKind::Fixed,
+            None => {}
         }
+    }
     let mut joints = ctx.urdf.as_ref().map(|u| u.joints.clone());
     let mut jspans: Vec<Vec<SrcSpan>> = vec![Vec::new(); joints.as_ref().map_or(0, Vec::len)];
     let mut held_at: BTreeMap<usize, SrcSpan> = BTreeMap::new();
@@ -736,18 +736,19 @@ fn robot(
                 continue;
             };
             if let Some(lim) = js[id].position
-                && (v < lim.lower - 1e-12 || v > lim.upper + 1e-12) {
-                    c.push(
-                        Diagnostic::error(
-                            "E0208",
-                            format!("joint `{}` is held outside its URDF limits", js[id].name),
-                            c.sp(f, a[2].span()),
-                            format!("{v:.4} is outside [{}, {}]", lim.lower, lim.upper),
-                        )
-                        .with_hint("hold it at a value inside the URDF <limit>"),
-                    );
-                    continue;
-                }
+                && (v < lim.lower - 1e-12 || v > lim.upper + 1e-12)
+            {
+                c.push(
+                    Diagnostic::error(
+                        "E0208",
+                        format!("joint `{}` is held outside its URDF limits", js[id].name),
+                        c.sp(f, a[2].span()),
+                        format!("{v:.4} is outside [{}, {}]", lim.lower, lim.upper),
+                    )
+                    .with_hint("hold it at a value inside the URDF <limit>"),
+                );
+                continue;
+            }
             js[id].held = Some(v);
             jspans[id].push(c.sp(f, e.span));
         }
@@ -783,41 +784,43 @@ fn robot(
             let mut vals: [Option<(f64, f64)>; 3] = [None; 3];
             for (k, key) in ["position", "velocity", "torque"].iter().enumerate() {
                 if let Some(e) = c.one(&sub, key)
-                    && c.arity(f, e, 1, &format!("{key} LOWER .. UPPER")) {
-                        let prismatic = ids.first().is_some_and(|&i| {
-                            joints
-                                .as_ref()
-                                .is_some_and(|j| j[i].kind == JointKind::Prismatic)
-                        });
-                        let dim = match (k, prismatic) {
-                            (0, false) => Dim::ANGLE,
-                            (0, true) => Dim::LENGTH,
-                            (1, false) => Dim::ANGULAR_VELOCITY,
-                            (1, true) => Dim::VELOCITY,
-                            (_, false) => Dim::TORQUE,
-                            (_, true) => Dim::FORCE,
-                        };
-                        vals[k] = c.range(f, &e.terms[1], dim, &format!("the {key} bounds"));
-                    }
+                    && c.arity(f, e, 1, &format!("{key} LOWER .. UPPER"))
+                {
+                    let prismatic = ids.first().is_some_and(|&i| {
+                        joints
+                            .as_ref()
+                            .is_some_and(|j| j[i].kind == JointKind::Prismatic)
+                    });
+                    let dim = match (k, prismatic) {
+                        (0, false) => Dim::ANGLE,
+                        (0, true) => Dim::LENGTH,
+                        (1, false) => Dim::ANGULAR_VELOCITY,
+                        (1, true) => Dim::VELOCITY,
+                        (_, false) => Dim::TORQUE,
+                        (_, true) => Dim::FORCE,
+                    };
+                    vals[k] = c.range(f, &e.terms[1], dim, &format!("the {key} bounds"));
+                }
             }
             let Some(js) = joints.as_mut() else { continue };
             for &id in &ids {
                 if let (Some((lo, hi)), Some(u)) = (vals[0], js[id].position)
-                    && (lo < u.lower - 1e-9 || hi > u.upper + 1e-9) {
-                        let e = sub.all("position")[0];
-                        c.push(
-                            Diagnostic::warning(
-                                "W0002",
-                                format!(
-                                    "position bounds of `{}` are wider than its URDF limits",
-                                    js[id].name
-                                ),
-                                c.sp(f, e.span),
-                                format!("URDF: [{}, {}]", u.lower, u.upper),
-                            )
-                            .with_hint("the robot cannot reach beyond its URDF limits"),
-                        );
-                    }
+                    && (lo < u.lower - 1e-9 || hi > u.upper + 1e-9)
+                {
+                    let e = sub.all("position")[0];
+                    c.push(
+                        Diagnostic::warning(
+                            "W0002",
+                            format!(
+                                "position bounds of `{}` are wider than its URDF limits",
+                                js[id].name
+                            ),
+                            c.sp(f, e.span),
+                            format!("URDF: [{}, {}]", u.lower, u.upper),
+                        )
+                        .with_hint("the robot cannot reach beyond its URDF limits"),
+                    );
+                }
                 let j = &mut js[id];
                 if let Some((lower, upper)) = vals[0] {
                     j.position = Some(Bounds { lower, upper });
@@ -846,19 +849,21 @@ fn robot(
                     c.one(&sub, key)
                 };
                 if let Some(e) = e
-                    && c.arity(f, e, 1, &format!("{key} VALUE")) {
-                        vals[k] = c.quantity(f, &e.terms[1], dims[k], key);
-                        if let Some(v) = vals[k]
-                            && v <= 0.0 {
-                                c.push(Diagnostic::error(
-                                    "E0206",
-                                    format!("{key} must be positive"),
-                                    c.sp(f, e.terms[1].span()),
-                                    "not positive",
-                                ));
-                                vals[k] = None;
-                            }
+                    && c.arity(f, e, 1, &format!("{key} VALUE"))
+                {
+                    vals[k] = c.quantity(f, &e.terms[1], dims[k], key);
+                    if let Some(v) = vals[k]
+                        && v <= 0.0
+                    {
+                        c.push(Diagnostic::error(
+                            "E0206",
+                            format!("{key} must be positive"),
+                            c.sp(f, e.terms[1].span()),
+                            "not positive",
+                        ));
+                        vals[k] = None;
                     }
+                }
             }
             let (Some(r), Some(g), Some(k)) = (vals[0], vals[1], vals[2]) else {
                 continue;
@@ -1097,6 +1102,7 @@ fn mirror(
     f: FileId,
     b: &Block,
     feet: &Option<Vec<Foot>>,
+    robot: Option<&ir::Robot>,
 ) -> Option<Mirror> {
     let fl = c.fields(f, b, &["pair", "map", "self", "sign"], &[]);
     spans.mirror = Some(c.sp(f, b.span));
@@ -1269,8 +1275,14 @@ fn mirror(
     let u = ctx.urdf.as_ref()?;
     // Axes and limits must mirror; signs follow.
     let mut joints = Vec::new();
+    let fmt3 = |v: [f64; 3]| {
+        let parts: Vec<String> = v.iter().map(|x| format!("{}", x + 0.0)).collect();
+        format!("[{}]", parts.join(", "))
+    };
     for (&a, &(bb, span)) in &jmap {
         let (ja, jb) = (&u.joints[a], &u.joints[bb]);
+        // A pair is reported once, from its first joint.
+        let report = a <= bb || jmap.get(&bb).map(|x| x.0) != Some(a);
         let image = [
             rotational[0] * ja.axis[0],
             rotational[1] * ja.axis[1],
@@ -1278,6 +1290,9 @@ fn mirror(
         ];
         let dot: f64 = image.iter().zip(jb.axis).map(|(x, y)| x * y).sum();
         if ja.kind != jb.kind || (dot.abs() - 1.0).abs() > 1e-6 {
+            if !report {
+                continue;
+            }
             c.push(
                 Diagnostic::error(
                     "E0401",
@@ -1287,8 +1302,11 @@ fn mirror(
                     ),
                     span,
                     format!(
-                        "axis {:?} mirrors to {:?}, but `{}` has {:?}",
-                        ja.axis, image, jb.name, jb.axis
+                        "axis {} mirrors to {}, but `{}` has {}",
+                        fmt3(ja.axis),
+                        fmt3(image),
+                        jb.name,
+                        fmt3(jb.axis)
                     ),
                 )
                 .with_hint("pair joints that rotate about mirrored axes"),
@@ -1303,6 +1321,9 @@ fn mirror(
                 (-la.upper, -la.lower)
             };
             if (lo - lb.lower).abs() > 1e-6 || (hi - lb.upper).abs() > 1e-6 {
+                if !report {
+                    continue;
+                }
                 c.push(
                     Diagnostic::error(
                         "E0402",
@@ -1326,10 +1347,13 @@ fn mirror(
     // Every movable joint must be mapped.
     let mapped: Vec<usize> = jmap.keys().copied().collect();
     for (i, j) in u.joints.iter().enumerate() {
+        // Held joints are not states and need no image.
+        let held = robot.is_some_and(|r| r.joints.get(i).is_some_and(|j| j.held.is_some()));
         if matches!(
             j.kind,
             JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic
-        ) && !mapped.contains(&i)
+        ) && !held
+            && !mapped.contains(&i)
         {
             c.push(
                 Diagnostic::error(
@@ -1799,21 +1823,21 @@ fn periodic(
     let mut use_mirror = false;
     if let Some(e) = c.one(&fl, "map")
         && c.arity(f, e, 1, "map mirror")
-            && c.keyword(f, &e.terms[1], &["mirror", "identity"], "periodicity map") == Some(0)
-        {
-            use_mirror = true;
-            if mirror.is_none() && !c.diags.iter().any(|d| d.code.starts_with("E04")) {
-                c.push(
-                    Diagnostic::error(
-                        "E0405",
-                        "periodicity uses the mirror map, but there is no `mirror` block",
-                        c.sp(f, e.span),
-                        "no mirror map",
-                    )
-                    .with_hint("add `mirror { pair l_* <-> r_* … }`"),
-                );
-            }
+        && c.keyword(f, &e.terms[1], &["mirror", "identity"], "periodicity map") == Some(0)
+    {
+        use_mirror = true;
+        if mirror.is_none() && !c.diags.iter().any(|d| d.code.starts_with("E04")) {
+            c.push(
+                Diagnostic::error(
+                    "E0405",
+                    "periodicity uses the mirror map, but there is no `mirror` block",
+                    c.sp(f, e.span),
+                    "no mirror map",
+                )
+                .with_hint("add `mirror { pair l_* <-> r_* … }`"),
+            );
         }
+    }
     let mut offset = [0.0; 3];
     for e in fl.all("offset") {
         let a = args(e);
@@ -2397,14 +2421,15 @@ fn costs(
             continue;
         }
         if kind == CostKind::JouleLoss
-            && let Some(r) = robot {
-                let missing: Vec<&str> = r
-                    .free_joints()
-                    .filter(|(_, j)| j.motor.is_none())
-                    .map(|(_, j)| j.name.as_str())
-                    .collect();
-                if !missing.is_empty() {
-                    c.push(
+            && let Some(r) = robot
+        {
+            let missing: Vec<&str> = r
+                .free_joints()
+                .filter(|(_, j)| j.motor.is_none())
+                .map(|(_, j)| j.name.as_str())
+                .collect();
+            if !missing.is_empty() {
+                c.push(
                         Diagnostic::error(
                             "E0502",
                             format!("`joule_loss` needs motor data for every free joint; missing for {}", missing.join(", ")),
@@ -2413,9 +2438,9 @@ fn costs(
                         )
                         .with_hint("add `motor PATTERN { resistance …; gear_ratio …; torque_constant … }` to the robot"),
                     );
-                    continue;
-                }
+                continue;
             }
+        }
         seen.push((kind, c.sp(f, term.span)));
         spans.costs.push(c.sp(f, e.span));
         out.push(CostTerm {
@@ -2434,21 +2459,23 @@ fn discretization(c: &mut Checker, f: FileId, b: &Block) -> Option<Discretizatio
         refine: 0,
     };
     if let Some(e) = c.one(&fl, "scheme")
-        && c.arity(f, e, 1, "scheme hermite_simpson | trapezoidal") {
-            match c.keyword(
-                f,
-                &e.terms[1],
-                &["hermite_simpson", "trapezoidal"],
-                "scheme",
-            )? {
-                0 => d.scheme = Scheme::HermiteSimpson,
-                _ => d.scheme = Scheme::Trapezoidal,
-            }
+        && c.arity(f, e, 1, "scheme hermite_simpson | trapezoidal")
+    {
+        match c.keyword(
+            f,
+            &e.terms[1],
+            &["hermite_simpson", "trapezoidal"],
+            "scheme",
+        )? {
+            0 => d.scheme = Scheme::HermiteSimpson,
+            _ => d.scheme = Scheme::Trapezoidal,
         }
+    }
     if let Some(e) = c.one(&fl, "refine")
-        && c.arity(f, e, 1, "refine N") {
-            d.refine = c.count(f, &e.terms[1], "the number of refinement passes")?;
-        }
+        && c.arity(f, e, 1, "refine N")
+    {
+        d.refine = c.count(f, &e.terms[1], "the number of refinement passes")?;
+    }
     Some(d)
 }
 
@@ -2467,47 +2494,51 @@ fn solver(c: &mut Checker, f: FileId, b: &Block) -> Option<SolverOptions> {
     };
     let mut ok = true;
     if let Some(e) = c.one(&fl, "backend")
-        && c.arity(f, e, 1, "backend sqp | ipopt") {
-            match c.keyword(f, &e.terms[1], &["sqp", "ipopt"], "backend") {
-                Some(0) => s.backend = Backend::Sqp,
-                Some(_) => s.backend = Backend::Ipopt,
-                None => ok = false,
-            }
+        && c.arity(f, e, 1, "backend sqp | ipopt")
+    {
+        match c.keyword(f, &e.terms[1], &["sqp", "ipopt"], "backend") {
+            Some(0) => s.backend = Backend::Sqp,
+            Some(_) => s.backend = Backend::Ipopt,
+            None => ok = false,
         }
+    }
     if let Some(e) = c.one(&fl, "tolerance")
-        && c.arity(f, e, 1, "tolerance VALUE") {
-            match c.quantity(f, &e.terms[1], Dim::NONE, "the tolerance") {
-                Some(v) if v > 0.0 => s.tolerance = v,
-                Some(_) => {
-                    c.push(Diagnostic::error(
-                        "E0206",
-                        "the tolerance must be positive",
-                        c.sp(f, e.terms[1].span()),
-                        "not positive",
-                    ));
+        && c.arity(f, e, 1, "tolerance VALUE")
+    {
+        match c.quantity(f, &e.terms[1], Dim::NONE, "the tolerance") {
+            Some(v) if v > 0.0 => s.tolerance = v,
+            Some(_) => {
+                c.push(Diagnostic::error(
+                    "E0206",
+                    "the tolerance must be positive",
+                    c.sp(f, e.terms[1].span()),
+                    "not positive",
+                ));
+                ok = false;
+            }
+            None => ok = false,
+        }
+    }
+    if let Some(e) = c.one(&fl, "max_iterations")
+        && c.arity(f, e, 1, "max_iterations N")
+    {
+        match c.count(f, &e.terms[1], "the iteration limit") {
+            Some(n) => s.max_iterations = n,
+            None => ok = false,
+        }
+    }
+    if let Some(e) = c.one(&fl, "initial_guess")
+        && c.arity(f, e, 1, "initial_guess ik | \"solution.json\"")
+    {
+        match &e.terms[1] {
+            Term::Str(p) => s.initial_guess = InitialGuess::File(c.dir(f).join(&p.value)),
+            t => {
+                if c.keyword(f, t, &["ik"], "initial guess").is_none() {
                     ok = false;
                 }
-                None => ok = false,
             }
         }
-    if let Some(e) = c.one(&fl, "max_iterations")
-        && c.arity(f, e, 1, "max_iterations N") {
-            match c.count(f, &e.terms[1], "the iteration limit") {
-                Some(n) => s.max_iterations = n,
-                None => ok = false,
-            }
-        }
-    if let Some(e) = c.one(&fl, "initial_guess")
-        && c.arity(f, e, 1, "initial_guess ik | \"solution.json\"") {
-            match &e.terms[1] {
-                Term::Str(p) => s.initial_guess = InitialGuess::File(c.dir(f).join(&p.value)),
-                t => {
-                    if c.keyword(f, t, &["ik"], "initial guess").is_none() {
-                        ok = false;
-                    }
-                }
-            }
-        }
+    }
     ok.then_some(s)
 }
 

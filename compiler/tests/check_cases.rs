@@ -1,0 +1,220 @@
+//! The checker's case collection.
+//!
+//! - `tests/cases/errors/*.gait`: each exits 1 and reports the code named in
+//!   its `// expect: E0xxx @ line N` header with the primary label on line
+//!   N; the rendered diagnostics are snapshotted together with the source.
+//! - `tests/cases/ok/*.gait` and `specs/*.gait` check clean (exit 0).
+//! - Misspelling any joint name in `specs/tud17_half_stride.gait` gives
+//!   E0102 at that line with the right did-you-mean.
+
+use humanoidc::check::{CheckOutput, check_file, check_source};
+use humanoidc::diagnostic::render_all;
+use std::path::{Path, PathBuf};
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// The path as shown in diagnostics: relative to the repository root.
+fn shown(path: &Path) -> PathBuf {
+    let root = repo().canonicalize().expect("repository root");
+    let abs = path.canonicalize().expect("case path");
+    abs.strip_prefix(&root)
+        .map(Path::to_path_buf)
+        .unwrap_or(abs)
+}
+
+/// Checks a file, showing it by its repository-relative path.
+fn check_case(path: &Path) -> CheckOutput {
+    let text = std::fs::read_to_string(path).expect("read case");
+    // Resolve relative paths in the spec against the real location but show
+    // the short path: check with the real path, then rename the root file.
+    let mut out = check_source(path, text);
+    if let Some(f) = out.sources.files.first_mut() {
+        f.path = shown(path);
+    }
+    out
+}
+
+fn expectation(text: &str) -> (String, usize) {
+    let first = text.lines().next().unwrap_or_default();
+    let rest = first.strip_prefix("// expect: ").unwrap_or_else(|| {
+        panic!("case must start with `// expect: CODE @ line N`, found {first:?}")
+    });
+    let (code, line) = rest.split_once(" @ line ").expect("`CODE @ line N`");
+    (
+        code.trim().to_string(),
+        line.trim().parse().expect("line number"),
+    )
+}
+
+#[test]
+fn error_cases() {
+    let mut count = 0;
+    insta::glob!("../../tests/cases/errors", "*.gait", |path| {
+        count += 1;
+        let text = std::fs::read_to_string(path).expect("read case");
+        let (code, line) = expectation(&text);
+        let out = check_case(path);
+        assert_eq!(out.exit_code(), 1, "{}: exit class", path.display());
+        let hit = out.diagnostics.iter().any(|d| {
+            d.code == code
+                && d.primary.as_ref().is_some_and(|p| {
+                    p.span.file.0 == 0 && out.sources.line_col(p.span.file, p.span.start).0 == line
+                })
+        });
+        let rendered = render_all(&out.sources, &out.diagnostics);
+        assert!(
+            hit,
+            "{}: expected {code} at line {line}, got:\n{rendered}",
+            path.display()
+        );
+        insta::assert_snapshot!(format!("{text}\n---- humanoidc check ----\n{rendered}"));
+    });
+    assert!(count >= 40, "only {count} error cases");
+}
+
+#[test]
+fn ok_cases_and_shipped_specs_check_clean() {
+    let mut files: Vec<PathBuf> = Vec::new();
+    for dir in ["tests/cases/ok", "specs"] {
+        for e in std::fs::read_dir(repo().join(dir)).expect("read dir") {
+            let p = e.expect("dir entry").path();
+            if p.extension().is_some_and(|x| x == "gait") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    assert!(files.len() >= 3);
+    for f in files {
+        let out = check_file(&f);
+        let rendered = render_all(&out.sources, &out.diagnostics);
+        assert_eq!(out.exit_code(), 0, "{}:\n{rendered}", f.display());
+        assert!(out.ir.is_some());
+    }
+}
+
+#[test]
+fn shipped_specs_have_the_papers_shape() {
+    let out = check_file(&repo().join("specs/tud17_half_stride.gait"));
+    let p = out.ir.expect("tud17 checks");
+    assert_eq!(p.gait.nodes(), 44);
+    assert_eq!(p.robot.free_joints().count(), 12);
+    assert_eq!(
+        p.robot.joints.iter().filter(|j| j.held.is_some()).count(),
+        5
+    );
+    assert_eq!(
+        p.gait.phases[0].duration,
+        humanoidc::ir::Duration::FractionOfPeriod(0.8, 0.85)
+    );
+    // Mirror signs from the URDF axes: hip roll flips, knee pitch keeps.
+    let m = p.mirror.expect("mirror");
+    let id = |n: &str| {
+        humanoidc::ir::JointId(
+            p.robot
+                .joints
+                .iter()
+                .position(|j| j.name == n)
+                .expect("joint"),
+        )
+    };
+    assert_eq!(m.joint(id("l_hip_x")), Some((id("r_hip_x"), -1.0)));
+    assert_eq!(m.joint(id("l_hip_z")), Some((id("r_hip_z"), -1.0)));
+    assert_eq!(m.joint(id("r_knee")), Some((id("l_knee"), 1.0)));
+    // Eq. (5) motor data in SI.
+    let knee = &p.robot.joints[id("l_knee").0];
+    let motor = knee.motor.expect("motor");
+    assert_eq!(
+        (motor.resistance, motor.gear_ratio, motor.torque_constant),
+        (4.0, 150.0, 0.0385)
+    );
+    assert!((knee.position.expect("bounds").upper - 120f64.to_radians()).abs() < 1e-12);
+    // Swing height profile 2 cm * sin(pi t / T_sls) at mid-phase.
+    let prof = p
+        .constraints
+        .iter()
+        .find_map(|c| match &c.kind {
+            humanoidc::ir::ConstraintKind::SwingHeight { profile, .. } => Some(profile.clone()),
+            _ => None,
+        })
+        .expect("swing height");
+    assert!((prof.eval(0.3, &[0.6, 0.1]) - 0.02).abs() < 1e-12);
+
+    let out = check_file(&repo().join("specs/five_link_walker.gait"));
+    let p = out.ir.expect("walker checks");
+    assert_eq!(p.gait.nodes(), 25);
+    assert_eq!(p.robot.free_joints().count(), 4);
+    assert_eq!(p.gait.step, 0.5);
+    assert_eq!(
+        p.gait.phases[0].duration,
+        humanoidc::ir::Duration::Fixed(0.7)
+    );
+}
+
+#[test]
+fn missing_spec_file_is_an_io_error() {
+    let out = check_file(Path::new("no/such/spec.gait"));
+    assert_eq!(out.exit_code(), 2);
+    assert_eq!(out.diagnostics[0].code, "E0009");
+}
+
+fn is_ident_char(c: char) -> bool {
+    c.is_ascii_alphanumeric() || c == '_'
+}
+
+#[test]
+fn every_misspelt_joint_name_is_caught_at_its_line() {
+    let path = repo().join("specs/tud17_half_stride.gait");
+    let text = std::fs::read_to_string(&path).expect("spec");
+    let urdf =
+        humanoid_dynamics::urdf::read_urdf(&repo().join("specs/robots/tud17.urdf")).expect("urdf");
+    let joints: Vec<String> = urdf.joints.iter().map(|j| j.name.clone()).collect();
+    let mut tried = 0;
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let code = line.split("//").next().unwrap_or_default();
+        let mut i = 0;
+        let chars: Vec<(usize, char)> = code.char_indices().collect();
+        while i < chars.len() {
+            let (start, c) = chars[i];
+            if is_ident_char(c) && (i == 0 || !is_ident_char(chars[i - 1].1)) {
+                let mut j = i;
+                while j < chars.len() && is_ident_char(chars[j].1) {
+                    j += 1;
+                }
+                let end = chars.get(j).map_or(code.len(), |x| x.0);
+                let word = &code[start..end];
+                if joints.iter().any(|n| n == word) {
+                    // Drop one interior character: edit distance 1.
+                    let cut = word.len() / 2;
+                    let typo = format!("{}{}", &word[..cut], &word[cut + 1..]);
+                    let at = offset + start;
+                    let mutated = format!("{}{}{}", &text[..at], typo, &text[at + word.len()..]);
+                    let out = check_source(&path, mutated);
+                    let line_no = text[..at].matches('\n').count() + 1;
+                    let found = out.diagnostics.iter().any(|d| {
+                        d.code == "E0102"
+                            && d.suggestions.first().is_some_and(|s| s == word)
+                            && d.primary.as_ref().is_some_and(|p| {
+                                out.sources.line_col(p.span.file, p.span.start).0 == line_no
+                            })
+                    });
+                    assert!(
+                        found,
+                        "misspelling `{word}` as `{typo}` on line {line_no}:\n{}",
+                        render_all(&out.sources, &out.diagnostics)
+                    );
+                    assert_eq!(out.exit_code(), 1);
+                    tried += 1;
+                }
+                i = j;
+            } else {
+                i += 1;
+            }
+        }
+        offset += line.len();
+    }
+    assert!(tried >= 8, "only {tried} joint names found in the spec");
+}
