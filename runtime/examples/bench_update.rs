@@ -53,6 +53,7 @@ fn main() {
             name: "com".into(),
             point: TaskPoint::CenterOfMass,
             directions: [true, true, false],
+            orientation: [false; 3],
             joints: names.clone(),
             gain: vec![10.0, 0.0, 0.0, 10.0],
             heuristic: vec![

@@ -126,7 +126,7 @@ impl TaskKinematics for ModelKinematics {
                     &mut self.jac,
                 );
                 for (c, &iv) in t.v_of.iter().enumerate() {
-                    for r in 0..3 {
+                    for r in 0..6 {
                         out[r * n + c] = self.jac[(r, iv)];
                     }
                 }

@@ -299,11 +299,18 @@ pub struct JacobiTask {
     pub name: String,
     /// The moved point.
     pub point: TaskPoint,
-    /// Selected directions x, y, z (m_c = number of `true`, at least one).
+    /// Selected directions x, y, z of the point's position.
     pub directions: [bool; 3],
+    /// Selected axes x, y, z about which the link's orientation (relative
+    /// to the root) is held: rows with target 0, so that e.g. a sole stays
+    /// flat while the hip shifts. Not for the centre of mass. m_c is the
+    /// number of `true` entries here and in `directions` (at least one).
+    #[serde(default)]
+    pub orientation: [bool; 3],
     /// Joints the task may move (URDF names; N >= m_c).
     pub joints: Vec<String>,
-    /// Gain K (1/s), m_c x m_c, row-major, positive definite.
+    /// Gain K (1/s), m_c x m_c, row-major, positive definite; rows in the
+    /// order: selected directions, then selected orientation axes.
     pub gain: Vec<f64>,
     /// Heuristic compensation trajectory Delta p_c(t) (paper Fig. 5).
     pub heuristic: Vec<CartesianKeyframe>,
@@ -583,7 +590,18 @@ impl Program {
             true
         };
         for task in &self.compensation.tasks {
-            let mc = task.directions.iter().filter(|d| **d).count();
+            let mc = task
+                .directions
+                .iter()
+                .chain(&task.orientation)
+                .filter(|d| **d)
+                .count();
+            if task.point == TaskPoint::CenterOfMass && task.orientation.iter().any(|o| *o) {
+                return bad(format!(
+                    "task {} holds an orientation of the CoM",
+                    task.name
+                ));
+            }
             if mc == 0 {
                 return bad(format!("task {} selects no direction", task.name));
             }

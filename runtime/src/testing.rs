@@ -276,11 +276,11 @@ impl Hardware for ScriptedHardware {
     }
 }
 
-/// Task kinematics with a constant Jacobian per task (3 x n, row-major),
+/// Task kinematics with a constant Jacobian per task (6 x n, row-major),
 /// for testing the compensation law against known linear maps.
 #[derive(Clone, Debug)]
 pub struct ConstantJacobian {
-    /// One 3 x n row-major Jacobian per task.
+    /// One 6 x n row-major Jacobian per task.
     pub jacobians: Vec<Vec<f64>>,
 }
 
@@ -365,7 +365,9 @@ pub fn tud17_bent_knees() -> Vec<(&'static str, f64)> {
 /// the pelvis toward the left foot during the left support; the second half
 /// stride repeats them toward the right foot (`-d`). Both soles move by
 /// `-d(t)` relative to the pelvis, which keeps the legs consistent in
-/// double support and moves the pelvis by `+d` over the feet.
+/// double support and moves the pelvis by `+d` over the feet; each sole's
+/// orientation relative to the pelvis is held (m_c = 4), so the shift does
+/// not roll the torso over a flat foot.
 pub fn tud17_hip_shift_tasks(gain: f64, keys: &[(f64, f64)], stride: f64) -> Vec<JacobiTask> {
     let leg = |s: &str| {
         ["hip_x", "hip_z", "hip_y", "knee", "ankle_y", "ankle_x"]
@@ -396,8 +398,11 @@ pub fn tud17_hip_shift_tasks(gain: f64, keys: &[(f64, f64)], stride: f64) -> Vec
                 offset: [0.0; 3],
             },
             directions: [false, true, false],
+            orientation: [true, true, true],
             joints: leg(s),
-            gain: vec![gain],
+            gain: (0..16)
+                .map(|i| if i % 5 == 0 { gain } else { 0.0 })
+                .collect(),
             heuristic: frames.clone(),
             teach_in: Vec::new(),
         })

@@ -40,7 +40,7 @@ pub mod events;
 
 pub use events::{Event, EventKind, EventLog};
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix6, Vector6};
 
 use crate::hardware::{Hardware, JointSample};
 use crate::program::{CartesianKeyframe, JointKeyframe, Program, spline::lerp_keyframes};
@@ -96,10 +96,11 @@ pub trait TaskKinematics {
     /// length = number of program joints) for the following Jacobians.
     fn set_configuration(&mut self, q: &[f64]);
 
-    /// Writes the 3 x n Jacobian (row-major, rows x y z of the root frame,
-    /// columns the task's joints in `task.joints` order) of task `task`'s
-    /// point with respect to those joints, root held fixed, into `out`
-    /// (length 3 n).
+    /// Writes the 6 x n Jacobian (row-major; rows: linear x y z of the
+    /// point, then angular x y z of its link, root-frame axes; columns the
+    /// task's joints in `task.joints` order) of task `task` with respect to
+    /// those joints, root held fixed, into `out` (length 6 n). Angular rows
+    /// are zero for the centre of mass.
     fn point_jacobian(&mut self, task: usize, out: &mut [f64]);
 }
 
@@ -152,14 +153,14 @@ pub enum Mode {
 struct Task {
     /// Program joint indices of the task's joints.
     joints: Vec<usize>,
-    /// Selected rows (0, 1, 2 for x, y, z).
-    rows: [usize; 3],
+    /// Selected rows of the 6 x n Jacobian.
+    rows: [usize; 6],
     mc: usize,
     /// K, m_c x m_c in the top-left block.
-    gain: Matrix3<f64>,
+    gain: Matrix6<f64>,
     heuristic: Vec<CartesianKeyframe>,
     teach: Vec<CartesianKeyframe>,
-    /// 3 x n Jacobian scratch.
+    /// 6 x n Jacobian scratch.
     jac: Vec<f64>,
 }
 
@@ -227,22 +228,22 @@ impl Walker {
                         .ok_or_else(|| WalkerError::UnknownJoint(n.clone()))
                 })
                 .collect::<Result<_, _>>()?;
-            let mut rows = [0usize; 3];
+            let mut rows = [0usize; 6];
             let mut mc = 0;
-            for (r, sel) in t.directions.iter().enumerate() {
+            for (r, sel) in t.directions.iter().chain(&t.orientation).enumerate() {
                 if *sel {
                     rows[mc] = r;
                     mc += 1;
                 }
             }
-            let mut gain = Matrix3::zeros();
+            let mut gain = Matrix6::zeros();
             for a in 0..mc {
                 for b in 0..mc {
                     gain[(a, b)] = t.gain[a * mc + b];
                 }
             }
             tasks.push(Task {
-                jac: vec![0.0; 3 * joints.len()],
+                jac: vec![0.0; 6 * joints.len()],
                 joints,
                 rows,
                 mc,
@@ -453,16 +454,18 @@ impl Walker {
             let key = |c: &CartesianKeyframe| (c.t, c.dp);
             let h = lerp_keyframes(&task.heuristic, key, tau);
             let th = lerp_keyframes(&task.teach, key, tau);
-            // e = Delta p_c - J Delta q, selected rows.
-            let mut e = Vector3::zeros();
-            let mut jjt = Matrix3::identity();
+            // e = Delta p_c - J Delta q, selected rows (orientation rows
+            // have target 0).
+            let mut e = Vector6::zeros();
+            let mut jjt = Matrix6::identity();
             for a in 0..task.mc {
                 let ra = task.rows[a];
                 let mut jdq = 0.0;
                 for (c, &j) in task.joints.iter().enumerate() {
                     jdq += task.jac[ra * n + c] * self.dq_jacobi[j];
                 }
-                e[a] = h[ra] + th[ra] - jdq;
+                let target = if ra < 3 { h[ra] + th[ra] } else { 0.0 };
+                e[a] = target - jdq;
                 for b in 0..task.mc {
                     let rb = task.rows[b];
                     let mut s = 0.0;
@@ -472,8 +475,8 @@ impl Walker {
                     jjt[(a, b)] = s;
                 }
             }
-            let y = match jjt.try_inverse() {
-                Some(inv) if jjt.determinant().abs() > 1e-12 => inv * (task.gain * e),
+            let y = match jjt.cholesky() {
+                Some(c) if jjt.determinant().abs() > 1e-16 => c.solve(&(task.gain * e)),
                 _ => {
                     self.log
                         .push(self.last_t, EventKind::JacobiSingular { task: k });

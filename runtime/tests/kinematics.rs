@@ -41,6 +41,7 @@ fn task_jacobians_match_finite_differences() {
         name: "com".into(),
         point: TaskPoint::CenterOfMass,
         directions: [true, true, true],
+        orientation: [false; 3],
         joints: vec!["l_hip_y".into(), "waist_z".into(), "r_knee".into()],
         gain: vec![1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
         heuristic: vec![],
@@ -60,7 +61,7 @@ fn task_jacobians_match_finite_differences() {
     kin.set_configuration(&q);
     for (k, task) in tasks.iter().enumerate() {
         let n = task.joints.len();
-        let mut jac = vec![0.0; 3 * n];
+        let mut jac = vec![0.0; 6 * n];
         kin.point_jacobian(k, &mut jac);
         for (c, jn) in task.joints.iter().enumerate() {
             let i = names.iter().position(|x| x == jn).expect("joint");
@@ -82,7 +83,7 @@ fn task_jacobians_match_finite_differences() {
         }
     }
     // The hip roll moves the left sole laterally: a nonzero y entry.
-    let mut jac = vec![0.0; 18];
+    let mut jac = vec![0.0; 36];
     kin.point_jacobian(1, &mut jac);
     assert!(jac[6].abs() > 0.3, "r_hip_x lateral lever {}", jac[6]);
 }
@@ -100,6 +101,7 @@ fn unknown_names_are_refused() {
             offset: [0.0; 3],
         },
         directions: [true, false, false],
+        orientation: [false; 3],
         joints: vec!["l_knee".into()],
         gain: vec![1.0],
         heuristic: vec![],

@@ -49,6 +49,7 @@ fn update_allocates_nothing() {
         name: "shift".into(),
         point: TaskPoint::CenterOfMass,
         directions: [false, true, false],
+        orientation: [false; 3],
         joints: names.iter().map(|s| s.to_string()).collect(),
         gain: vec![10.0],
         heuristic: vec![
@@ -74,7 +75,13 @@ fn update_allocates_nothing() {
         ],
     });
     let mut kin = ConstantJacobian {
-        jacobians: vec![vec![0.0, 0.0, 0.0, 0.3, 0.2, 0.1, 0.0, 0.0, 0.0]],
+        jacobians: vec![
+            [
+                [0.0, 0.0, 0.0, 0.3, 0.2, 0.1, 0.0, 0.0, 0.0].as_slice(),
+                &[0.0; 9],
+            ]
+            .concat(),
+        ],
     };
     let hw_names: Vec<String> = names.iter().map(|s| s.to_string()).collect();
     let mut hw = ScriptedHardware::new(&names, &[0.1, 0.1, 0.1]);

@@ -148,6 +148,7 @@ fn jacobi_program() -> (Program, ConstantJacobian) {
             offset: [0.0; 3],
         },
         directions: [true, true, false],
+        orientation: [false; 3],
         joints: NAMES.iter().map(|s| s.to_string()).collect(),
         gain: vec![20.0, 0.0, 0.0, 20.0],
         heuristic: vec![CartesianKeyframe {
@@ -157,7 +158,13 @@ fn jacobi_program() -> (Program, ConstantJacobian) {
         teach_in: vec![],
     });
     let kin = ConstantJacobian {
-        jacobians: vec![vec![1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 7.0, 7.0, 7.0]],
+        jacobians: vec![
+            [
+                [1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 7.0, 7.0, 7.0].as_slice(),
+                &[0.0; 9],
+            ]
+            .concat(),
+        ],
     };
     (p, kin)
 }
