@@ -6,8 +6,13 @@
 //! factor (the smallest) per cone block so that the cone is preserved. The
 //! solver works on `f̃ = s_f f`, `g̃ᵢ = sᵢ gᵢ` (sides scaled alike).
 //!
-//! **Step.** At `xₖ` with multipliers `λₖ` the elastic QP (`sqp/qp.rs`) gives a
+//! **Step.** At `xₖ` with multipliers `λₖ` the QP (`sqp/qp.rs`) gives a
 //! step `d`, new multipliers and the linearised ℓ1 violation `v_lin(d)`.
+//! The plain QP (no slacks) is tried first; if Clarabel finds it infeasible
+//! or fails on it the elastic QP is solved instead. A plain step raises ρ
+//! tenfold until `ρ ≥ ‖λ̃‖∞`, where the elastic QP has the same solution,
+//! so both paths steer ρ alike; the slacks (which double the QP) are paid
+//! only where the linearisation is inconsistent.
 //! The Hessian model is either the exact `∇²L̃(xₖ, λₖ)` or a
 //! block-structured damped BFGS (`sqp/hessian.rs`). Clarabel needs a convex QP,
 //! so the exact model is made convex in two stages: `δI` until a sparse
@@ -435,6 +440,7 @@ impl<'a> Sqp<'a> {
             &self.st.jacobian,
             &self.row_scale,
             &hpat,
+            true,
         );
         let mut feas_qp = ElasticQp::new(
             n,
@@ -445,8 +451,21 @@ impl<'a> Sqp<'a> {
             &self.st.jacobian,
             &self.row_scale,
             &hpat,
+            true,
         );
-        let (pnz, anz) = qp.nnz();
+        // Slacks on demand: the plain QP (half the size) first.
+        let mut plain_qp = ElasticQp::new(
+            n,
+            m,
+            self.rows.clone(),
+            &self.st.x_lower,
+            &self.st.x_upper,
+            &self.st.jacobian,
+            &self.row_scale,
+            &hpat,
+            false,
+        );
+        let (pnz, anz) = plain_qp.nnz();
         self.say(format_args!(
             "humanoid-nlp SQP: n = {n}, m = {m}, nnz(J) = {nj}, nnz(H) = {}, QP nnz(P) = {pnz}, nnz(A) = {anz}, Hessian {}",
             self.st.hessian.len(),
@@ -581,10 +600,18 @@ impl<'a> Sqp<'a> {
                 }
             }
             let lin_tol = 1e-7 + 1e-3 * p.vmax;
-            let mut attempt = |hval: &[f64], rho: f64, feas: bool| -> Option<QpResult> {
+            // Which QP gave the step (the second-order correction re-solves
+            // the same one).
+            let mut from_plain = false;
+            let mut attempt = |hval: &[f64], rho: f64, kind: QpKind| -> Option<QpResult> {
                 // The feasibility QP has its own Clarabel instance: its data
                 // scale differs, and Clarabel keeps its first equilibration.
-                let q = if feas { &mut feas_qp } else { &mut qp };
+                let feas = kind == QpKind::Feasibility;
+                let q = match kind {
+                    QpKind::Feasibility => &mut feas_qp,
+                    QpKind::Elastic => &mut qp,
+                    QpKind::Plain => &mut plain_qp,
+                };
                 let gr = if feas { &zeros } else { &grad_qp };
                 q.set(gr, &p.g, &jv, hval, &p.x, if feas { 1e6 } else { rho });
                 match q.solve() {
@@ -595,7 +622,9 @@ impl<'a> Sqp<'a> {
                         Some(r)
                     }
                     Err(e) => {
-                        self.say(format_args!("      QP failed ({:?})", e.0));
+                        if kind != QpKind::Plain {
+                            self.say(format_args!("      QP failed ({:?})", e.0));
+                        }
                         None
                     }
                 }
@@ -618,9 +647,20 @@ impl<'a> Sqp<'a> {
                 } else {
                     extra_shift * 100.0
                 };
-                let Some(mut r) = attempt(&hval, rho, false) else {
+                // The plain QP's solution is the elastic one once ρ exceeds
+                // its multipliers (exact penalty), which is where the
+                // steering below would take ρ: raise ρ the same way.
+                let plain = attempt(&hval, rho, QpKind::Plain);
+                from_plain = plain.is_some();
+                let Some(mut r) = plain.or_else(|| attempt(&hval, rho, QpKind::Elastic)) else {
                     continue;
                 };
+                if from_plain {
+                    let lmax = r.lambda.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                    while rho < lmax && rho < RHO_MAX {
+                        rho = (rho * 10.0).min(RHO_MAX);
+                    }
+                }
                 // Negative curvature along the step, or a QP solution that
                 // is not stationary (Clarabel on a model that is convex only
                 // on the active null space): shift the model and re-solve.
@@ -634,7 +674,7 @@ impl<'a> Sqp<'a> {
                 if r.lin_vmax > lin_tol {
                     // Without a feasibility QP solution the least violation
                     // is unknown: steer on this QP alone, claim nothing.
-                    let fr = attempt(&hval, 1.0, true);
+                    let fr = attempt(&hval, 1.0, QpKind::Feasibility);
                     v_inf = fr.as_ref().map(|f| f.lin_violation);
                     let (vi, vimax) = fr.map_or((0.0, 0.0), |f| (f.lin_violation, f.lin_vmax));
                     for _ in 0..8 {
@@ -647,8 +687,11 @@ impl<'a> Sqp<'a> {
                             break;
                         }
                         rho = (rho * 10.0).min(RHO_MAX);
-                        match attempt(&hval, rho, false) {
-                            Some(r2) => r = r2,
+                        match attempt(&hval, rho, QpKind::Elastic) {
+                            Some(r2) => {
+                                r = r2;
+                                from_plain = false;
+                            }
                             None => break,
                         }
                     }
@@ -762,8 +805,9 @@ impl<'a> Sqp<'a> {
                     jd[i] += jv[kk] * self.row_scale[i] * d[j];
                 }
                 let gs: Vec<f64> = full.g.iter().zip(&jd).map(|(a, b)| a - b).collect();
-                qp.set_b(&gs, &p.x);
-                if let Ok(rs) = qp.solve() {
+                let q = if from_plain { &mut plain_qp } else { &mut qp };
+                q.set_b(&gs, &p.x);
+                if let Ok(rs) = q.solve() {
                     let t = trial(1.0, &rs.d);
                     if ok(&t, 1.0) {
                         accepted = Some(t);
@@ -911,6 +955,18 @@ impl<'a> Sqp<'a> {
         ));
         solution
     }
+}
+
+/// Which of the three QP instances to solve.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum QpKind {
+    /// Without slacks (may be infeasible).
+    Plain,
+    /// With elastic slacks at the penalty ρ.
+    Elastic,
+    /// Elastic, zero gradient, slack weight 1e6: the least linearised
+    /// violation.
+    Feasibility,
 }
 
 /// `dᵀ H d` for upper-triangle model values `hv` on pattern `pat`.

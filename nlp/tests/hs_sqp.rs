@@ -7,28 +7,40 @@ mod common;
 use humanoid_nlp::{Options, sqp};
 
 /// Problems the SQP solver does not solve to the published optimum from
-/// the standard start, with the reason.
+/// the standard start, with the reason. The published values are the book's
+/// (HS002: x* = (2a cos(arccos(1/b)/3), 1.5), a = (598/1200)^½, b = 400a³,
+/// f* = 0.0504261879, the global minimum); the other local minima below
+/// are stationary points of the same formulations (checked by hand and
+/// reached by an independent SLSQP run from the same starts), so they are
+/// different local minima, not transcription errors. IPOPT misses HS002,
+/// HS013, HS020 and HS055 for the same reasons (`hs_ipopt.rs`).
 const UNSOLVED: &[(&str, &str)] = &[
     (
         "hs002",
-        "converges to the other local minimiser, f = 4.9412293 (x1 < 0)",
+        "converges to the other local minimiser on the bound x2 = 1.5: \
+         x1 = -1.2210, f = 4.9412293 (the global one has x1 = 1.2244)",
     ),
     (
         "hs013",
-        "constraint qualification fails at x* = (1, 0); line search stalls at f = 0.9948",
+        "no constraint qualification holds at the cusp x* = (1, 0), the multipliers \
+         grow without bound; stops at f = 1.00044 (dual 1.5e-4, small only relative \
+         to the multipliers)",
     ),
     (
         "hs016",
-        "converges to the local minimiser f = 23.1446609 at x1 = -0.5",
+        "the start (-2, 1) projects onto the bound x1 = -0.5, where the local \
+         minimiser x = (-0.5, 1/√2), f = 23.1446609 lies",
     ),
     (
         "hs020",
-        "converges to the local minimiser f = 40.1987298 at x1 = -0.5",
+        "the start projects onto the bound x1 = -0.5; converges to the local \
+         minimiser x = (-0.5, √3/2), f = 40.1987298",
     ),
     (
         "hs055",
-        "feasible set is a segment x1 = t in [0, 1]; converges to its local minimiser t = 1 \
-         (f = 20/3) near the start, the published optimum is t = 0",
+        "feasible set is the segment x1 = t in [0, 1], f(t) = t/3 + 16/3 + exp(t - t²) \
+         with local minima t = 0 (19/3, published) and t = 1 (20/3); from the start \
+         (x1 = 1) it converges to t = 1",
     ),
 ];
 

@@ -16,7 +16,13 @@
 //! which is always feasible (d = 0 with the slacks at the current
 //! violations) and whose optimal slacks are the ℓ1 violation of the
 //! linearised constraints (Fletcher's Sℓ1QP, SNOPT's elastic mode). Rows
-//! with infinite sides are never formed. The sparsity of `P` and `A` is
+//! with infinite sides are never formed.
+//!
+//! The same type built with `elastic = false` is the plain QP (no slack
+//! columns or rows, `p = q = w = t = 0`): about half the size, and the same
+//! solution as the elastic QP whenever the linearisation is consistent and
+//! `ρ ≥ ‖λ̃‖∞` (exact penalty). The solver tries it first and only goes
+//! elastic when Clarabel reports it infeasible or fails on it. The sparsity of `P` and `A` is
 //! fixed at construction, so later iterations only call Clarabel's
 //! `update_P/A/q/b` (presolve off), which keeps its symbolic KKT set-up.
 
@@ -170,7 +176,8 @@ impl ElasticQp {
     /// Builds the pattern. `jac` is the Jacobian pattern (m × n), `row_scale`
     /// the row scaling, `hess_upper` the pattern of the Hessian model as
     /// upper-triangle `(row ≤ col)` entries of the n × n step block, in the
-    /// order its values are supplied.
+    /// order its values are supplied; `elastic` whether the slacks are
+    /// formed (without them the QP may be infeasible).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         n: usize,
@@ -181,11 +188,12 @@ impl ElasticQp {
         jac: &[(usize, usize)],
         row_scale: &[f64],
         hess_upper: &[(usize, usize)],
+        elastic: bool,
     ) -> Self {
         let ne = rows.eq.len();
         let ns = rows.sides.len();
         let nc = rows.cones.len();
-        let nslack = 2 * ne + ns + nc;
+        let nslack = if elastic { 2 * ne + ns + nc } else { 0 };
         let nqp = n + nslack;
         let lb: Vec<(usize, f64)> = (0..n)
             .filter(|&j| x_lower[j].is_finite())
@@ -222,15 +230,19 @@ impl ElasticQp {
             for &k in &by_row[i] {
                 push(e, jac[k].1, Some((k, row_scale[i])), 0.0);
             }
-            push(e, n + 2 * e, None, -1.0);
-            push(e, n + 2 * e + 1, None, 1.0);
+            if elastic {
+                push(e, n + 2 * e, None, -1.0);
+                push(e, n + 2 * e + 1, None, 1.0);
+            }
         }
         for (s, &(i, _, up)) in rows.sides.iter().enumerate() {
             let sign = if up { 1.0 } else { -1.0 };
             for &k in &by_row[i] {
                 push(off_sides + s, jac[k].1, Some((k, sign * row_scale[i])), 0.0);
             }
-            push(off_sides + s, n + 2 * ne + s, None, -1.0);
+            if elastic {
+                push(off_sides + s, n + 2 * ne + s, None, -1.0);
+            }
         }
         for (b, &(j, _)) in lb.iter().enumerate() {
             push(off_lb + b, j, None, -1.0);
@@ -248,7 +260,9 @@ impl ElasticQp {
                     push(r0 + r, jac[k].1, Some((k, -row_scale[first + r])), 0.0);
                 }
             }
-            push(r0, n + 2 * ne + ns + c, None, -1.0);
+            if elastic {
+                push(r0, n + 2 * ne + ns + c, None, -1.0);
+            }
             r0 += dim;
         }
         let (a, nz_of) = csc_pattern(mqp, nqp, &trip);
