@@ -38,6 +38,7 @@
 pub mod plot;
 pub mod program;
 pub mod report;
+pub mod run;
 pub mod table;
 
 use std::path::{Path, PathBuf};
