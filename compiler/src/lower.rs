@@ -56,6 +56,18 @@ pub enum LowerError {
     NoPhase,
 }
 
+/// Periodicity rows `(index at start, index at end, sign)` for q and v, and
+/// the feet of the impact at the end (empty: none).
+pub type PeriodicMap = (
+    Vec<(usize, usize, f64)>,
+    Vec<(usize, usize, f64)>,
+    Vec<usize>,
+);
+
+/// A foot placement row set: `(phase, node, foot, lateral variable, x)`
+/// with `x` NaN for a free forward placement.
+type Placement = (usize, usize, usize, Option<usize>, f64);
+
 /// What kind of rows a group holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum GroupKind {
@@ -178,11 +190,7 @@ pub struct GaitNlp {
     pub step: f64,
     /// Periodicity q/v row maps `(index at start, index at end, sign)`, for
     /// the periodicity error of the result.
-    pub periodic_map: Option<(
-        Vec<(usize, usize, f64)>,
-        Vec<(usize, usize, f64)>,
-        Vec<usize>,
-    )>,
+    pub periodic_map: Option<PeriodicMap>,
     n: usize,
     x_lower: Vec<f64>,
     x_upper: Vec<f64>,
@@ -275,7 +283,7 @@ impl GaitNlp {
             nv: robot.nv,
             nu: robot.nu(),
         };
-        let stride = shape.len();
+        let stride = shape.per_node();
         let fixed_period = match p.gait.period {
             Period::Fixed(t) => Some(t),
             _ => None,
@@ -455,7 +463,7 @@ impl GaitNlp {
             *n += 1;
             *n - 1
         };
-        let mut placements: Vec<(usize, usize, usize, Option<usize>, f64)> = Vec::new();
+        let mut placements: Vec<Placement> = Vec::new();
         for (slot, &f) in phases[0].contacts.iter().enumerate() {
             let y = if slot == 0 || planar {
                 None
@@ -1010,8 +1018,8 @@ impl GaitNlp {
             }
         }
         if robot.floating {
-            for pi in 0..phases.len() {
-                for k in 0..phases[pi].nodes {
+            for (pi, ph) in phases.iter().enumerate() {
+                for k in 0..ph.nodes {
                     let base = node_vars(pi, k).start;
                     for i in 3..7 {
                         x_lower[base + i] = -1.0;
@@ -1203,7 +1211,7 @@ impl GaitNlp {
 
     /// Variable index of node `k` of phase `pi` (start of its `q`).
     pub fn node_start(&self, pi: usize, k: usize) -> usize {
-        self.phases[pi].first_var + k * self.shape.len()
+        self.phases[pi].first_var + k * self.shape.per_node()
     }
 
     /// Duration of phase `pi` at `x`.
@@ -1248,7 +1256,7 @@ impl GaitNlp {
             }
             kernel.eval(&self.robot, &self.shape, &loc, &mut out);
             for (r, o) in out.iter().enumerate() {
-                let eps = o.eps.clone().unwrap_generic(Const::<DUAL_WIDTH>, U1);
+                let eps = o.eps.unwrap_generic(Const::<DUAL_WIDTH>, U1);
                 for j in c0..c1 {
                     put(r, j, eps[j - c0]);
                 }

@@ -489,7 +489,7 @@ impl SolvedGait {
     /// Resamples the whole half stride at `rate` \[Hz\]: times `k / rate`
     /// for `k = 0, 1, …` up to the duration, plus the final instant.
     pub fn resample(&self, rate: f64) -> Vec<Sample> {
-        if !(rate > 0.0) || !self.duration.is_finite() {
+        if rate.is_nan() || rate <= 0.0 || !self.duration.is_finite() {
             return Vec::new();
         }
         let count = (self.duration * rate).floor() as usize;

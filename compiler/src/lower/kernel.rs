@@ -28,7 +28,7 @@ pub struct NodeShape {
 
 impl NodeShape {
     /// Variables per node.
-    pub fn len(&self) -> usize {
+    pub fn per_node(&self) -> usize {
         self.nq + self.nv + self.nu
     }
 }
@@ -247,7 +247,7 @@ pub enum Kernel {
 fn node<T: Real>(s: &NodeShape, x: &[T], o: usize) -> (DVector<T>, DVector<T>, Vec<T>) {
     let q = DVector::from_column_slice(&x[o..o + s.nq]);
     let v = DVector::from_column_slice(&x[o + s.nq..o + s.nq + s.nv]);
-    let tau = x[o + s.nq + s.nv..o + s.len()].to_vec();
+    let tau = x[o + s.nq + s.nv..o + s.per_node()].to_vec();
     (q, v, tau)
 }
 
@@ -360,7 +360,7 @@ impl Kernel {
     /// problem).
     pub fn eval<T: Real>(&self, r: &RobotModel, s: &NodeShape, x: &[T], out: &mut [T]) {
         let mut data = Data::<T>::new(&r.model);
-        let n = s.len();
+        let n = s.per_node();
         let half: T = c(0.5);
         match self {
             Kernel::Defect {

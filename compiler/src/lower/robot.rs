@@ -196,11 +196,11 @@ impl RobotModel {
         let mut by_q: Vec<(usize, String)> = Vec::new();
         let mut by_v: Vec<(usize, String)> = Vec::new();
         for name in model.moving_joint_names() {
-            if let Some(j) = model.joint_id(name) {
-                if let (Some(iq), Some(iv)) = (model.q_index(j), model.v_index(j)) {
-                    by_q.push((iq, name.to_string()));
-                    by_v.push((iv, name.to_string()));
-                }
+            if let Some(j) = model.joint_id(name)
+                && let (Some(iq), Some(iv)) = (model.q_index(j), model.v_index(j))
+            {
+                by_q.push((iq, name.to_string()));
+                by_v.push((iv, name.to_string()));
             }
         }
         by_q.sort();

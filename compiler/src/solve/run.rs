@@ -390,7 +390,7 @@ pub fn dims_of(nlp: &GaitNlp) -> NlpDims {
 /// with node `b` (infinity norm over q and v).
 fn interval_error(r: &RobotModel, a: &NodeState, b: &NodeState, contacts: &[usize]) -> f64 {
     let h = b.t - a.t;
-    if !(h > 0.0) || r.nq != r.nv {
+    if h.is_nan() || h <= 0.0 || r.nq != r.nv {
         return 0.0;
     }
     let n = r.nv;
