@@ -414,6 +414,8 @@ fn compensation(ir: &Problem) -> Compensation {
                 name: t.name.clone(),
                 point,
                 directions,
+                // The spec language has no orientation rows for a task.
+                orientation: [false; 3],
                 joints: free.clone(),
                 gain: t.gain.clone(),
                 heuristic,
