@@ -1,7 +1,8 @@
 //! The checker: spec text + URDF -> [`ir::Problem`] or coded diagnostics.
 //!
 //! One pass collects every problem it can find: syntax errors of every
-//! top-level item, unknown and duplicate names (with did-you-mean), wrong
+//! top-level item (and then stops, as the missing items would only cause
+//! follow-on errors), otherwise unknown and duplicate names (with did-you-mean), wrong
 //! dimensions, values outside their domain, bounds that cross, held joints
 //! outside their URDF limits, contact sequences that disagree with the
 //! events, mirror maps that are not involutions or pair joints that cannot
@@ -85,6 +86,16 @@ pub fn check_source(path: &Path, text: String) -> CheckOutput {
     let root = c.sources.add(path, text);
     let mut blocks = Vec::new();
     c.load(root, &mut blocks, 0);
+    // After a syntax error the items that did not parse are missing, and
+    // checking the rest would report their absence as more errors: report
+    // the syntax errors of every item and stop.
+    if c.diags.iter().any(|d| d.code == "E0001") {
+        return CheckOutput {
+            ir: None,
+            diagnostics: c.diags,
+            sources: c.sources,
+        };
+    }
     let ir = build::build(&mut c, &blocks);
     let ir = if c.diags.iter().any(Diagnostic::is_error) {
         None

@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""Writes docs/diagnostics.md from the error-case snapshots: for every code,
+its meaning and the rendered diagnostic of the first case that shows it."""
+import pathlib, re
+
+root = pathlib.Path(__file__).resolve().parents[3]
+snaps = sorted((root / "compiler/tests/snapshots").glob("check_cases__error_cases@*.snap"))
+
+MEANING = {
+    "E0001": "Syntax error: the text is not a `.gait` file here. Every top-level item is parsed on its own, so each broken item is reported; checking stops after syntax errors.",
+    "E0002": "Unknown block kind (at the top level or nested), with a did-you-mean.",
+    "E0003": "Unknown setting in a block, with a did-you-mean.",
+    "E0004": "Something required is missing: a setting (`urdf`, `link`, `mu_t`, `nodes`, …), a block (`robot`, `gait`), or a datum another item needs (the `hip` of a foot for `leg_reach`).",
+    "E0005": "Given twice: a setting, a single block (`robot`, `gait`, …), or two constraints in one constraint block.",
+    "E0006": "A value of the wrong form: a name where a string is expected, a missing or extra value, a malformed `hold`, `pair`, `sole`, …",
+    "E0007": "Unknown choice for a keyword setting (`base`, `scheme`, `backend`, event options, …).",
+    "E0008": "An `include` that cannot be read or that includes a file twice.",
+    "E0009": "The spec file named on the command line cannot be read (exit 2).",
+    "E0100": "The URDF named by `urdf` cannot be read; the message carries the path and the OS error.",
+    "E0101": "The URDF is not valid; the message carries the URDF parser's message.",
+    "E0102": "Unknown joint (not in the URDF), with a did-you-mean.",
+    "E0103": "Unknown link (not in the URDF), with a did-you-mean.",
+    "E0104": "Unknown foot (no `foot` block of that name).",
+    "E0105": "Unknown phase (no `phase` of that name in `gait`).",
+    "E0106": "Unknown cost term.",
+    "E0107": "Unknown constraint kind.",
+    "E0108": "Unknown name in a value or time profile.",
+    "E0109": "Unknown function in a value.",
+    "E0110": "A foot declared twice (or listed twice in `contact`).",
+    "E0111": "A phase declared twice.",
+    "E0112": "A constraint name declared twice.",
+    "E0113": "A cost term given twice.",
+    "E0114": "A joint held twice.",
+    "E0115": "A name pattern that matches no movable joint.",
+    "E0116": "Holding a joint that is fixed in the URDF.",
+    "E0200": "A quantity of the wrong dimension (units), or an expression mixing dimensions.",
+    "E0202": "Out of domain: a negative friction coefficient, or a mirror sign other than +-1.",
+    "E0203": "Out of domain: a phase with fewer than 2 nodes (or a fractional count).",
+    "E0204": "Out of domain: a phase fraction of the period not in (0 %, 100 %].",
+    "E0205": "Out of domain: a negative cost weight.",
+    "E0206": "Out of domain: a value that must be positive (step, sole size, rate, tolerance, motor data, gains, …).",
+    "E0207": "A lower bound above its upper bound.",
+    "E0208": "A held joint outside its URDF limits.",
+    "E0209": "A count that is not a whole number.",
+    "E0300": "A foot leaves contact between phases without a lift-off event.",
+    "E0301": "A touchdown of a foot that is already in contact.",
+    "E0302": "A lift-off of a foot that is not in contact.",
+    "E0303": "A foot comes into contact between phases without a touchdown event.",
+    "E0304": "The contact set at the end of the half-stride, mapped through the periodicity map, is not the first phase's.",
+    "E0305": "The phases' fractions of the period cannot add up to 100 %.",
+    "E0306": "An event before the first phase.",
+    "E0400": "The mirror map is not an involution (a joint or foot mapped twice, or a one-way map).",
+    "E0401": "Paired joints whose axes do not mirror (or of different types).",
+    "E0402": "Paired joints whose limits do not mirror.",
+    "E0403": "A movable, not held joint (or a foot) left out of the mirror map.",
+    "E0404": "A pattern pair whose counterpart joint does not exist.",
+    "E0405": "Periodicity through the mirror map without a `mirror` block.",
+    "E0500": "A swing-foot constraint on a foot in contact during its phases.",
+    "E0501": "`liftoff_force` on a foot without a lift-off after the phase.",
+    "E0502": "`joule_loss` without motor data for every free joint.",
+    "E0503": "`cop_in_sole` / `fri_in_sole` on a point foot.",
+    "E0504": "A Jacobi gain matrix of the wrong size or not symmetric positive definite.",
+    "E0505": "Compensation keyframes not in increasing time order.",
+    "E0506": "A vector with the wrong number of components.",
+    "W0001": "Warning: a foot that is never in contact and named by no event.",
+    "W0002": "Warning: position bounds wider than the URDF limits.",
+    "W0003": "Warning: something the URDF reader dropped or tolerated.",
+}
+
+MANUAL = {
+    "E0009": "error[E0009]: cannot read spec file `no/such.gait`: No such file or directory (os error 2)\n  = help: check the path given on the command line\n",
+    "W0001": "warning[W0001]: foot `left` is never in contact\n  --> spec.gait:19:1\n  help: no phase lists it in `contact` and no event names it\n",
+    "W0002": "warning[W0002]: position bounds of `l_knee` are wider than its URDF limits\n  --> spec.gait:7:20\n  help: the robot cannot reach beyond its URDF limits\n",
+    "W0003": "warning[W0003]: URDF: <the reader's message>\n  --> spec.gait:4:10\n",
+}
+
+examples = {}
+for s in snaps:
+    text = s.read_text()
+    rendered = text.split("---- humanoidc check ----\n", 1)[1]
+    for block in re.split(r"\n(?=(?:error|warning)\[)", rendered):
+        m = re.match(r"(?:error|warning)\[(\w+)\]", block)
+        if m and m.group(1) not in examples:
+            examples[m.group(1)] = (s.name.split("@")[1].replace(".snap", ""), block.rstrip() + "\n")
+
+out = ["# Diagnostics", "",
+       "Every diagnostic has a code, a message, a primary label at the place it is",
+       "about, and where one exists a hint or a did-you-mean. Errors (`E`) make",
+       "`humanoidc check` exit 1 (2 for E0009); warnings (`W`) do not.",
+       "`--message-format json` prints one JSON object per diagnostic with the same",
+       "fields (severity, code, message, primary and secondary labels with file,",
+       "line, column and byte range, hint, suggestions).", "",
+       "The examples below are the rendered output of the cases in",
+       "`tests/cases/errors/` (regenerate with",
+       "`python3 tests/cases/tools/make_diagnostics_doc.py`).", ""]
+for code in sorted(MEANING):
+    out.append(f"## {code}")
+    out.append("")
+    out.append(MEANING[code])
+    out.append("")
+    if code in examples:
+        case, block = examples[code]
+        out.append(f"Example (`tests/cases/errors/{case}`):")
+        out.append("")
+        out.append("```text")
+        out.append(block.rstrip())
+        out.append("```")
+    elif code in MANUAL:
+        out.append("Example:")
+        out.append("")
+        out.append("```text")
+        out.append(MANUAL[code].rstrip())
+        out.append("```")
+    out.append("")
+(root / "docs/diagnostics.md").write_text("\n".join(out))
+missing = [c for c in MEANING if c not in examples and c not in MANUAL]
+print(len(MEANING), "codes;", "without example:", missing)
