@@ -69,8 +69,11 @@ impl Printer<'_> {
     fn trailing_comment(&mut self, end: usize) {
         let Some(src) = self.src else { return };
         if let Some(c) = self.comments.get(self.next) {
-            let between = src.get(end..c.span.start).unwrap_or("\n");
-            if !between.contains('\n') && c.span.start >= end {
+            // A statement's span may or may not reach over a comment that
+            // ends its line (`1 ; // c` versus `1  // c`): both are trailing.
+            let (from, to) = (end.min(c.span.start), end.max(c.span.start));
+            let between = src.get(from..to).unwrap_or("\n");
+            if !between.contains('\n') {
                 self.out.push_str("  ");
                 self.out.push_str(&c.text);
                 self.next += 1;
