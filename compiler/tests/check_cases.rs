@@ -63,7 +63,14 @@ fn error_cases() {
                     p.span.file.0 == 0 && out.sources.line_col(p.span.file, p.span.start).0 == line
                 })
         });
-        let rendered = render_all(&out.sources, &out.diagnostics);
+        // Paths the checker resolved are absolute: show them relative to the
+        // workspace so that the snapshots hold on every checkout.
+        let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../");
+        let root = std::path::Path::new(root)
+            .canonicalize()
+            .expect("workspace root");
+        let rendered = render_all(&out.sources, &out.diagnostics)
+            .replace(&format!("{}/", root.display()), "<workspace>/");
         assert!(
             hit,
             "{}: expected {code} at line {line}, got:\n{rendered}",
