@@ -396,12 +396,7 @@ pub fn constrained_dynamics_in<T: RealField + Copy>(
     check_len("tau", model.nv, tau.len())?;
     check_len("v", model.nv, v.len())?;
     check_len("q", model.nq, q.len())?;
-    check_len(
-        "workspace rows",
-        contact_dim(model, contacts),
-        ws.jc.nrows(),
-    )?;
-    check_len("workspace columns", model.nv, ws.jc.ncols())?;
+    check_workspace(model, ws, contacts)?;
     contact_jacobian_in(model, data, ws, q, v, contacts);
     crate::crba::crba(model, data, q);
     ws.mass.copy_from(&data.mass_matrix);
@@ -464,4 +459,20 @@ pub(crate) fn check_len(
             found,
         })
     }
+}
+
+/// That `ws` was made by [`ContactWorkspace::new`] for this model and these
+/// contacts.
+pub(crate) fn check_workspace<T: RealField + Copy>(
+    model: &Model,
+    ws: &ContactWorkspace<T>,
+    contacts: &[Contact],
+) -> Result<(), ContactError> {
+    check_len(
+        "workspace rows",
+        contact_dim(model, contacts),
+        ws.jc.nrows(),
+    )?;
+    check_len("workspace columns", model.nv, ws.jc.ncols())?;
+    Ok(())
 }

@@ -23,7 +23,7 @@
 use nalgebra::{DMatrix, DVector, RealField};
 
 use crate::contact::{
-    Contact, ContactError, ContactWorkspace, check_len, contact_dim, contact_jacobian_in,
+    Contact, ContactError, ContactWorkspace, check_len, check_workspace, contact_jacobian_in,
     impact_solve_in, set_mass, solve_kkt,
 };
 use crate::model::{Data, Model};
@@ -88,12 +88,7 @@ pub fn impact_in<T: RealField + Copy>(
 ) -> Result<(), ContactError> {
     check_len("q", model.nq, q.len())?;
     check_len("v_minus", model.nv, v_minus.len())?;
-    check_len(
-        "workspace rows",
-        contact_dim(model, contacts),
-        ws.jc.nrows(),
-    )?;
-    check_len("workspace columns", model.nv, ws.jc.ncols())?;
+    check_workspace(model, ws, contacts)?;
     contact_jacobian_in(model, data, ws, q, v_minus, contacts);
     crate::crba::crba(model, data, q);
     set_mass(ws, &data.mass_matrix);

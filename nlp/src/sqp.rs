@@ -431,40 +431,23 @@ impl<'a> Sqp<'a> {
         let mut mu: f64 = 0.0;
         let mut aug: Vec<Option<f64>> = vec![None; m];
         let mut hval = vec![0.0; hpat.len()];
-        let mut qp = ElasticQp::new(
-            n,
-            m,
-            self.rows.clone(),
-            &self.st.x_lower,
-            &self.st.x_upper,
-            &self.st.jacobian,
-            &self.row_scale,
-            &hpat,
-            true,
-        );
-        let mut feas_qp = ElasticQp::new(
-            n,
-            m,
-            self.rows.clone(),
-            &self.st.x_lower,
-            &self.st.x_upper,
-            &self.st.jacobian,
-            &self.row_scale,
-            &hpat,
-            true,
-        );
+        let build_qp = |elastic: bool| {
+            ElasticQp::new(
+                n,
+                m,
+                self.rows.clone(),
+                &self.st.x_lower,
+                &self.st.x_upper,
+                &self.st.jacobian,
+                &self.row_scale,
+                &hpat,
+                elastic,
+            )
+        };
+        let mut qp = build_qp(true);
+        let mut feas_qp = build_qp(true);
         // Slacks on demand: the plain QP (half the size) first.
-        let mut plain_qp = ElasticQp::new(
-            n,
-            m,
-            self.rows.clone(),
-            &self.st.x_lower,
-            &self.st.x_upper,
-            &self.st.jacobian,
-            &self.row_scale,
-            &hpat,
-            false,
-        );
+        let mut plain_qp = build_qp(false);
         let (pnz, anz) = plain_qp.nnz();
         self.say(format_args!(
             "humanoid-nlp SQP: n = {n}, m = {m}, nnz(J) = {nj}, nnz(H) = {}, QP nnz(P) = {pnz}, nnz(A) = {anz}, Hessian {}",
