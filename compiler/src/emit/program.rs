@@ -232,19 +232,31 @@ fn knots(
             }
         }
     }
-    if let (Some(dq_plus), Some(last)) = (end_dq, out.pop()) {
-        out.push(Knot {
-            t: last.t - JUMP_DT,
-            q: last.q - JUMP_DT * last.dq,
-            dq: last.dq,
-        });
-        out.push(Knot {
-            t: last.t,
-            q: last.q,
-            dq: dq_plus,
-        });
-    }
+    end_with_jump(&mut out, end_dq);
     Ok(out)
+}
+
+/// With `end_dq = Some(v⁺)` (a half stride that ends in an impact), the
+/// last knot becomes the pre-impact knot [`JUMP_DT`] earlier and a knot at
+/// the end time with the post-impact velocity; with `None` the knots stay
+/// as they are.
+fn end_with_jump(out: &mut Vec<Knot>, end_dq: Option<f64>) {
+    let Some(dq_plus) = end_dq else {
+        return;
+    };
+    let Some(last) = out.pop() else {
+        return;
+    };
+    out.push(Knot {
+        t: last.t - JUMP_DT,
+        q: last.q - JUMP_DT * last.dq,
+        dq: last.dq,
+    });
+    out.push(Knot {
+        t: last.t,
+        q: last.q,
+        dq: dq_plus,
+    });
 }
 
 /// Builds the full-stride runtime program of `solved` (see the module
@@ -445,5 +457,44 @@ fn compensation(ir: &Problem) -> Compensation {
     Compensation {
         tasks,
         joint_teach_in: Vec::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn knot(t: f64, q: f64, dq: f64) -> Knot {
+        Knot { t, q, dq }
+    }
+
+    #[test]
+    fn a_half_stride_without_an_end_impact_keeps_its_last_knot() {
+        // tud17 ends with a lift-off, not a touchdown: the reference must
+        // still reach the end of the half stride (it used to lose the last
+        // knot, and the unrolling refused the program).
+        let mut k = vec![
+            knot(0.0, 0.1, 0.2),
+            knot(1.8, 0.3, 0.4),
+            knot(2.0, 0.5, 0.6),
+        ];
+        end_with_jump(&mut k, None);
+        assert_eq!(
+            k,
+            [
+                knot(0.0, 0.1, 0.2),
+                knot(1.8, 0.3, 0.4),
+                knot(2.0, 0.5, 0.6)
+            ]
+        );
+    }
+
+    #[test]
+    fn an_end_impact_splits_the_last_knot_into_pre_and_post_impact() {
+        let mut k = vec![knot(0.0, 0.1, 0.2), knot(0.7, 0.5, 2.0)];
+        end_with_jump(&mut k, Some(-1.0));
+        assert_eq!(k.len(), 3);
+        assert_eq!(k[1], knot(0.7 - JUMP_DT, 0.5 - JUMP_DT * 2.0, 2.0));
+        assert_eq!(k[2], knot(0.7, 0.5, -1.0));
     }
 }
