@@ -451,6 +451,12 @@ pub enum ConstraintKind {
         /// l_hip-leg (m).
         max: f64,
     },
+    /// ||(roll, pitch, yaw)|| <= max for the floating base (the torso), the
+    /// base part of item 1's L_q <= q <= U_q (planar base: |pitch| <= max).
+    BaseOrientation {
+        /// Bound (rad).
+        max: f64,
+    },
     /// Stance feet stationary at fp_d and flat (fo = I_3) (item 4).
     FootPlacement,
     /// f_c,i = 0 at the end of the phase for these feet (item 2).

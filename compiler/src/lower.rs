@@ -883,6 +883,20 @@ impl GaitNlp {
                                 vars.clone(),
                             );
                         }
+                        ConstraintKind::BaseOrientation { max } => {
+                            let tag = b.group(
+                                name,
+                                "base orientation ||(roll, pitch, yaw)|| <= U",
+                                GroupKind::Cone,
+                                span,
+                            );
+                            b.push_cone(
+                                tag,
+                                format!("{name}.base[{}][{k}]", phl.name),
+                                Kernel::BaseOrientation { max: *max },
+                                vars.clone(),
+                            );
+                        }
                         ConstraintKind::LegReach { max } => {
                             for &f in &contacts {
                                 let Some(hip) = robot.feet[f].hip else {

@@ -676,6 +676,21 @@ pub fn verify(
                             checks.slot(name, "swing orientation ‖FO‖ − U", "rad", span.clone());
                         checks.offer(i, norm - max, smp.t, || r.feet[foot.0].name.clone());
                     }
+                    ConstraintKind::BaseOrientation { max } => {
+                        let a = r.base_rpy(&q);
+                        let norm = if r.planar {
+                            a[1].abs()
+                        } else {
+                            (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+                        };
+                        let i = checks.slot(
+                            name,
+                            "base orientation ‖(roll, pitch, yaw)‖ − U",
+                            "rad",
+                            span.clone(),
+                        );
+                        checks.offer(i, norm - max, smp.t, || "base".to_string());
+                    }
                     ConstraintKind::LegReach { max } => {
                         for &f in &contacts {
                             let Some(hip) = r.feet[f].hip else { continue };

@@ -1893,7 +1893,7 @@ fn periodic(
     })
 }
 
-const CONSTRAINT_KINDS: [&str; 11] = [
+const CONSTRAINT_KINDS: [&str; 12] = [
     "bounds",
     "friction_cone",
     "cop_in_sole",
@@ -1902,6 +1902,7 @@ const CONSTRAINT_KINDS: [&str; 11] = [
     "swing_height",
     "swing_orientation",
     "leg_reach",
+    "base_orientation",
     "foot_placement",
     "liftoff_force",
     "normal_force",
@@ -2235,6 +2236,41 @@ fn constraint(
                 }
             }
             ConstraintKind::LegReach { max }
+        }
+        "base_orientation" => {
+            let (op, v) = relation(c, OpKind::Le, "base_orientation <= ANGLE")?;
+            if op != 0 {
+                c.push(Diagnostic::error(
+                    "E0006",
+                    "expected `base_orientation <= ANGLE`",
+                    c.sp(f, ke.span),
+                    "malformed",
+                ));
+                return None;
+            }
+            let max = c.quantity(f, &a[v], Dim::ANGLE, "the orientation bound")?;
+            if max < 0.0 {
+                c.push(Diagnostic::error(
+                    "E0206",
+                    "the orientation bound must not be negative",
+                    c.sp(f, a[v].span()),
+                    "negative",
+                ));
+                return None;
+            }
+            if robot.is_some_and(|r| r.base == ir::BaseKind::Fixed) {
+                c.push(
+                    Diagnostic::error(
+                        "E0004",
+                        "`base_orientation` needs a moving base",
+                        c.sp(f, ke.span),
+                        "the base is fixed",
+                    )
+                    .with_hint("write `base floating` or `base planar` in the robot block"),
+                );
+                return None;
+            }
+            ConstraintKind::BaseOrientation { max }
         }
         "liftoff_force" => {
             let mut list = Vec::new();

@@ -158,6 +158,12 @@ pub enum Kernel {
         /// `U_orient`.
         max: f64,
     },
+    /// Base (torso) orientation cone: rows `[U, roll, pitch, yaw]` of the
+    /// floating base's rotation (planar base: `[U, pitch]`).
+    BaseOrientation {
+        /// Bound (rad).
+        max: f64,
+    },
     /// Leg reach cone: rows `[l, p_hip − p_foot]` (x, z in planar models).
     LegReach {
         /// Foot.
@@ -431,6 +437,13 @@ impl Kernel {
                     4
                 }
             }
+            Kernel::BaseOrientation { .. } => {
+                if planar {
+                    2
+                } else {
+                    4
+                }
+            }
             Kernel::LegReach { .. } => {
                 if planar {
                     3
@@ -475,7 +488,7 @@ impl Kernel {
             | Kernel::NormalForce { .. }
             | Kernel::ZeroForce { .. }
             | Kernel::PeriodicForce { .. } => only(&mut m, 0..0),
-            Kernel::CopInSole { .. } => only(&mut m, 0..s.nq),
+            Kernel::CopInSole { .. } | Kernel::BaseOrientation { .. } => only(&mut m, 0..s.nq),
             Kernel::FriCost { .. } => only(&mut m, s.per_node()..locals),
             _ => {}
         }
@@ -709,6 +722,16 @@ impl Kernel {
                 let (_, rot) = r.foot_pose(data, *foot);
                 out[0] = c(*max);
                 let a = rpy(&rot);
+                if r.planar {
+                    out[1] = a[1];
+                } else {
+                    out[1..4].copy_from_slice(&a);
+                }
+            }
+            Kernel::BaseOrientation { max } => {
+                let (q, _, _) = node(s, x, 0);
+                out[0] = c(*max);
+                let a = r.base_rpy(&q);
                 if r.planar {
                     out[1] = a[1];
                 } else {

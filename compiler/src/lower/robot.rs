@@ -28,6 +28,24 @@ pub fn rpy<T: Real>(rot: &Matrix3<T>) -> [T; 3] {
     ]
 }
 
+/// [`rpy`] of the rotation of the unit quaternion `x i + y j + z k + w`
+/// (body to world).
+pub fn quaternion_rpy<T: Real>(x: T, y: T, z: T, w: T) -> [T; 3] {
+    let (one, two) = (T::one(), c::<T>(2.0));
+    let rot = Matrix3::new(
+        one - two * (y * y + z * z),
+        two * (x * y - z * w),
+        two * (x * z + y * w),
+        two * (x * y + z * w),
+        one - two * (x * x + z * z),
+        two * (y * z - x * w),
+        two * (x * z - y * w),
+        two * (y * z + x * w),
+        one - two * (x * x + y * y),
+    );
+    rpy(&rot)
+}
+
 /// `x` as a `T`.
 pub fn c<T: Real>(x: f64) -> T {
     nalgebra::convert(x)
@@ -292,6 +310,21 @@ impl RobotModel {
         (x.rot * off + x.trans, x.rot)
     }
 
+    /// `(roll, pitch, yaw)` of the base (the model's root body) at `q`, as
+    /// [`rpy`] measures them: from the unit quaternion `[x y z w]` in
+    /// `q[3..7]` for a floating base; `[0, θ, 0]` with `θ = q[2]` for a
+    /// planar one; zeros for a fixed base.
+    pub fn base_rpy<T: Real>(&self, q: &DVector<T>) -> [T; 3] {
+        let zero = T::zero();
+        if self.planar {
+            return [zero, q[2], zero];
+        }
+        if !self.floating {
+            return [zero; 3];
+        }
+        quaternion_rpy(q[3], q[4], q[5], q[6])
+    }
+
     /// World position of a link's origin after [`RobotModel::kinematics`].
     pub fn link_origin<T: Real>(&self, data: &Data<T>, l: humanoid_dynamics::LinkId) -> Vector3<T> {
         data.link_pose[l.0].trans
@@ -326,5 +359,31 @@ impl RobotModel {
             out.push(w);
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::UnitQuaternion;
+
+    #[test]
+    fn quaternion_angles_match_nalgebras_euler_angles() {
+        for (r, p, y) in [
+            (0.0, 0.0, 0.0),
+            (0.1, -0.2, 0.3),
+            (-0.4, 0.5, -1.2),
+            (1.0, 0.2, 2.5),
+        ] {
+            let u = UnitQuaternion::from_euler_angles(r, p, y);
+            let a: [f64; 3] = quaternion_rpy(u.i, u.j, u.k, u.w);
+            let e = u.euler_angles();
+            for (got, want) in a.iter().zip([e.0, e.1, e.2]) {
+                assert!((got - want).abs() < 1e-12, "{a:?} {e:?}");
+            }
+            for (got, want) in a.iter().zip([r, p, y]) {
+                assert!((got - want).abs() < 1e-12, "{a:?} vs {r} {p} {y}");
+            }
+        }
     }
 }
