@@ -56,7 +56,7 @@ pub use run::{
 };
 
 use humanoid_dynamics::{Data, LinkId, Model};
-use nalgebra::{DMatrix, DVector, Matrix6xX, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix6xX, Rotation3, UnitQuaternion, Vector3};
 
 use crate::hardware::{Hardware, Imu, JointSample};
 use crate::program::{MotorData, PdGains, Program};
@@ -226,8 +226,9 @@ impl Simulator {
     /// A simulator of `model` (floating root) with the drives of `program`
     /// (gains, motors; other actuated joints get `opts.default_drive`),
     /// `opts.perturbation` applied to the model, standing at rest with the
-    /// joints at the program's start posture and the lowest contact point on
-    /// the ground.
+    /// joints at the program's start posture, the root turned so that the
+    /// first phase's first stance foot is level ([`Simulator::level_link`])
+    /// and the lowest contact point on the ground.
     pub fn new(mut model: Model, program: &Program, opts: SimOptions) -> Result<Self, SimError> {
         if model.root != humanoid_dynamics::RootJoint::Floating {
             return Err(SimError::Model(
@@ -317,8 +318,33 @@ impl Simulator {
         for (name, value) in start {
             sim.set_joint(&name, value);
         }
+        if let Some(link) = program
+            .phases
+            .first()
+            .and_then(|p| p.contacts.first())
+            .and_then(|l| sim.model.link_id(l))
+        {
+            sim.level_link(link);
+        }
         sim.place_on_ground();
         Ok(sim)
+    }
+
+    /// Turns the root so that `link` is level and points along the world
+    /// axes (its world rotation becomes the identity), keeping the joints:
+    /// the stance foot of the program's first phase stands flat even when
+    /// the solved gait's torso is not upright at the start.
+    pub fn level_link(&mut self, link: LinkId) {
+        for k in 3..6 {
+            self.q[k] = 0.0;
+        }
+        self.q[6] = 1.0;
+        humanoid_dynamics::kinematics::forward_kinematics(&self.model, &mut self.data, &self.q);
+        humanoid_dynamics::kinematics::link_poses(&self.model, &mut self.data);
+        let rel = self.data.link_pose[link.0].rot;
+        let root = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(&rel.transpose()));
+        let p = [self.q[0], self.q[1], self.q[2]];
+        self.set_root(p, [root.i, root.j, root.k, root.w]);
     }
 
     /// Sets a joint's position (rad) and its drive's setpoint.

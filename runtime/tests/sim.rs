@@ -246,3 +246,32 @@ fn hip_shift_reduces_the_tilt_toward_the_swing_leg() {
         );
     }
 }
+
+#[test]
+fn the_first_stance_foot_starts_flat_whatever_the_torso_pitch() {
+    // Hip pitch -0.15 and knee 0.3 without the ankle's -0.15: with an
+    // upright root the soles would be pitched by 0.15 rad (their corners
+    // 2.4 cm apart in height). The simulator turns the root so that the
+    // first phase's stance foot (l_foot) is level: every sole corner of
+    // both (symmetric) legs touches the ground.
+    let m = model("../specs/robots/tud17.urdf");
+    let posture: Vec<(&str, f64)> = tud17_bent_knees()
+        .into_iter()
+        .map(|(n, q)| {
+            if n.ends_with("ankle_y") {
+                (n, 0.0)
+            } else {
+                (n, q)
+            }
+        })
+        .collect();
+    let program = hold_program(&posture, model_hash(b"", ""));
+    let mut sim = Simulator::new(m, &program, SimOptions::tud17()).expect("sim");
+    let h = sim.contact_heights();
+    let spread = h.iter().fold(0.0f64, |a, z| a.max(z.abs()));
+    assert!(spread < 1e-9, "sole corners at {h:?}");
+    // The root is pitched by the 0.15 rad the ankles do not take.
+    let q = sim.q();
+    let pitch = 2.0 * q[4].atan2(q[6]);
+    assert!((pitch.abs() - 0.15).abs() < 1e-9, "root pitch {pitch}");
+}
