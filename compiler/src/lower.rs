@@ -376,6 +376,28 @@ impl GaitNlp {
         let planar = robot.planar;
         let hs = p.discretization.scheme == ir::Scheme::HermiteSimpson;
 
+        // The floating base's quaternion is unit at the first node. Its
+        // rate `Q(q) v` keeps the norm, so the defects carry it through the
+        // half stride (to the collocation's accuracy); without this row the
+        // norm is free, and kinematics of a non-unit quaternion is not a
+        // rigid motion (the optimiser used that to move stance feet).
+        if robot.floating {
+            let tag = b.group(
+                "unit_quaternion",
+                "base quaternion |q| = 1 at the first node",
+                GroupKind::Equality,
+                p.spans.robot,
+            );
+            b.push(
+                tag,
+                "unit_quaternion".into(),
+                Kernel::UnitQuaternion,
+                node_vars(0, 0).collect(),
+                1.0,
+                1.0,
+            );
+        }
+
         // Dynamics defects.
         for (pi, ph) in phases.iter().enumerate() {
             let span = p.spans.phases.get(pi).copied();

@@ -209,6 +209,9 @@ pub enum Kernel {
         /// Position of the foot in `contacts`.
         slot: usize,
     },
+    /// Squared norm `x² + y² + z² + w²` of the floating base's quaternion
+    /// `q[3..7]` of one node (one row, bounded to 1).
+    UnitQuaternion,
     /// Linear sum `Σ coef_i x_i` (period and duration-fraction rows).
     Linear {
         /// Coefficient per local variable.
@@ -429,7 +432,10 @@ impl Kernel {
                     }
                     + usize::from(*yaw)
             }
-            Kernel::SwingHeight { .. } | Kernel::NormalForce { .. } | Kernel::Linear { .. } => 1,
+            Kernel::SwingHeight { .. }
+            | Kernel::NormalForce { .. }
+            | Kernel::Linear { .. }
+            | Kernel::UnitQuaternion => 1,
             Kernel::SwingOrientation { .. } => {
                 if planar {
                     2
@@ -489,6 +495,7 @@ impl Kernel {
             | Kernel::ZeroForce { .. }
             | Kernel::PeriodicForce { .. } => only(&mut m, 0..0),
             Kernel::CopInSole { .. } | Kernel::BaseOrientation { .. } => only(&mut m, 0..s.nq),
+            Kernel::UnitQuaternion => only(&mut m, 3..7),
             Kernel::FriCost { .. } => only(&mut m, s.per_node()..locals),
             _ => {}
         }
@@ -795,6 +802,9 @@ impl Kernel {
                 for (k, &i) in r.feet[contacts[*slot]].rows.iter().enumerate() {
                     out[k] = w[i];
                 }
+            }
+            Kernel::UnitQuaternion => {
+                out[0] = x[3..7].iter().fold(T::zero(), |acc, &u| acc + u * u);
             }
             Kernel::Linear { coef } => {
                 out[0] = coef
