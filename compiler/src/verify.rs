@@ -49,8 +49,8 @@
 //!
 //! # At the nodes
 //!
-//! Per phase: whether every FRI point (eq. 3) lies in its sole (and the
-//! largest distance outside, m), the least `F_z` of the feet in contact
+//! Per phase: whether every FRI point (eq. 3) lies in its sole to within
+//! [`FRI_NODE_TOLERANCE`] (and the largest distance outside, m), the least `F_z` of the feet in contact
 //! \[N\] and the largest friction-cone violation `‖F_t‖ − μ_t F_z` \[N\].
 //!
 //! # Periodicity
@@ -60,6 +60,11 @@
 //! lowered mirror map (with the impact map at the end of the half stride).
 
 use std::fmt::Write as _;
+
+/// How far (m) an FRI point may lie outside its sole at a node and still
+/// count as inside: the sole rows hold to the solver's constraint tolerance
+/// (1e-6 in units of the weight), which is ~1e-7 m of CoP position.
+pub const FRI_NODE_TOLERANCE: f64 = 1e-6;
 
 use humanoid_dynamics::Data;
 use nalgebra::DVector;
@@ -769,7 +774,7 @@ pub fn verify(
                     let (_, rot) = r.foot_pose(&data, fi);
                     if let Some(dist) = sole_outside(r, fi, w, &rot) {
                         nc.fri_nodes += 1;
-                        if dist > 0.0 {
+                        if dist > FRI_NODE_TOLERANCE {
                             nc.fri_inside = false;
                         }
                         nc.fri_outside.offer(dist, t, fname);
