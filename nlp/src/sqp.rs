@@ -5,6 +5,13 @@
 //! `s_f = min(1, 100/‖∇f(x₀)‖∞)`, `sᵢ = min(1, 100/‖∇gᵢ(x₀)‖∞)`, one common
 //! factor (the smallest) per cone block so that the cone is preserved. The
 //! solver works on `f̃ = s_f f`, `g̃ᵢ = sᵢ gᵢ` (sides scaled alike).
+//! Before that, a variable whose start value (projected onto the bounds)
+//! exceeds 100 in magnitude is scaled by it, `xⱼ = |x₀ⱼ| x̃ⱼ`
+//! (`sqp/scaling.rs`): the whole solve (QP, convexification shifts, step
+//! and termination tests) runs in `x̃`, and the solution is reported in
+//! `x`. Without it a variable of scale 1e8 in an objective of scale 1
+//! (HS054) had curvature below Clarabel's regularisation and a gradient
+//! below the termination tolerance long before it was optimal.
 //!
 //! **Step.** At `xₖ` with multipliers `λₖ` the QP (`sqp/qp.rs`) gives a
 //! step `d`, new multipliers and the linearised ℓ1 violation `v_lin(d)`.
@@ -84,6 +91,7 @@
 
 mod hessian;
 mod qp;
+mod scaling;
 
 use std::cell::Cell;
 use std::time::Instant;
@@ -95,6 +103,7 @@ use crate::problem::{
 use crate::quasi_newton::{Bfgs, PartitionedSr1};
 use hessian::{Exact, exact_pattern};
 use qp::{ElasticQp, QpResult, Rows};
+use scaling::VarScaled;
 
 const RHO_MAX: f64 = 1e8;
 const ARMIJO: f64 = 1e-4;
@@ -105,7 +114,19 @@ const NONMONOTONE: usize = 4;
 /// [`ProblemError`]); how the solve ended is in [`Solution::status`].
 pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError> {
     let st = Structure::of(nlp)?;
-    Ok(Sqp::new(nlp, st, options).run())
+    let mut x0 = vec![0.0; st.n];
+    nlp.initial_point(&mut x0);
+    for (j, v) in x0.iter_mut().enumerate() {
+        *v = v.max(st.x_lower[j]).min(st.x_upper[j]);
+    }
+    let d = scaling::variable_scale(&x0);
+    if d.iter().all(|&v| v == 1.0) {
+        return Ok(Sqp::new(nlp, st, options).run());
+    }
+    let (scaled, st) = VarScaled::new(nlp, d, &st);
+    let mut sqp = Sqp::new(&scaled, st, options);
+    sqp.var_scale = Some(&scaled);
+    Ok(sqp.run())
 }
 
 enum Model {
@@ -157,6 +178,10 @@ struct Sqp<'a> {
     start: Instant,
     log: Option<crate::problem::LogSink>,
     timing: Timing,
+    /// The variable scaling `x = D x̃` when `nlp` is the scaled problem
+    /// (`None`: `D = I`); [`Sqp::finish`] reports in the original
+    /// variables.
+    var_scale: Option<&'a VarScaled<'a>>,
 }
 
 impl<'a> Sqp<'a> {
@@ -178,6 +203,7 @@ impl<'a> Sqp<'a> {
             start: Instant::now(),
             log: opt.log.clone(),
             timing: Timing::default(),
+            var_scale: None,
         }
     }
 
@@ -1191,10 +1217,26 @@ impl<'a> Sqp<'a> {
         for (k, &(i, j)) in self.st.jacobian.iter().enumerate() {
             grad[j] += jv[k] * lam[i];
         }
-        let dual = grad
-            .iter()
-            .zip(&zz)
-            .fold(0.0f64, |a, (r, z)| a.max((r + z).abs()));
+        // In the original variables: x = D x̃, z = z̃/D, ∇ₓL = ∇ₓ̃L / D.
+        let (x, zz, dual) = match self.var_scale {
+            None => {
+                let dual = grad
+                    .iter()
+                    .zip(&zz)
+                    .fold(0.0f64, |a, (r, z)| a.max((r + z).abs()));
+                (p.x.clone(), zz, dual)
+            }
+            Some(s) => {
+                let d = s.scale();
+                let dual = grad
+                    .iter()
+                    .zip(&zz)
+                    .zip(d)
+                    .fold(0.0f64, |a, ((r, z), d)| a.max(((r + z) / d).abs()));
+                let zz = zz.iter().zip(d).map(|(z, d)| z / d).collect();
+                (s.unscale(&p.x), zz, dual)
+            }
+        };
         let block_violations = self.st.block_violations(&g);
         let primal = block_violations
             .iter()
@@ -1203,7 +1245,7 @@ impl<'a> Sqp<'a> {
         let solution = Solution {
             status,
             objective: p.f / self.sf,
-            x: p.x.clone(),
+            x,
             constraints: g,
             constraint_multipliers: lam,
             bound_multipliers: zz,

@@ -14,9 +14,10 @@ use humanoid_nlp::{Options, sqp};
 /// reached by an independent SLSQP run from the same starts), so they are
 /// different local minima, not transcription errors. IPOPT misses HS002,
 /// HS013, HS020, HS055 and HS108 for the same reasons (`hs_ipopt.rs`).
-/// HS054 and HS116 are solved by IPOPT from the same start: those misses
-/// are the SQP's (scaling, QP failures). HS108 is
-/// solved to the book's f* = -√3/2 (IPOPT stops at another local minimum).
+/// HS108 is solved to the book's f* = -√3/2 (IPOPT stops at another local
+/// minimum). HS116 is solved by IPOPT from the same start: that miss is
+/// the SQP's (QP failures). HS054 solves since the variable scaling
+/// (`sqp/scaling.rs`).
 const UNSOLVED: &[(&str, &str)] = &[
     (
         "hs002",
@@ -46,29 +47,25 @@ const UNSOLVED: &[(&str, &str)] = &[
          (x1 = 1) it converges to t = 1",
     ),
     (
-        "hs054",
-        "variables of scale 1e4 ... 1e8 and an objective of scale 1: at x6 = 7.5e7 \
-         (x6* = 1e8) the objective gradient is ~1e-10, the scaled KKT test passes and \
-         it stops Acceptable at f = -0.9066716 (f* = -0.9080748)",
-    ),
-    (
         "hs116",
-        "Clarabel reports NumericalError or InsufficientProgress on most QPs from the \
-         second iteration on (the model with the multipliers of the first LP step is \
-         indefinite on variables at their bounds; its equilibration, regularisation and \
-         refinement settings do not help); since the active bounds join the \
-         convexification it ends Infeasible after 84 iterations at f = 69.349, primal \
-         2.3e-2 (with them on every iteration it solves in 382, but HS097/HS098 then \
-         go to their local minimum f = 4.0712)",
+        "the solution is a vertex (11 active rows and 2 active bounds in 13 variables), so \
+         the estimated active set leaves the inertia test no null space while the rows' \
+         augmented-Lagrangian term (μ ≤ 1e6) cannot make the bilinear Lagrangian convex \
+         without the bounds: Clarabel gets indefinite QPs and fails on many of them \
+         (NumericalError, InsufficientProgress); the diagonal shifts that rescue them \
+         inflate the QP multipliers (to 1e6 ... 1e9 against at most 2.1e3 at the \
+         solution, IPOPT's), which feed the next Hessian. Ends at the iteration limit at \
+         f = 99.29 (variables of scale 100 ... 650 scaled since the variable scaling; \
+         before it ended Infeasible after 84 iterations at f = 69.35)",
     ),
 ];
 
 /// Issue #4's acceptance: this share of the problems solved.
 const ACCEPTANCE: f64 = 0.95;
 
-/// The share the `UNSOLVED` list above pins (106 of 113). Below
+/// The share the `UNSOLVED` list above pins (107 of 113). Below
 /// `ACCEPTANCE`: raise it when problems leave `UNSOLVED`.
-const MIN_RATE: f64 = 0.93;
+const MIN_RATE: f64 = 0.94;
 
 #[test]
 fn hock_schittkowski_suite() {
@@ -110,6 +107,11 @@ fn hock_schittkowski_suite() {
     let mut expected: Vec<&str> = UNSOLVED.iter().map(|u| u.0).collect();
     expected.sort_unstable();
     assert_eq!(failed, expected, "\n{report}");
-    assert!(rate >= MIN_RATE, "{solved}/{}", problems.len());
+    assert!(
+        rate >= MIN_RATE,
+        "{solved}/{} solved, below {:.0} %",
+        problems.len(),
+        100.0 * MIN_RATE
+    );
     assert!(problems.len() >= 113);
 }

@@ -7,6 +7,7 @@ mod common;
 use std::sync::{Arc, Mutex};
 
 use humanoid_nlp::{ConstraintBlock, HessianMode, Nlp, Options, ProblemError, SolveStatus, sqp};
+use num_dual::DualNum;
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * b.abs().max(1.0)
@@ -244,4 +245,75 @@ fn cusp_without_constraint_qualification_is_not_reported_optimal() {
         "{:?}",
         sol.x
     );
+}
+
+#[test]
+fn badly_scaled_variables_are_solved_and_reported_in_original_units() {
+    // HS054: variables of scale 1e4 ... 1e8 (x6* = 1e8) in an objective of
+    // scale 1. Unscaled, ∂²f/∂x6² ≈ 4e-18 was below Clarabel's
+    // regularisation and the solve stopped at x6 = 7.5e7.
+    let p = common::hs::all()
+        .into_iter()
+        .find(|p| p.name == "hs054")
+        .expect("hs054");
+    let sol = sqp::solve(&p, &Options::default()).expect("well-formed");
+    assert_eq!(sol.status, SolveStatus::Optimal, "{sol:?}");
+    let x_star = p.x_star.as_ref().expect("hs054 gives x*");
+    for (a, b) in sol.x.iter().zip(x_star) {
+        assert!(close(*a, *b, 1e-6), "x = {:?} vs {x_star:?}", sol.x);
+    }
+    // Stationarity in the original variables with the reported
+    // multipliers: ∇f + Jᵀλ + z = 0, from the problem's own derivatives.
+    let n = p.num_variables();
+    let mut r = vec![0.0; n];
+    p.gradient(&sol.x, &mut r);
+    let jac = p.jacobian_structure();
+    let mut jv = vec![0.0; jac.len()];
+    p.jacobian_values(&sol.x, &mut jv);
+    for (&(i, j), v) in jac.iter().zip(&jv) {
+        r[j] += v * sol.constraint_multipliers[i];
+    }
+    let gmax = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let res = r
+        .iter()
+        .zip(&sol.bound_multipliers)
+        .fold(0.0f64, |a, (g, z)| a.max((g + z).abs()));
+    assert!(
+        res <= 1e-9 && sol.kkt.dual <= 1e-9,
+        "residual {res}, |∇f + Jᵀλ| {gmax}"
+    );
+    let (mut lo, mut hi) = (vec![0.0; n], vec![0.0; n]);
+    p.variable_bounds(&mut lo, &mut hi);
+    for j in 0..n {
+        assert!(
+            lo[j] <= sol.x[j] && sol.x[j] <= hi[j],
+            "x{j} = {}",
+            sol.x[j]
+        );
+    }
+
+    // A scaled variable (start 200) on its upper bound 500: its bound
+    // multiplier is reported for x, not x̃ = x/200: z = −∂f/∂x1 =
+    // −2 (500 − 1000) = 1000.
+    let q = common::TestProblem::new(
+        "bound_on_scaled_variable",
+        vec![200.0, 0.0],
+        |x| (x[0] - 1000.0).powi(2) + (x[1] - 1.0).powi(2),
+        250_000.0,
+    )
+    .bounds(vec![f64::NEG_INFINITY; 2], vec![500.0, f64::INFINITY]);
+    let sol = sqp::solve(&q, &Options::default()).expect("well-formed");
+    assert_eq!(sol.status, SolveStatus::Optimal, "{sol:?}");
+    assert!(
+        close(sol.x[0], 500.0, 1e-9) && close(sol.x[1], 1.0, 1e-9),
+        "{:?}",
+        sol.x
+    );
+    assert!(close(sol.objective, 250_000.0, 1e-9), "{}", sol.objective);
+    assert!(
+        close(sol.bound_multipliers[0], 1000.0, 1e-6),
+        "{:?}",
+        sol.bound_multipliers
+    );
+    assert!(sol.kkt.dual <= 1e-6, "{sol:?}");
 }
