@@ -257,6 +257,10 @@ impl Builder<'_> {
         upper: f64,
     ) {
         let rows = kernel.rows(self.r);
+        debug_assert!(
+            self.groups[tag as usize].kind != GroupKind::Equality || (lower == 0.0 && upper == 0.0),
+            "equality rows are kernel(x) = 0"
+        );
         let block = match self.groups[tag as usize].kind {
             GroupKind::Cone => ConstraintBlock::cone(label, tag, rows),
             GroupKind::Equality => ConstraintBlock::zero(label, tag, rows),
@@ -393,8 +397,8 @@ impl GaitNlp {
                 "unit_quaternion".into(),
                 Kernel::UnitQuaternion,
                 node_vars(0, 0).collect(),
-                1.0,
-                1.0,
+                0.0,
+                0.0,
             );
         }
 

@@ -215,3 +215,35 @@ fn tud17_guess_unloads_the_lifting_foot_and_keeps_interior_defects_small() {
     });
     assert!(interior < 0.05, "interior defect {interior}");
 }
+
+#[test]
+fn the_base_quaternion_is_unit_at_the_first_node() {
+    // tud17 on a small grid: the unit_quaternion row is |q|² − 1 of node 0's
+    // base quaternion, so it is 0 at the (unit) guess and s² − 1 when the
+    // quaternion is scaled by s. A solution once had |q| = 2e-6 because the
+    // row was |q|² = 0.
+    let nlp = lower("tud17_half_stride.gait", Some(&[4, 3]));
+    let blocks = nlp.block_list();
+    let mut row = 0;
+    let mut at = None;
+    for b in blocks {
+        if b.name == "unit_quaternion" {
+            at = Some(row);
+        }
+        row += b.rows();
+    }
+    let at = at.expect("a unit_quaternion block");
+    let mut x = vec![0.0; nlp.num_variables()];
+    nlp.initial_point(&mut x);
+    let q0 = nlp.node_start(0, 0);
+    let norm2: f64 = x[q0 + 3..q0 + 7].iter().map(|u| u * u).sum();
+    assert!((norm2 - 1.0).abs() < 1e-12, "guess |q|² = {norm2}");
+    let mut g = vec![0.0; nlp.num_rows()];
+    nlp.constraints(&x, &mut g);
+    assert!(g[at].abs() < 1e-12, "{}", g[at]);
+    for u in &mut x[q0 + 3..q0 + 7] {
+        *u *= 0.5;
+    }
+    nlp.constraints(&x, &mut g);
+    assert!((g[at] + 0.75).abs() < 1e-12, "{}", g[at]);
+}

@@ -209,8 +209,8 @@ pub enum Kernel {
         /// Position of the foot in `contacts`.
         slot: usize,
     },
-    /// Squared norm `x² + y² + z² + w²` of the floating base's quaternion
-    /// `q[3..7]` of one node (one row, bounded to 1).
+    /// `x² + y² + z² + w² − 1` of the floating base's quaternion `q[3..7]`
+    /// of one node (one equality row).
     UnitQuaternion,
     /// Linear sum `Σ coef_i x_i` (period and duration-fraction rows).
     Linear {
@@ -804,7 +804,7 @@ impl Kernel {
                 }
             }
             Kernel::UnitQuaternion => {
-                out[0] = x[3..7].iter().fold(T::zero(), |acc, &u| acc + u * u);
+                out[0] = x[3..7].iter().fold(-T::one(), |acc, &u| acc + u * u);
             }
             Kernel::Linear { coef } => {
                 out[0] = coef
