@@ -88,6 +88,11 @@ pub enum Command {
         /// Teach-in file (from `humanoidc teach`) applied to the program.
         #[arg(long)]
         teach: Option<PathBuf>,
+        /// Start in the program's initial motion (joint rates from the
+        /// references, the root moving so that the stance foot is still)
+        /// instead of standing still in its start posture first.
+        #[arg(long)]
+        moving_start: bool,
     },
     /// Teach-in: walk a program in the simulator, pausing to let the
     /// operator nudge hip and joint offsets; record them as keyframes.
@@ -170,6 +175,7 @@ pub fn run(cmd: Command) -> i32 {
             perturb,
             out,
             teach,
+            moving_start,
         } => crate::emit::run::run_command(&crate::emit::run::RunArgs {
             program,
             urdf,
@@ -177,6 +183,7 @@ pub fn run(cmd: Command) -> i32 {
             perturb,
             out,
             teach,
+            moving_start,
         }),
         Command::Teach {
             program,
@@ -195,6 +202,7 @@ pub fn run(cmd: Command) -> i32 {
                 perturb,
                 out: None,
                 teach: None,
+                moving_start: false,
             },
             out,
             keys,

@@ -93,6 +93,7 @@ fn a_program_for_another_robot_is_refused() {
         perturb: None,
         out: None,
         teach: None,
+        moving_start: false,
     });
     assert_eq!(code, 2);
 }
@@ -117,6 +118,7 @@ fn the_synthetic_tud17_walk_runs_two_steps() {
         perturb: None,
         out: Some(dir.join("out")),
         teach: None,
+        moving_start: false,
     });
     assert_eq!(code, 0);
     let json: serde_json::Value =

@@ -32,6 +32,7 @@ fn run_args(program: &Path, steps: usize, teach: Option<PathBuf>) -> RunArgs {
         perturb: None,
         out: None,
         teach,
+        moving_start: false,
     }
 }
 

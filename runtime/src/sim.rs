@@ -330,6 +330,52 @@ impl Simulator {
         Ok(sim)
     }
 
+    /// Sets the robot in motion as the program starts: every program joint
+    /// at the rate of its reference at t = 0, and the root twist that keeps
+    /// the first phase's first stance foot still (`J_root v_root = −J_joints
+    /// q̇`, the foot's 6-D velocity zero). For a compiled gait, whose start
+    /// is not a rest state, so that the walker can run it without first
+    /// holding the start posture. Returns false (and leaves the robot at
+    /// rest) when the program has no stance foot or the root block of the
+    /// foot's Jacobian is singular.
+    pub fn start_moving(&mut self, program: &Program) -> bool {
+        let Some(link) = program
+            .phases
+            .first()
+            .and_then(|p| p.contacts.first())
+            .and_then(|l| self.model.link_id(l))
+        else {
+            return false;
+        };
+        let mut v = DVector::zeros(self.model.nv);
+        for j in &self.joints {
+            if let Some(p) = program.joints.iter().find(|p| p.name == j.name) {
+                v[j.iv] = p.reference.eval(0.0).1;
+            }
+        }
+        humanoid_dynamics::kinematics::forward_kinematics(&self.model, &mut self.data, &self.q);
+        humanoid_dynamics::jacobian::frame_jacobian(
+            &self.model,
+            &self.data,
+            link,
+            &Vector3::zeros(),
+            &mut self.jac6,
+        );
+        let jb: nalgebra::Matrix6<f64> = self.jac6.fixed_columns::<6>(0).into_owned();
+        let rhs = -(&self.jac6 * &v);
+        let Some(vb) = jb.lu().solve(&rhs) else {
+            return false;
+        };
+        for k in 0..6 {
+            v[k] = vb[k];
+        }
+        self.v.copy_from(&v);
+        for j in &mut self.joints {
+            j.dq_enc = self.v[j.iv];
+        }
+        true
+    }
+
     /// Turns the root so that `link` is level and points along the world
     /// axes (its world rotation becomes the identity), keeping the joints:
     /// the stance foot of the program's first phase stands flat even when

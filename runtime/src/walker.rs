@@ -369,7 +369,11 @@ impl Walker {
         }
         match self.mode {
             Mode::Activating { t0, duration } => {
-                let s = ((t - t0) / duration).clamp(0.0, 1.0);
+                let s = if duration > 0.0 {
+                    ((t - t0) / duration).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
                 let w = s * s * (3.0 - 2.0 * s);
                 for i in 0..self.q_des.len() {
                     self.q_ref[i] = self.q_act[i] + w * (self.q_start[i] - self.q_act[i]);

@@ -164,6 +164,15 @@ fn closed_loop_run_reports_a_standing_program() {
         r.series.t.len()
     );
     assert!(r.peak_current > 0.0 && r.peak_current < 3.0);
+    // A moving start skips the activation hold: running from t = 0, and
+    // the same walk otherwise (the standing program starts at rest).
+    opts.moving_start = true;
+    let m = run_closed_loop(&program, &urdf, &opts).expect("run");
+    assert_eq!(m.events[0], (0.0, "Activated { ramp: 0.0 }".to_string()));
+    assert_eq!(m.events[1], (0.0, "Running".to_string()));
+    assert_eq!(m.steps_completed, 1);
+    assert!(m.fall.is_none() && !m.safe_hold);
+    opts.moving_start = false;
     // Another robot's URDF is refused.
     let other = hold_program(
         &tud17_bent_knees(),
@@ -274,4 +283,47 @@ fn the_first_stance_foot_starts_flat_whatever_the_torso_pitch() {
     let q = sim.q();
     let pitch = 2.0 * q[4].atan2(q[6]);
     assert!((pitch.abs() - 0.15).abs() < 1e-9, "root pitch {pitch}");
+}
+
+#[test]
+fn a_moving_start_keeps_the_stance_foot_still() {
+    use humanoid_dynamics::{Data, jacobian, kinematics};
+    use humanoid_runtime::testing::gait::{WalkParams, tud17_walk};
+    use nalgebra::{DVector, Matrix6xX, Vector3};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let urdf = std::fs::read_to_string(dir.join("../specs/robots/tud17.urdf")).expect("urdf");
+    // Start the synthetic walk in the middle of its single support, where
+    // the joints move (references shifted in time; the phase before it is
+    // dropped so that the stance foot is the single-support one).
+    let mut p = tud17_walk(&urdf, &WalkParams::default()).expect("walk");
+    let t0 = 0.5 * (p.phases[1].start + p.phases[1].end);
+    for j in &mut p.joints {
+        for k in &mut j.reference.knots {
+            k.t -= t0;
+        }
+    }
+    p.phases.remove(0);
+    let m = model("../specs/robots/tud17.urdf");
+    let mut sim = Simulator::new(m.clone(), &p, SimOptions::for_program(&p)).expect("sim");
+    assert!(sim.start_moving(&p));
+    // Joint rates are the references' at t = 0.
+    let mut fastest = 0.0f64;
+    for j in &p.joints {
+        let want = j.reference.eval(0.0).1;
+        let id = m.joint_id(&j.name).expect("joint");
+        let iv = m.v_index(id).expect("joint v");
+        assert!((sim.v()[iv] - want).abs() < 1e-12, "{}", j.name);
+        fastest = fastest.max(want.abs());
+    }
+    assert!(fastest > 1e-2, "the joints move at the start: {fastest}");
+    // The stance sole's 6-D velocity is zero.
+    let stance = m.link_id(&p.phases[0].contacts[0]).expect("stance link");
+    let mut data = Data::new(&m);
+    let q: DVector<f64> = sim.q().clone();
+    kinematics::forward_kinematics(&m, &mut data, &q);
+    let mut jac = Matrix6xX::zeros(m.nv);
+    jacobian::frame_jacobian(&m, &data, stance, &Vector3::zeros(), &mut jac);
+    let vel = &jac * sim.v();
+    assert!(vel.norm() < 1e-10, "stance foot velocity {vel}");
+    assert!(sim.v().rows(0, 6).norm() > 1e-3, "the root moves");
 }

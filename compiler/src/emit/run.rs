@@ -45,6 +45,9 @@ pub struct RunArgs {
     pub out: Option<PathBuf>,
     /// Teach-in file (`humanoidc teach`) applied to the program.
     pub teach: Option<PathBuf>,
+    /// Start in motion, without the activation hold
+    /// (`RunOptions::moving_start`).
+    pub moving_start: bool,
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> EmitError + '_ {
@@ -123,6 +126,7 @@ pub fn load_inputs(args: &RunArgs) -> Result<Inputs, String> {
     let model = floating_model(&urdf).map_err(|e| e.to_string())?;
     let mut options = RunOptions::for_program(&program);
     options.steps = args.steps;
+    options.moving_start = args.moving_start;
     if let Some(p) = &args.perturb {
         let text = std::fs::read_to_string(p)
             .map_err(|e| format!("cannot read perturbation file `{}`: {e}", p.display()))?;

@@ -43,6 +43,10 @@ pub struct RunOptions {
     /// Joint whose time series is recorded (default: `l_knee` if present,
     /// else the first program joint).
     pub plot_joint: Option<String>,
+    /// Start in motion ([`Simulator::start_moving`]) and run the program at
+    /// once, without the activation ramp's hold of the start posture: for
+    /// compiled gaits, whose start state is not a rest state.
+    pub moving_start: bool,
 }
 
 impl RunOptions {
@@ -56,6 +60,7 @@ impl RunOptions {
             tilt_bound: 0.5,
             ground_clearance: 0.02,
             plot_joint: None,
+            moving_start: false,
         }
     }
 }
@@ -276,8 +281,12 @@ pub fn run_model_paused(
             .collect()
     };
     let mut sim = Simulator::new(model.clone(), program, options.sim.clone())?;
+    let mut safety = options.safety;
+    if options.moving_start && sim.start_moving(program) {
+        safety.min_ramp_time = 0.0;
+    }
     let mut kin = ModelKinematics::new(model, program)?;
-    let mut walker = Walker::configure(program.clone(), &sim.joint_names(), options.safety)?;
+    let mut walker = Walker::configure(program.clone(), &sim.joint_names(), safety)?;
     let dt = options.sim.dt;
     let every = (1.0 / (program.control_rate_hz * dt)).round().max(1.0) as u64;
     let ramp = walker.activate(&mut sim, 0.0);
