@@ -41,7 +41,17 @@
 //! feasibility error, times μ, stalled the dual residual). Without the active inequalities in `A` a
 //! problem whose Lagrangian is indefinite off the active constraints'
 //! tangent space (HS104) gave Clarabel a nonconvex QP on every iteration,
-//! and the diagonal shifts that rescued it made the steps gradient-like. If
+//! and the diagonal shifts that rescued it made the steps gradient-like.
+//! When no μ ≤ 1e6 makes the rows' term do and the last QP needed more
+//! than the model (below), the bounds that QP kept active join the term
+//! (`μ e_j e_jᵀ`, with μ up to 1e8); a model whose term held bounds lets
+//! the next one take them too (still only when the rows alone do not do)
+//! without waiting for another failed QP. At a vertex-like solution
+//! (HS116: 11 active rows and 2 active bounds in 13 variables) the rows
+//! alone leave the bilinear Lagrangian indefinite on the variables at
+//! their bounds; a model that dropped the bounds on the iteration after
+//! it had needed them gave Clarabel a nonconvex QP every other iteration,
+//! and the diagonal shifts that rescued those stalled the solve. If
 //! Clarabel still fails, or returns a non-stationary point, the diagonal
 //! is shifted further and the QP re-solved.
 //!
@@ -106,6 +116,16 @@ use qp::{ElasticQp, QpResult, Rows};
 use scaling::VarScaled;
 
 const RHO_MAX: f64 = 1e8;
+/// Largest weight of the augmented-Lagrangian convexification on the
+/// constraint rows alone.
+const MU_MAX: f64 = 1e6;
+/// Largest weight when the active bounds join the term (after QP
+/// trouble). At a vertex-like solution (HS116: 11 active rows and 2 active
+/// bounds in 13 variables) the model took μ = 1e7 on 5 and 1e8 on 3 of its
+/// 202 iterations; capped at 1e6 or 1e7 Clarabel got nonconvex QPs there
+/// and HS116 ended at the iteration limit. The HS suite gives the same
+/// result for any cap from 1e8 to 1e20.
+const MU_MAX_BOUNDS: f64 = 1e8;
 const ARMIJO: f64 = 1e-4;
 /// Number of earlier merit values the line search may compare against.
 const NONMONOTONE: usize = 4;
@@ -385,9 +405,9 @@ impl<'a> Sqp<'a> {
     /// `Hd + ∇f̃ + J̃ᵀ(λ̃ + μ(J̃_A d + c_A)) + z̃ = 0`, so row `i` of `A`
     /// carries `λ̃ᵢ + μ(J̃ᵢd + cᵢ)` (an inequality side's sign kept). The QP
     /// meets `J̃_A d + c_A = 0` only to Clarabel's feasibility tolerance, and
-    /// μ (up to 1e6) amplifies that error into the dual residual of the
-    /// termination test (HS106 stalled at a dual residual of 4e-5 at the
-    /// optimum with μ = 1e4).
+    /// μ (up to 1e6, 1e8 with the bounds) amplifies that error into the
+    /// dual residual of the termination test (HS106 stalled at a dual
+    /// residual of 4e-5 at the optimum with μ = 1e4).
     fn aug_multipliers(
         &self,
         p: &Point,
@@ -590,9 +610,14 @@ impl<'a> Sqp<'a> {
         // active at the last QP (`zb`), `μ/2 (d_j + x_j − bound)²` on the
         // model's diagonal (which is the last n entries of `hpat`).
         let mut aug_b: Vec<Option<f64>> = vec![None; n];
-        // Whether the last iteration's QP needed more than the model: only
-        // then do the bounds join the augmented-Lagrangian term.
-        let mut qp_trouble = false;
+        // Whether the bounds may join the augmented-Lagrangian term: the
+        // last iteration's QP needed more than the model, or its term held
+        // bounds already (once a vertex-like active set has needed its
+        // bounds, the next model needs them too; without that, HS116
+        // alternated between a convex model with the bounds and a model
+        // without them that Clarabel failed on, shifted by up to 1e4, for
+        // hundreds of iterations).
+        let mut bounds_may_join = false;
         let ndecl = nuser + jtj.len();
         let mut hval = vec![0.0; hpat.len()];
         let build_qp = |elastic: bool| {
@@ -728,14 +753,17 @@ impl<'a> Sqp<'a> {
                         // when no μ makes the rows' term do.
                         for with_bounds in [false, true] {
                             if with_bounds {
-                                if !qp_trouble || bounds_active.iter().all(Option::is_none) {
+                                if !bounds_may_join || bounds_active.iter().all(Option::is_none) {
                                     break;
                                 }
                                 aug_b.clone_from(&bounds_active);
                             }
                             let mut trial = first;
-                            // μ beyond 1e6 would swamp the QP's conditioning.
-                            while trial <= 1e6 {
+                            // μ beyond 1e6 would swamp the QP's conditioning
+                            // on the rows alone; with the bounds (only after
+                            // QP trouble) up to MU_MAX_BOUNDS.
+                            let cap = if with_bounds { MU_MAX_BOUNDS } else { MU_MAX };
+                            while trial <= cap {
                                 for (t, &(i, ka, kb, w)) in jtj.iter().enumerate() {
                                     let s2 = self.row_scale[i] * self.row_scale[i];
                                     let on = if aug[i].is_some() { 1.0 } else { 0.0 };
@@ -831,11 +859,11 @@ impl<'a> Sqp<'a> {
             let mut extra_shift = 0.0;
             let mut v_inf = None;
             let mut fallback = None;
-            qp_trouble = false;
+            bounds_may_join = aug_b.iter().any(Option::is_some);
             for pass in 0..8 {
                 // Clarabel failed on (or did not converge to a stationary
                 // point of) the model as given.
-                qp_trouble |= pass > 0;
+                bounds_may_join |= pass > 0;
                 if extra_shift > 0.0 {
                     for (t, &(r, c)) in hpat.iter().enumerate() {
                         if r == c {

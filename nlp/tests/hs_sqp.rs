@@ -15,9 +15,10 @@ use humanoid_nlp::{Options, sqp};
 /// different local minima, not transcription errors. IPOPT misses HS002,
 /// HS013, HS020, HS055 and HS108 for the same reasons (`hs_ipopt.rs`).
 /// HS108 is solved to the book's f* = -√3/2 (IPOPT stops at another local
-/// minimum). HS116 is solved by IPOPT from the same start: that miss is
-/// the SQP's (QP failures). HS054 solves since the variable scaling
-/// (`sqp/scaling.rs`).
+/// minimum). HS054 solves since the variable scaling
+/// (`sqp/scaling.rs`), HS116 since the active bounds stay in the
+/// augmented-Lagrangian convexification once they have joined it (its
+/// vertex solution needs them; `sqp.rs`, `MU_MAX_BOUNDS`).
 const UNSOLVED: &[(&str, &str)] = &[
     (
         "hs002",
@@ -46,26 +47,14 @@ const UNSOLVED: &[(&str, &str)] = &[
          with local minima t = 0 (19/3, published) and t = 1 (20/3); from the start \
          (x1 = 1) it converges to t = 1",
     ),
-    (
-        "hs116",
-        "the solution is a vertex (11 active rows and 2 active bounds in 13 variables), so \
-         the estimated active set leaves the inertia test no null space while the rows' \
-         augmented-Lagrangian term (μ ≤ 1e6) cannot make the bilinear Lagrangian convex \
-         without the bounds: Clarabel gets indefinite QPs and fails on many of them \
-         (NumericalError, InsufficientProgress); the diagonal shifts that rescue them \
-         inflate the QP multipliers (to 1e6 ... 1e9 against at most 2.1e3 at the \
-         solution, IPOPT's), which feed the next Hessian. Ends at the iteration limit at \
-         f = 99.29 (variables of scale 100 ... 650 scaled since the variable scaling; \
-         before it ended Infeasible after 84 iterations at f = 69.35)",
-    ),
 ];
 
 /// Issue #4's acceptance: this share of the problems solved.
 const ACCEPTANCE: f64 = 0.95;
 
-/// The share the `UNSOLVED` list above pins (107 of 113). Below
-/// `ACCEPTANCE`: raise it when problems leave `UNSOLVED`.
-const MIN_RATE: f64 = 0.94;
+/// The share the `UNSOLVED` list above pins (108 of 113): issue #4's
+/// acceptance holds.
+const MIN_RATE: f64 = 0.95;
 
 #[test]
 fn hock_schittkowski_suite() {
@@ -112,6 +101,12 @@ fn hock_schittkowski_suite() {
         "{solved}/{} solved, below {:.0} %",
         problems.len(),
         100.0 * MIN_RATE
+    );
+    assert!(
+        rate >= ACCEPTANCE,
+        "issue #4: {solved}/{} solved, below {:.0} %",
+        problems.len(),
+        100.0 * ACCEPTANCE
     );
     assert!(problems.len() >= 113);
 }

@@ -317,3 +317,39 @@ fn badly_scaled_variables_are_solved_and_reported_in_original_units() {
     );
     assert!(sol.kkt.dual <= 1e-6, "{sol:?}");
 }
+
+#[test]
+fn vertex_solution_with_active_bounds_is_reached_with_moderate_multipliers() {
+    // HS116: the solution is a vertex, 11 active rows and 2 active bounds
+    // (x4 = 0.1 upper, x10 = 0.1 lower) in 13 variables, of a bilinear
+    // Lagrangian. Only the bounds' share of the augmented-Lagrangian term
+    // makes the model convex there; while the bounds left the term on the
+    // iteration after they had joined it, Clarabel got nonconvex QPs every
+    // other iteration, the diagonal shifts that rescued them inflated the
+    // multipliers to 1e6 ... 1e9 and the solve ended at the iteration limit
+    // at f = 99.29.
+    let p = common::hs::all()
+        .into_iter()
+        .find(|p| p.name == "hs116")
+        .expect("hs116");
+    let sol = sqp::solve(&p, &Options::default()).expect("well-formed");
+    assert_eq!(sol.status, SolveStatus::Optimal, "{sol:?}");
+    assert!(
+        close(sol.objective, p.f_star, 1e-6),
+        "f = {}",
+        sol.objective
+    );
+    let x_star = p.x_star.as_ref().expect("hs116 gives x*");
+    for (a, b) in sol.x.iter().zip(x_star) {
+        assert!(close(*a, *b, 1e-5), "x = {:?} vs {x_star:?}", sol.x);
+    }
+    assert!(close(sol.x[3], 0.1, 1e-9) && close(sol.x[9], 0.1, 1e-9));
+    // IPOPT's multipliers at this solution are at most 2.1e3.
+    let lmax = sol
+        .constraint_multipliers
+        .iter()
+        .chain(&sol.bound_multipliers)
+        .fold(0.0f64, |a, v| a.max(v.abs()));
+    assert!(lmax < 1e4, "multipliers up to {lmax}");
+    assert!(sol.kkt.dual <= 1e-6 && sol.kkt.primal <= 1e-8, "{sol:?}");
+}
