@@ -208,6 +208,11 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
     ok &= problem.num("tol", options.tolerance);
     ok &= problem.num("acceptable_tol", options.acceptable_tolerance);
     ok &= problem.num("constr_viol_tol", options.constraint_tolerance);
+    // Bounds exactly as given: IPOPT's default relaxes every bound by 1e-8
+    // (relative), and a multiplier of a few hundred on a relaxed bound then
+    // leaves a complementarity product of ~3e-6 against the bound the NLP
+    // states (tud17's half stride), which our KKT report measures.
+    ok &= problem.num("bound_relax_factor", 0.0);
     ok &= problem.int(
         "max_iter",
         c_int::try_from(options.max_iterations).unwrap_or(c_int::MAX),

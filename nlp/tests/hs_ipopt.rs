@@ -5,18 +5,16 @@
 //! (`TestProblem::objective_matches`), from the standard starting points.
 //!
 //! IPOPT is Debian's 3.11.9 with its default options (MUMPS, adaptive
-//! barrier off, gradient-based scaling) except `expect_infeasible_problem`.
+//! barrier off, gradient-based scaling) except `expect_infeasible_problem`
+//! and `bound_relax_factor = 0` (bounds as stated; with IPOPT's default
+//! relaxation the heat-conduction problems HS088-HS092 stopped with the
+//! constraint 1e-8 beyond its bound and f 1.1e-5 below f*).
 #![cfg(feature = "ipopt")]
 
 mod common;
 
 use common::TestProblem;
 use humanoid_nlp::{HessianMode, Options, Solution, SolveStatus, ipopt};
-
-/// Why IPOPT misses the heat-conduction problems HS088 ... HS092 (both
-/// Hessian modes).
-const HEAT_REASON: &str = "stops Optimal with h(x) above 1e-4 by 1e-8 (the constraint tolerance); \
-     the multiplier ~1e3 of that 1e-4-scale constraint puts f 1.1e-5 below f* = 1.36265681";
 
 /// Hock-Schittkowski problems that IPOPT with the exact Hessian does not
 /// solve to the published optimum from the standard start, and why.
@@ -46,11 +44,6 @@ const EXACT_MISSES: &[(&str, &str)] = &[
         "drifts to x2 = 1.9e5 where exp(-x2 (a_i - 8)) vanishes and the fit is flat in x2; \
          stops Optimal at f = 0.0306476 (f* = 0.0284597)",
     ),
-    ("hs088", HEAT_REASON),
-    ("hs089", HEAT_REASON),
-    ("hs090", HEAT_REASON),
-    ("hs091", HEAT_REASON),
-    ("hs092", HEAT_REASON),
     (
         "hs108",
         "nonconvex; converges from x0 = 1 to a local KKT point with f = -0.674981 (f* = -√3/2)",
@@ -72,15 +65,11 @@ const LBFGS_MISSES: &[(&str, &str)] = &[
         "stops Acceptable after 21 iterations near the start (x1 = 98.8, f = 32.835); \
          the exact-Hessian run solves it",
     ),
-    ("hs088", HEAT_REASON),
-    ("hs089", HEAT_REASON),
-    ("hs090", HEAT_REASON),
-    ("hs091", HEAT_REASON),
-    ("hs092", HEAT_REASON),
     (
-        "hs101",
-        "reaches f = 1809.76468 (the optimum) but does not meet the tolerance within \
-         500 iterations",
+        "hs054",
+        "variables of scale 1e4 ... 1e8: stops Optimal at f = -0.9047658 (f* = -0.9080748) \
+         with the quasi-Newton model flat in the large variables; the exact-Hessian run \
+         solves it",
     ),
     (
         "hs108",
