@@ -327,3 +327,38 @@ fn a_moving_start_keeps_the_stance_foot_still() {
     assert!(vel.norm() < 1e-10, "stance foot velocity {vel}");
     assert!(sim.v().rows(0, 6).norm() > 1e-3, "the root moves");
 }
+
+/// The program `humanoidc compile specs/tud17_half_stride.gait --backend
+/// ipopt` writes (`program.bin`, kept in `tests/data`; regenerate it when
+/// the spec or the lowering changes): the paper's half stride, 1 s period,
+/// 10 cm steps, walks 20 steps on the nominal model.
+#[test]
+fn the_compiled_tud17_program_walks_twenty_steps() {
+    use humanoid_runtime::Program;
+    use humanoid_runtime::sim::run::FLOATING_MODEL_OPTIONS;
+    use humanoid_runtime::sim::{RunOptions, run_closed_loop};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let urdf = std::fs::read_to_string(dir.join("../specs/robots/tud17.urdf")).expect("urdf");
+    let hash = model_hash(urdf.as_bytes(), FLOATING_MODEL_OPTIONS);
+    let program = Program::load(&dir.join("tests/data/tud17_compiled.program.bin"), &hash)
+        .expect("the compiled program loads for this URDF");
+    assert!((program.stride_period - 2.0).abs() < 1e-6);
+    let mut opts = RunOptions::for_program(&program);
+    opts.steps = 20;
+    let r = run_closed_loop(&program, &urdf, &opts).expect("run");
+    let knee = r.joints.iter().find(|j| j.name == "l_knee").expect("knee");
+    println!(
+        "compiled tud17: {} steps, {:.3} m, knee max {:.4} RMS {:.4} rad, RMS roll {:.4} rad",
+        r.steps_completed, r.distance, knee.max_error, knee.rms_error, r.rms_roll
+    );
+    assert!(
+        r.fall.is_none() && !r.safe_hold,
+        "{:?} {:?}",
+        r.fall,
+        r.events
+    );
+    assert_eq!(r.steps_completed, 20);
+    // 20 steps of 10 cm.
+    assert!((r.distance - 2.0).abs() < 0.2, "{}", r.distance);
+    assert!(knee.rms_error < 0.02, "{}", knee.rms_error);
+}
