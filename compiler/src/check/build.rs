@@ -2055,6 +2055,35 @@ fn constraint(
             }
         }
     };
+    // `relation` with the operator at term `at` (after `at` names); returns
+    // the index of the value.
+    let relation_at = |c: &mut Checker, want: OpKind, form: &str, at: usize| -> Option<usize> {
+        let (op, v) = relation(c, want, form)?;
+        if op != at {
+            c.push(Diagnostic::error(
+                "E0006",
+                format!("expected `{form}`"),
+                c.sp(f, ke.span),
+                "malformed",
+            ));
+            return None;
+        }
+        Some(v)
+    };
+    // An orientation bound: an angle, not negative.
+    let orientation_bound = |c: &mut Checker, t: &Term| -> Option<f64> {
+        let max = c.quantity(f, t, Dim::ANGLE, "the orientation bound")?;
+        if max < 0.0 {
+            c.push(Diagnostic::error(
+                "E0206",
+                "the orientation bound must not be negative",
+                c.sp(f, t.span()),
+                "negative",
+            ));
+            return None;
+        }
+        Some(max)
+    };
     let kind = match kname {
         "bounds" => {
             let mut set = BoundSet::default();
@@ -2122,16 +2151,7 @@ fn constraint(
             }
         }
         "swing_height" => {
-            let (op, v) = relation(c, OpKind::Ge, "swing_height FOOT >= PROFILE")?;
-            if op != 1 {
-                c.push(Diagnostic::error(
-                    "E0006",
-                    "expected `swing_height FOOT >= PROFILE`",
-                    c.sp(f, ke.span),
-                    "malformed",
-                ));
-                return None;
-            }
+            let v = relation_at(c, OpKind::Ge, "swing_height FOOT >= PROFILE", 1)?;
             let foot = c.foot_ref(f, ctx, &a[0])?;
             swing_check(c, foot, &a[0]);
             let Term::Expr(e) = &a[v] else {
@@ -2168,41 +2188,14 @@ fn constraint(
             ConstraintKind::SwingHeight { foot, profile }
         }
         "swing_orientation" => {
-            let (op, v) = relation(c, OpKind::Le, "swing_orientation FOOT <= ANGLE")?;
-            if op != 1 {
-                c.push(Diagnostic::error(
-                    "E0006",
-                    "expected `swing_orientation FOOT <= ANGLE`",
-                    c.sp(f, ke.span),
-                    "malformed",
-                ));
-                return None;
-            }
+            let v = relation_at(c, OpKind::Le, "swing_orientation FOOT <= ANGLE", 1)?;
             let foot = c.foot_ref(f, ctx, &a[0])?;
             swing_check(c, foot, &a[0]);
-            let max = c.quantity(f, &a[v], Dim::ANGLE, "the orientation bound")?;
-            if max < 0.0 {
-                c.push(Diagnostic::error(
-                    "E0206",
-                    "the orientation bound must not be negative",
-                    c.sp(f, a[v].span()),
-                    "negative",
-                ));
-                return None;
-            }
+            let max = orientation_bound(c, &a[v])?;
             ConstraintKind::SwingOrientation { foot, max }
         }
         "leg_reach" => {
-            let (op, v) = relation(c, OpKind::Le, "leg_reach <= LENGTH")?;
-            if op != 0 {
-                c.push(Diagnostic::error(
-                    "E0006",
-                    "expected `leg_reach <= LENGTH`",
-                    c.sp(f, ke.span),
-                    "malformed",
-                ));
-                return None;
-            }
+            let v = relation_at(c, OpKind::Le, "leg_reach <= LENGTH", 0)?;
             let max = c.quantity(f, &a[v], Dim::LENGTH, "the leg reach")?;
             if max <= 0.0 {
                 c.push(Diagnostic::error(
@@ -2238,26 +2231,8 @@ fn constraint(
             ConstraintKind::LegReach { max }
         }
         "base_orientation" => {
-            let (op, v) = relation(c, OpKind::Le, "base_orientation <= ANGLE")?;
-            if op != 0 {
-                c.push(Diagnostic::error(
-                    "E0006",
-                    "expected `base_orientation <= ANGLE`",
-                    c.sp(f, ke.span),
-                    "malformed",
-                ));
-                return None;
-            }
-            let max = c.quantity(f, &a[v], Dim::ANGLE, "the orientation bound")?;
-            if max < 0.0 {
-                c.push(Diagnostic::error(
-                    "E0206",
-                    "the orientation bound must not be negative",
-                    c.sp(f, a[v].span()),
-                    "negative",
-                ));
-                return None;
-            }
+            let v = relation_at(c, OpKind::Le, "base_orientation <= ANGLE", 0)?;
+            let max = orientation_bound(c, &a[v])?;
             if robot.is_some_and(|r| r.base == ir::BaseKind::Fixed) {
                 c.push(
                     Diagnostic::error(
@@ -2302,16 +2277,7 @@ fn constraint(
             ConstraintKind::LiftoffForce { feet: list }
         }
         _ => {
-            let (op, v) = relation(c, OpKind::Ge, "normal_force >= FORCE")?;
-            if op != 0 {
-                c.push(Diagnostic::error(
-                    "E0006",
-                    "expected `normal_force >= FORCE`",
-                    c.sp(f, ke.span),
-                    "malformed",
-                ));
-                return None;
-            }
+            let v = relation_at(c, OpKind::Ge, "normal_force >= FORCE", 0)?;
             let min = c.quantity(f, &a[v], Dim::FORCE, "the minimum normal force")?;
             if min < 0.0 {
                 c.push(

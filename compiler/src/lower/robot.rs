@@ -31,19 +31,7 @@ pub fn rpy<T: Real>(rot: &Matrix3<T>) -> [T; 3] {
 /// [`rpy`] of the rotation of the unit quaternion `x i + y j + z k + w`
 /// (body to world).
 pub fn quaternion_rpy<T: Real>(x: T, y: T, z: T, w: T) -> [T; 3] {
-    let (one, two) = (T::one(), c::<T>(2.0));
-    let rot = Matrix3::new(
-        one - two * (y * y + z * z),
-        two * (x * y - z * w),
-        two * (x * z + y * w),
-        two * (x * y + z * w),
-        one - two * (x * x + z * z),
-        two * (y * z - x * w),
-        two * (x * z - y * w),
-        two * (y * z + x * w),
-        one - two * (x * x + y * y),
-    );
-    rpy(&rot)
+    rpy(&humanoid_dynamics::spatial::quat_to_matrix(x, y, z, w))
 }
 
 /// `x` as a `T`.
