@@ -132,10 +132,10 @@ fn tud17_elements() {
     let (elements, unowned) = check_partition(&nlp);
     // 4 + 2 intervals; the SLS->DLS event, the periodic state and wrench
     // rows, the landing foot's placement (with its lateral variable; the
-    // first stance foot's belongs to the first interval). The 5 period /
-    // duration-fraction rows are linear and owned by none.
+    // first stance foot's belongs to the first interval). The period row
+    // (the durations add up to the fixed 1 s) is linear and owned by none.
     assert_eq!(elements, 6 + 4);
-    assert_eq!(unowned, 5);
+    assert_eq!(unowned, 1);
 }
 
 /// Largest `|a − b| / (1 + max_row |b|)` between the shared and the
