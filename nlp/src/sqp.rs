@@ -1022,6 +1022,12 @@ impl<'a> Sqp<'a> {
                 status = SolveStatus::Infeasible;
                 break;
             }
+            // When the step or the line search fails at an infeasible point,
+            // the point is only called infeasible if the linearisation
+            // cannot reduce the violation by more than 1 % either; otherwise
+            // the failure is the method's, not the problem's.
+            let little_reduction =
+                infeasible_point && v_inf.is_some_and(|vi| p.v - vi <= 1e-2 * p.v);
 
             // Line search on the ℓ1 merit.
             let d = &r.d;
@@ -1070,7 +1076,7 @@ impl<'a> Sqp<'a> {
             if dnorm <= 1e-14 * (1.0 + xnorm) {
                 lambda = r.lambda;
                 zb = r.z;
-                status = if infeasible_point && v_inf.is_some() {
+                status = if little_reduction {
                     SolveStatus::Infeasible
                 } else if self.acceptable(unscaled, dual, comp) {
                     SolveStatus::Acceptable
@@ -1126,7 +1132,7 @@ impl<'a> Sqp<'a> {
             let Some(newp) = accepted else {
                 lambda = r.lambda;
                 zb = r.z;
-                status = if infeasible_point && v_inf.is_some() {
+                status = if little_reduction {
                     SolveStatus::Infeasible
                 } else if self.acceptable(unscaled, dual, comp) {
                     SolveStatus::Acceptable
