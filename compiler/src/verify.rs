@@ -61,6 +61,12 @@
 
 use std::fmt::Write as _;
 
+/// Euclidean norm of the angles an orientation cone bounds
+/// ([`RobotModel::cone_angles`]).
+fn angle_norm(r: &RobotModel, a: &[f64; 3]) -> f64 {
+    r.cone_angles(a).iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
 /// How far (m) an FRI point may lie outside its sole at a node and still
 /// count as inside: the sole rows hold to the solver's constraint tolerance
 /// (1e-6 in units of the weight), which is ~1e-7 m of CoP position.
@@ -671,23 +677,13 @@ pub fn verify(
                             continue;
                         }
                         let (_, rot) = r.foot_pose(&data, foot.0);
-                        let a = rpy(&rot);
-                        let norm = if r.planar {
-                            a[1].abs()
-                        } else {
-                            (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
-                        };
+                        let norm = angle_norm(r, &rpy(&rot));
                         let i =
                             checks.slot(name, "swing orientation ‖FO‖ − U", "rad", span.clone());
                         checks.offer(i, norm - max, smp.t, || r.feet[foot.0].name.clone());
                     }
                     ConstraintKind::BaseOrientation { max } => {
-                        let a = r.base_rpy(&q);
-                        let norm = if r.planar {
-                            a[1].abs()
-                        } else {
-                            (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
-                        };
+                        let norm = angle_norm(r, &r.base_rpy(&q));
                         let i = checks.slot(
                             name,
                             "base orientation ‖(roll, pitch, yaw)‖ − U",

@@ -318,16 +318,17 @@ impl Simulator {
         for (name, value) in start {
             sim.set_joint(&name, value);
         }
-        if let Some(link) = program
-            .phases
-            .first()
-            .and_then(|p| p.contacts.first())
-            .and_then(|l| sim.model.link_id(l))
-        {
+        if let Some(link) = sim.first_stance_link(program) {
             sim.level_link(link);
         }
         sim.place_on_ground();
         Ok(sim)
+    }
+
+    /// The first contact link of the program's first phase.
+    fn first_stance_link(&self, program: &Program) -> Option<LinkId> {
+        let name = program.phases.first()?.contacts.first()?;
+        self.model.link_id(name)
     }
 
     /// Sets the robot in motion as the program starts: every program joint
@@ -339,12 +340,7 @@ impl Simulator {
     /// rest) when the program has no stance foot or the root block of the
     /// foot's Jacobian is singular.
     pub fn start_moving(&mut self, program: &Program) -> bool {
-        let Some(link) = program
-            .phases
-            .first()
-            .and_then(|p| p.contacts.first())
-            .and_then(|l| self.model.link_id(l))
-        else {
+        let Some(link) = self.first_stance_link(program) else {
             return false;
         };
         let mut v = DVector::zeros(self.model.nv);

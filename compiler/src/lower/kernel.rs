@@ -283,6 +283,13 @@ pub fn eval_expr<T: Real>(e: &Expr, t: T, dur_self: Option<(usize, T)>, duration
     }
 }
 
+/// Rows `[U, angles]` of an orientation cone over [`RobotModel::cone_angles`].
+fn orientation_cone<T: Real>(r: &RobotModel, max: f64, a: &[T; 3], out: &mut [T]) {
+    let angles = r.cone_angles(a);
+    out[0] = c(max);
+    out[1..=angles.len()].copy_from_slice(angles);
+}
+
 fn fill_nan<T: Real>(out: &mut [T]) {
     for o in out.iter_mut() {
         *o = c(f64::NAN);
@@ -727,23 +734,11 @@ impl Kernel {
                 let (q, _, _) = node(s, x, 0);
                 r.kinematics(data, &q);
                 let (_, rot) = r.foot_pose(data, *foot);
-                out[0] = c(*max);
-                let a = rpy(&rot);
-                if r.planar {
-                    out[1] = a[1];
-                } else {
-                    out[1..4].copy_from_slice(&a);
-                }
+                orientation_cone(r, *max, &rpy(&rot), out);
             }
             Kernel::BaseOrientation { max } => {
                 let (q, _, _) = node(s, x, 0);
-                out[0] = c(*max);
-                let a = r.base_rpy(&q);
-                if r.planar {
-                    out[1] = a[1];
-                } else {
-                    out[1..4].copy_from_slice(&a);
-                }
+                orientation_cone(r, *max, &r.base_rpy(&q), out);
             }
             Kernel::LegReach { foot, hip, max } => {
                 let (q, _, _) = node(s, x, 0);

@@ -313,6 +313,12 @@ impl RobotModel {
         quaternion_rpy(q[3], q[4], q[5], q[6])
     }
 
+    /// The angles of `(roll, pitch, yaw)` an orientation cone bounds: all
+    /// three, or the pitch alone in a planar model.
+    pub fn cone_angles<'a, T: Real>(&self, a: &'a [T; 3]) -> &'a [T] {
+        if self.planar { &a[1..2] } else { &a[..] }
+    }
+
     /// World position of a link's origin after [`RobotModel::kinematics`].
     pub fn link_origin<T: Real>(&self, data: &Data<T>, l: humanoid_dynamics::LinkId) -> Vector3<T> {
         data.link_pose[l.0].trans
