@@ -629,6 +629,8 @@ pub struct Spans {
     pub mirror: Option<SrcSpan>,
     /// The gait block.
     pub gait: Option<SrcSpan>,
+    /// The gait's `step` entry.
+    pub step: Option<SrcSpan>,
     /// Per phase block.
     pub phases: Vec<SrcSpan>,
     /// Per event entry.

@@ -295,6 +295,22 @@ impl Builder<'_> {
 impl GaitNlp {
     /// Lowers `p` with `robot` built from it ([`RobotModel::from_ir`]).
     pub fn new(p: &ir::Problem, robot: RobotModel) -> Result<Self, LowerError> {
+        Self::build(p, robot, false)
+    }
+
+    /// The NLP of [`GaitNlp::new`] plus, as the last groups (`contact`,
+    /// one per phase at the phase's span), the position-level statement that
+    /// every foot in contact stays where it is between consecutive nodes
+    /// ([`Kernel::StanceHold`]). The NLP holds stance feet through the
+    /// contact-constrained dynamics (zero contact acceleration), so once
+    /// the diagnosis drops the groups that read the dynamics, these rows
+    /// keep what they implied for the feet. Same variables and initial
+    /// point as [`GaitNlp::new`], the same groups before `stance`.
+    pub fn kinematic(p: &ir::Problem, robot: RobotModel) -> Result<Self, LowerError> {
+        Self::build(p, robot, true)
+    }
+
+    fn build(p: &ir::Problem, robot: RobotModel, stance_hold: bool) -> Result<Self, LowerError> {
         if p.gait.phases.is_empty() {
             return Err(LowerError::NoPhase);
         }
@@ -1188,6 +1204,31 @@ impl GaitNlp {
             }
         }
 
+        if stance_hold {
+            for (pi, ph) in phases.iter().enumerate() {
+                let span = p.spans.phases.get(pi).copied();
+                let tag = b.group(
+                    "contact",
+                    "feet in contact stay put, kinematic form",
+                    GroupKind::Equality,
+                    span,
+                );
+                for &f in &ph.contacts {
+                    for k in 0..ph.nodes - 1 {
+                        let s0 = ph.first_var + k * stride;
+                        b.push(
+                            tag,
+                            format!("stance[{}][{}][{k}]", robot.feet[f].name, ph.name),
+                            Kernel::StanceHold { foot: f },
+                            (s0..s0 + 2 * stride).collect(),
+                            0.0,
+                            0.0,
+                        );
+                    }
+                }
+            }
+        }
+
         // Sparsity, declared once.
         let mut jac = Vec::with_capacity(b.jac);
         for inst in &b.instances {
@@ -1276,6 +1317,19 @@ impl GaitNlp {
     /// Variable lower and upper bounds.
     pub fn bounds(&self) -> (&[f64], &[f64]) {
         (&self.x_lower, &self.x_upper)
+    }
+
+    /// Whether a row of group `g` reads the contact-constrained node
+    /// dynamics `FD_c` (dynamics defects, contact forces and the conditions
+    /// on them: friction, torsion, CoP/FRI/ZMP, normal force, lift-off,
+    /// force periodicity). The other groups constrain positions, velocities
+    /// and torques directly; dropping the first kind leaves the kinematic
+    /// relaxation that [`crate::diagnose`] solves first.
+    pub fn group_reads_dynamics(&self, g: usize) -> bool {
+        self.blocks
+            .iter()
+            .zip(&self.instances)
+            .any(|(b, inst)| b.tag as usize == g && !inst.dyn_ids.is_empty())
     }
 
     /// The constraint blocks (same as [`Nlp::blocks`]).

@@ -247,3 +247,75 @@ fn the_base_quaternion_is_unit_at_the_first_node() {
     nlp.constraints(&x, &mut g);
     assert!((g[at] + 0.75).abs() < 1e-12, "{}", g[at]);
 }
+
+/// The kinematic form the infeasibility diagnosis solves: the same NLP with
+/// one `contact` group per phase appended, whose rows are the stance foot's
+/// displacement between consecutive nodes. On five_link (one phase, right
+/// foot in contact, 25 nodes, planar: x and z rows) that is 24 × 2 rows,
+/// zero where the stance foot stands still and ±δ when one node's base is
+/// moved by δ along x. The groups that read the node dynamics are exactly
+/// the dynamics defects and the contact-force conditions.
+#[test]
+fn the_kinematic_form_holds_the_stance_foot_in_place() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/five_link_walker.gait");
+    let p = humanoidc::check::check_file(&path).ir.expect("spec checks");
+    let robot = humanoidc::lower::RobotModel::from_ir(&p).expect("robot");
+    let full = GaitNlp::new(&p, robot.clone()).expect("lowers");
+    let kin = GaitNlp::kinematic(&p, robot).expect("lowers");
+    assert_eq!(kin.num_variables(), full.num_variables());
+    assert_eq!(kin.groups[..full.groups.len()], full.groups[..]);
+    assert_eq!(kin.groups.len(), full.groups.len() + 1);
+    let contact = kin.groups.len() - 1;
+    assert_eq!(kin.groups[contact].name, "contact");
+    let reads: Vec<&str> = (0..kin.groups.len())
+        .filter(|&g| kin.group_reads_dynamics(g))
+        .map(|g| kin.groups[g].name.as_str())
+        .collect();
+    assert_eq!(reads, ["dynamics", "friction", "push"]);
+    let rows: Vec<(usize, usize)> = {
+        let mut r = 0;
+        let mut out = Vec::new();
+        for b in kin.block_list() {
+            if b.tag as usize == contact {
+                out.push((r, b.rows()));
+            }
+            r += b.rows();
+        }
+        out
+    };
+    assert_eq!(rows.len(), 24);
+    assert!(rows.iter().all(|&(_, n)| n == 2));
+
+    // A still configuration: every node the same as node 0.
+    let stride = kin.shape.per_node();
+    let mut x = vec![0.0; kin.num_variables()];
+    kin.initial_point(&mut x);
+    let node0: Vec<f64> = x[..stride].to_vec();
+    for k in 1..25 {
+        x[k * stride..(k + 1) * stride].copy_from_slice(&node0);
+    }
+    let mut g = vec![0.0; kin.num_rows()];
+    kin.constraints(&x, &mut g);
+    for &(r, n) in &rows {
+        for v in &g[r..r + n] {
+            assert!(v.abs() < 1e-12, "still foot moved: {v}");
+        }
+    }
+    // Node 3's base moved 1 cm forward: intervals 2 and 3 see ±1 cm in x.
+    let delta = 0.01;
+    x[3 * stride] += delta;
+    kin.constraints(&x, &mut g);
+    for (k, &(r, _)) in rows.iter().enumerate() {
+        let want = match k {
+            2 => delta,
+            3 => -delta,
+            _ => 0.0,
+        };
+        assert!(
+            (g[r] - want).abs() < 1e-12,
+            "interval {k}: {} vs {want}",
+            g[r]
+        );
+        assert!(g[r + 1].abs() < 1e-12, "interval {k} z: {}", g[r + 1]);
+    }
+}

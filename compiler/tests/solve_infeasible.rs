@@ -1,8 +1,9 @@
 //! An unreachable step (1.5 m, hips at most 0.65 m from the foot in
-//! contact) is reported infeasible: `humanoidc compile` exits 1 and renders
-//! diagnostics at the spans of both the leg-reach constraint (line 63) and
-//! the foot placement that puts the step down (line 68), after naming the
-//! groups whose removal makes the problem feasible (see
+//! contact) is reported infeasible: `humanoidc compile` exits 1, says that
+//! the kinematic relaxation has no feasible point, and names as the
+//! conflict exactly the leg reach (line 63), the foot placement that puts
+//! the step down (line 68, with the `step` entry labelled) and the stance
+//! foot staying put (the phase, line 49), each at its span (see
 //! `humanoidc::diagnose`).
 
 use std::path::Path;
@@ -37,7 +38,27 @@ fn unreachable_step_is_infeasible_and_names_reach_and_step() {
     );
     assert!(!stdout.contains(": optimal after"), "{stdout}");
     assert!(
-        stderr.contains("error[E0903]: the problem is infeasible"),
+        stdout.contains("infeasible: the kinematic relaxation"),
+        "{stdout}"
+    );
+    let e0903 = stderr
+        .lines()
+        .find(|l| l.starts_with("error[E0903]: the problem is infeasible"))
+        .unwrap_or_else(|| panic!("no E0903:\n{stderr}"));
+    assert!(
+        e0903.ends_with(
+            "the constraints `reach`, `foot_placement`, `contact` cannot hold together; without any one of them they can"
+        ),
+        "{e0903}"
+    );
+    assert!(
+        stderr.contains("the step, 1.5 m, set here"),
+        "step entry not labelled:\n{stderr}"
+    );
+    assert_eq!(stderr.matches("error[E0901]").count(), 3, "{stderr}");
+    let phase = line_of("    phase single_support {");
+    assert!(
+        stderr.contains(&format!("unreachable_step.gait:{phase}:5")),
         "{stderr}"
     );
     for (name, line) in [("reach", reach), ("foot_placement", place)] {

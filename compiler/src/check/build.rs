@@ -1408,6 +1408,7 @@ fn gait(
     let fl = c.fields(f, b, &["step", "period", "event"], &["phase"]);
     spans.gait = Some(c.sp(f, b.span));
     let step = c.required(&fl, "step", b).and_then(|e| {
+        spans.step = Some(c.sp(f, e.span));
         if !c.arity(f, e, 1, "step LENGTH") {
             return None;
         }

@@ -132,6 +132,15 @@ pub enum Kernel {
         /// Yaw row.
         yaw: bool,
     },
+    /// A stance foot stays put between two consecutive nodes: rows
+    /// `p(q_b) − p(q_a)` for x, z (planar) or x, y, z. Locals: node a, node
+    /// b. Only in the kinematic relaxation of the infeasibility diagnosis
+    /// ([`crate::lower::GaitNlp::kinematic`]); the NLP itself holds stance
+    /// feet through the contact-constrained dynamics.
+    StanceHold {
+        /// Foot.
+        foot: usize,
+    },
     /// Swing height: row `z_foot − profile(t_node)` (≥ 0). Locals: node,
     /// duration if variable.
     SwingHeight {
@@ -439,6 +448,13 @@ impl Kernel {
                     }
                     + usize::from(*yaw)
             }
+            Kernel::StanceHold { .. } => {
+                if planar {
+                    2
+                } else {
+                    3
+                }
+            }
             Kernel::SwingHeight { .. }
             | Kernel::NormalForce { .. }
             | Kernel::Linear { .. }
@@ -712,6 +728,18 @@ impl Kernel {
                 }
                 if *yaw {
                     out[k] = rot[(1, 0)];
+                }
+            }
+            Kernel::StanceHold { foot } => {
+                let (qa, _, _) = node(s, x, 0);
+                r.kinematics(data, &qa);
+                let (pa, _) = r.foot_pose(data, *foot);
+                let (qb, _, _) = node(s, x, n);
+                r.kinematics(data, &qb);
+                let (pb, _) = r.foot_pose(data, *foot);
+                let axes: &[usize] = if r.planar { &[0, 2] } else { &[0, 1, 2] };
+                for (o, &a) in out.iter_mut().zip(axes) {
+                    *o = pb[a] - pa[a];
                 }
             }
             Kernel::SwingHeight {

@@ -12,7 +12,7 @@ use crate::check::{CheckOutput, check_file};
 use crate::diagnostic::{Diagnostic, Severity, render_all};
 use crate::ir;
 use crate::lower::{GaitNlp, GroupKind};
-use crate::source::Sources;
+use crate::source::{Sources, SrcSpan};
 
 /// Checks a spec, printing its diagnostics; `Err(exit code)` when it has
 /// errors.
@@ -201,32 +201,82 @@ fn diagnose_failure(
 ) -> i32 {
     let tol = p.solver.tolerance.max(1e-6);
     let opts = nlp_options(p, None);
-    let suspects = crate::diagnose::diagnose(nlp, solution, tol, backend, &opts);
+    let diagnosis = crate::diagnose::diagnose(p, nlp, solution, tol, backend, &opts);
+    let suspects = &diagnosis.suspects;
     let conflict: Vec<&str> = suspects
         .iter()
         .filter(|s| s.in_conflict)
-        .map(|s| nlp.groups[s.group].name.as_str())
+        .map(|s| diagnosis.groups[s.group].name.as_str())
         .collect();
+    let names = conflict
+        .iter()
+        .map(|n| format!("`{n}`"))
+        .collect::<Vec<_>>()
+        .join(", ");
     let mut diags = Vec::new();
-    if !conflict.is_empty() {
+    if diagnosis.kinematic {
+        println!(
+            "  infeasible: the kinematic relaxation (no dynamics, forces or contact conditions) has no feasible point, largest violation {:.3e}",
+            diagnosis.kinematic_violation.unwrap_or(f64::NAN)
+        );
+        diags.push(Diagnostic::bare(
+            "E0903",
+            if conflict.is_empty() {
+                format!(
+                    "the problem is infeasible ({status}): even without the dynamics and the contact-force conditions the kinematic constraints cannot hold together"
+                )
+            } else {
+                format!(
+                    "the problem is infeasible ({status}): even without the dynamics and the contact-force conditions, the constraints {names} cannot hold together; without any one of them they can"
+                )
+            },
+        ));
+    } else if !conflict.is_empty() {
         diags.push(Diagnostic::bare(
             "E0903",
             format!(
-                "the problem is infeasible ({status} at the solver's final point): the constraints {} cannot hold together; without any one of them it is feasible",
-                conflict
-                    .iter()
-                    .map(|n| format!("`{n}`"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                "the problem is infeasible ({status} at the solver's final point): the constraints {names} cannot hold together; without any one of them it is feasible"
             ),
         ));
     }
+    // The step length enters through the foot placement (a foot put down
+    // at x = step) and the periodicity's offset: point at the `step` entry
+    // too.
+    let step_label = |name: &str| -> Option<(SrcSpan, String)> {
+        let uses_step = match name {
+            "foot_placement" => true,
+            "periodic" => p
+                .periodic
+                .as_ref()
+                .is_some_and(|per| per.offset.iter().any(|&o| o != 0.0)),
+            _ => false,
+        };
+        uses_step
+            .then_some(p.spans.step)
+            .flatten()
+            .map(|sp| (sp, format!("the step, {} m, set here", p.gait.step)))
+    };
+    let (at, problem) = if diagnosis.kinematic {
+        (
+            "the kinematic relaxation's final point",
+            "the kinematic relaxation",
+        )
+    } else {
+        ("the solver's final point", "the problem")
+    };
     for s in suspects.iter().take(8) {
-        let grp = &nlp.groups[s.group];
-        let violated = format!(
-            "constraint `{}` ({}) is violated by {:.3e} at the solver's final point",
-            grp.name, grp.what, s.violation
-        );
+        let grp = &diagnosis.groups[s.group];
+        let violated = if s.violation > tol || s.violation.is_nan() {
+            format!(
+                "constraint `{}` ({}) is violated by {:.3e} at {at}",
+                grp.name, grp.what, s.violation
+            )
+        } else {
+            format!(
+                "constraint `{}` ({}) holds at {at} (to {:.1e})",
+                grp.name, grp.what, s.violation
+            )
+        };
         let relaxed = match s.relaxed_violation {
             Some(v) => format!(
                 "largest violation {v:.1e} after {} iterations",
@@ -240,8 +290,17 @@ fn diagnose_failure(
             (
                 "E0901",
                 Severity::Error,
-                format!("{violated}; without it the problem is feasible ({relaxed})"),
+                format!("{violated}; without it {problem} is feasible ({relaxed})"),
                 "relax this constraint or another one of the conflict",
+            )
+        } else if s.undecided {
+            (
+                "W0901",
+                Severity::Warning,
+                format!(
+                    "{violated}; it may belong to the conflict: without it the solver ended neither feasible nor infeasible ({relaxed})"
+                ),
+                "if the conflict above does not explain the failure, look at this constraint too",
             )
         } else if conflict.is_empty() {
             (
@@ -267,10 +326,13 @@ fn diagnose_failure(
         } else {
             format!("{} {} rows", s.rows, grp.kind.name())
         };
-        let d = match grp.span {
+        let mut d = match grp.span {
             Some(span) => Diagnostic::error(code, msg, span, label),
             None => Diagnostic::bare(code, msg),
         };
+        if let Some((sp, text)) = step_label(&grp.name) {
+            d = d.with_label(sp, text);
+        }
         diags.push(Diagnostic {
             severity,
             ..d.with_hint(hint)
