@@ -62,6 +62,10 @@ pub enum Command {
         /// Solver backend, overriding the spec's.
         #[arg(long, value_enum)]
         backend: Option<BackendArg>,
+        /// Iteration limit of each solve, overriding the spec's
+        /// `max_iterations`.
+        #[arg(long, value_name = "N")]
+        max_iterations: Option<usize>,
         /// No iteration log.
         #[arg(long, short)]
         quiet: bool,
@@ -212,13 +216,20 @@ pub fn run(cmd: Command) -> i32 {
             spec,
             out,
             backend,
+            max_iterations,
             quiet,
         } => {
             let backend = backend.map(|b| match b {
                 BackendArg::Sqp => crate::ir::Backend::Sqp,
                 BackendArg::Ipopt => crate::ir::Backend::Ipopt,
             });
-            crate::solve::command::compile_command(&spec, out.as_ref(), backend, quiet)
+            crate::solve::command::compile_command(
+                &spec,
+                out.as_ref(),
+                backend,
+                max_iterations,
+                quiet,
+            )
         }
         Command::Fmt { specs, write } => {
             let mut worst = 0;

@@ -17,33 +17,51 @@
 //! solves what is left, the positions, velocities and torques under the
 //! kinematic constraints (bounds, foot placement, periodicity, leg reach,
 //! swing height and orientation, event continuity), as a feasibility
-//! problem (zero objective) from the same initial point. This problem is
-//! small and nearly separable by node, so the solver settles it reliably.
-//! Its constraints are a subset of the full problem's, so when it has no
-//! feasible point neither has the full problem, and the conflict lies among
-//! the kinematic constraints: the deletion filter below then runs within
-//! the relaxation. Otherwise it runs on the full problem.
+//! problem (zero objective). This problem is small and nearly separable
+//! by node. Its constraints are a subset of the full problem's, so when it
+//! has no feasible point neither has the full problem, and the conflict
+//! lies among the kinematic constraints: the deletion filter below then
+//! runs within the relaxation. Otherwise the whole problem is solved as a
+//! feasibility problem; a feasible point there means the failed solve is
+//! the optimiser's failure (iteration limit, say), not the spec's, and
+//! nothing is blamed. Only when that finds no feasible point either does
+//! the single-removal test run on the full problem.
 //!
-//! # The deletion filter
+//! # Starts and verdicts
+//!
+//! Every relaxed solve is a local solve, so it tries several starts until
+//! one gives a feasible point: the initial point and the failed solve's
+//! final point, each pushed 5 % into the variable bounds (a knee stretched
+//! to its 0 rad limit is a stationary point of a leg-reach violation, where
+//! an SQP cannot move), then the initial point as it is. A problem counts
+//! as infeasible when no start gives a point within [`FEASIBLE`] and one
+//! ended with the solver's verdict Infeasible; a solve that stops short
+//! (iteration limit, numerical error) proves nothing either way.
+//!
+//! # The deletion filter (kinematic relaxation)
+//!
+//! The candidates (every kept group) are dropped one at a time, the least
+//! violated first: a group is dropped for good when the rest is still
+//! infeasible, and kept otherwise. A kept group whose removal gave a
+//! feasible point is in the conflict (E0901); one kept without a verdict is
+//! undecided (W0901). With no undecided group the kept groups are an
+//! irreducible infeasible set.
+//!
+//! # The single-removal test (full problem)
 //!
 //! 1. candidates are the groups violated by more than the tolerance at the
-//!    final point (of the relaxation, or of the failed solve);
-//! 2. for each candidate `G`, the problem is solved again from the same
-//!    initial point with `G` removed as well (its rows dropped; for a
-//!    bounds group, every variable bound dropped) and a zero objective,
-//!    same backend and options;
-//! 3. `G` is in the conflict when that problem is feasible: every
-//!    remaining row and bound holds to [`FEASIBLE`] at the relaxed solve's
-//!    final point.
+//!    failed solve's final point;
+//! 2. for each candidate `G`, the problem is solved again with `G` removed
+//!    (its rows dropped; for a bounds group, every variable bound dropped)
+//!    and a zero objective, same backend and options;
+//! 3. `G` is in the conflict when that problem is feasible.
 //!
 //! A group whose removal makes the problem feasible is necessary for the
-//! infeasibility, so every member of a minimal conflicting set shows up
-//! when the solver finds the relaxed problems' feasible points. The test is
-//! one-sided: a relaxed solve that ends without a feasible point (iteration
-//! limit, numerical error) does not prove the relaxed problem infeasible, so
-//! such a group is reported as violated, not as innocent. The result lists
-//! the conflict groups first, by their violation at the final point, then
-//! the other violated groups.
+//! infeasibility. The test is one-sided: a relaxed solve that ends without
+//! a feasible point does not prove the relaxed problem infeasible, so such
+//! a group is reported as violated, not as innocent. The result lists the
+//! conflict groups first, by their violation at the final point, then the
+//! other violated groups.
 
 use humanoid_nlp::{ConstraintBlock, Nlp, Options, Solution, SolveStatus};
 
@@ -97,6 +115,8 @@ struct Relaxed<'a> {
     m_inner: usize,
     /// Jacobian entries of the inner problem.
     nnz_inner: usize,
+    /// Starting point of the solve.
+    start: Vec<f64>,
 }
 
 impl<'a> Relaxed<'a> {
@@ -135,6 +155,7 @@ impl<'a> Relaxed<'a> {
             jac,
             m_inner: inner.num_rows(),
             nnz_inner,
+            start: inner.x0.clone(),
         }
     }
 
@@ -209,21 +230,8 @@ impl Nlp for Relaxed<'_> {
             self.inner.variable_bounds(lower, upper);
         }
     }
-    /// The NLP's initial point pushed into the interior of its variable
-    /// bounds by [`BOUND_PUSH`] of each range. A guess at a bound is often
-    /// a singular point of the kinematic rows (a knee stretched to its
-    /// 0 rad limit is where the hip-foot distance is at its maximum and its
-    /// gradient vanishes), where the linearisation cannot reduce a
-    /// violation and an SQP would stop at once.
     fn initial_point(&self, x0: &mut [f64]) {
-        self.inner.initial_point(x0);
-        let (lo, hi) = self.inner.bounds();
-        for ((x, &l), &u) in x0.iter_mut().zip(lo).zip(hi) {
-            if l.is_finite() && u.is_finite() && u > l {
-                let push = BOUND_PUSH * (u - l);
-                *x = x.clamp(l + push, u - push);
-            }
-        }
+        x0.copy_from_slice(&self.start);
     }
     fn blocks(&self) -> Vec<ConstraintBlock> {
         self.blocks.clone()
@@ -273,16 +281,84 @@ pub struct Diagnosis {
     pub kinematic: bool,
     /// Largest violation at the relaxation's final point.
     pub kinematic_violation: Option<f64>,
+    /// The whole problem, solved as a feasibility problem (zero objective)
+    /// from the failed solve's final point or the initial point, has a
+    /// feasible point: `(largest violation, iterations)`. The failed solve
+    /// did not find the optimum, but the spec is not infeasible, and there
+    /// are no suspects.
+    pub feasible: Option<(f64, usize)>,
 }
 
-/// Runs the relaxed solve of `relaxed` and returns (violation, iterations).
-fn relaxed_solve(
-    relaxed: &Relaxed,
+/// `x` pushed into the interior of `nlp`'s variable bounds by
+/// [`BOUND_PUSH`] of each range. A start at a bound is often a singular
+/// point of the kinematic rows (a knee stretched to its 0 rad limit is
+/// where the hip-foot distance is at its maximum and its gradient
+/// vanishes), where the linearisation cannot reduce a violation and an SQP
+/// stops at once.
+fn pushed(nlp: &GaitNlp, x: &[f64]) -> Vec<f64> {
+    let (lo, hi) = nlp.bounds();
+    x.iter()
+        .zip(lo.iter().zip(hi))
+        .map(|(&x, (&l, &u))| {
+            if l.is_finite() && u.is_finite() && u > l {
+                let push = BOUND_PUSH * (u - l);
+                x.clamp(l + push, u - push)
+            } else {
+                x
+            }
+        })
+        .collect()
+}
+
+/// How the relaxed solves run: backend, options and the starting points
+/// tried in turn.
+struct Settle<'o> {
     backend: Backend,
-    opts: &Options,
-) -> Option<(f64, usize, Solution)> {
-    let s = run_backend(backend, relaxed, opts).ok()?;
-    Some((relaxed.violation(&s), s.iterations, s))
+    opts: &'o Options,
+    starts: Vec<Vec<f64>>,
+}
+
+/// Outcome of [`Settle::run`].
+struct Settled {
+    violation: f64,
+    iterations: usize,
+    /// No start gave a feasible point, and at least one ended with the
+    /// solver's verdict Infeasible (others may have stopped short).
+    infeasible: bool,
+    solution: Solution,
+}
+
+impl Settle<'_> {
+    /// Solves `nlp` without the groups `dropped` (a feasibility problem)
+    /// from each start in turn until one gives a feasible point. A local
+    /// solver's Infeasible is a statement about the start it ran from;
+    /// trying the others guards the verdict. `None` if no solve ran.
+    fn run(&self, nlp: &GaitNlp, dropped: &[usize]) -> Option<Settled> {
+        let mut relaxed = Relaxed::new(nlp, dropped);
+        let mut out: Option<Settled> = None;
+        let mut iterations = 0;
+        for start in &self.starts {
+            relaxed.start.clone_from(start);
+            let Ok(s) = run_backend(self.backend, &relaxed, self.opts) else {
+                continue;
+            };
+            iterations += s.iterations;
+            let violation = relaxed.violation(&s);
+            let infeasible = s.status == SolveStatus::Infeasible && violation > FEASIBLE;
+            let this = Settled {
+                violation,
+                iterations,
+                infeasible: infeasible || out.as_ref().is_some_and(|o| o.infeasible),
+                solution: s,
+            };
+            let done = violation <= FEASIBLE;
+            out = Some(this);
+            if done {
+                break;
+            }
+        }
+        out
+    }
 }
 
 /// Tests each candidate `(group, rows, violation)` by re-solving with it
@@ -291,8 +367,7 @@ fn filter(
     nlp: &GaitNlp,
     base: &[usize],
     mut cands: Vec<(usize, usize, f64)>,
-    backend: Backend,
-    opts: &Options,
+    settle: &Settle,
 ) -> Vec<Suspect> {
     cands.sort_by(|a, b| b.2.total_cmp(&a.2).then(a.0.cmp(&b.0)));
     let mut out: Vec<Suspect> = cands
@@ -300,19 +375,14 @@ fn filter(
         .map(|(group, rows, violation)| {
             let mut dropped = base.to_vec();
             dropped.push(group);
-            let relaxed = Relaxed::new(nlp, &dropped);
-            let (relaxed_violation, relaxed_iterations) =
-                match relaxed_solve(&relaxed, backend, opts) {
-                    Some((v, it, _)) => (Some(v), it),
-                    None => (None, 0),
-                };
+            let r = settle.run(nlp, &dropped);
             Suspect {
                 group,
                 rows,
                 violation,
-                relaxed_violation,
-                relaxed_iterations,
-                in_conflict: relaxed_violation.is_some_and(|v| v <= FEASIBLE),
+                relaxed_violation: r.as_ref().map(|r| r.violation),
+                relaxed_iterations: r.as_ref().map_or(0, |r| r.iterations),
+                in_conflict: r.as_ref().is_some_and(|r| r.violation <= FEASIBLE),
                 undecided: false,
             }
         })
@@ -330,37 +400,26 @@ fn filter(
 /// groups `base`): every candidate group in turn, the least violated
 /// first, is dropped for good when the problem stays infeasible without it
 /// (and the groups dropped before), and kept otherwise. Only the solver's
-/// verdict Infeasible drops a group; a solve that ends without a feasible
-/// point but without that verdict keeps it as [`Suspect::undecided`], so
-/// the kept groups stay infeasible together. Those found necessary (the
-/// others are feasible without them) are [`Suspect::in_conflict`]; with no
-/// undecided group the kept set is irreducible.
+/// verdict Infeasible (from one start, none feasible) drops a group; a solve that ends
+/// without a feasible point but without that verdict keeps it as
+/// [`Suspect::undecided`], so the kept groups stay infeasible together.
+/// Those found necessary (the others are feasible without them) are
+/// [`Suspect::in_conflict`]; with no undecided group the kept set is
+/// irreducible.
 fn deletion_filter(
     nlp: &GaitNlp,
     base: &[usize],
     mut cands: Vec<(usize, usize, f64)>,
-    backend: Backend,
-    opts: &Options,
+    settle: &Settle,
 ) -> Vec<Suspect> {
     cands.sort_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(&b.0)));
     let mut dropped = base.to_vec();
     let mut out = Vec::new();
-    let mut opts = opts.clone();
-    opts.max_iterations = opts.max_iterations.max(RELAXED_ITERATIONS);
     for (group, rows, violation) in cands {
         dropped.push(group);
-        let relaxed = Relaxed::new(nlp, &dropped);
-        let solved = run_backend(backend, &relaxed, &opts).ok();
-        let relaxed_violation = solved.as_ref().map(|s| relaxed.violation(s));
-        let relaxed_iterations = solved.as_ref().map_or(0, |s| s.iterations);
-        // Dropped for good only on the solver's verdict Infeasible: a solve
-        // that stops short (iteration limit, numerical error) keeps the
-        // group, so that the kept set stays infeasible.
-        let still_infeasible = solved
-            .as_ref()
-            .is_some_and(|s| s.status == SolveStatus::Infeasible)
-            && relaxed_violation.is_some_and(|v| v > FEASIBLE);
-        let in_conflict = relaxed_violation.is_some_and(|v| v <= FEASIBLE);
+        let r = settle.run(nlp, &dropped);
+        let still_infeasible = r.as_ref().is_some_and(|r| r.infeasible);
+        let in_conflict = r.as_ref().is_some_and(|r| r.violation <= FEASIBLE);
         if !still_infeasible {
             dropped.pop();
         }
@@ -368,8 +427,8 @@ fn deletion_filter(
             group,
             rows,
             violation,
-            relaxed_violation,
-            relaxed_iterations,
+            relaxed_violation: r.as_ref().map(|r| r.violation),
+            relaxed_iterations: r.as_ref().map_or(0, |r| r.iterations),
             in_conflict,
             undecided: !in_conflict && !still_infeasible,
         });
@@ -397,38 +456,65 @@ pub fn diagnose(
     backend: Backend,
     opts: &Options,
 ) -> Diagnosis {
+    let mut budget = opts.clone();
+    budget.max_iterations = budget.max_iterations.max(RELAXED_ITERATIONS);
+    // Starts: the initial point and the failed solve's final point, each
+    // pushed into the bounds, then the initial point as it is.
+    let settle = Settle {
+        backend,
+        opts: &budget,
+        starts: vec![pushed(nlp, &nlp.x0), pushed(nlp, &sol.x), nlp.x0.clone()],
+    };
     let mut kin_violation = None;
-    if let Ok(mut full) = RobotModel::from_ir(p)
+    if let Ok(kin) = RobotModel::from_ir(p)
         .map_err(LowerError::from)
         .and_then(|r| GaitNlp::kinematic(p, r))
-        && full.num_variables() == nlp.num_variables()
+        && kin.num_variables() == nlp.num_variables()
     {
-        full.x0.clone_from(&nlp.x0);
-        let dynamic: Vec<usize> = (0..full.groups.len())
-            .filter(|&g| full.group_reads_dynamics(g))
+        let dynamic: Vec<usize> = (0..kin.groups.len())
+            .filter(|&g| kin.group_reads_dynamics(g))
             .collect();
-        let kin = Relaxed::new(&full, &dynamic);
-        if let Some((v, _, ksol)) = relaxed_solve(&kin, backend, opts) {
-            kin_violation = Some(v);
-            if v > FEASIBLE {
-                let cands = kin.group_violations(&ksol);
+        if let Some(r) = settle.run(&kin, &dynamic) {
+            kin_violation = Some(r.violation);
+            if r.infeasible {
+                let cands = Relaxed::new(&kin, &dynamic).group_violations(&r.solution);
                 return Diagnosis {
-                    suspects: deletion_filter(&full, &dynamic, cands, backend, opts),
-                    groups: full.groups,
+                    suspects: deletion_filter(&kin, &dynamic, cands, &settle),
+                    groups: kin.groups,
                     kinematic: true,
-                    kinematic_violation: Some(v),
+                    kinematic_violation: Some(r.violation),
+                    feasible: None,
                 };
             }
         }
+    }
+    // The full problem as a feasibility problem, from the failed solve's
+    // final point first: a feasible point means the failed solve was the
+    // optimiser's failure, not the spec's.
+    let whole = Settle {
+        starts: vec![pushed(nlp, &sol.x), pushed(nlp, &nlp.x0)],
+        ..settle
+    };
+    if let Some(r) = whole.run(nlp, &[])
+        && r.violation <= FEASIBLE
+    {
+        return Diagnosis {
+            suspects: Vec::new(),
+            groups: nlp.groups.clone(),
+            kinematic: false,
+            kinematic_violation: kin_violation,
+            feasible: Some((r.violation, r.iterations)),
+        };
     }
     let cands = group_violations(nlp, sol)
         .into_iter()
         .filter(|&(_, _, v)| v > tol || v.is_nan())
         .collect();
     Diagnosis {
-        suspects: filter(nlp, &[], cands, backend, opts),
+        suspects: filter(nlp, &[], cands, &whole),
         groups: nlp.groups.clone(),
         kinematic: false,
         kinematic_violation: kin_violation,
+        feasible: None,
     }
 }

@@ -72,3 +72,40 @@ fn unreachable_step_is_infeasible_and_names_reach_and_step() {
         );
     }
 }
+
+/// A feasible spec whose solve is cut off by the iteration limit is not
+/// called infeasible: the diagnosis finds a feasible point of the whole
+/// problem (solved for feasibility alone) and reports E0902 with that
+/// point's violation, blaming no constraint.
+#[cfg(feature = "ipopt")]
+#[test]
+fn a_feasible_spec_cut_off_by_the_iteration_limit_is_not_called_infeasible() {
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/five_link_walker.gait");
+    let out = Command::new(env!("CARGO_BIN_EXE_humanoidc"))
+        .args([
+            "compile",
+            "-q",
+            "--backend",
+            "ipopt",
+            "--max-iterations",
+            "3",
+        ])
+        .arg(&spec)
+        .output()
+        .expect("humanoidc runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("maximum iterations after 3 iterations"),
+        "{stdout}"
+    );
+    assert!(
+        stderr.contains(
+            "error[E0902]: the solver stopped without an optimal point: maximum iterations; the problem is feasible"
+        ),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("E0903"), "{stderr}");
+    assert!(!stderr.contains("E0901"), "{stderr}");
+}

@@ -69,18 +69,26 @@ impl Write for BarWriter {
     }
 }
 
-/// `humanoidc compile SPEC [-o DIR]`: check, lower, solve, emit.
+/// `humanoidc compile SPEC [-o DIR] [--backend B] [--max-iterations N]`:
+/// check, lower, solve, emit.
 pub fn compile_command(
     spec: &Path,
     out_dir: Option<&PathBuf>,
     backend: Option<ir::Backend>,
+    max_iterations: Option<usize>,
     quiet: bool,
 ) -> i32 {
     let out = match checked(spec) {
         Ok(o) => o,
         Err(c) => return c,
     };
-    let Some(p) = &out.ir else { return 1 };
+    let Some(mut problem) = out.ir.clone() else {
+        return 1;
+    };
+    if let Some(n) = max_iterations {
+        problem.solver.max_iterations = n;
+    }
+    let p = &problem;
     let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new_spinner();
         b.set_message(format!("solving {}", spec.display()));
@@ -214,6 +222,19 @@ fn diagnose_failure(
         .collect::<Vec<_>>()
         .join(", ");
     let mut diags = Vec::new();
+    if let Some((v, it)) = diagnosis.feasible {
+        diags.push(
+            Diagnostic::bare(
+                "E0902",
+                format!(
+                    "the solver stopped without an optimal point: {status}; the problem is feasible (solved for feasibility alone, every constraint holds to {v:.1e} after {it} iterations)"
+                ),
+            )
+            .with_hint("raise `max_iterations`, try the other backend or start from a previous solution"),
+        );
+        eprintln!("{}", render_all(sources, &diags));
+        return 1;
+    }
     if diagnosis.kinematic {
         println!(
             "  infeasible: the kinematic relaxation (no dynamics, forces or contact conditions) has no feasible point, largest violation {:.3e}",
@@ -235,7 +256,7 @@ fn diagnose_failure(
         diags.push(Diagnostic::bare(
             "E0903",
             format!(
-                "the problem is infeasible ({status} at the solver's final point): the constraints {names} cannot hold together; without any one of them it is feasible"
+                "the problem looks infeasible ({status}; solved for feasibility alone it has no feasible point either): the constraints {names} cannot hold together; without any one of them a feasible point is found"
             ),
         ));
     }
