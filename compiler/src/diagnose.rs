@@ -69,9 +69,14 @@ use crate::ir::{self, Backend};
 use crate::lower::{GaitNlp, Group, GroupKind, LowerError, RobotModel};
 use crate::solve::run::{group_violations, run_backend};
 
-/// Least iteration limit of the deletion filter's solves (the spec's
-/// `max_iterations` when larger): the kinematic problems are small.
+/// Iteration limit of each relaxed solve (the kinematic problems settle in
+/// tens of iterations).
 const RELAXED_ITERATIONS: usize = 300;
+
+/// Wall-time limit of each relaxed solve (s): a feasibility solve of the
+/// whole problem is as large as the failed solve, and a diagnosis should
+/// not take hours on a slow backend.
+const RELAXED_SECONDS: f64 = 60.0;
 
 /// Relative distance from a variable's bounds of the relaxed solves'
 /// starting point (see [`Relaxed::initial_point`]).
@@ -457,7 +462,8 @@ pub fn diagnose(
     opts: &Options,
 ) -> Diagnosis {
     let mut budget = opts.clone();
-    budget.max_iterations = budget.max_iterations.max(RELAXED_ITERATIONS);
+    budget.max_iterations = RELAXED_ITERATIONS;
+    budget.time_limit = Some(RELAXED_SECONDS);
     // Starts: the initial point and the failed solve's final point, each
     // pushed into the bounds, then the initial point as it is.
     let settle = Settle {
