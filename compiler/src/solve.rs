@@ -228,9 +228,9 @@ pub struct PhaseTrajectory {
     /// the last at its end (before any impact).
     pub nodes: Vec<NodeState>,
     /// Collocation error estimate per interval (length `nodes.len() - 1`):
-    /// the infinity norm of the state defect at the interval's quarter
-    /// points between the Hermite cubic and an integration of the dynamics
-    /// (see `docs/transcription.md`).
+    /// the infinity norm of the difference between node k+1 and an RK4
+    /// integration (8 steps) of the contact dynamics from node k with the
+    /// interval's linear torque (see `docs/transcription.md`).
     pub collocation_error: Vec<f64>,
 }
 

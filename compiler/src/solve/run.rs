@@ -388,18 +388,19 @@ pub fn dims_of(nlp: &GaitNlp) -> NlpDims {
 }
 
 /// Collocation error estimate of one interval: RK4 integration (8 steps)
-/// of the contact dynamics from node `a` with the linear torque, compared
+/// of the contact dynamics from node `a` with the linear torque (`q̇ =
+/// Q(q) v`, the base quaternion renormalised after each step), compared
 /// with node `b` (infinity norm over q and v).
 fn interval_error(r: &RobotModel, a: &NodeState, b: &NodeState, contacts: &[usize]) -> f64 {
     let h = b.t - a.t;
-    if h.is_nan() || h <= 0.0 || r.nq != r.nv {
+    if h.is_nan() || h <= 0.0 {
         return 0.0;
     }
-    let n = r.nv;
+    let (nq, nv) = (r.nq, r.nv);
     let mut data = Data::<f64>::new(&r.model);
     let f = |s: f64, y: &DVector<f64>, data: &mut Data<f64>| -> DVector<f64> {
-        let q = y.rows(0, n).into_owned();
-        let v = y.rows(n, n).into_owned();
+        let q = y.rows(0, nq).into_owned();
+        let v = y.rows(nq, nv).into_owned();
         let tau: Vec<f64> = a
             .tau
             .iter()
@@ -408,15 +409,15 @@ fn interval_error(r: &RobotModel, a: &NodeState, b: &NodeState, contacts: &[usiz
             .collect();
         let acc = r
             .dynamics(data, &q, &v, &tau, contacts)
-            .map_or(DVector::from_element(n, f64::NAN), |d| d.0);
-        let mut out = DVector::zeros(2 * n);
-        out.rows_mut(0, n).copy_from(&v);
-        out.rows_mut(n, n).copy_from(&acc);
+            .map_or(DVector::from_element(nv, f64::NAN), |d| d.0);
+        let mut out = DVector::zeros(nq + nv);
+        out.rows_mut(0, nq).copy_from(&r.qdot(&q, &v));
+        out.rows_mut(nq, nv).copy_from(&acc);
         out
     };
-    let mut y = DVector::zeros(2 * n);
-    y.rows_mut(0, n).copy_from_slice(&a.q);
-    y.rows_mut(n, n).copy_from_slice(&a.v);
+    let mut y = DVector::zeros(nq + nv);
+    y.rows_mut(0, nq).copy_from_slice(&a.q);
+    y.rows_mut(nq, nv).copy_from_slice(&a.v);
     let steps = 8;
     let dt = h / steps as f64;
     for i in 0..steps {
@@ -427,12 +428,73 @@ fn interval_error(r: &RobotModel, a: &NodeState, b: &NodeState, contacts: &[usiz
         let k3 = f(s + 0.5 * ds, &(&y + &k2 * (0.5 * dt)), &mut data);
         let k4 = f(s + ds, &(&y + &k3 * dt), &mut data);
         y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+        if nq != nv {
+            // Floating base: quaternion (x y z w) at q[3..7].
+            let norm = y.rows(3, 4).norm();
+            if norm > 0.0 {
+                for i in 3..7 {
+                    y[i] /= norm;
+                }
+            }
+        }
     }
-    let mut err: f64 = 0.0;
-    for i in 0..n {
-        err = err
-            .max((y[i] - b.q[i]).abs())
-            .max((y[n + i] - b.v[i]).abs());
+    let dq = (0..nq).map(|i| (y[i] - b.q[i]).abs());
+    let dv = (0..nv).map(|i| (y[nq + i] - b.v[i]).abs());
+    dq.chain(dv).fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// tud17's floating base (nq = nv + 1): over a 10 µs interval a
+    /// second-order Taylor step of the dynamics is within 1e-6 of the
+    /// estimate's RK4 integration, and moving one velocity of the end node
+    /// by 1e-3 shows up as 1e-3. (Until 2026-12-16 the estimate was 0 for
+    /// every floating-base robot.)
+    #[test]
+    fn the_collocation_error_covers_a_floating_base() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../specs/tud17_half_stride.gait");
+        let p = crate::check::check_file(&path).ir.expect("spec checks");
+        let nlp = lower_with_guess(&p, None).expect("lowers");
+        let r = &nlp.robot;
+        assert_ne!(r.nq, r.nv);
+        let (nq, nv) = (r.nq, r.nv);
+        let contacts = nlp.phases[0].contacts.clone();
+        let x = &nlp.x0[nlp.node_start(0, 3)..];
+        let q = DVector::from_column_slice(&x[..nq]);
+        let v = DVector::from_column_slice(&x[nq..nq + nv]);
+        let tau = x[nq + nv..nq + nv + r.nu()].to_vec();
+        let mut data = Data::<f64>::new(&r.model);
+        let acc = r
+            .dynamics(&mut data, &q, &v, &tau, &contacts)
+            .expect("dynamics")
+            .0;
+        let qd = r.qdot(&q, &v);
+        let h = 1e-5;
+        let node = |t: f64, q: Vec<f64>, v: Vec<f64>| NodeState {
+            t,
+            q,
+            v,
+            a: vec![0.0; nv],
+            tau: tau.clone(),
+            wrenches: Vec::new(),
+            feet: Vec::new(),
+            com: [0.0; 3],
+            com_vel: [0.0; 3],
+        };
+        let a = node(0.0, q.as_slice().to_vec(), v.as_slice().to_vec());
+        let qd_b = r.qdot(&q, &(&v + &acc * h));
+        let q_b: Vec<f64> = (0..nq)
+            .map(|i| q[i] + h * 0.5 * (qd[i] + qd_b[i]))
+            .collect();
+        let v_b: Vec<f64> = (0..nv).map(|i| v[i] + h * acc[i]).collect();
+        let e0 = interval_error(r, &a, &node(h, q_b.clone(), v_b.clone()), &contacts);
+        assert!(e0 < 1e-6, "Taylor step off by {e0}");
+        let mut v_moved = v_b;
+        v_moved[7] += 1e-3;
+        let e1 = interval_error(r, &a, &node(h, q_b, v_moved), &contacts);
+        assert!((e1 - 1e-3).abs() < 1e-6, "moved end node: {e1}");
     }
-    err
 }
