@@ -79,7 +79,7 @@ const RELAXED_ITERATIONS: usize = 300;
 const RELAXED_SECONDS: f64 = 60.0;
 
 /// Relative distance from a variable's bounds of the relaxed solves'
-/// starting point (see [`Relaxed::initial_point`]).
+/// starting points (see [`pushed`]).
 const BOUND_PUSH: f64 = 0.05;
 
 /// Largest violation of a relaxed problem that counts as feasible.
@@ -88,11 +88,12 @@ pub const FEASIBLE: f64 = 1e-6;
 /// One candidate group and what relaxing it did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Suspect {
-    /// Index into [`GaitNlp::groups`].
+    /// Index into [`Diagnosis::groups`].
     pub group: usize,
     /// Rows of the group.
     pub rows: usize,
-    /// Its largest violation at the original final point.
+    /// Its largest violation at the final point (of the kinematic
+    /// relaxation, or of the failed solve).
     pub violation: f64,
     /// Largest violation of the other constraints after re-solving without
     /// this group (`None`: the re-solve could not run).
@@ -107,8 +108,8 @@ pub struct Suspect {
     pub undecided: bool,
 }
 
-/// `nlp` without the blocks of one group (and, for a bounds group, without
-/// variable bounds).
+/// `nlp` without the blocks of some groups (and, with a bounds group among
+/// them, without variable bounds), as a feasibility problem from `start`.
 struct Relaxed<'a> {
     inner: &'a GaitNlp,
     drop_bounds: bool,
