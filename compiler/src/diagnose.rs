@@ -338,7 +338,9 @@ impl Settle<'_> {
     /// Solves `nlp` without the groups `dropped` (a feasibility problem)
     /// from each start in turn until one gives a feasible point. A local
     /// solver's Infeasible is a statement about the start it ran from;
-    /// trying the others guards the verdict. `None` if no solve ran.
+    /// trying the others guards the verdict. Gives the least violated
+    /// final point, the iterations of all the solves run, and `None` if no
+    /// solve ran.
     fn run(&self, nlp: &GaitNlp, dropped: &[usize]) -> Option<Settled> {
         let mut relaxed = Relaxed::new(nlp, dropped);
         let mut out: Option<Settled> = None;
@@ -351,14 +353,23 @@ impl Settle<'_> {
             iterations += s.iterations;
             let violation = relaxed.violation(&s);
             let infeasible = s.status == SolveStatus::Infeasible && violation > FEASIBLE;
-            let this = Settled {
-                violation,
-                iterations,
-                infeasible: infeasible || out.as_ref().is_some_and(|o| o.infeasible),
-                solution: s,
-            };
+            let infeasible = infeasible || out.as_ref().is_some_and(|o| o.infeasible);
             let done = violation <= FEASIBLE;
-            out = Some(this);
+            // Keep the least violated final point (the one a report shows).
+            match &mut out {
+                Some(o) if o.violation <= violation => {
+                    o.iterations = iterations;
+                    o.infeasible = infeasible;
+                }
+                _ => {
+                    out = Some(Settled {
+                        violation,
+                        iterations,
+                        infeasible,
+                        solution: s,
+                    });
+                }
+            }
             if done {
                 break;
             }

@@ -110,6 +110,10 @@ pub struct Group {
     pub kind: GroupKind,
     /// The spec item it came from.
     pub span: Option<SrcSpan>,
+    /// Other spec entries its rows depend on, with a label (the gait's
+    /// `step` for the foot placement and an offset periodicity), for
+    /// diagnostics.
+    pub related: Vec<(SrcSpan, String)>,
 }
 
 /// A named range of variables (for reports).
@@ -243,6 +247,7 @@ impl Builder<'_> {
             what: what.to_string(),
             kind,
             span,
+            related: Vec::new(),
         });
         (self.groups.len() - 1) as u32
     }
@@ -516,6 +521,19 @@ impl GaitNlp {
             GroupKind::Equality,
             place_span,
         );
+        let step_label = p
+            .spans
+            .step
+            .map(|sp| (sp, format!("the step, {} m, set here", p.gait.step)));
+        // A foot put down goes to x = step.
+        if let Some(l) = &step_label
+            && p.gait
+                .events
+                .iter()
+                .any(|e| matches!(e.kind, EventKind::Touchdown { .. }))
+        {
+            b.groups[place_tag as usize].related.push(l.clone());
+        }
         let lateral = |n: &mut usize, place_vars: &mut Vec<usize>| -> usize {
             place_vars.push(*n);
             *n += 1;
@@ -599,6 +617,11 @@ impl GaitNlp {
                 GroupKind::Equality,
                 span,
             );
+            if let Some(l) = &step_label
+                && per.offset.iter().any(|&o| o != 0.0)
+            {
+                b.groups[tag as usize].related.push(l.clone());
+            }
             let lp = phases.len() - 1;
             let (post, touch, _) = post_contacts(lp);
             let impact = if touch { post.clone() } else { Vec::new() };

@@ -12,7 +12,7 @@ use crate::check::{CheckOutput, check_file};
 use crate::diagnostic::{Diagnostic, Severity, render_all};
 use crate::ir;
 use crate::lower::{GaitNlp, GroupKind};
-use crate::source::{Sources, SrcSpan};
+use crate::source::Sources;
 
 /// Checks a spec, printing its diagnostics; `Err(exit code)` when it has
 /// errors.
@@ -260,23 +260,6 @@ fn diagnose_failure(
             ),
         ));
     }
-    // The step length enters through the foot placement (a foot put down
-    // at x = step) and the periodicity's offset: point at the `step` entry
-    // too.
-    let step_label = |name: &str| -> Option<(SrcSpan, String)> {
-        let uses_step = match name {
-            "foot_placement" => true,
-            "periodic" => p
-                .periodic
-                .as_ref()
-                .is_some_and(|per| per.offset.iter().any(|&o| o != 0.0)),
-            _ => false,
-        };
-        uses_step
-            .then_some(p.spans.step)
-            .flatten()
-            .map(|sp| (sp, format!("the step, {} m, set here", p.gait.step)))
-    };
     let (at, problem) = if diagnosis.kinematic {
         (
             "the kinematic relaxation's final point",
@@ -351,8 +334,8 @@ fn diagnose_failure(
             Some(span) => Diagnostic::error(code, msg, span, label),
             None => Diagnostic::bare(code, msg),
         };
-        if let Some((sp, text)) = step_label(&grp.name) {
-            d = d.with_label(sp, text);
+        for (sp, text) in &grp.related {
+            d = d.with_label(*sp, text.clone());
         }
         diags.push(Diagnostic {
             severity,
