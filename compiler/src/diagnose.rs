@@ -67,7 +67,7 @@ use humanoid_nlp::{ConstraintBlock, Nlp, Options, Solution, SolveStatus};
 
 use crate::ir::{self, Backend};
 use crate::lower::{GaitNlp, Group, GroupKind, LowerError, RobotModel};
-use crate::solve::run::{group_violations, run_backend};
+use crate::solve::run::{block_tally, bound_violation, group_violations, run_backend};
 
 /// Iteration limit of each relaxed solve (the kinematic problems settle in
 /// tens of iterations).
@@ -170,29 +170,16 @@ impl<'a> Relaxed<'a> {
     /// [`group_violations`] gives them for the full problem; dropped groups
     /// are left out.
     fn group_violations(&self, sol: &Solution) -> Vec<(usize, usize, f64)> {
-        let ng = self.inner.groups.len();
-        let mut rows = vec![0usize; ng];
-        let mut worst = vec![0.0f64; ng];
-        let mut kept = vec![false; ng];
-        for (b, v) in self.blocks.iter().zip(&sol.block_violations) {
-            let g = b.tag as usize;
-            kept[g] = true;
-            rows[g] += b.rows();
-            if v.max_violation > worst[g] || v.max_violation.is_nan() {
-                worst[g] = v.max_violation;
-            }
-        }
-        let bound_viol = if self.drop_bounds {
-            None
-        } else {
-            Some(self.bound_violation(sol))
-        };
-        (0..ng)
-            .filter_map(|g| {
+        let tally = block_tally(self.inner.groups.len(), &self.blocks, &sol.block_violations);
+        let bound_viol = (!self.drop_bounds).then(|| self.bound_violation(sol));
+        tally
+            .into_iter()
+            .enumerate()
+            .filter_map(|(g, t)| {
                 if self.inner.groups[g].kind == GroupKind::Bounds {
                     bound_viol.map(|v| (g, 0, v))
                 } else {
-                    kept[g].then_some((g, rows[g], worst[g]))
+                    t.map(|(rows, worst)| (g, rows, worst))
                 }
             })
             .collect()
@@ -200,11 +187,7 @@ impl<'a> Relaxed<'a> {
 
     fn bound_violation(&self, sol: &Solution) -> f64 {
         let (lo, hi) = self.inner.bounds();
-        sol.x
-            .iter()
-            .zip(lo.iter().zip(hi))
-            .map(|(&v, (&l, &u))| (l - v).max(v - u).max(0.0))
-            .fold(0.0, f64::max)
+        bound_violation(lo, hi, &sol.x)
     }
 
     /// Largest violation of the kept rows and bounds at `sol`.
@@ -279,14 +262,13 @@ pub struct Diagnosis {
     pub groups: Vec<Group>,
     /// The candidate groups, conflict first (see the module docs).
     pub suspects: Vec<Suspect>,
-    /// The kinematic relaxation (every group that reads the node dynamics
+    /// `Some(largest violation at its least violated final point)` when
+    /// the kinematic relaxation (every group that reads the node dynamics
     /// dropped, see [`GaitNlp::group_reads_dynamics`]) has no feasible
     /// point either: the conflict is among the kinematic constraints, and
     /// the suspects were tested within that relaxation. Since it is a
     /// relaxation, the full problem is infeasible too.
-    pub kinematic: bool,
-    /// Largest violation at the relaxation's final point.
-    pub kinematic_violation: Option<f64>,
+    pub kinematic: Option<f64>,
     /// The whole problem, solved as a feasibility problem (zero objective)
     /// from the failed solve's final point or the initial point, has a
     /// feasible point: `(largest violation, iterations)`. The failed solve
@@ -404,12 +386,7 @@ fn filter(
             }
         })
         .collect();
-    out.sort_by(|a, b| {
-        b.in_conflict
-            .cmp(&a.in_conflict)
-            .then(b.violation.total_cmp(&a.violation))
-            .then(a.group.cmp(&b.group))
-    });
+    rank(&mut out);
     out
 }
 
@@ -417,9 +394,10 @@ fn filter(
 /// groups `base`): every candidate group in turn, the least violated
 /// first, is dropped for good when the problem stays infeasible without it
 /// (and the groups dropped before), and kept otherwise. Only the solver's
-/// verdict Infeasible (from one start, none feasible) drops a group; a solve that ends
-/// without a feasible point but without that verdict keeps it as
-/// [`Suspect::undecided`], so the kept groups stay infeasible together.
+/// verdict Infeasible (from one start, none feasible) drops a group; a
+/// solve that ends without a feasible point but without that verdict keeps
+/// it as [`Suspect::undecided`], so the kept groups stay infeasible
+/// together.
 /// Those found necessary (the others are feasible without them) are
 /// [`Suspect::in_conflict`]; with no undecided group the kept set is
 /// irreducible.
@@ -451,6 +429,13 @@ fn deletion_filter(
         });
     }
     out.retain(|s| s.in_conflict || s.undecided || s.violation > FEASIBLE);
+    rank(&mut out);
+    out
+}
+
+/// Report order: the conflict first, then the undecided groups, each by
+/// violation at the final point.
+fn rank(out: &mut [Suspect]) {
     out.sort_by(|a, b| {
         b.in_conflict
             .cmp(&a.in_conflict)
@@ -458,7 +443,6 @@ fn deletion_filter(
             .then(b.violation.total_cmp(&a.violation))
             .then(a.group.cmp(&b.group))
     });
-    out
 }
 
 /// Ranks the groups violated at `sol` (a failed solve of `nlp`) by
@@ -483,7 +467,6 @@ pub fn diagnose(
         opts: &budget,
         starts: vec![pushed(nlp, &nlp.x0), pushed(nlp, &sol.x), nlp.x0.clone()],
     };
-    let mut kin_violation = None;
     if let Ok(kin) = RobotModel::from_ir(p)
         .map_err(LowerError::from)
         .and_then(|r| GaitNlp::kinematic(p, r))
@@ -492,18 +475,16 @@ pub fn diagnose(
         let dynamic: Vec<usize> = (0..kin.groups.len())
             .filter(|&g| kin.group_reads_dynamics(g))
             .collect();
-        if let Some(r) = settle.run(&kin, &dynamic) {
-            kin_violation = Some(r.violation);
-            if r.infeasible {
-                let cands = Relaxed::new(&kin, &dynamic).group_violations(&r.solution);
-                return Diagnosis {
-                    suspects: deletion_filter(&kin, &dynamic, cands, &settle),
-                    groups: kin.groups,
-                    kinematic: true,
-                    kinematic_violation: Some(r.violation),
-                    feasible: None,
-                };
-            }
+        if let Some(r) = settle.run(&kin, &dynamic)
+            && r.infeasible
+        {
+            let cands = Relaxed::new(&kin, &dynamic).group_violations(&r.solution);
+            return Diagnosis {
+                suspects: deletion_filter(&kin, &dynamic, cands, &settle),
+                groups: kin.groups,
+                kinematic: Some(r.violation),
+                feasible: None,
+            };
         }
     }
     // The full problem as a feasibility problem, from the failed solve's
@@ -519,8 +500,7 @@ pub fn diagnose(
         return Diagnosis {
             suspects: Vec::new(),
             groups: nlp.groups.clone(),
-            kinematic: false,
-            kinematic_violation: kin_violation,
+            kinematic: None,
             feasible: Some((r.violation, r.iterations)),
         };
     }
@@ -531,8 +511,7 @@ pub fn diagnose(
     Diagnosis {
         suspects: filter(nlp, &[], cands, &whole),
         groups: nlp.groups.clone(),
-        kinematic: false,
-        kinematic_violation: kin_violation,
+        kinematic: None,
         feasible: None,
     }
 }

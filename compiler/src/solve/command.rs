@@ -235,10 +235,9 @@ fn diagnose_failure(
         eprintln!("{}", render_all(sources, &diags));
         return 1;
     }
-    if diagnosis.kinematic {
+    if let Some(v) = diagnosis.kinematic {
         println!(
-            "  infeasible: the kinematic relaxation (no dynamics, forces or contact conditions) has no feasible point, largest violation {:.3e}",
-            diagnosis.kinematic_violation.unwrap_or(f64::NAN)
+            "  infeasible: the kinematic relaxation (no dynamics, forces or contact conditions) has no feasible point, largest violation {v:.3e}"
         );
         diags.push(Diagnostic::bare(
             "E0903",
@@ -260,7 +259,7 @@ fn diagnose_failure(
             ),
         ));
     }
-    let (at, problem) = if diagnosis.kinematic {
+    let (at, problem) = if diagnosis.kinematic.is_some() {
         (
             "the kinematic relaxation's final point",
             "the kinematic relaxation",

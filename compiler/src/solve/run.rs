@@ -183,31 +183,46 @@ fn line_col(text: &str, offset: usize) -> (u32, u32) {
     (line, col)
 }
 
+/// Per group (of `ngroups`): `(rows, largest violation)` of its blocks
+/// among `blocks`, whose violations at a solution are `violations` (same
+/// order); `None` for a group without a block there.
+pub fn block_tally(
+    ngroups: usize,
+    blocks: &[humanoid_nlp::ConstraintBlock],
+    violations: &[humanoid_nlp::BlockViolation],
+) -> Vec<Option<(usize, f64)>> {
+    let mut out: Vec<Option<(usize, f64)>> = vec![None; ngroups];
+    for (b, v) in blocks.iter().zip(violations) {
+        let (rows, worst) = out[b.tag as usize].get_or_insert((0, 0.0));
+        *rows += b.rows();
+        if v.max_violation > *worst || v.max_violation.is_nan() {
+            *worst = v.max_violation;
+        }
+    }
+    out
+}
+
+/// Largest violation of the bounds `lo ≤ x ≤ hi`.
+pub fn bound_violation(lo: &[f64], hi: &[f64], x: &[f64]) -> f64 {
+    x.iter()
+        .zip(lo.iter().zip(hi))
+        .map(|(&v, (&l, &u))| (l - v).max(v - u).max(0.0))
+        .fold(0.0, f64::max)
+}
+
 /// The per-group largest violations of `sol` (in group order, bound groups
 /// with the largest bound violation of the whole problem).
 pub fn group_violations(nlp: &GaitNlp, sol: &Solution) -> Vec<(usize, usize, f64)> {
-    let mut rows = vec![0usize; nlp.groups.len()];
-    let mut worst = vec![0.0f64; nlp.groups.len()];
-    for (b, v) in nlp.block_list().iter().zip(&sol.block_violations) {
-        let g = b.tag as usize;
-        rows[g] += b.rows();
-        if v.max_violation > worst[g] || v.max_violation.is_nan() {
-            worst[g] = v.max_violation;
-        }
-    }
+    let tally = block_tally(nlp.groups.len(), nlp.block_list(), &sol.block_violations);
     let (lo, hi) = nlp.bounds();
-    let bound_viol = sol
-        .x
-        .iter()
-        .zip(lo.iter().zip(hi))
-        .map(|(&v, (&l, &u))| (l - v).max(v - u).max(0.0))
-        .fold(0.0, f64::max);
+    let bound_viol = bound_violation(lo, hi, &sol.x);
     (0..nlp.groups.len())
         .map(|g| {
             if nlp.groups[g].kind == GroupKind::Bounds {
                 (g, 0, bound_viol)
             } else {
-                (g, rows[g], worst[g])
+                let (rows, worst) = tally[g].unwrap_or((0, 0.0));
+                (g, rows, worst)
             }
         })
         .collect()
