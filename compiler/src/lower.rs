@@ -1425,16 +1425,11 @@ impl GaitNlp {
         x_node: &[f64],
         contacts: &[usize],
     ) -> Option<(Vec<f64>, DMatrix<f64>)> {
-        let rows = self.shape.nv + self.robot.contact_rows(contacts);
-        let mut data = Data::<Dual>::new(&self.robot.model);
-        let mut ok = true;
-        let (val, jac) = dual_jac(x_node, rows, |loc, out| {
-            match node_dynamics(&self.robot, &self.shape, &mut data, loc, contacts) {
-                Some(d) => out.copy_from_slice(&d),
-                None => ok = false,
-            }
-        });
-        ok.then_some((val, jac))
+        let s = &self.shape;
+        let q = nalgebra::DVector::from_column_slice(&x_node[..s.nq]);
+        let v = nalgebra::DVector::from_column_slice(&x_node[s.nq..s.nq + s.nv]);
+        self.robot
+            .dynamics_jacobian(&q, &v, &x_node[s.nq + s.nv..s.per_node()], contacts)
     }
 
     /// Jacobian (rows × locals) of an instance that reads node dynamics:

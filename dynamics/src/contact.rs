@@ -305,6 +305,27 @@ impl<T: RealField + Copy> ContactWorkspace<T> {
     }
 }
 
+impl ContactWorkspace<f64> {
+    /// After a successful solve (factors in place): solves
+    /// `M x − J^T y = r1`, `J x = r2` for the columns of `r1` (`nv x k`) and
+    /// `r2` (`n_c x k`), writing `x` over `r1` and `y` over `r2`. The
+    /// system of the derivatives of [`constrained_dynamics`] (see
+    /// [`crate::contact_derivatives`]).
+    pub(crate) fn solve_factored(&self, r1: &mut DMatrix<f64>, r2: &mut DMatrix<f64>) {
+        for c in 0..r1.ncols() {
+            let mut x = r1.column_mut(c);
+            cholesky_solve_view(&self.mass, &mut x);
+            if self.jc.nrows() == 0 {
+                continue;
+            }
+            let mut y = r2.column_mut(c);
+            y.gemv(-1.0, &self.jc, &x, 1.0);
+            cholesky_solve_view(&self.schur, &mut y);
+            x.gemv(1.0, &self.minv_jt, &y, 1.0);
+        }
+    }
+}
+
 /// Lower Cholesky factor `L` (`A = L L^T`) written over the lower triangle
 /// of the symmetric `a`; `false` when `a` is not positive definite.
 fn cholesky_in_place<T: RealField + Copy>(a: &mut DMatrix<T>) -> bool {

@@ -82,7 +82,7 @@ fn eps_of(x: &Dual, i: usize) -> f64 {
 /// Runs `f` on the perturbation `delta` (length `n_in`, value zero) seeded
 /// [`CHUNK`] entries at a time, returns the value and the `n_out x n_in`
 /// Jacobian of `f`'s output.
-fn chunked<E>(
+pub(crate) fn chunked<E>(
     n_in: usize,
     mut f: impl FnMut(&DVector<Dual>) -> Result<DVector<Dual>, E>,
 ) -> Result<(DVector<f64>, DMatrix<f64>), E> {
@@ -112,12 +112,12 @@ fn chunked<E>(
     Ok((value, jac))
 }
 
-fn lift(x: &DVector<f64>) -> DVector<Dual> {
+pub(crate) fn lift(x: &DVector<f64>) -> DVector<Dual> {
     x.map(Dual::from_re)
 }
 
 /// `q (+) delta[0..nv]` at dual scalar.
-fn perturb_q(model: &Model, q: &DVector<Dual>, delta: &DVector<Dual>) -> DVector<Dual> {
+pub(crate) fn perturb_q(model: &Model, q: &DVector<Dual>, delta: &DVector<Dual>) -> DVector<Dual> {
     let dq = delta.rows(0, model.nv).into_owned();
     let mut out = q.clone();
     model.integrate(q, &dq, Dual::from_re(1.0), &mut out);

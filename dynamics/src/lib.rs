@@ -9,6 +9,7 @@ pub mod aba;
 pub mod centroidal;
 pub mod com;
 pub mod contact;
+pub mod contact_derivatives;
 pub mod crba;
 pub mod derivatives;
 pub mod energy;

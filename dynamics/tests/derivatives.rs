@@ -310,3 +310,68 @@ fn impact_derivatives_match_fd() {
     println!("impact: v+ max rel |AD - FD| = {e_v:e}, impulses {e_i:e}");
     assert!(e_v < TOL && e_i < TOL, "{e_v} {e_i}");
 }
+
+/// The RNEA-based derivatives of the constrained dynamics
+/// (`contact_derivatives`) against the all-dual ones, to round-off: flat
+/// feet (6 rows each, one and two feet), point feet, a planar root, and no
+/// contact at all.
+#[test]
+fn analytic_contact_dynamics_derivatives_match_dual() {
+    use humanoid_dynamics::contact_derivatives::{
+        ConstrainedDerivativeData, constrained_dynamics_derivatives,
+    };
+    let alex = robot("alexander_v1.lowerBodyOnly.urdf", RootJoint::Floating);
+    let bolt = robot("bolt.urdf", RootJoint::Floating);
+    let bolt_planar = robot("bolt.urdf", RootJoint::Planar);
+    let cases: Vec<(&Model, Vec<Contact>)> = vec![
+        (
+            &alex,
+            feet(&alex, &["LEFT_FOOT", "RIGHT_FOOT"], ContactKind::Flat),
+        ),
+        (&alex, feet(&alex, &["RIGHT_FOOT"], ContactKind::Flat)),
+        (&alex, Vec::new()),
+        (
+            &bolt,
+            feet(&bolt, &["FL_FOOT", "FR_FOOT"], ContactKind::Point),
+        ),
+        (
+            &bolt_planar,
+            feet(&bolt_planar, &["FL_FOOT", "FR_FOOT"], ContactKind::Point),
+        ),
+    ];
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let mut worst = 0.0f64;
+    for (model, contacts) in &cases {
+        let (q, v, u) = random_state(model, &mut rng, 0.3);
+        let tau = u * 3.0;
+        let (acc, frc) =
+            contact_dynamics_derivatives(model, &q, &v, &tau, contacts).expect("regular contacts");
+        let mut buf = ConstrainedDerivativeData::new(model, contacts);
+        let d = constrained_dynamics_derivatives(model, &mut buf, &q, &v, &tau, contacts)
+            .expect("regular contacts");
+        let pairs = [(&d.qdd, &acc.value), (&d.forces, &frc.value)];
+        for (a, b) in pairs {
+            worst = worst.max((a - b).amax() / (1.0 + b.amax()));
+        }
+        let mats = [
+            (&d.dqdd_dq, &acc.d_dq),
+            (&d.dqdd_dv, &acc.d_dv),
+            (&d.dqdd_dtau, &acc.d_du),
+            (&d.df_dq, &frc.d_dq),
+            (&d.df_dv, &frc.d_dv),
+            (&d.df_dtau, &frc.d_du),
+        ];
+        for (a, b) in mats {
+            assert_eq!(a.shape(), b.shape());
+            if !b.is_empty() {
+                worst = worst.max((a - b).amax() / (1.0 + b.amax()));
+            }
+        }
+        assert!(acc.d_dq.amax() > 1e-2, "derivatives should not vanish");
+        if !contacts.is_empty() {
+            assert!(frc.d_dq.amax() > 1e-2, "derivatives should not vanish");
+        }
+    }
+    println!("constrained dynamics: analytic vs dual max rel difference {worst:e}");
+    assert!(worst < 1e-10, "{worst}");
+}

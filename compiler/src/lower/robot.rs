@@ -6,10 +6,13 @@
 //! Jacobians come from forward-mode dual numbers run through the same code.
 
 use humanoid_dynamics::contact::{Contact, ContactKind, constrained_dynamics};
+use humanoid_dynamics::contact_derivatives::{
+    ConstrainedDerivativeData, constrained_dynamics_derivatives,
+};
 use humanoid_dynamics::impact::impact;
 use humanoid_dynamics::kinematics::{forward_kinematics, link_poses};
 use humanoid_dynamics::{Data, Model, ModelOptions, RootJoint};
-use nalgebra::{DVector, Matrix3, RealField, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix3x4, RealField, Vector3};
 
 use crate::ir;
 
@@ -266,8 +269,88 @@ impl RobotModel {
             tau_full[iv] = tau[k];
         }
         let cs: Vec<Contact> = contacts.iter().map(|&f| self.feet[f].contact).collect();
-        let r = constrained_dynamics(&self.model, data, q, v, &tau_full, &cs).ok()?;
+        let q = self.unit_base(q);
+        let r = constrained_dynamics(&self.model, data, &q, v, &tau_full, &cs).ok()?;
         Some((r.qdd, r.forces))
+    }
+
+    /// `q` with a floating base's quaternion scaled to unit length: the
+    /// dynamics sees a rotation wherever the transcription puts `q` (a
+    /// Hermite–Simpson midpoint is a chord of the unit sphere).
+    pub fn unit_base<T: Real>(&self, q: &DVector<T>) -> DVector<T> {
+        let mut q = q.clone();
+        if self.floating {
+            let n = q.rows(3, 4).norm();
+            if n > T::zero() {
+                for k in 3..7 {
+                    q[k] /= n;
+                }
+            }
+        }
+        q
+    }
+
+    /// [`RobotModel::dynamics`] at `f64` with its Jacobian, from the
+    /// analytic derivatives of the dynamics library
+    /// ([`humanoid_dynamics::contact_derivatives`]): the value `[q̈; f]`
+    /// (`nv + n_c`) and its Jacobian in the node's raw variables
+    /// `[q (nq); v (nv); τ (nu)]`. A floating base's tangent columns map to
+    /// its raw position and quaternion through the normalisation of
+    /// [`RobotModel::unit_base`]. `None` where the contact problem is
+    /// singular.
+    pub fn dynamics_jacobian(
+        &self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        tau: &[f64],
+        contacts: &[usize],
+    ) -> Option<(Vec<f64>, DMatrix<f64>)> {
+        let (nq, nv, nu) = (self.nq, self.nv, self.act_v.len());
+        let mut tau_full = DVector::zeros(nv);
+        for (k, &iv) in self.act_v.iter().enumerate() {
+            tau_full[iv] = tau[k];
+        }
+        let cs: Vec<Contact> = contacts.iter().map(|&f| self.feet[f].contact).collect();
+        let qu = self.unit_base(q);
+        let mut buf = ConstrainedDerivativeData::new(&self.model, &cs);
+        let d =
+            constrained_dynamics_derivatives(&self.model, &mut buf, &qu, v, &tau_full, &cs).ok()?;
+        let nc = d.forces.len();
+        let rows = nv + nc;
+        let mut jac = DMatrix::zeros(rows, nq + nv + nu);
+        let mut dq = DMatrix::zeros(rows, nv);
+        dq.rows_mut(0, nv).copy_from(&d.dqdd_dq);
+        dq.rows_mut(nv, nc).copy_from(&d.df_dq);
+        if self.floating {
+            // Raw (p, quat) to the tangent (ν, φ) of `q ⊕ (ν, φ)`:
+            // ν = R^T dp, φ = 2 (q̂* ⊗ dq̂)_vec with dq̂ = (I − q̂ q̂^T) dquat / |quat|.
+            let n = q.rows(3, 4).norm();
+            let (x, y, z, w) = (qu[3], qu[4], qu[5], qu[6]);
+            let r = humanoid_dynamics::spatial::quat_to_matrix(x, y, z, w);
+            let mut t = DMatrix::zeros(6, 7);
+            t.view_mut((0, 0), (3, 3)).copy_from(&r.transpose());
+            let k = 2.0 / n;
+            let phi = Matrix3x4::new(
+                w, z, -y, -x, //
+                -z, w, x, -y, //
+                y, -x, w, -z,
+            ) * k;
+            t.view_mut((3, 3), (3, 4)).copy_from(&phi);
+            jac.columns_mut(0, 7).copy_from(&(dq.columns(0, 6) * &t));
+            jac.columns_mut(7, nq - 7).copy_from(&dq.columns(6, nv - 6));
+        } else {
+            jac.columns_mut(0, nq).copy_from(&dq);
+        }
+        jac.view_mut((0, nq), (nv, nv)).copy_from(&d.dqdd_dv);
+        jac.view_mut((nv, nq), (nc, nv)).copy_from(&d.df_dv);
+        for (k, &iv) in self.act_v.iter().enumerate() {
+            jac.view_mut((0, nq + nv + k), (nv, 1))
+                .copy_from(&d.dqdd_dtau.column(iv));
+            jac.view_mut((nv, nq + nv + k), (nc, 1))
+                .copy_from(&d.df_dtau.column(iv));
+        }
+        let value = d.qdd.iter().chain(d.forces.iter()).copied().collect();
+        Some((value, jac))
     }
 
     /// Post-impact velocity of the feet `contacts` closing (and staying
