@@ -111,7 +111,7 @@ static SOLVE_LOCK: Mutex<()> = Mutex::new(());
 /// iteration), `hessian` (exact when the problem has one and the mode is
 /// `Auto` or `Exact`; the partitioned SR1 model through `eval_h` for
 /// `Partitioned` when the problem declares elements; else IPOPT's
-/// limited-memory BFGS) and `log` (one line per
+/// limited-memory BFGS, with 20 correction pairs) and `log` (one line per
 /// iteration; IPOPT's own output is always off). `expect_infeasible_problem`
 /// is on, so that IPOPT enters its restoration phase (and can report
 /// infeasibility) when the multipliers blow up instead of looping. IPOPT's
@@ -221,6 +221,12 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
         "hessian_approximation",
         if map.exact { "exact" } else { "limited-memory" },
     );
+    // L-BFGS with 20 pairs instead of IPOPT's 6: on tud17's half stride the
+    // tail of the solve then reaches the tolerance instead of wandering at a
+    // dual residual of 3e-6..1e-5 (313 -> 186 iterations, 59 -> 45 s).
+    if !map.exact {
+        ok &= problem.int("limited_memory_max_history", 20);
+    }
     // SAFETY: `problem` is live; the callback matches the header.
     ok &= unsafe { ffi::SetIntermediateCallback(problem.0, Some(intermediate)) } != 0;
     if !ok {
