@@ -7,7 +7,9 @@
 //! ```
 //!
 //! SPEC defaults to `specs/tud17_half_stride.gait`. Prints one line per
-//! stage and backend, then the SQP/IPOPT ratio. `--max-iter N` caps the
+//! stage and backend, the time of one evaluation of the objective and
+//! gradient, the constraints and the Jacobian at the initial point, then
+//! the SQP/IPOPT ratio. `--max-iter N` caps the
 //! iterations of both solvers below the spec's `max_iterations` (the output
 //! says so): a capped SQP that has not converged gives a lower bound on its
 //! time, and the ratio is then not a like-for-like comparison.
@@ -58,6 +60,35 @@ fn main() {
         nlp.num_vars(),
         nlp.num_rows()
     );
+    // One evaluation of each callback at the initial point (mean of 5), the
+    // per-iteration floor of either solver.
+    {
+        use humanoid_nlp::problem::Nlp;
+        let n = nlp.num_variables();
+        let mut x = vec![0.0; n];
+        nlp.initial_point(&mut x);
+        let mut g = vec![0.0; nlp.num_rows()];
+        let mut jac = vec![0.0; nlp.jacobian_structure().len()];
+        let mut grad = vec![0.0; n];
+        let mean = |f: &mut dyn FnMut()| {
+            f();
+            let t = Instant::now();
+            for _ in 0..5 {
+                f();
+            }
+            t.elapsed().as_secs_f64() / 5.0 * 1e3
+        };
+        let obj_ms = mean(&mut || {
+            std::hint::black_box(nlp.objective(&x));
+            nlp.gradient(&x, &mut grad);
+        });
+        let con_ms = mean(&mut || nlp.constraints(&x, &mut g));
+        let jac_ms = mean(&mut || nlp.jacobian_values(&x, &mut jac));
+        println!(
+            "eval_ms objective+gradient {obj_ms:.3} constraints {con_ms:.3} jacobian {jac_ms:.3} (jacobian nonzeros {})",
+            jac.len()
+        );
+    }
     let mut opts = nlp_options(p, None);
     if let Some(n) = max_iter {
         println!(

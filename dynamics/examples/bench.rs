@@ -1,21 +1,32 @@
 //! Times the core algorithms on one random state.
 //!
-//! `cargo run --release -p humanoid-dynamics --example bench -- URDF [--fixed-base]`
+//! `cargo run --release -p humanoid-dynamics --example bench -- URDF [--fixed-base] [--contact LINK]...`
 //! prints `fk_us`, `rnea_us`, `crba_us`, `aba_us` and `aba_derivatives_us`
 //! (microseconds per call), one per line. The ABA derivatives are the full
 //! Jacobian of `q̈ = ABA(q, v, τ)` with respect to q (tangent space), v and
 //! τ, analytic ([`humanoid_dynamics::rnea_derivatives`]); for comparison
 //! `aba_derivatives_ad_us` times the same Jacobian by forward-mode AD with
 //! `num-dual` vector duals in chunks of `CHUNK` directions.
+//! With `--contact LINK` (repeatable) it also times the contact-constrained
+//! dynamics with those links' frames held flat (6 rows each) and its full
+//! Jacobian, `constrained_derivatives_us` through the analytic RNEA
+//! derivatives ([`humanoid_dynamics::contact_derivatives`]) and
+//! `constrained_derivatives_ad_us` all-dual
+//! ([`humanoid_dynamics::derivatives::contact_dynamics_derivatives`]).
 //! With `--load-only` it prints the model's size and warnings and stops.
 
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
+use humanoid_dynamics::contact::{Contact, ContactKind};
+use humanoid_dynamics::contact_derivatives::{
+    ConstrainedDerivativeData, constrained_dynamics_derivatives,
+};
+use humanoid_dynamics::derivatives::contact_dynamics_derivatives;
 use humanoid_dynamics::rnea_derivatives::{DerivativeData, aba_derivatives};
 use humanoid_dynamics::{Data, Model, ModelOptions, RootJoint, aba, crba, kinematics, rnea};
-use nalgebra::{Const, DMatrix, DVector, U1};
+use nalgebra::{Const, DMatrix, DVector, U1, Vector3};
 use num_dual::DualSVec64;
 use rand::{Rng, SeedableRng};
 
@@ -109,8 +120,19 @@ impl AbaDerivatives {
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let Some(urdf) = args.iter().find(|a| !a.starts_with("--")) else {
-        eprintln!("usage: bench URDF [--fixed-base]");
+    let contact_links: Vec<&String> = args
+        .iter()
+        .zip(args.iter().skip(1))
+        .filter(|(a, _)| *a == "--contact")
+        .map(|(_, l)| l)
+        .collect();
+    let Some(urdf) = args
+        .iter()
+        .enumerate()
+        .find(|(i, a)| !a.starts_with("--") && (*i == 0 || args[i - 1] != "--contact"))
+        .map(|(_, a)| a)
+    else {
+        eprintln!("usage: bench URDF [--fixed-base] [--contact LINK]...");
         std::process::exit(2);
     };
     let root = if args.iter().any(|a| a == "--fixed-base") {
@@ -198,5 +220,53 @@ fn main() {
     let diff = (jac.columns(0, model.nv) - &dd.dqdd_dq).amax()
         + (jac.columns(model.nv, model.nv) - &dd.dqdd_dv).amax()
         + (jac.columns(2 * model.nv, model.nv) - &dd.minv).amax();
+    println!("# analytic vs AD max abs difference {diff:.3e}");
+
+    if contact_links.is_empty() {
+        return;
+    }
+    let mut contacts = Vec::new();
+    for l in &contact_links {
+        let Some(id) = model.link_id(l) else {
+            eprintln!("no link `{l}` in {urdf}");
+            std::process::exit(2);
+        };
+        contacts.push(Contact::new(id, Vector3::zeros(), ContactKind::Flat));
+    }
+    let mut buf = ConstrainedDerivativeData::new(&model, &contacts);
+    let run = |buf: &mut ConstrainedDerivativeData| {
+        constrained_dynamics_derivatives(&model, buf, black_box(&q), &v, &tau, &contacts)
+    };
+    let Ok(an) = run(&mut buf) else {
+        eprintln!("the contact problem is singular at the sampled state");
+        std::process::exit(2);
+    };
+    let t_an = time(|| {
+        let _ = black_box(run(&mut buf));
+    });
+    let ad_run = || contact_dynamics_derivatives(&model, black_box(&q), &v, &tau, &contacts);
+    let (acc, frc) = ad_run().expect("regular contacts");
+    let t_ad = time(|| {
+        let _ = black_box(ad_run());
+    });
+    println!(
+        "# {} flat contacts ({} rows)",
+        contacts.len(),
+        an.forces.len()
+    );
+    println!("constrained_derivatives_us {t_an:.3}");
+    println!("constrained_derivatives_ad_us {t_ad:.3}");
+    println!("# AD / analytic {:.2}", t_ad / t_an);
+    let diff = [
+        (&an.dqdd_dq, &acc.d_dq),
+        (&an.dqdd_dv, &acc.d_dv),
+        (&an.dqdd_dtau, &acc.d_du),
+        (&an.df_dq, &frc.d_dq),
+        (&an.df_dv, &frc.d_dv),
+        (&an.df_dtau, &frc.d_du),
+    ]
+    .iter()
+    .map(|(a, b)| (*a - *b).amax())
+    .fold(0.0, f64::max);
     println!("# analytic vs AD max abs difference {diff:.3e}");
 }
