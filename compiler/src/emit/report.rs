@@ -139,19 +139,33 @@ pub fn report_md(
     let _ = writeln!(o, "\n## Grid\n");
     let _ = writeln!(
         o,
-        "| phase | nodes | start [s] | end [s] | contacts | max collocation error |"
+        "| phase | nodes | start [s] | end [s] | contacts | max collocation error | in interval |"
     );
-    let _ = writeln!(o, "|---|---|---|---|---|---|");
+    let _ = writeln!(o, "|---|---|---|---|---|---|---|");
     for p in &solved.phases {
         let contacts: Vec<&str> = p
             .contacts
             .iter()
             .filter_map(|&i| solved.robot.feet.get(i).map(|f| f.name.as_str()))
             .collect();
-        let err = p.collocation_error.iter().copied().fold(0.0, f64::max);
+        // The worst interval, as its index and time span (first of ties).
+        let worst = p.collocation_error.iter().enumerate().fold(
+            None,
+            |w: Option<(usize, f64)>, (k, &e)| match w {
+                Some((_, we)) if we >= e => w,
+                _ => Some((k, e)),
+            },
+        );
+        let err = worst.map_or(0.0, |w| w.1);
+        let interval = match worst {
+            Some((k, e)) if e > 0.0 && k + 1 < p.nodes.len() => {
+                format!("{k} ({:.4}..{:.4} s)", p.nodes[k].t, p.nodes[k + 1].t)
+            }
+            _ => "—".to_string(),
+        };
         let _ = writeln!(
             o,
-            "| {} | {} | {:.6} | {:.6} | {} | {} |",
+            "| {} | {} | {:.6} | {:.6} | {} | {} | {interval} |",
             p.name,
             p.nodes.len(),
             p.t_start(),
