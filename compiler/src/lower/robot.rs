@@ -3,7 +3,10 @@
 //! each foot as a dynamics [`Contact`] at its reference point.
 //!
 //! Every function here is generic over the scalar so that the NLP's
-//! Jacobians come from forward-mode dual numbers run through the same code.
+//! Jacobians come from forward-mode dual numbers run through the same code;
+//! the one exception is [`RobotModel::dynamics_jacobian`], the node
+//! dynamics' Jacobian from the dynamics library's analytic derivatives,
+//! which `compiler/tests/lower_nlp.rs` holds to the dual one.
 
 use humanoid_dynamics::contact::{Contact, ContactKind, constrained_dynamics};
 use humanoid_dynamics::contact_derivatives::{
