@@ -1425,11 +1425,8 @@ impl GaitNlp {
         x_node: &[f64],
         contacts: &[usize],
     ) -> Option<(Vec<f64>, DMatrix<f64>)> {
-        let s = &self.shape;
-        let q = nalgebra::DVector::from_column_slice(&x_node[..s.nq]);
-        let v = nalgebra::DVector::from_column_slice(&x_node[s.nq..s.nq + s.nv]);
-        self.robot
-            .dynamics_jacobian(&q, &v, &x_node[s.nq + s.nv..s.per_node()], contacts)
+        let (q, v, tau) = kernel::node(&self.shape, x_node, 0);
+        self.robot.dynamics_jacobian(&q, &v, &tau, contacts)
     }
 
     /// Jacobian (rows × locals) of an instance that reads node dynamics:

@@ -262,7 +262,7 @@ pub enum Kernel {
 }
 
 /// Splits a node's locals at offset `o` into `(q, v, tau)`.
-fn node<T: Real>(s: &NodeShape, x: &[T], o: usize) -> (DVector<T>, DVector<T>, Vec<T>) {
+pub(crate) fn node<T: Real>(s: &NodeShape, x: &[T], o: usize) -> (DVector<T>, DVector<T>, Vec<T>) {
     let q = DVector::from_column_slice(&x[o..o + s.nq]);
     let v = DVector::from_column_slice(&x[o + s.nq..o + s.nq + s.nv]);
     let tau = x[o + s.nq + s.nv..o + s.per_node()].to_vec();

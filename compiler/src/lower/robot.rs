@@ -15,7 +15,7 @@ use humanoid_dynamics::contact_derivatives::{
 use humanoid_dynamics::impact::impact;
 use humanoid_dynamics::kinematics::{forward_kinematics, link_poses};
 use humanoid_dynamics::{Data, Model, ModelOptions, RootJoint};
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix3x4, RealField, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, RealField, Vector3};
 
 use crate::ir;
 
@@ -254,6 +254,20 @@ impl RobotModel {
         feet.iter().map(|&f| self.feet[f].rows.len()).sum()
     }
 
+    /// The dynamics contacts of the feet `contacts`.
+    fn contact_set(&self, contacts: &[usize]) -> Vec<Contact> {
+        contacts.iter().map(|&f| self.feet[f].contact).collect()
+    }
+
+    /// Generalised forces (nv) of the actuated torques `tau` (nu).
+    fn full_tau<T: Real>(&self, tau: &[T]) -> DVector<T> {
+        let mut tau_full = DVector::zeros(self.nv);
+        for (k, &iv) in self.act_v.iter().enumerate() {
+            tau_full[iv] = tau[k];
+        }
+        tau_full
+    }
+
     /// Contact-constrained dynamics at `q` (nq), `v` (nv) with actuated
     /// torques `tau` (nu) and the feet `contacts` held: `(q̈ (nv), forces)`
     /// with the forces stacked per foot in [`FootModel::rows`] order (world
@@ -267,28 +281,20 @@ impl RobotModel {
         tau: &[T],
         contacts: &[usize],
     ) -> Option<(DVector<T>, DVector<T>)> {
-        let mut tau_full = DVector::zeros(self.nv);
-        for (k, &iv) in self.act_v.iter().enumerate() {
-            tau_full[iv] = tau[k];
-        }
-        let cs: Vec<Contact> = contacts.iter().map(|&f| self.feet[f].contact).collect();
         let q = self.unit_base(q);
+        let (tau_full, cs) = (self.full_tau(tau), self.contact_set(contacts));
         let r = constrained_dynamics(&self.model, data, &q, v, &tau_full, &cs).ok()?;
         Some((r.qdd, r.forces))
     }
 
-    /// `q` with a floating base's quaternion scaled to unit length: the
+    /// `q` with a floating base's quaternion scaled to unit length
+    /// ([`Model::normalize`]; a zero quaternion is left as it is): the
     /// dynamics sees a rotation wherever the transcription puts `q` (a
     /// Hermite–Simpson midpoint is a chord of the unit sphere).
     pub fn unit_base<T: Real>(&self, q: &DVector<T>) -> DVector<T> {
         let mut q = q.clone();
-        if self.floating {
-            let n = q.rows(3, 4).norm();
-            if n > T::zero() {
-                for k in 3..7 {
-                    q[k] /= n;
-                }
-            }
+        if self.floating && q.rows(3, 4).norm() > T::zero() {
+            self.model.normalize(&mut q);
         }
         q
     }
@@ -297,10 +303,15 @@ impl RobotModel {
     /// analytic derivatives of the dynamics library
     /// ([`humanoid_dynamics::contact_derivatives`]): the value `[q̈; f]`
     /// (`nv + n_c`) and its Jacobian in the node's raw variables
-    /// `[q (nq); v (nv); τ (nu)]`. A floating base's tangent columns map to
-    /// its raw position and quaternion through the normalisation of
-    /// [`RobotModel::unit_base`]. `None` where the contact problem is
+    /// `[q (nq); v (nv); τ (nu)]`. `None` where the contact problem is
     /// singular.
+    ///
+    /// The library differentiates along the tangent `q ⊕ δ`; a raw step
+    /// `dq` is the tangent step `δ = Q⁺ dq`, with `Q` the model's rate map
+    /// `q̇ = Q(q̂) v` ([`Model::qdot`], at the normalised `q̂`) and `Q⁺` its
+    /// left inverse, divided by `|quat|` on a floating base's quaternion
+    /// (the normalisation of [`RobotModel::unit_base`]; `Q⁺` annihilates
+    /// the radial direction `q̂`).
     pub fn dynamics_jacobian(
         &self,
         q: &DVector<f64>,
@@ -309,41 +320,34 @@ impl RobotModel {
         contacts: &[usize],
     ) -> Option<(Vec<f64>, DMatrix<f64>)> {
         let (nq, nv, nu) = (self.nq, self.nv, self.act_v.len());
-        let mut tau_full = DVector::zeros(nv);
-        for (k, &iv) in self.act_v.iter().enumerate() {
-            tau_full[iv] = tau[k];
-        }
-        let cs: Vec<Contact> = contacts.iter().map(|&f| self.feet[f].contact).collect();
         let qu = self.unit_base(q);
+        let (tau_full, cs) = (self.full_tau(tau), self.contact_set(contacts));
         let mut buf = ConstrainedDerivativeData::new(&self.model, &cs);
         let d =
             constrained_dynamics_derivatives(&self.model, &mut buf, &qu, v, &tau_full, &cs).ok()?;
         let nc = d.forces.len();
         let rows = nv + nc;
-        let mut jac = DMatrix::zeros(rows, nq + nv + nu);
         let mut dq = DMatrix::zeros(rows, nv);
         dq.rows_mut(0, nv).copy_from(&d.dqdd_dq);
         dq.rows_mut(nv, nc).copy_from(&d.df_dq);
-        if self.floating {
-            // Raw (p, quat) to the tangent (ν, φ) of `q ⊕ (ν, φ)`:
-            // ν = R^T dp, φ = 2 (q̂* ⊗ dq̂)_vec with dq̂ = (I − q̂ q̂^T) dquat / |quat|.
-            let n = q.rows(3, 4).norm();
-            let (x, y, z, w) = (qu[3], qu[4], qu[5], qu[6]);
-            let r = humanoid_dynamics::spatial::quat_to_matrix(x, y, z, w);
-            let mut t = DMatrix::zeros(6, 7);
-            t.view_mut((0, 0), (3, 3)).copy_from(&r.transpose());
-            let k = 2.0 / n;
-            let phi = Matrix3x4::new(
-                w, z, -y, -x, //
-                -z, w, x, -y, //
-                y, -x, w, -z,
-            ) * k;
-            t.view_mut((3, 3), (3, 4)).copy_from(&phi);
-            jac.columns_mut(0, 7).copy_from(&(dq.columns(0, 6) * &t));
-            jac.columns_mut(7, nq - 7).copy_from(&dq.columns(6, nv - 6));
-        } else {
-            jac.columns_mut(0, nq).copy_from(&dq);
+        // Q(q̂) column by column, then Q⁺ = (QᵀQ)⁻¹ Qᵀ.
+        let mut rate = DMatrix::zeros(nq, nv);
+        let (mut col, mut unit) = (DVector::zeros(nq), DVector::zeros(nv));
+        for j in 0..nv {
+            unit.fill(0.0);
+            unit[j] = 1.0;
+            self.model.qdot(&qu, &unit, &mut col);
+            rate.set_column(j, &col);
         }
+        let mut tangent = (rate.transpose() * &rate)
+            .cholesky()?
+            .solve(&rate.transpose());
+        if self.floating {
+            let n = q.rows(3, 4).norm();
+            tangent.columns_mut(3, 4).scale_mut(1.0 / n);
+        }
+        let mut jac = DMatrix::zeros(rows, nq + nv + nu);
+        jac.columns_mut(0, nq).copy_from(&(dq * tangent));
         jac.view_mut((0, nq), (nv, nv)).copy_from(&d.dqdd_dv);
         jac.view_mut((nv, nq), (nc, nv)).copy_from(&d.df_dv);
         for (k, &iv) in self.act_v.iter().enumerate() {
@@ -365,7 +369,7 @@ impl RobotModel {
         v: &DVector<T>,
         contacts: &[usize],
     ) -> Option<DVector<T>> {
-        let cs: Vec<Contact> = contacts.iter().map(|&f| self.feet[f].contact).collect();
+        let cs = self.contact_set(contacts);
         impact(&self.model, data, q, v, &cs).ok().map(|i| i.v_plus)
     }
 
