@@ -88,9 +88,10 @@ pub fn heuristic(p: &ir::Problem, nlp: &mut GaitNlp) {
             x[i] = d;
         }
         let nodes = ph.nodes;
+        let mesh = &nlp.phases[pi].mesh;
         let mut qs = Vec::with_capacity(nodes);
-        for k in 0..nodes {
-            let t = t0 + d * k as f64 / (nodes - 1).max(1) as f64;
+        for &at in mesh {
+            let t = t0 + d * at;
             let sigma = if total > 0.0 { t / total } else { 0.0 };
             // Foot targets.
             let mut targets = Vec::new();
@@ -116,10 +117,9 @@ pub fn heuristic(p: &ir::Problem, nlp: &mut GaitNlp) {
         }
         // Velocities and accelerations by differences, torques by the
         // least-squares split of the inverse dynamics.
-        let dt = d / (nodes - 1).max(1) as f64;
         let diff = |xs: &[DVector<f64>], k: usize| -> Option<DVector<f64>> {
             let (a, b) = (k.saturating_sub(1), (k + 1).min(nodes - 1));
-            let span = (b - a) as f64 * dt;
+            let span = (mesh[b] - mesh[a]) * d;
             (span > 0.0).then(|| (&xs[b] - &xs[a]) / span)
         };
         let vs: Vec<DVector<f64>> = (0..nodes)
@@ -161,7 +161,7 @@ pub fn heuristic(p: &ir::Problem, nlp: &mut GaitNlp) {
             .collect();
         for k in 0..nodes {
             let acc = diff(&vs, k).unwrap_or_else(|| DVector::zeros(nv));
-            let sigma = k as f64 / (nodes - 1).max(1) as f64;
+            let sigma = mesh[k];
             // Static weight split: a foot about to lift off unloads
             // linearly over the phase, one that has just landed loads.
             let mut share: Vec<f64> = lifts
@@ -201,7 +201,7 @@ pub fn from_solution(nlp: &mut GaitNlp, prev: &SolvedGait) {
         }
         let nodes = nlp.phases[pi].nodes;
         for k in 0..nodes {
-            let t = t0 + d * k as f64 / (nodes - 1).max(1) as f64;
+            let t = t0 + d * nlp.phases[pi].mesh[k];
             let sample = if k == 0 {
                 prev_phase
                     .and_then(|ph| ph.nodes.first())

@@ -268,8 +268,29 @@ pub struct Phase {
     pub contacts: Vec<FootId>,
     /// Grid nodes (>= 2).
     pub nodes: usize,
+    /// Node times as fractions of the phase duration, `nodes` of them,
+    /// increasing from 0 to 1; `None` spaces the nodes evenly. The spec
+    /// always gives an even grid; the adaptive mesh refinement
+    /// ([`crate::solve::run::solve_problem`]) sets this.
+    pub mesh: Option<Vec<f64>>,
     /// Duration.
     pub duration: Duration,
+}
+
+impl Phase {
+    /// Node times as fractions of the phase duration (see [`Phase::mesh`]).
+    pub fn node_fractions(&self) -> Vec<f64> {
+        match &self.mesh {
+            Some(m) if m.len() == self.nodes => m.clone(),
+            _ => uniform_mesh(self.nodes),
+        }
+    }
+}
+
+/// `n` evenly spaced fractions from 0 to 1 (`[0]` for a single node).
+pub fn uniform_mesh(n: usize) -> Vec<f64> {
+    let intervals = n.saturating_sub(1).max(1) as f64;
+    (0..n).map(|k| k as f64 / intervals).collect()
 }
 
 /// What happens at a phase boundary.
@@ -341,6 +362,9 @@ pub struct PeriodicApply {
     pub velocities: bool,
     /// Contact forces (paper Sect. 3.1 item 2).
     pub forces: bool,
+    /// Joint torques (the motors' torques do not jump where the next half
+    /// stride begins).
+    pub torques: bool,
 }
 
 /// Periodicity: state at the end = map(state at the start) + offset.
@@ -522,6 +546,14 @@ pub struct Discretization {
     pub scheme: Scheme,
     /// Grid refinement passes after the first solve.
     pub refine: usize,
+    /// Adaptive mesh refinement: after the solve on the spec's grid,
+    /// intervals whose 1 kHz verification (dynamics defects and path
+    /// violations, each in its own SI unit) exceeds this are split and the
+    /// problem is solved again, until every interval holds it. `None`: the
+    /// spec's grid is final.
+    pub mesh_tolerance: Option<f64>,
+    /// Most nodes (all phases) the adaptive refinement may use.
+    pub max_nodes: Option<usize>,
 }
 
 /// NLP backend.

@@ -136,10 +136,31 @@ pub struct PhaseLayout {
     pub contacts: Vec<usize>,
     /// Nodes.
     pub nodes: usize,
+    /// Node times as fractions of the duration, increasing from 0 to 1
+    /// ([`ir::Phase::node_fractions`]).
+    pub mesh: Vec<f64>,
     /// First variable of node 0.
     pub first_var: usize,
     /// Duration: fixed value or a variable index.
     pub dur: DurLayout,
+}
+
+impl PhaseLayout {
+    /// Share of the duration of interval `k` (nodes `k`, `k + 1`).
+    pub fn frac(&self, k: usize) -> f64 {
+        self.mesh[k + 1] - self.mesh[k]
+    }
+
+    /// Trapezoidal weight of node `k` as a share of the duration.
+    pub fn node_weight(&self, k: usize) -> f64 {
+        let before = if k > 0 { self.frac(k - 1) } else { 0.0 };
+        let after = if k + 1 < self.nodes {
+            self.frac(k)
+        } else {
+            0.0
+        };
+        0.5 * (before + after)
+    }
 }
 
 /// A phase duration in the NLP.
@@ -338,6 +359,7 @@ impl GaitNlp {
                 name: ph.name.clone(),
                 contacts: ph.contacts.iter().map(|f| f.0).collect(),
                 nodes: ph.nodes,
+                mesh: ph.node_fractions(),
                 first_var: n,
                 dur: DurLayout::Fixed(0.0),
             });
@@ -435,18 +457,18 @@ impl GaitNlp {
             for k in 0..ph.nodes.saturating_sub(1) {
                 let mut vars: Vec<usize> = node_vars(pi, k).chain(node_vars(pi, k + 1)).collect();
                 let dur = dur_of(pi, &mut vars);
-                let intervals = ph.nodes - 1;
+                let frac = ph.frac(k);
                 let kernel = if hs {
                     Kernel::Defect {
                         contacts: ph.contacts.clone(),
                         dur,
-                        intervals,
+                        frac,
                     }
                 } else {
                     Kernel::Trapezoid {
                         contacts: ph.contacts.clone(),
                         dur,
-                        intervals,
+                        frac,
                     }
                 };
                 b.push(
@@ -633,6 +655,8 @@ impl GaitNlp {
                 .any(|&f| robot.feet[f].sole.is_some());
             let mut q_map = Vec::new();
             let mut v_map = Vec::new();
+            // Torque rows `(actuated index at start, at end, sign)`.
+            let mut u_map = Vec::new();
             if planar {
                 if !flat_start || phases[0].contacts.is_empty() {
                     q_map.push((2, 2, rot[1]));
@@ -655,7 +679,9 @@ impl GaitNlp {
                 };
                 q_map.push((robot.act_q[kb], robot.act_q[k], sign));
                 v_map.push((robot.act_v[kb], robot.act_v[k], sign));
+                u_map.push((kb, k, sign));
             }
+            u_map.sort_by_key(|e| e.0);
             q_map.sort_by_key(|e| e.0);
             v_map.sort_by_key(|e| e.0);
             if !per.apply.positions {
@@ -680,6 +706,29 @@ impl GaitNlp {
                     0.0,
                     0.0,
                 );
+            }
+            if per.apply.torques {
+                let utag = b.group(
+                    "periodic",
+                    "mirrored joint torques",
+                    GroupKind::Equality,
+                    span,
+                );
+                let tau0 = shape.nq + shape.nv;
+                let end = phases[lp].first_var + last * stride + tau0;
+                let start = phases[0].first_var + tau0;
+                for &(kb, ka, sign) in &u_map {
+                    b.push(
+                        utag,
+                        format!("periodic[torque {}]", robot.act_names[kb]),
+                        Kernel::Linear {
+                            coef: vec![-sign, 1.0],
+                        },
+                        vec![end + ka, start + kb],
+                        0.0,
+                        0.0,
+                    );
+                }
             }
             if per.apply.forces {
                 let ftag = b.group(
@@ -917,8 +966,7 @@ impl GaitNlp {
                                 Kernel::SwingHeight {
                                     foot: foot.0,
                                     profile: profile.clone(),
-                                    node: k,
-                                    intervals: phl.nodes - 1,
+                                    at: phl.mesh[k],
                                     dur,
                                     durations: durations.clone(),
                                     phase: pi,
@@ -1173,6 +1221,7 @@ impl GaitNlp {
             let scale = term.weight * factor;
             for (pi, ph) in phases.iter().enumerate() {
                 let intervals = ph.nodes - 1;
+                let frac = |k: usize| ph.frac(k);
                 match term.kind {
                     CostKind::TorqueSquared
                     | CostKind::JouleLoss
@@ -1184,14 +1233,14 @@ impl GaitNlp {
                             let kernel = if term.kind == CostKind::SpecificResistance {
                                 Kernel::PowerCost {
                                     dur,
-                                    intervals,
+                                    frac: frac(k),
                                     act_v: robot.act_v.clone(),
                                 }
                             } else {
                                 Kernel::TorqueCost {
                                     w: w.clone(),
                                     dur,
-                                    intervals,
+                                    frac: frac(k),
                                 }
                             };
                             costs.push(CostInstance {
@@ -1206,7 +1255,7 @@ impl GaitNlp {
                         for k in 0..ph.nodes {
                             let mut vars: Vec<usize> = node_vars(pi, k).collect();
                             let dur = dur_of(pi, &mut vars);
-                            let weight = if k == 0 || k == intervals { 0.5 } else { 1.0 };
+                            let weight = ph.node_weight(k);
                             if ph.contacts.is_empty() {
                                 continue;
                             }
@@ -1215,7 +1264,6 @@ impl GaitNlp {
                                     contacts: ph.contacts.clone(),
                                     weight,
                                     dur,
-                                    intervals,
                                 },
                                 vars,
                                 term: ti,
@@ -1465,7 +1513,7 @@ impl GaitNlp {
         let Kernel::Defect {
             contacts,
             dur,
-            intervals,
+            frac,
         } = &inst.kernel
         else {
             let mut data = Data::<Dual>::new(&r.model);
@@ -1482,7 +1530,7 @@ impl GaitNlp {
                 r,
                 s,
                 *dur,
-                *intervals,
+                *frac,
                 contacts,
                 &inp[..nl],
                 &inp[nl..],
@@ -1497,7 +1545,7 @@ impl GaitNlp {
                 r,
                 s,
                 *dur,
-                *intervals,
+                *frac,
                 contacts,
                 &inp[..nl],
                 &inp[nl..nl + ne],

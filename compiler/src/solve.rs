@@ -40,6 +40,7 @@
 //! projection `(c_x, c_y, 0)`.
 
 pub mod command;
+pub mod mesh;
 pub mod run;
 
 pub use run::{SolveError, SolveOptions, Solved, solve_problem};
@@ -324,6 +325,10 @@ pub struct SolvedGait {
     /// Periodicity error: infinity norm of the mirrored-state mismatch
     /// between the end of the half stride (after the impact) and its start.
     pub periodicity_error: f64,
+    /// The adaptive mesh refinement's rounds (empty without
+    /// `mesh_tolerance`): the grid of each solve and its worst interval.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub mesh_rounds: Vec<mesh::MeshRound>,
 }
 
 /// A sample of the trajectory at an arbitrary time.
@@ -601,6 +606,7 @@ mod tests {
             violations: vec![],
             dims: NlpDims::default(),
             periodicity_error: 0.0,
+            mesh_rounds: Vec::new(),
         }
     }
 

@@ -126,6 +126,8 @@ pub struct DefectScan {
     pub qdot: Worst,
     /// Largest `d_v` \[m/s² or rad/s²\].
     pub vdot: Worst,
+    /// Per interval, the largest `d_q` or `d_v` on its samples.
+    pub per_interval: Vec<f64>,
 }
 
 /// Node values of one phase for [`scan_defects`].
@@ -133,8 +135,11 @@ pub struct DefectScan {
 pub struct PhaseNodes<'a> {
     /// Phase start \[s\] (absolute time of node 0).
     pub t0: f64,
-    /// Phase duration \[s\]; nodes are equally spaced.
+    /// Phase duration \[s\].
     pub duration: f64,
+    /// Node times as fractions of the duration, increasing from 0 to 1
+    /// (one per node).
+    pub mesh: &'a [f64],
     /// Positions per node.
     pub q: &'a [Vec<f64>],
     /// Velocities per node.
@@ -207,21 +212,29 @@ where
         return out;
     }
     let intervals = n - 1;
-    let h = ph.duration / intervals as f64;
+    out.per_interval = vec![0.0; intervals];
     let rates: Vec<Option<(Vec<f64>, Vec<f64>)>> = (0..n)
         .map(|k| model(&ph.q[k], &ph.v[k], &ph.tau[k]))
         .collect();
     let name = |i: usize| names.get(i).cloned().unwrap_or_else(|| format!("#{i}"));
     for t in sample_times(ph.t0, ph.duration, rate) {
         let u = if ph.duration > 0.0 {
-            ((t - ph.t0) / ph.duration * intervals as f64).clamp(0.0, intervals as f64)
+            ((t - ph.t0) / ph.duration).clamp(0.0, 1.0)
         } else {
             0.0
         };
-        let k = (u.floor() as usize).min(intervals - 1);
-        let s = u - k as f64;
+        // The interval holding `u` (the last one for `u = 1`).
+        let k = ph.mesh[1..intervals].partition_point(|&m| m <= u);
+        let w = ph.mesh[k + 1] - ph.mesh[k];
+        let h = ph.duration * w;
+        let s = if w > 0.0 {
+            ((u - ph.mesh[k]) / w).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         out.samples += 1;
         let (Some((qd0, a0)), Some((qd1, a1))) = (&rates[k], &rates[k + 1]) else {
+            out.per_interval[k] = f64::INFINITY;
             out.qdot.offer(f64::INFINITY, t, || "singular node".into());
             out.vdot.offer(f64::INFINITY, t, || "singular node".into());
             continue;
@@ -252,14 +265,18 @@ where
         };
         match model(&sample.q, &sample.v, &sample.tau) {
             Some((qd, a)) => {
+                let worst = &mut out.per_interval[k];
                 for (i, (x, y)) in sample.q_rate.iter().zip(&qd).enumerate() {
+                    *worst = worst.max((x - y).abs());
                     out.qdot.offer((x - y).abs(), t, || name(i));
                 }
                 for (i, (x, y)) in sample.v_rate.iter().zip(&a).enumerate() {
+                    *worst = worst.max((x - y).abs());
                     out.vdot.offer((x - y).abs(), t, || name(i));
                 }
             }
             None => {
+                out.per_interval[k] = f64::INFINITY;
                 out.qdot.offer(f64::INFINITY, t, || "singular".into());
                 out.vdot.offer(f64::INFINITY, t, || "singular".into());
             }
@@ -294,6 +311,10 @@ pub struct PhaseVerification {
     pub defects: DefectScan,
     /// Checks at the grid nodes.
     pub nodes: NodeChecks,
+    /// Per interval, the largest dynamics defect or path-constraint
+    /// violation on its samples, each in its own unit: what the adaptive
+    /// mesh refinement compares with `mesh_tolerance`.
+    pub interval_worst: Vec<f64>,
 }
 
 /// The worst violation of one path-constraint block.
@@ -463,6 +484,8 @@ fn zero_force_feet(p: &ir::Problem, pi: usize) -> Vec<usize> {
 /// A path-check slot: `(constraint index, sub-kind)` → index in the list.
 struct Checks {
     list: Vec<PathCheck>,
+    /// Largest violation offered since the last reset.
+    current: f64,
 }
 
 impl Checks {
@@ -495,6 +518,10 @@ impl Checks {
         let c = &mut self.list[i];
         c.samples += 1;
         c.worst.offer(value.max(0.0), t, at);
+        // NaN wins: a sample the model cannot evaluate is the worst.
+        if value > self.current || value.is_nan() {
+            self.current = value;
+        }
     }
 }
 
@@ -510,7 +537,10 @@ pub fn verify(
     let r = &nlp.robot;
     let (nq, nv, nu) = (r.nq, r.nv, r.nu());
     let mut data = Data::<f64>::new(&r.model);
-    let mut checks = Checks { list: Vec::new() };
+    let mut checks = Checks {
+        list: Vec::new(),
+        current: 0.0,
+    };
     let mg = r.model.total_mass * 9.81;
     let has_cop = p.constraints.iter().any(|c| {
         matches!(
@@ -569,11 +599,14 @@ pub fn verify(
         let nodes_view = PhaseNodes {
             t0,
             duration: d,
+            mesh: &ph.mesh,
             q: &qs,
             v: &vs,
             tau: &us,
         };
+        let mut path_worst = vec![0.0_f64; ph.nodes.saturating_sub(1)];
         let visit = |smp: &HermiteSample| {
+            checks.current = 0.0;
             let q = DVector::from_column_slice(&smp.q);
             let v = DVector::from_column_slice(&smp.v);
             let wrenches = r
@@ -729,8 +762,25 @@ pub fn verify(
                     ConstraintKind::LiftoffForce { .. } => {}
                 }
             }
+            if let Some(w) = path_worst.get_mut(smp.interval)
+                && (checks.current > *w || checks.current.is_nan())
+            {
+                *w = checks.current;
+            }
         };
         let defects = scan_defects(&nodes_view, rate, &r.v_names, model, visit);
+        let interval_worst = defects
+            .per_interval
+            .iter()
+            .zip(&path_worst)
+            .map(|(a, b)| {
+                if a.is_nan() || b.is_nan() {
+                    f64::NAN
+                } else {
+                    a.max(*b)
+                }
+            })
+            .collect();
 
         // Node checks, and lift-off forces at the last node.
         let mut nc = NodeChecks {
@@ -738,7 +788,7 @@ pub fn verify(
             ..NodeChecks::default()
         };
         for k in 0..ph.nodes {
-            let t = t0 + d * k as f64 / (ph.nodes - 1).max(1) as f64;
+            let t = t0 + d * ph.mesh[k];
             let q = DVector::from_column_slice(&qs[k]);
             let v = DVector::from_column_slice(&vs[k]);
             let Some((_, f)) = r.dynamics(&mut data, &q, &v, &us[k], &contacts) else {
@@ -782,6 +832,7 @@ pub fn verify(
             name: ph.name.clone(),
             defects,
             nodes: nc,
+            interval_worst,
         });
         t0 += d;
     }

@@ -225,3 +225,47 @@ fn every_misspelt_joint_name_is_caught_at_its_line() {
     }
     assert!(tried >= 8, "only {tried} joint names found in the spec");
 }
+
+#[test]
+fn periodic_forces_with_torques_warn_and_are_left_out() {
+    // With positions, velocities and torques periodic, the contact wrenches
+    // follow (they are a function of q, v, τ): W0004 at `forces`, and the
+    // lowering has no wrench-periodicity rows, only the torque rows.
+    let path = repo().join("specs/five_link_walker.gait");
+    let text = std::fs::read_to_string(&path).expect("spec readable");
+    let both = text.replace(
+        "apply positions velocities\n",
+        "apply positions velocities forces torques\n",
+    );
+    assert_ne!(both, text, "the spec's apply line moved");
+    let out = check_source(&path, both.clone());
+    assert_eq!(out.exit_code(), 0);
+    let w = out
+        .diagnostics
+        .iter()
+        .find(|d| d.code == "W0004")
+        .expect("W0004");
+    let span = w.primary.as_ref().expect("span").span;
+    assert_eq!(&both[span.start..span.end], "forces");
+    let p = out.ir.expect("ir");
+    assert!(
+        p.periodic
+            .as_ref()
+            .is_some_and(|per| per.apply.torques && !per.apply.forces)
+    );
+    let nlp = humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers");
+    let names: Vec<&str> = nlp.block_list().iter().map(|b| b.name.as_str()).collect();
+    assert!(
+        !names.iter().any(|n| n.starts_with("periodic[wrench")),
+        "{names:?}"
+    );
+    // One torque row per actuated joint (four on the five-link walker).
+    assert_eq!(
+        names
+            .iter()
+            .filter(|n| n.starts_with("periodic[torque"))
+            .count(),
+        4,
+        "{names:?}"
+    );
+}

@@ -185,6 +185,7 @@ fn gait(shape: FootShape) -> SolvedGait {
             hessian_nonzeros: 900,
         },
         periodicity_error: 2e-10,
+        mesh_rounds: Vec::new(),
     }
 }
 
@@ -558,6 +559,7 @@ fn report_has_the_verification_section() {
                 samples: 701,
                 qdot: w(2.5e-4, 0.023, "r_knee"),
                 vdot: w(9.75e-3, 0.006, "r_knee"),
+                per_interval: vec![9.75e-3; 24],
             },
             nodes: NodeChecks {
                 fri_nodes: 8,
@@ -566,6 +568,7 @@ fn report_has_the_verification_section() {
                 min_fz: Some(198.6125),
                 friction: Worst::default(),
             },
+            interval_worst: vec![9.75e-3; 24],
         }],
         constraints: vec![
             PathCheck {

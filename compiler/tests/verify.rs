@@ -20,7 +20,13 @@ type Samples = Vec<Vec<f64>>;
 /// `q = t³ − 2t² + t/2`, `v = q̇`, `τ = q̈ = 6t − 4` (linear): the cubic
 /// Hermite interpolant reproduces it exactly, so both defects vanish.
 fn cubic_nodes(n: usize, d: f64) -> (Samples, Samples, Samples) {
-    let ts: Vec<f64> = (0..n).map(|k| d * k as f64 / (n - 1) as f64).collect();
+    let mesh = humanoidc::ir::uniform_mesh(n);
+    cubic_at(&mesh, d)
+}
+
+/// [`cubic_nodes`] at the node fractions `mesh` of a phase of length `d`.
+fn cubic_at(mesh: &[f64], d: f64) -> (Samples, Samples, Samples) {
+    let ts: Vec<f64> = mesh.iter().map(|m| d * m).collect();
     (
         ts.iter()
             .map(|t| vec![t * t * t - 2.0 * t * t + 0.5 * t])
@@ -33,9 +39,20 @@ fn cubic_nodes(n: usize, d: f64) -> (Samples, Samples, Samples) {
 }
 
 fn scan(q: &[Vec<f64>], v: &[Vec<f64>], tau: &[Vec<f64>], d: f64) -> verify::DefectScan {
+    scan_on(&humanoidc::ir::uniform_mesh(q.len()), q, v, tau, d)
+}
+
+fn scan_on(
+    mesh: &[f64],
+    q: &[Vec<f64>],
+    v: &[Vec<f64>],
+    tau: &[Vec<f64>],
+    d: f64,
+) -> verify::DefectScan {
     let ph = PhaseNodes {
         t0: 0.0,
         duration: d,
+        mesh,
         q,
         v,
         tau,
@@ -50,6 +67,21 @@ fn exact_cubic_has_no_defect() {
     assert_eq!(s.samples, 801, "0, 1 ms, …, 800 ms");
     assert!(s.qdot.value < 1e-12, "d_q {}", s.qdot.value);
     assert!(s.vdot.value < 1e-12, "d_v {}", s.vdot.value);
+}
+
+#[test]
+fn exact_cubic_on_a_graded_mesh_has_no_defect() {
+    // Nodes bunched at the start (interval shares 1/16, 1/16, 1/8, 1/4,
+    // 1/2): every sample must find its own interval and its own step.
+    let mesh = [0.0, 0.0625, 0.125, 0.25, 0.5, 1.0];
+    let (q, v, tau) = cubic_at(&mesh, 0.8);
+    let s = scan_on(&mesh, &q, &v, &tau, 0.8);
+    assert_eq!(s.samples, 801);
+    assert!(s.qdot.value < 1e-12, "d_q {}", s.qdot.value);
+    assert!(s.vdot.value < 1e-12, "d_v {}", s.vdot.value);
+    // The same values read on the even mesh are wrong, by O(1).
+    let even = scan(&q, &v, &tau, 0.8);
+    assert!(even.vdot.value > 0.1, "d_v {}", even.vdot.value);
 }
 
 #[test]

@@ -508,6 +508,8 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
         Some(Discretization {
             scheme: Scheme::HermiteSimpson,
             refine: 0,
+            mesh_tolerance: None,
+            max_nodes: None,
         }),
         |(f, b)| discretization(c, *f, b),
     );
@@ -1603,6 +1605,7 @@ fn gait(
                             name,
                             contacts,
                             nodes,
+                            mesh: None,
                             duration,
                         })
                     }
@@ -1866,23 +1869,47 @@ fn periodic(
         }
     }
     let mut apply = PeriodicApply::default();
+    let mut forces_span = None;
     match c.required(&fl, "apply", b) {
         Some(e) => {
             for t in args(e) {
                 match c.keyword(
                     f,
                     t,
-                    &["positions", "velocities", "forces"],
+                    &["positions", "velocities", "forces", "torques"],
                     "periodic quantity",
                 ) {
                     Some(0) => apply.positions = true,
                     Some(1) => apply.velocities = true,
-                    Some(_) => apply.forces = true,
+                    Some(2) => {
+                        apply.forces = true;
+                        forces_span = Some(t.span());
+                    }
+                    Some(_) => apply.torques = true,
                     None => {}
                 }
             }
         }
         None => return None,
+    }
+    if apply.positions
+        && apply.velocities
+        && apply.torques
+        && let Some(sp) = forces_span
+    {
+        // The contact wrenches are a function of (q, v, τ) through the
+        // contact-constrained dynamics; their rows would repeat the others
+        // and make the constraint Jacobian rank-deficient.
+        c.push(
+            Diagnostic::warning(
+                "W0004",
+                "`forces` follows from `positions`, `velocities` and `torques`; its rows are left out",
+                c.sp(f, sp),
+                "implied by the others",
+            )
+            .with_hint("the contact wrenches are a function of the state and the torques: the same rows twice make the constraint Jacobian rank-deficient"),
+        );
+        apply.forces = false;
     }
     if use_mirror && mirror.is_none() {
         return None;
@@ -2456,10 +2483,17 @@ fn costs(
 }
 
 fn discretization(c: &mut Checker, f: FileId, b: &Block) -> Option<Discretization> {
-    let fl = c.fields(f, b, &["scheme", "refine"], &[]);
+    let fl = c.fields(
+        f,
+        b,
+        &["scheme", "refine", "mesh_tolerance", "max_nodes"],
+        &[],
+    );
     let mut d = Discretization {
         scheme: Scheme::HermiteSimpson,
         refine: 0,
+        mesh_tolerance: None,
+        max_nodes: None,
     };
     if let Some(e) = c.one(&fl, "scheme")
         && c.arity(f, e, 1, "scheme hermite_simpson | trapezoidal")
@@ -2478,6 +2512,26 @@ fn discretization(c: &mut Checker, f: FileId, b: &Block) -> Option<Discretizatio
         && c.arity(f, e, 1, "refine N")
     {
         d.refine = c.count(f, &e.terms[1], "the number of refinement passes")?;
+    }
+    if let Some(e) = c.one(&fl, "mesh_tolerance")
+        && c.arity(f, e, 1, "mesh_tolerance VALUE")
+    {
+        let v = c.quantity(f, &e.terms[1], Dim::NONE, "the mesh tolerance")?;
+        if !(v > 0.0 && v.is_finite()) {
+            c.push(Diagnostic::error(
+                "E0206",
+                "the mesh tolerance must be positive",
+                c.sp(f, e.terms[1].span()),
+                "not positive",
+            ));
+            return None;
+        }
+        d.mesh_tolerance = Some(v);
+    }
+    if let Some(e) = c.one(&fl, "max_nodes")
+        && c.arity(f, e, 1, "max_nodes N")
+    {
+        d.max_nodes = Some(c.count(f, &e.terms[1], "the node limit")?);
     }
     Some(d)
 }

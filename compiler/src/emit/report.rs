@@ -178,10 +178,40 @@ pub fn report_md(
             sci(err)
         );
     }
+    mesh_section(&mut o, solved);
     if let Some(v) = verification {
         verification_section(&mut o, v);
     }
     o
+}
+
+/// The adaptive mesh refinement's rounds, if it ran.
+fn mesh_section(o: &mut String, solved: &SolvedGait) {
+    if solved.mesh_rounds.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        o,
+        "\nAdaptive mesh refinement (`mesh_tolerance`): each round solves on the grid shown, verifies it at 1 kHz and splits the intervals above the tolerance.\n"
+    );
+    let _ = writeln!(
+        o,
+        "| round | nodes | iterations | worst interval error | at | intervals above |"
+    );
+    let _ = writeln!(o, "|---|---|---|---|---|---|");
+    for (i, r) in solved.mesh_rounds.iter().enumerate() {
+        let nodes: Vec<String> = r.nodes.iter().map(usize::to_string).collect();
+        let phase = solved.phases.get(r.at.0).map_or("?", |p| p.name.as_str());
+        let _ = writeln!(
+            o,
+            "| {i} | {} | {} | {} | {phase} interval {} | {} |",
+            nodes.join("+"),
+            r.iterations,
+            sci(r.worst),
+            r.at.1,
+            r.above
+        );
+    }
 }
 
 /// Where a worst value was found (`—` when nothing is violated).

@@ -65,14 +65,15 @@ pub enum Target {
 pub enum Kernel {
     /// Hermite–Simpson defects of one interval (compressed form), rows
     /// `[q defect (nq); v defect (nv)]`. Locals: node k, node k+1, then the
-    /// duration if variable. `h = T / intervals`.
+    /// duration if variable. `h = T · frac`.
     Defect {
         /// Feet in contact.
         contacts: Vec<usize>,
         /// Phase duration.
         dur: Dur,
-        /// Intervals of the phase.
-        intervals: usize,
+        /// The interval's share of the phase duration (`1 / intervals` on
+        /// a uniform mesh).
+        frac: f64,
     },
     /// Trapezoidal defects: `x_{k+1} − x_k − h/2 (f_k + f_{k+1})`.
     Trapezoid {
@@ -80,8 +81,8 @@ pub enum Kernel {
         contacts: Vec<usize>,
         /// Phase duration.
         dur: Dur,
-        /// Intervals of the phase.
-        intervals: usize,
+        /// The interval's share of the phase duration.
+        frac: f64,
     },
     /// Event between node a (end of a phase) and node b (start of the
     /// next): rows `[q_b − q_a (nq); v_b − v⁺(q_a, v_a) (nv)]` with `v⁺` the
@@ -148,10 +149,8 @@ pub enum Kernel {
         foot: usize,
         /// Profile expression.
         profile: Expr,
-        /// Node index in the phase.
-        node: usize,
-        /// Intervals of the phase.
-        intervals: usize,
+        /// The node's time as a fraction of the phase duration.
+        at: f64,
         /// Phase duration.
         dur: Dur,
         /// Durations of every phase for `Expr::Duration` (fixed ones; the
@@ -234,30 +233,29 @@ pub enum Kernel {
         w: Vec<f64>,
         /// Phase duration.
         dur: Dur,
-        /// Intervals of the phase.
-        intervals: usize,
+        /// The interval's share of the phase duration.
+        frac: f64,
     },
     /// Specific-resistance integrand `Σ |τ_i q̇_i|` by the trapezoidal rule,
     /// `|x|` smoothed as `sqrt(x² + ε²)`.
     PowerCost {
         /// Phase duration.
         dur: Dur,
-        /// Intervals of the phase.
-        intervals: usize,
+        /// The interval's share of the phase duration.
+        frac: f64,
         /// Velocity index of each actuated joint.
         act_v: Vec<usize>,
     },
     /// FRI deviation integrand `Σ (N_x² + N_y²)/F_z²` at one node, times
-    /// its trapezoidal weight `w h`.
+    /// its trapezoidal weight `w T`.
     FriCost {
         /// Contacts at the node.
         contacts: Vec<usize>,
-        /// Trapezoid weight (½ at the ends, 1 inside).
+        /// Trapezoid weight as a share of the phase duration: half the
+        /// shares of the intervals on either side of the node.
         weight: f64,
         /// Phase duration.
         dur: Dur,
-        /// Intervals of the phase.
-        intervals: usize,
     },
 }
 
@@ -339,7 +337,7 @@ impl<T: Real> Interval<T> {
         r: &RobotModel,
         s: &NodeShape,
         dur: Dur,
-        intervals: usize,
+        frac: f64,
         contacts: &[usize],
         x: &[T],
         ext: &[T],
@@ -350,7 +348,7 @@ impl<T: Real> Interval<T> {
         let qd0 = r.qdot(&k0.0, &k0.1);
         let qd1 = r.qdot(&k1.0, &k1.1);
         Self {
-            h: dur.get(x) / c(intervals as f64),
+            h: dur.get(x) * c(frac),
             a0: DVector::from_column_slice(&ext[..s.nv]),
             a1: DVector::from_column_slice(&ext[o1..o1 + s.nv]),
             k0,
@@ -384,12 +382,12 @@ pub fn defect_mid<T: Real>(
     r: &RobotModel,
     s: &NodeShape,
     dur: Dur,
-    intervals: usize,
+    frac: f64,
     contacts: &[usize],
     x: &[T],
     ext: &[T],
 ) -> Vec<T> {
-    Interval::new(r, s, dur, intervals, contacts, x, ext).mid()
+    Interval::new(r, s, dur, frac, contacts, x, ext).mid()
 }
 
 /// Hermite–Simpson defect rows `[q_{k+1} − q_k − h/6 (q̇_k + 4 q̇_m +
@@ -401,14 +399,14 @@ pub fn defect_rows<T: Real>(
     r: &RobotModel,
     s: &NodeShape,
     dur: Dur,
-    intervals: usize,
+    frac: f64,
     contacts: &[usize],
     x: &[T],
     ext: &[T],
     am: &[T],
     out: &mut [T],
 ) {
-    let iv = Interval::new(r, s, dur, intervals, contacts, x, ext);
+    let iv = Interval::new(r, s, dur, frac, contacts, x, ext);
     let mid = iv.mid();
     let (qm, vm, _) = node(s, &mid, 0);
     let qdm = r.qdot(&qm, &vm);
@@ -612,22 +610,22 @@ impl Kernel {
             Kernel::Defect {
                 contacts,
                 dur,
-                intervals,
+                frac,
             } => {
-                let mid = defect_mid(r, s, *dur, *intervals, contacts, x, ext);
+                let mid = defect_mid(r, s, *dur, *frac, contacts, x, ext);
                 let (qm, vm, um) = node(s, &mid, 0);
                 let Some((am, _)) = r.dynamics(data, &qm, &vm, &um, contacts) else {
                     return fill_nan(out);
                 };
-                defect_rows(r, s, *dur, *intervals, contacts, x, ext, am.as_slice(), out);
+                defect_rows(r, s, *dur, *frac, contacts, x, ext, am.as_slice(), out);
             }
             Kernel::Trapezoid {
                 contacts,
                 dur,
-                intervals,
+                frac,
             } => {
                 let _ = contacts;
-                let h = dur.get(x) / c(*intervals as f64);
+                let h = dur.get(x) * c(*frac);
                 let (q0, v0, _) = node(s, x, 0);
                 let (q1, v1, _) = node(s, x, n);
                 let (a0, _) = dyn_at(0);
@@ -745,8 +743,7 @@ impl Kernel {
             Kernel::SwingHeight {
                 foot,
                 profile,
-                node: k,
-                intervals,
+                at,
                 dur,
                 durations,
                 phase,
@@ -755,7 +752,7 @@ impl Kernel {
                 r.kinematics(data, &q);
                 let (p, _) = r.foot_pose(data, *foot);
                 let d = dur.get(x);
-                let t = d * c(*k as f64) / c(*intervals as f64);
+                let t = d * c(*at);
                 out[0] = p[2] - eval_expr(profile, t, Some((*phase, d)), durations);
             }
             Kernel::SwingOrientation { foot, max } => {
@@ -835,8 +832,8 @@ impl Kernel {
                     .zip(x)
                     .fold(T::zero(), |acc, (a, b)| acc + c::<T>(*a) * *b);
             }
-            Kernel::TorqueCost { w, dur, intervals } => {
-                let h = dur.get(x) / c(*intervals as f64);
+            Kernel::TorqueCost { w, dur, frac } => {
+                let h = dur.get(x) * c(*frac);
                 let u0 = &x[s.nq + s.nv..n];
                 let u1 = &x[n + s.nq + s.nv..2 * n];
                 let mut acc = T::zero();
@@ -846,12 +843,8 @@ impl Kernel {
                 }
                 out[0] = acc * h / c(6.0);
             }
-            Kernel::PowerCost {
-                dur,
-                intervals,
-                act_v,
-            } => {
-                let h = dur.get(x) / c(*intervals as f64);
+            Kernel::PowerCost { dur, frac, act_v } => {
+                let h = dur.get(x) * c(*frac);
                 let eps: T = c(1e-3);
                 let mut acc = T::zero();
                 for o in [0, n] {
@@ -868,9 +861,8 @@ impl Kernel {
                 contacts,
                 weight,
                 dur,
-                intervals,
             } => {
-                let h = dur.get(x) / c(*intervals as f64);
+                let h = dur.get(x);
                 let (_, f) = dyn_at(0);
                 let mut acc = T::zero();
                 for w in r.wrenches(contacts, &f) {

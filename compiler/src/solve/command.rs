@@ -116,6 +116,7 @@ pub fn compile_command(
     }
     let Solved {
         gait,
+        problem: refined,
         nlp,
         solution,
     } = match solved {
@@ -125,6 +126,9 @@ pub fn compile_command(
             return 2;
         }
     };
+    // From here on the problem on the final grid (the spec's, unless the
+    // adaptive mesh refinement moved nodes).
+    let p = &refined;
     println!(
         "{}: {} after {} iterations in {:.3} s ({}), cost {:.6e}, KKT primal {:.1e} dual {:.1e} compl {:.1e}",
         spec.display(),

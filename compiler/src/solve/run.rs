@@ -1,6 +1,9 @@
 //! Driving the solver: lower, initial guess, optional coarse-grid pass
 //! (DIRCOL's successive refinement: solve with about half the nodes per
-//! phase, interpolate, solve on the spec's grid), then the [`SolvedGait`].
+//! phase, interpolate, solve on the spec's grid), optional adaptive mesh
+//! refinement after it ([`super::mesh`]: split the intervals whose 1 kHz
+//! verification exceeds the spec's `mesh_tolerance`, interpolate, solve
+//! again), then the [`SolvedGait`].
 
 use std::time::Instant;
 
@@ -55,7 +58,10 @@ pub enum SolveError {
 pub struct Solved {
     /// The hand-off to `emit`.
     pub gait: SolvedGait,
-    /// The lowered NLP (spec grid).
+    /// The problem on the final grid: the spec's, with the refined node
+    /// times of [`ir::Phase::mesh`] after adaptive refinement.
+    pub problem: ir::Problem,
+    /// The lowered NLP (final grid).
     pub nlp: GaitNlp,
     /// The raw solver result.
     pub solution: Solution,
@@ -145,21 +151,119 @@ pub fn solve_problem(
         let sol = run_backend(backend, &nlp, &nlp_opts)?;
         guess = Some(build_gait(&coarse, sources, &nlp, &sol, backend, 0.0));
     }
-    let nlp = lower_with_guess(p, guess.as_ref())?;
-    let solution = run_backend(backend, &nlp, &nlp_opts)?;
-    let gait = build_gait(
-        p,
-        sources,
-        &nlp,
-        &solution,
-        backend,
-        start.elapsed().as_secs_f64(),
-    );
+    let mut nlp = lower_with_guess(p, guess.as_ref())?;
+    let mut solution = run_backend(backend, &nlp, &nlp_opts)?;
+    let mut problem = p.clone();
+    let mut gait = build_gait(&problem, sources, &nlp, &solution, backend, 0.0);
+    if let Some(tol) = p.discretization.mesh_tolerance {
+        let max_nodes = p
+            .discretization
+            .max_nodes
+            .unwrap_or(DEFAULT_MAX_NODES_FACTOR * p.gait.nodes());
+        let mut rounds = Vec::new();
+        loop {
+            if !GaitStatus::from(solution.status).is_success() {
+                break;
+            }
+            let ver = crate::verify::verify(
+                &problem,
+                &nlp,
+                &solution.x,
+                None,
+                crate::verify::DEFAULT_RATE_HZ,
+            );
+            let errors: Vec<Vec<f64>> = ver
+                .phases
+                .iter()
+                .map(|ph| ph.interval_worst.clone())
+                .collect();
+            let round = mesh_round(&nlp, &solution, &errors, tol);
+            log_line(
+                &opts.log,
+                &format!(
+                    "mesh round {}: nodes {}, worst interval {:.1e} ({} interval {}), {} above {tol:.0e}",
+                    rounds.len(),
+                    join_counts(&round.nodes),
+                    round.worst,
+                    nlp.phases[round.at.0].name,
+                    round.at.1,
+                    round.above
+                ),
+            );
+            rounds.push(round);
+            if rounds.len() > MAX_MESH_ROUNDS {
+                break;
+            }
+            let meshes: Vec<Vec<f64>> = nlp.phases.iter().map(|ph| ph.mesh.clone()).collect();
+            let Some(next) = super::mesh::refine(&meshes, &errors, tol, max_nodes) else {
+                break;
+            };
+            for (ph, m) in problem.gait.phases.iter_mut().zip(next) {
+                ph.nodes = m.len();
+                ph.mesh = Some(m);
+            }
+            nlp = lower_with_guess(&problem, Some(&gait))?;
+            solution = run_backend(backend, &nlp, &nlp_opts)?;
+            gait = build_gait(&problem, sources, &nlp, &solution, backend, 0.0);
+        }
+        gait.mesh_rounds = rounds;
+    }
+    gait.solve_time = start.elapsed().as_secs_f64();
     Ok(Solved {
         gait,
+        problem,
         nlp,
         solution,
     })
+}
+
+/// Most refinement rounds after the solve on the spec's grid.
+pub const MAX_MESH_ROUNDS: usize = 6;
+
+/// Without `max_nodes`, the refinement may grow the grid to this many
+/// times the spec's nodes.
+pub const DEFAULT_MAX_NODES_FACTOR: usize = 8;
+
+fn mesh_round(
+    nlp: &GaitNlp,
+    solution: &Solution,
+    errors: &[Vec<f64>],
+    tol: f64,
+) -> super::mesh::MeshRound {
+    let mut worst = 0.0;
+    let mut at = (0, 0);
+    let mut above = 0;
+    for (p, es) in errors.iter().enumerate() {
+        for (k, &e) in es.iter().enumerate() {
+            let e = if e.is_nan() { f64::INFINITY } else { e };
+            if e > tol {
+                above += 1;
+            }
+            if e > worst {
+                worst = e;
+                at = (p, k);
+            }
+        }
+    }
+    super::mesh::MeshRound {
+        nodes: nlp.phases.iter().map(|ph| ph.nodes).collect(),
+        iterations: solution.iterations,
+        worst,
+        at,
+        above,
+    }
+}
+
+fn join_counts(n: &[usize]) -> String {
+    n.iter().map(usize::to_string).collect::<Vec<_>>().join("+")
+}
+
+fn log_line(log: &Option<LogSink>, line: &str) {
+    if let Some(sink) = log
+        && let Ok(mut w) = sink.lock()
+    {
+        let _ = writeln!(w, "{line}");
+    }
 }
 
 /// Converts a checker span to a [`SpecSpan`] (line/column from the text).
@@ -275,7 +379,7 @@ pub fn build_gait(
             let com = data.com;
             let cv = &data.com_jacobian * &v;
             nodes.push(NodeState {
-                t: t0 + d * k as f64 / (ph.nodes - 1).max(1) as f64,
+                t: t0 + d * ph.mesh[k],
                 q: q.as_slice().to_vec(),
                 v: v.as_slice().to_vec(),
                 a: a.as_slice().to_vec(),
@@ -373,6 +477,7 @@ pub fn build_gait(
         violations,
         dims,
         periodicity_error,
+        mesh_rounds: Vec::new(),
     }
 }
 
