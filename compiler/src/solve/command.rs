@@ -159,6 +159,26 @@ pub fn compile_command(
         gait.dims.cone_rows,
         gait.periodicity_error
     );
+    if let (Some(first), Some(last)) = (gait.mesh_rounds.first(), gait.mesh_rounds.last()) {
+        let tol = p.discretization.mesh_tolerance.unwrap_or(f64::NAN);
+        let grids: Vec<String> = gait
+            .mesh_rounds
+            .iter()
+            .map(|r| r.nodes.iter().sum::<usize>().to_string())
+            .collect();
+        println!(
+            "  mesh refinement: {} solves, nodes {}; worst interval {:.1e} -> {:.1e} ({} tolerance {tol:.0e})",
+            gait.mesh_rounds.len(),
+            grids.join(" -> "),
+            first.worst,
+            last.worst,
+            if last.above == 0 {
+                "within the".to_string()
+            } else {
+                format!("{} intervals above the", last.above)
+            }
+        );
+    }
     for c in &gait.cost_terms {
         println!("  cost {} = {:.6e} (weight {})", c.name, c.value, c.weight);
     }
