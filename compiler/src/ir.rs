@@ -101,6 +101,17 @@ pub struct Motor {
     pub voltage: Option<f64>,
     /// Current limit (A), if given.
     pub current_limit: Option<f64>,
+    /// Rotor inertia `J_rotor` (kg m²), if given: the dynamics carries the
+    /// reflected `G² J_rotor` on the joint (the armature).
+    pub rotor_inertia: Option<f64>,
+}
+
+impl Motor {
+    /// The armature `G² J_rotor` (kg m²); 0 without a rotor inertia.
+    pub fn armature(&self) -> f64 {
+        self.rotor_inertia
+            .map_or(0.0, |j| self.gear_ratio * self.gear_ratio * j)
+    }
 }
 
 /// One URDF joint with the spec's data merged in.

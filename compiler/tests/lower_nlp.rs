@@ -319,3 +319,25 @@ fn the_kinematic_form_holds_the_stance_foot_in_place() {
         assert!(g[r + 1].abs() < 1e-12, "interval {k} z: {}", g[r + 1]);
     }
 }
+
+#[test]
+fn tud17_motors_put_their_reflected_rotor_inertia_on_the_joints() {
+    // `rotor_inertia 1.1e-6 kg*m^2` with gear ratio 150 on every motor:
+    // armature 150² · 1.1e-6 = 0.02475 kg m² on each actuated joint's
+    // velocity, none on the floating base; the node dynamics sees it (M's
+    // diagonal at a joint is at least the armature).
+    let nlp = lower("tud17_half_stride.gait", None);
+    let r = &nlp.robot;
+    let arm = 150.0 * 150.0 * 1.1e-6;
+    assert_eq!(r.act_v.len(), 12);
+    for (i, &a) in r.model.armature.iter().enumerate() {
+        let want = if r.act_v.contains(&i) { arm } else { 0.0 };
+        assert!((a - want).abs() < 1e-15, "velocity {i}: {a}");
+    }
+    let mut data = humanoid_dynamics::Data::<f64>::new(&r.model);
+    let q = r.model.neutral::<f64>();
+    let m = humanoid_dynamics::crba::crba(&r.model, &mut data, &q);
+    for &iv in &r.act_v {
+        assert!(m[(iv, iv)] > arm, "M[{iv}, {iv}] = {}", m[(iv, iv)]);
+    }
+}

@@ -72,7 +72,10 @@ pub fn aba<'a, T: RealField + Copy>(
                         + ia[(r, off + 1)] * axis.y
                         + ia[(r, off + 2)] * axis.z;
                 }
-                let d = axis.x * u[off] + axis.y * u[off + 1] + axis.z * u[off + 2];
+                let d = axis.x * u[off]
+                    + axis.y * u[off + 1]
+                    + axis.z * u[off + 2]
+                    + nalgebra::convert::<f64, T>(model.armature[b.v_index]);
                 let s_pa = if off == 3 {
                     axis.dot(&pa.ang)
                 } else {

@@ -58,8 +58,9 @@ fn inertia_times_axis<T: RealField + Copy>(
 }
 
 /// Joint-space mass matrix `M(q)` (nv × nv) at `q` (nq), both triangles
-/// filled, in `data.mass_matrix`; also leaves body poses in `data.x_parent`
-/// and `data.x_world`.
+/// filled, with the joints' [`Model::armature`] on the diagonal, in
+/// `data.mass_matrix`; also leaves body poses in `data.x_parent` and
+/// `data.x_world`.
 pub fn crba<'a, T: RealField + Copy>(
     model: &Model,
     data: &'a mut Data<T>,
@@ -98,6 +99,12 @@ pub fn crba<'a, T: RealField + Copy>(
                     data.mass_matrix[(col, bj.v_index + kk)] = val;
                 }
             }
+        }
+    }
+    for (i, &arm) in model.armature.iter().enumerate() {
+        if arm != 0.0 {
+            let m = data.mass_matrix[(i, i)];
+            data.mass_matrix[(i, i)] = m + nalgebra::convert::<f64, T>(arm);
         }
     }
     &data.mass_matrix

@@ -24,6 +24,12 @@ pub fn kinetic_energy<T: RealField + Copy>(
     for i in 0..model.bodies.len() {
         e += data.v[i].dot(&data.inertia[i].apply(&data.v[i]));
     }
+    // The rotors (Model::armature) spin with their joints.
+    for (i, &arm) in model.armature.iter().enumerate() {
+        if arm != 0.0 {
+            e += nalgebra::convert::<f64, T>(arm) * v[i] * v[i];
+        }
+    }
     e * half
 }
 

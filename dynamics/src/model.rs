@@ -293,6 +293,12 @@ pub struct Model {
     pub root_link: LinkId,
     /// Total mass (kg).
     pub total_mass: f64,
+    /// Armature per velocity index (kg m², or kg for a prismatic joint):
+    /// the reflected rotor inertia `G² J_rotor` of a geared drive, which
+    /// adds to the diagonal of `M(q)` and `armature_i q̈_i` to the joint
+    /// torque. Zero from the URDF (which has no such field); set it with
+    /// [`Model::set_armature`].
+    pub armature: Vec<f64>,
     link_by_name: HashMap<String, LinkId>,
     joint_by_name: HashMap<String, JointId>,
     /// For each velocity index, the body owning it.
@@ -310,6 +316,24 @@ fn urdf_pose(xyz: [f64; 3], rpy: [f64; 3]) -> Transform<f64> {
 }
 
 impl Model {
+    /// Sets the armature of the free joint `joint` (see
+    /// [`Model::armature`]); `false` if it is not a free revolute or
+    /// prismatic joint, or `value` is negative or not finite.
+    pub fn set_armature(&mut self, joint: &str, value: f64) -> bool {
+        if !(value >= 0.0 && value.is_finite()) {
+            return false;
+        }
+        let Some(body) = self.joint_id(joint).and_then(|j| self.joints[j.0].body) else {
+            return false;
+        };
+        let b = &self.bodies[body.0];
+        if !matches!(b.joint, BodyJoint::Revolute(_) | BodyJoint::Prismatic(_)) {
+            return false;
+        }
+        self.armature[b.v_index] = value;
+        true
+    }
+
     /// Reads a URDF file and builds the model.
     pub fn from_urdf_file(
         path: &std::path::Path,
@@ -410,6 +434,7 @@ impl Model {
             nv: 0,
             root_link: LinkId(root),
             total_mass: 0.0,
+            armature: Vec::new(),
             link_by_name,
             joint_by_name,
             v_body: Vec::new(),
@@ -494,6 +519,7 @@ impl Model {
         }
         model.finish(&mut warnings);
         model.warnings = warnings;
+        model.armature = vec![0.0; model.nv];
         Ok(model)
     }
 

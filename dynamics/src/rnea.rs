@@ -136,5 +136,14 @@ fn rnea_impl<'a, T: RealField + Copy>(
             data.f[p.0] += fp;
         }
     }
+    // The rotors' inertia (Model::armature) acts on the joint accelerations.
+    if let Some(a) = a {
+        for (i, &arm) in model.armature.iter().enumerate() {
+            if arm != 0.0 {
+                let t = data.tau[i];
+                data.tau[i] = t + nalgebra::convert::<f64, T>(arm) * a[i];
+            }
+        }
+    }
     &data.tau
 }

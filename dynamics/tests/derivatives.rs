@@ -323,7 +323,24 @@ fn analytic_contact_dynamics_derivatives_match_dual() {
     let alex = robot("alexander_v1.lowerBodyOnly.urdf", RootJoint::Floating);
     let bolt = robot("bolt.urdf", RootJoint::Floating);
     let bolt_planar = robot("bolt.urdf", RootJoint::Planar);
+    // Geared drives: every joint with a reflected rotor inertia.
+    let mut alex_geared = alex.clone();
+    let names: Vec<String> = alex.joints.iter().map(|j| j.name.clone()).collect();
+    let geared = names
+        .iter()
+        .filter(|n| alex_geared.set_armature(n, 0.05))
+        .count();
+    assert!(geared >= 10, "{geared} geared joints");
     let cases: Vec<(&Model, Vec<Contact>)> = vec![
+        (
+            &alex_geared,
+            feet(
+                &alex_geared,
+                &["LEFT_FOOT", "RIGHT_FOOT"],
+                ContactKind::Flat,
+            ),
+        ),
+        (&alex_geared, Vec::new()),
         (
             &alex,
             feet(&alex, &["LEFT_FOOT", "RIGHT_FOOT"], ContactKind::Flat),

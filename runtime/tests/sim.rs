@@ -360,5 +360,7 @@ fn the_compiled_tud17_program_walks_twenty_steps() {
     assert_eq!(r.steps_completed, 20);
     // 20 steps of 10 cm.
     assert!((r.distance - 2.0).abs() < 0.2, "{}", r.distance);
-    assert!(knee.rms_error < 0.02, "{}", knee.rms_error);
+    // The plan carries the rotors' inertia the simulator has (spec
+    // `rotor_inertia`): the knee follows it to 0.006 rad RMS (0.013 without).
+    assert!(knee.rms_error < 0.01, "{}", knee.rms_error);
 }

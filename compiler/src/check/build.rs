@@ -766,6 +766,7 @@ fn robot(
                 "torque_constant",
                 "voltage",
                 "current_limit",
+                "rotor_inertia",
             ]
         };
         let sub = c.fields(f, jb, sub_keys, &[]);
@@ -842,8 +843,9 @@ fn robot(
                 Dim::TORQUE_CONSTANT,
                 Dim::VOLTAGE,
                 Dim::CURRENT,
+                Dim::INERTIA,
             ];
-            let mut vals: [Option<f64>; 5] = [None; 5];
+            let mut vals: [Option<f64>; 6] = [None; 6];
             for (k, key) in sub_keys.iter().enumerate() {
                 let e = if k < 3 {
                     c.required(&sub, key, jb)
@@ -878,6 +880,7 @@ fn robot(
                     torque_constant: k,
                     voltage: vals[3],
                     current_limit: vals[4],
+                    rotor_inertia: vals[5],
                 });
                 jspans[id].push(c.sp(f, jb.span));
             }

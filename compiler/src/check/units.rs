@@ -38,6 +38,8 @@ impl Dim {
     pub const CURRENT: Dim = Dim([0, 0, 0, 1, 0]);
     /// N m / A.
     pub const TORQUE_CONSTANT: Dim = Dim([2, 1, -2, -1, 0]);
+    /// Moment of inertia (kg m²).
+    pub const INERTIA: Dim = Dim([2, 1, 0, 0, 0]);
     /// N m / rad.
     pub const ROT_STIFFNESS: Dim = Dim([2, 1, -2, 0, -1]);
     /// N m s / rad.
@@ -88,6 +90,7 @@ impl Dim {
             (Dim::VOLTAGE, "a voltage (V)"),
             (Dim::CURRENT, "a current (A)"),
             (Dim::TORQUE_CONSTANT, "a torque constant (Nm/A)"),
+            (Dim::INERTIA, "a moment of inertia (kg*m^2)"),
             (Dim::ROT_STIFFNESS, "a stiffness (Nm/rad)"),
             (Dim::ROT_DAMPING, "a damping (Nm*s/rad)"),
             (Dim::LIN_STIFFNESS, "a stiffness (N/m)"),

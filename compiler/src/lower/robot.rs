@@ -126,7 +126,16 @@ impl RobotModel {
             held,
             gravity: [0.0, 0.0, -9.81],
         };
-        let model = Model::from_urdf_file(&p.robot.urdf, &opts)?;
+        let mut model = Model::from_urdf_file(&p.robot.urdf, &opts)?;
+        // Geared drives: the reflected rotor inertia on each driven joint.
+        for (_, j) in p.robot.free_joints() {
+            if let Some(m) = &j.motor
+                && m.armature() > 0.0
+                && !model.set_armature(&j.name, m.armature())
+            {
+                return Err(RobotError::Missing(j.name.clone()));
+            }
+        }
         let mut act_v = Vec::new();
         let mut act_q = Vec::new();
         let mut act_names = Vec::new();
