@@ -1,7 +1,8 @@
 //! Adaptive mesh refinement (`discretization { mesh_tolerance … }`) on the
 //! five-link walker: the spec's even 25-node grid misses 1e-4 at 1 kHz;
 //! the refinement splits the intervals that miss it until none does, and
-//! an independent verification of the final solution agrees.
+//! an independent verification of the final solution agrees; a refined
+//! solve that fails leaves the last good grid as the result.
 
 #![cfg(feature = "ipopt")]
 
@@ -73,4 +74,26 @@ fn five_link_refines_until_every_interval_holds_1e_4() {
         "cost {}",
         gait.objective
     );
+
+    // Nothing lost when a refined solve fails. From this solution the even
+    // grid solves in 12 iterations; the first refined grid for 1e-5 (97
+    // nodes) needs 16, so with a limit of 14 its solve stops: the result
+    // is the even grid's solution, and the round says why.
+    let mut q = p.clone();
+    q.discretization.mesh_tolerance = Some(1e-5);
+    q.solver.max_iterations = 14;
+    let opts = SolveOptions {
+        guess: Some(gait.clone()),
+        ..SolveOptions::default()
+    };
+    let kept = solve_problem(&q, None, &opts).expect("solves");
+    let rounds = &kept.gait.mesh_rounds;
+    assert_eq!(rounds.len(), 2, "{rounds:?}");
+    assert!(rounds[0].failed.is_none() && rounds[0].iterations <= 14);
+    assert_eq!(rounds[1].failed.as_deref(), Some("maximum iterations"));
+    assert!(rounds[1].nodes[0] > spec_nodes);
+    assert_eq!(kept.gait.status, GaitStatus::Optimal);
+    assert_eq!(kept.nlp.phases[0].nodes, spec_nodes);
+    assert_eq!(kept.problem.gait.phases[0].mesh, None);
+    assert!((kept.gait.objective - 432.1314).abs() < 5e-3);
 }

@@ -201,6 +201,15 @@ fn mesh_section(o: &mut String, solved: &SolvedGait) {
     let _ = writeln!(o, "|---|---|---|---|---|---|");
     for (i, r) in solved.mesh_rounds.iter().enumerate() {
         let nodes: Vec<String> = r.nodes.iter().map(usize::to_string).collect();
+        if let Some(status) = &r.failed {
+            let _ = writeln!(
+                o,
+                "| {i} | {} | {} | — | the solve ended {status}: the previous grid is the result | — |",
+                nodes.join("+"),
+                r.iterations
+            );
+            continue;
+        }
         let phase = solved.phases.get(r.at.0).map_or("?", |p| p.name.as_str());
         let _ = writeln!(
             o,

@@ -159,7 +159,8 @@ pub fn compile_command(
         gait.dims.cone_rows,
         gait.periodicity_error
     );
-    if let (Some(first), Some(last)) = (gait.mesh_rounds.first(), gait.mesh_rounds.last()) {
+    let solved_rounds = || gait.mesh_rounds.iter().filter(|r| r.failed.is_none());
+    if let (Some(first), Some(last)) = (solved_rounds().next(), solved_rounds().last()) {
         let tol = p.discretization.mesh_tolerance.unwrap_or(f64::NAN);
         let grids: Vec<String> = gait
             .mesh_rounds
@@ -178,6 +179,14 @@ pub fn compile_command(
                 format!("{} intervals above the", last.above)
             }
         );
+        if let Some(r) = gait.mesh_rounds.last()
+            && let Some(status) = &r.failed
+        {
+            println!(
+                "  mesh refinement stopped: the solve on {} nodes ended {status}; the result is the previous grid's",
+                r.nodes.iter().sum::<usize>()
+            );
+        }
     }
     for c in &gait.cost_terms {
         println!("  cost {} = {:.6e} (weight {})", c.name, c.value, c.weight);

@@ -31,6 +31,11 @@ pub struct MeshRound {
     pub at: (usize, usize),
     /// Intervals above the tolerance.
     pub above: usize,
+    /// How the solve on this grid ended, when it did not succeed: the
+    /// refinement then stops and keeps the previous grid and solution
+    /// (`worst`, `at` and `above` are not measured).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failed: Option<String>,
 }
 
 /// The refined node fractions of every phase, or `None` when nothing is

@@ -198,12 +198,39 @@ pub fn solve_problem(
             let Some(next) = super::mesh::refine(&meshes, &errors, tol, max_nodes) else {
                 break;
             };
-            for (ph, m) in problem.gait.phases.iter_mut().zip(next) {
+            let mut finer = problem.clone();
+            for (ph, m) in finer.gait.phases.iter_mut().zip(next) {
                 ph.nodes = m.len();
                 ph.mesh = Some(m);
             }
-            nlp = lower_with_guess(&problem, Some(&gait))?;
-            solution = run_backend(backend, &nlp, &nlp_opts)?;
+            let finer_nlp = lower_with_guess(&finer, Some(&gait))?;
+            let finer_sol = run_backend(backend, &finer_nlp, &nlp_opts)?;
+            let status = GaitStatus::from(finer_sol.status);
+            if !status.is_success() {
+                // Nothing lost: the last grid that solved stays the result.
+                let nodes: Vec<usize> = finer_nlp.phases.iter().map(|ph| ph.nodes).collect();
+                log_line(
+                    &opts.log,
+                    &format!(
+                        "mesh round {}: the solve on nodes {} ended {status} after {} iterations; keeping the previous grid",
+                        rounds.len(),
+                        join_counts(&nodes),
+                        finer_sol.iterations
+                    ),
+                );
+                rounds.push(super::mesh::MeshRound {
+                    nodes,
+                    iterations: finer_sol.iterations,
+                    worst: f64::NAN,
+                    at: (0, 0),
+                    above: 0,
+                    failed: Some(status.to_string()),
+                });
+                break;
+            }
+            problem = finer;
+            nlp = finer_nlp;
+            solution = finer_sol;
             gait = build_gait(&problem, sources, &nlp, &solution, backend, 0.0);
         }
         gait.mesh_rounds = rounds;
@@ -251,6 +278,7 @@ fn mesh_round(
         worst,
         at,
         above,
+        failed: None,
     }
 }
 
