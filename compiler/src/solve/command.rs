@@ -160,7 +160,7 @@ pub fn compile_command(
         gait.periodicity_error
     );
     let solved_rounds = || gait.mesh_rounds.iter().filter(|r| r.failed.is_none());
-    if let (Some(first), Some(last)) = (solved_rounds().next(), solved_rounds().last()) {
+    if let (Some(first), Some(last)) = (solved_rounds().next(), solved_rounds().next_back()) {
         let tol = p.discretization.mesh_tolerance.unwrap_or(f64::NAN);
         let grids: Vec<String> = gait
             .mesh_rounds
