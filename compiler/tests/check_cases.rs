@@ -269,3 +269,43 @@ fn periodic_forces_with_torques_warn_and_are_left_out() {
         "{names:?}"
     );
 }
+
+#[test]
+fn a_swing_profile_rising_at_a_lift_off_from_rest_warns() {
+    // tud17's swing foot was a stance foot in the DLS (lift-off, no
+    // impact): the paper's `sin` profile rises at π · 2 cm / 0.825 s =
+    // 0.076 m/s there (W0005 at the constraint); the shipped `sin²` does
+    // not. The five-link walker's swing foot leaves with the touchdown
+    // impact's velocity, so its `sin` profile is fine.
+    let path = repo().join("specs/tud17_half_stride.gait");
+    let text = std::fs::read_to_string(&path).expect("spec readable");
+    let shipped = "swing_height left >= 2 cm * sin(pi * t / T_sls) * sin(pi * t / T_sls)";
+    assert!(text.contains(shipped), "the spec's profile moved");
+    let paper = text.replace(shipped, "swing_height left >= 2 cm * sin(pi * t / T_sls)");
+    let out = check_source(&path, paper.clone());
+    assert_eq!(out.exit_code(), 0);
+    let w: Vec<_> = out
+        .diagnostics
+        .iter()
+        .filter(|d| d.code == "W0005")
+        .collect();
+    assert_eq!(w.len(), 1, "{:?}", out.diagnostics);
+    assert!(
+        w[0].message.contains("rises at 0.076 m/s"),
+        "{}",
+        w[0].message
+    );
+    let span = w[0].primary.as_ref().expect("span").span;
+    assert!(paper[span.start..].starts_with("constraint swing_height {"));
+    for spec in [
+        "specs/tud17_half_stride.gait",
+        "specs/five_link_walker.gait",
+    ] {
+        let out = check_file(&repo().join(spec));
+        assert!(
+            out.diagnostics.iter().all(|d| d.code != "W0005"),
+            "{spec}: {:?}",
+            out.diagnostics
+        );
+    }
+}

@@ -545,6 +545,14 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
                 );
             }
         }
+        swing_slope_warnings(
+            c,
+            g,
+            periodic.as_ref(),
+            mirror.as_ref(),
+            &constraints,
+            &spans,
+        );
     }
     Some(ir::Problem {
         robot: robot?,
@@ -559,6 +567,90 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
         runtime,
         spans,
     })
+}
+
+/// W0005: a swing-height profile that rises with a positive slope at the
+/// start of a phase whose swing foot was in contact just before, with no
+/// impact in between (so it leaves the ground at rest). `z(t) ≥ profile(t)` then asks for an
+/// unbounded acceleration as `t → 0`: a grid meets it only at its nodes,
+/// with an acceleration that grows as the first interval shrinks.
+fn swing_slope_warnings(
+    c: &mut Checker,
+    g: &ir::Gait,
+    periodic: Option<&ir::Periodic>,
+    mirror: Option<&ir::Mirror>,
+    constraints: &[ir::Constraint],
+    spans: &Spans,
+) {
+    let durations: Vec<f64> = g
+        .phases
+        .iter()
+        .map(|ph| match (ph.duration, g.period) {
+            (Duration::Fixed(d), _) => d,
+            (Duration::Between(a, b), _) => 0.5 * (a + b),
+            (Duration::FractionOfPeriod(a, b), Period::Fixed(t)) => 0.5 * (a + b) * t,
+            (Duration::FractionOfPeriod(a, b), _) => 0.5 * (a + b),
+        })
+        .collect();
+    for (ci, con) in constraints.iter().enumerate() {
+        let ConstraintKind::SwingHeight { foot, profile } = &con.kind else {
+            continue;
+        };
+        for ph in &con.phases {
+            let p = ph.0;
+            if g.phases[p].contacts.contains(foot) {
+                continue;
+            }
+            // In contact just before: the previous phase, or for the first
+            // phase the last one through the periodicity map.
+            let before = if p > 0 {
+                g.phases[p - 1].contacts.contains(foot)
+            } else if let (Some(per), Some(last)) = (periodic, g.phases.last()) {
+                let img = if per.mirror {
+                    mirror.map_or(*foot, |m| m.foot(*foot))
+                } else {
+                    *foot
+                };
+                last.contacts.contains(&img)
+            } else {
+                false
+            };
+            // An impact at the boundary gives the lifting foot a velocity.
+            let prev = if p > 0 { p - 1 } else { g.phases.len() - 1 };
+            let impact = g.events.iter().any(|e| {
+                e.after.0 == prev
+                    && matches!(
+                        e.kind,
+                        EventKind::Touchdown {
+                            inelastic: true,
+                            ..
+                        }
+                    )
+            });
+            let d = durations[p];
+            if !before || impact || d.is_nan() || d <= 0.0 {
+                continue;
+            }
+            let eps = 1e-6 * d;
+            let slope = (profile.eval(eps, &durations) - profile.eval(0.0, &durations)) / eps;
+            if slope > 1e-3
+                && let Some(span) = spans.constraints.get(ci)
+            {
+                c.push(
+                    Diagnostic::warning(
+                        "W0005",
+                        format!(
+                            "the swing-height profile of `{}` rises at {:.3} m/s at the start of phase `{}`, where the foot leaves the ground at rest",
+                            con.name, slope, g.phases[p].name
+                        ),
+                        *span,
+                        "a profile with a slope at the lift-off",
+                    )
+                    .with_hint("no finite acceleration follows it just after the lift-off: the grid meets it only at its nodes, harder the finer the grid; use a profile with zero slope there, e.g. `A * sin(pi * t / T)^2`"),
+                );
+            }
+        }
+    }
 }
 
 fn robot(
