@@ -227,6 +227,13 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
     if !map.exact {
         ok &= problem.int("limited_memory_max_history", 20);
     }
+    // MUMPS orders its pivots by AMD. Its automatic choice (the default)
+    // takes a graph partitioner on large systems, which here gave a
+    // different ordering from run to run: on tud17's refined grids the same
+    // problem took 46 to 49 iterations and the program differed in its last
+    // bits. With AMD two compiles are byte-identical, and faster (88 s
+    // against 107-124 s for the refined tud17 compile).
+    ok &= problem.int("mumps_pivot_order", 0);
     // SAFETY: `problem` is live; the callback matches the header.
     ok &= unsafe { ffi::SetIntermediateCallback(problem.0, Some(intermediate)) } != 0;
     if !ok {
