@@ -212,7 +212,6 @@ pub struct Simulator {
     tau: DVector<f64>,
     joints: Vec<Actuated>,
     contacts: Vec<(LinkId, Vector3<f64>)>,
-    armature: DVector<f64>,
     jac6: Matrix6xX<f64>,
     pgs: Pgs,
     opts: SimOptions,
@@ -247,7 +246,9 @@ impl Simulator {
             .apply(&mut model)
             .map_err(SimError::Options)?;
         let mut joints = Vec::new();
-        let mut armature = DVector::zeros(model.nv);
+        // The rotors' reflected inertia G² J on each driven joint, carried by
+        // the model's own algorithms (`Model::armature`).
+        let mut armature = Vec::new();
         for j in &model.joints {
             let (Some(_), Some(id)) = (j.body, model.joint_id(&j.name)) else {
                 continue;
@@ -260,7 +261,10 @@ impl Simulator {
                 .iter()
                 .find(|p| p.name == j.name)
                 .map_or(opts.default_drive, |p| (p.gains, p.motor));
-            armature[iv] = motor.gear_ratio * motor.gear_ratio * opts.rotor_inertia;
+            armature.push((
+                j.name.clone(),
+                motor.gear_ratio * motor.gear_ratio * opts.rotor_inertia,
+            ));
             let (backlash, stiffness) = opts.perturbation.compliance(&j.name);
             joints.push(Actuated {
                 name: j.name.clone(),
@@ -274,6 +278,13 @@ impl Simulator {
                 q_enc: 0.0,
                 dq_enc: 0.0,
             });
+        }
+        for (name, value) in &armature {
+            if !model.set_armature(name, *value) {
+                return Err(SimError::Options(format!(
+                    "rotor inertia on joint {name}: not a driven revolute or prismatic joint"
+                )));
+            }
         }
         let mut contacts = Vec::new();
         for s in &opts.soles {
@@ -299,7 +310,6 @@ impl Simulator {
             tau: DVector::zeros(nv),
             joints,
             contacts,
-            armature,
             jac6: Matrix6xX::zeros(nv),
             pgs: Pgs::new(nc, nv),
             board_every: ratio.round() as u64,
@@ -445,10 +455,7 @@ impl Simulator {
             self.tau[j.iv] = t;
         }
         humanoid_dynamics::crba::crba(&self.model, &mut self.data, &self.q);
-        let mut m = self.data.mass_matrix.clone();
-        for i in 0..m.nrows() {
-            m[(i, i)] += self.armature[i];
-        }
+        let m = self.data.mass_matrix.clone();
         // Contact Jacobians at q (crba left the body poses).
         let nc = self.contacts.len();
         let mut gaps = Vec::with_capacity(nc);
@@ -603,10 +610,7 @@ impl Simulator {
     /// potential.
     pub fn energy(&mut self) -> f64 {
         humanoid_dynamics::crba::crba(&self.model, &mut self.data, &self.q);
-        let mut m = self.data.mass_matrix.clone();
-        for i in 0..m.nrows() {
-            m[(i, i)] += self.armature[i];
-        }
+        let m = &self.data.mass_matrix;
         let ke = 0.5 * (self.v.transpose() * m * &self.v)[0];
         ke + humanoid_dynamics::energy::potential_energy(&self.model, &mut self.data, &self.q)
     }

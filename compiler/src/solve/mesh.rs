@@ -38,6 +38,42 @@ pub struct MeshRound {
     pub failed: Option<String>,
 }
 
+/// An interval error as the refinement ranks it: a NaN (a sample the
+/// model could not evaluate) counts as the largest.
+fn severity(e: f64) -> f64 {
+    if e.is_nan() { f64::INFINITY } else { e }
+}
+
+impl MeshRound {
+    /// The round of a solve on a grid with `nodes` per phase that took
+    /// `iterations`, from its interval errors per phase.
+    pub fn measure(nodes: Vec<usize>, iterations: usize, errors: &[Vec<f64>], tol: f64) -> Self {
+        let mut worst = 0.0;
+        let mut at = (0, 0);
+        let mut above = 0;
+        for (p, es) in errors.iter().enumerate() {
+            for (k, &e) in es.iter().enumerate() {
+                let e = severity(e);
+                if e > tol {
+                    above += 1;
+                }
+                if e > worst {
+                    worst = e;
+                    at = (p, k);
+                }
+            }
+        }
+        MeshRound {
+            nodes,
+            iterations,
+            worst,
+            at,
+            above,
+            failed: None,
+        }
+    }
+}
+
 /// The refined node fractions of every phase, or `None` when nothing is
 /// to be split: every interval holds `tol`, or the budget of `max_nodes`
 /// (all phases) leaves no room for a single split. `meshes[p]` are the
@@ -57,7 +93,7 @@ pub fn refine(
         .flat_map(|(p, es)| {
             es.iter()
                 .enumerate()
-                .map(move |(k, &e)| (if e.is_nan() { f64::INFINITY } else { e }, p, k))
+                .map(move |(k, &e)| (severity(e), p, k))
         })
         .filter(|&(e, _, _)| e > tol)
         .collect();

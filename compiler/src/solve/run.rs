@@ -155,16 +155,17 @@ pub fn solve_problem(
     let mut solution = run_backend(backend, &nlp, &nlp_opts)?;
     let mut problem = p.clone();
     let mut gait = build_gait(&problem, sources, &nlp, &solution, backend, 0.0);
-    if let Some(tol) = p.discretization.mesh_tolerance {
+    // Refine only a solved grid; a refined solve that fails ends the loop
+    // with the last one that solved.
+    if let Some(tol) = p.discretization.mesh_tolerance
+        && GaitStatus::from(solution.status).is_success()
+    {
         let max_nodes = p
             .discretization
             .max_nodes
             .unwrap_or(DEFAULT_MAX_NODES_FACTOR * p.gait.nodes());
         let mut rounds = Vec::new();
         loop {
-            if !GaitStatus::from(solution.status).is_success() {
-                break;
-            }
             let ver = crate::verify::verify(
                 &problem,
                 &nlp,
@@ -177,7 +178,12 @@ pub fn solve_problem(
                 .iter()
                 .map(|ph| ph.interval_worst.clone())
                 .collect();
-            let round = mesh_round(&nlp, &solution, &errors, tol);
+            let round = super::mesh::MeshRound::measure(
+                nlp.phases.iter().map(|ph| ph.nodes).collect(),
+                solution.iterations,
+                &errors,
+                tol,
+            );
             log_line(
                 &opts.log,
                 &format!(
@@ -250,37 +256,6 @@ pub const MAX_MESH_ROUNDS: usize = 6;
 /// Without `max_nodes`, the refinement may grow the grid to this many
 /// times the spec's nodes.
 pub const DEFAULT_MAX_NODES_FACTOR: usize = 8;
-
-fn mesh_round(
-    nlp: &GaitNlp,
-    solution: &Solution,
-    errors: &[Vec<f64>],
-    tol: f64,
-) -> super::mesh::MeshRound {
-    let mut worst = 0.0;
-    let mut at = (0, 0);
-    let mut above = 0;
-    for (p, es) in errors.iter().enumerate() {
-        for (k, &e) in es.iter().enumerate() {
-            let e = if e.is_nan() { f64::INFINITY } else { e };
-            if e > tol {
-                above += 1;
-            }
-            if e > worst {
-                worst = e;
-                at = (p, k);
-            }
-        }
-    }
-    super::mesh::MeshRound {
-        nodes: nlp.phases.iter().map(|ph| ph.nodes).collect(),
-        iterations: solution.iterations,
-        worst,
-        at,
-        above,
-        failed: None,
-    }
-}
 
 fn join_counts(n: &[usize]) -> String {
     n.iter().map(usize::to_string).collect::<Vec<_>>().join("+")
