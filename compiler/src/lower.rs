@@ -41,6 +41,7 @@ use num_dual::DualSVec64;
 use crate::ir::{self, ConstraintKind, CostKind, Duration, EventKind, Period};
 use crate::source::SrcSpan;
 use kernel::{Dur, Kernel, NodeShape, Target, defect_mid, defect_rows, node_dynamics};
+use robot::DerivativeBuffers;
 pub use robot::{RobotError, RobotModel};
 
 /// Why a problem could not be lowered.
@@ -1440,10 +1441,10 @@ impl GaitNlp {
     /// reference the shared evaluation of [`Nlp::jacobian_values`] is tested
     /// against.
     pub fn jacobian_values_unshared(&self, x: &[f64], values: &mut [f64]) {
+        let mut data = Data::new(&self.robot.model);
         for inst in &self.instances {
-            let rows = inst.kernel.rows(&self.robot);
             let nl = inst.vars.len();
-            self.dual_jacobian(&inst.kernel, &inst.vars, x, rows, |r, j, d| {
+            self.dual_jacobian(&inst.kernel, &inst.vars, x, false, &mut data, |r, j, d| {
                 values[inst.jac + r * nl + j] = d
             });
         }
@@ -1470,11 +1471,13 @@ impl GaitNlp {
     /// Jacobian `(nv + n_c) × per_node`; `None` when singular.
     fn node_dynamics_jacobian(
         &self,
+        bufs: &mut DerivativeBuffers,
         x_node: &[f64],
         contacts: &[usize],
     ) -> Option<(Vec<f64>, DMatrix<f64>)> {
         let (q, v, tau) = kernel::node(&self.shape, x_node, 0);
-        self.robot.dynamics_jacobian(&q, &v, &tau, contacts)
+        self.robot
+            .dynamics_jacobian_in(bufs, &q, &v, &tau, contacts)
     }
 
     /// Jacobian (rows × locals) of an instance that reads node dynamics:
@@ -1486,6 +1489,7 @@ impl GaitNlp {
         inst: &Instance,
         x: &[f64],
         cache: &[Option<(Vec<f64>, DMatrix<f64>)>],
+        scratch: &mut Scratch,
     ) -> Option<DMatrix<f64>> {
         let (r, s) = (&self.robot, &self.shape);
         let nl = inst.vars.len();
@@ -1516,16 +1520,29 @@ impl GaitNlp {
             frac,
         } = &inst.kernel
         else {
-            let mut data = Data::<Dual>::new(&r.model);
+            let data = &mut scratch.dual;
             let mut seed = inst.kernel.direct_locals(s, nl);
             seed.resize(input.len(), true);
             let (_, full) = dual_jac_masked(&input, &seed, rows, |inp, out| {
                 inst.kernel
-                    .eval_ext(r, s, &mut data, &inp[..nl], &inp[nl..], out)
+                    .eval_ext(r, s, data, &inp[..nl], &inp[nl..], out)
             });
             return Some(chain(&full));
         };
-        let (mid, jmid_full) = dual_jac(&input, s.per_node(), |inp, out| {
+        // The midpoint's q and v and the defect rows read both knots' q and
+        // v, the duration (a local after the knots) and the knots'
+        // accelerations; the torques enter the midpoint linearly (set
+        // below) and the defect rows not at all, the forces neither: their
+        // dual passes are saved.
+        let per = s.per_node();
+        let mut seed = vec![true; input.len()];
+        for k in 0..2 {
+            seed[k * per + s.nq + s.nv..(k + 1) * per].fill(false);
+        }
+        for (o, jd) in &spans {
+            seed[o + s.nv..o + jd.nrows()].fill(false);
+        }
+        let (mid, mut jmid_full) = dual_jac_masked(&input, &seed, per, |inp, out| {
             out.copy_from_slice(&defect_mid(
                 r,
                 s,
@@ -1536,11 +1553,17 @@ impl GaitNlp {
                 &inp[nl..],
             ))
         });
+        // τ_m = (τ_k + τ_{k+1}) / 2.
+        for i in s.nq + s.nv..per {
+            jmid_full[(i, i)] = 0.5;
+            jmid_full[(i, per + i)] = 0.5;
+        }
         let jmid = chain(&jmid_full);
-        let (am, jfd) = self.node_dynamics_jacobian(&mid, contacts)?;
+        let (am, jfd) = self.node_dynamics_jacobian(&mut scratch.derivatives, &mid, contacts)?;
         let jam = jfd.rows(0, s.nv) * jmid;
         input.extend_from_slice(&am[..s.nv]);
-        let (_, full) = dual_jac(&input, rows, |inp, out| {
+        seed.resize(input.len(), true);
+        let (_, full) = dual_jac_masked(&input, &seed, rows, |inp, out| {
             defect_rows(
                 r,
                 s,
@@ -1560,30 +1583,46 @@ impl GaitNlp {
 
     /// Evaluates one instance's Jacobian by forward-mode duals, seeding
     /// [`DUAL_WIDTH`] local variables per pass: calls `put(row_in_instance,
-    /// local_var, value)`.
+    /// local_var, value)`. `masked`: a kernel without node dynamics seeds
+    /// only its [`Kernel::direct_locals`] and puts zeros for the others (the
+    /// unmasked passes are the reference [`GaitNlp::jacobian_values_unshared`]
+    /// checks that against).
     fn dual_jacobian(
         &self,
         kernel: &Kernel,
         vars: &[usize],
         x: &[f64],
-        rows: usize,
+        masked: bool,
+        data: &mut Data<Dual>,
         mut put: impl FnMut(usize, usize, f64),
     ) {
-        type D = DualSVec64<DUAL_WIDTH>;
+        let rows = kernel.rows(&self.robot);
+        type D = Dual;
         let base: Vec<D> = vars.iter().map(|&v| D::from_re(x[v])).collect();
         let mut out = vec![D::from_re(0.0); rows];
-        let mut data = Data::<D>::new(&self.robot.model);
-        for c0 in (0..vars.len()).step_by(DUAL_WIDTH) {
-            let mut loc = base.clone();
-            let c1 = (c0 + DUAL_WIDTH).min(vars.len());
-            for (j, l) in loc.iter_mut().enumerate().take(c1).skip(c0) {
-                *l = l.derivative(j - c0);
+        // Without node dynamics a kernel reads only its direct locals: the
+        // other columns are zero and need no pass.
+        let seeded: Vec<usize> = if masked && kernel.dyn_nodes().is_empty() {
+            let mask = kernel.direct_locals(&self.shape, vars.len());
+            for j in (0..vars.len()).filter(|&j| !mask[j]) {
+                for r in 0..rows {
+                    put(r, j, 0.0);
+                }
             }
-            kernel.eval(&self.robot, &self.shape, &mut data, &loc, &mut out);
+            (0..vars.len()).filter(|&j| mask[j]).collect()
+        } else {
+            (0..vars.len()).collect()
+        };
+        for chunk in seeded.chunks(DUAL_WIDTH) {
+            let mut loc = base.clone();
+            for (k, &j) in chunk.iter().enumerate() {
+                loc[j] = loc[j].derivative(k);
+            }
+            kernel.eval(&self.robot, &self.shape, data, &loc, &mut out);
             for (r, o) in out.iter().enumerate() {
                 let eps = o.eps.unwrap_generic(Const::<DUAL_WIDTH>, U1);
-                for j in c0..c1 {
-                    put(r, j, eps[j - c0]);
+                for (k, &j) in chunk.iter().enumerate() {
+                    put(r, j, eps[k]);
                 }
             }
         }
@@ -1669,18 +1708,17 @@ pub const DUAL_WIDTH: usize = 8;
 /// The dual scalar of the Jacobian passes.
 type Dual = DualSVec64<DUAL_WIDTH>;
 
-/// Value (length `rows`) and Jacobian (`rows × x.len()`) of `f` at `x` by
-/// forward-mode passes seeding [`DUAL_WIDTH`] inputs each.
-fn dual_jac(
-    x: &[f64],
-    rows: usize,
-    f: impl FnMut(&[Dual], &mut [Dual]),
-) -> (Vec<f64>, DMatrix<f64>) {
-    dual_jac_masked(x, &vec![true; x.len()], rows, f)
+/// Scratch space one Jacobian evaluation reuses from instance to instance.
+struct Scratch {
+    /// Kinematics and dynamics at dual scalars.
+    dual: Data<Dual>,
+    /// Node dynamics derivatives, per contact set.
+    derivatives: DerivativeBuffers,
 }
 
-/// [`dual_jac`] seeding only the inputs with `seed[j]` set; the other
-/// columns of the Jacobian are zero.
+/// Values and Jacobian (`rows × x.len()`) of `f` at `x` by forward-mode
+/// duals, [`DUAL_WIDTH`] inputs per pass, seeding only the inputs with
+/// `seed[j]` set; the other columns of the Jacobian are zero.
 fn dual_jac_masked(
     x: &[f64],
     seed: &[bool],
@@ -1741,9 +1779,10 @@ impl Nlp for GaitNlp {
     }
 
     fn gradient(&self, x: &[f64], grad: &mut [f64]) {
+        let mut data = Data::new(&self.robot.model);
         grad.fill(0.0);
         for ci in &self.costs {
-            self.dual_jacobian(&ci.kernel, &ci.vars, x, 1, |_, j, d| {
+            self.dual_jacobian(&ci.kernel, &ci.vars, x, true, &mut data, |_, j, d| {
                 grad[ci.vars[j]] += ci.scale * d
             });
         }
@@ -1793,22 +1832,37 @@ impl Nlp for GaitNlp {
 
     fn jacobian_values(&self, x: &[f64], values: &mut [f64]) {
         let per_node = self.shape.per_node();
+        let mut scratch = Scratch {
+            dual: Data::new(&self.robot.model),
+            derivatives: DerivativeBuffers::default(),
+        };
         let cache: Vec<Option<(Vec<f64>, DMatrix<f64>)>> = self
             .dyn_nodes
             .iter()
-            .map(|(s, contacts)| self.node_dynamics_jacobian(&x[*s..s + per_node], contacts))
+            .map(|(s, contacts)| {
+                self.node_dynamics_jacobian(
+                    &mut scratch.derivatives,
+                    &x[*s..s + per_node],
+                    contacts,
+                )
+            })
             .collect();
         for inst in &self.instances {
             let rows = inst.kernel.rows(&self.robot);
             let nl = inst.vars.len();
             let out = &mut values[inst.jac..inst.jac + rows * nl];
             if inst.dyn_ids.is_empty() {
-                self.dual_jacobian(&inst.kernel, &inst.vars, x, rows, |r, j, d| {
-                    out[r * nl + j] = d
-                });
+                self.dual_jacobian(
+                    &inst.kernel,
+                    &inst.vars,
+                    x,
+                    true,
+                    &mut scratch.dual,
+                    |r, j, d| out[r * nl + j] = d,
+                );
                 continue;
             }
-            match self.chained_jacobian(inst, x, &cache) {
+            match self.chained_jacobian(inst, x, &cache, &mut scratch) {
                 Some(jac) => {
                     for r in 0..rows {
                         for j in 0..nl {
@@ -1830,10 +1884,11 @@ impl Nlp for GaitNlp {
     }
 
     fn element_objective_gradient(&self, element: usize, x: &[f64], grad_local: &mut [f64]) {
+        let mut data = Data::new(&self.robot.model);
         grad_local.fill(0.0);
         for (ci, pos) in &self.element_costs[element] {
             let cost = &self.costs[*ci];
-            self.dual_jacobian(&cost.kernel, &cost.vars, x, 1, |_, j, d| {
+            self.dual_jacobian(&cost.kernel, &cost.vars, x, true, &mut data, |_, j, d| {
                 grad_local[pos[j]] += cost.scale * d
             });
         }

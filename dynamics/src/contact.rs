@@ -44,7 +44,9 @@
 
 use nalgebra::{DMatrix, DVector, Matrix6xX, RealField, Vector3};
 
-use crate::jacobian::{bias_kinematics, frame_jacobian, frame_jacobian_dot_v, point_position};
+use crate::jacobian::{
+    bias_kinematics, bias_kinematics_of, frame_jacobian, frame_jacobian_dot_v, point_position,
+};
 use crate::model::{Data, LinkId, Model, RootJoint};
 use crate::spatial::Transform;
 use crate::stability::Wrench;
@@ -133,8 +135,10 @@ pub fn contact_point<T: RealField + Copy>(
 
 /// Stacked contact Jacobian `J_c` (`n_c x nv`, rows per [`Contact::rows`])
 /// and velocity product `dJ_c v` (`n_c`) at `q` (nq), `v` (nv). Runs the
-/// forward pass at zero acceleration, so `data`'s poses, velocities and
-/// accelerations are overwritten.
+/// forward pass at zero acceleration over the bodies on the contacts'
+/// chains ([`crate::jacobian::bias_kinematics_of`]), so those bodies'
+/// poses, velocities and accelerations in `data` are overwritten and the
+/// others are left as they were.
 pub fn contact_jacobian<T: RealField + Copy>(
     model: &Model,
     data: &mut Data<T>,
@@ -142,7 +146,8 @@ pub fn contact_jacobian<T: RealField + Copy>(
     v: &DVector<T>,
     contacts: &[Contact],
 ) -> (DMatrix<T>, DVector<T>) {
-    bias_kinematics(model, data, q, v);
+    let links: Vec<LinkId> = contacts.iter().map(|c| c.link).collect();
+    bias_kinematics_of(model, data, q, v, &links);
     let nc = contact_dim(model, contacts);
     let mut jc = DMatrix::zeros(nc, model.nv);
     let mut gamma = DVector::zeros(nc);

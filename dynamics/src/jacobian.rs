@@ -80,7 +80,45 @@ pub fn bias_kinematics<T: RealField + Copy>(
     q: &DVector<T>,
     v: &DVector<T>,
 ) {
+    bias_kinematics_masked(model, data, q, v, None);
+}
+
+/// [`bias_kinematics`] for the bodies on the paths from the root to
+/// `links` only: enough for [`frame_jacobian`] and
+/// [`frame_jacobian_dot_v`] of those links. The other bodies keep their
+/// previous state.
+pub fn bias_kinematics_of<T: RealField + Copy>(
+    model: &Model,
+    data: &mut Data<T>,
+    q: &DVector<T>,
+    v: &DVector<T>,
+    links: &[LinkId],
+) {
+    let mut need = vec![false; model.bodies.len()];
+    for l in links {
+        let mut b = Some(model.links[l.0].body);
+        while let Some(id) = b {
+            if need[id.0] {
+                break;
+            }
+            need[id.0] = true;
+            b = model.bodies[id.0].parent;
+        }
+    }
+    bias_kinematics_masked(model, data, q, v, Some(&need));
+}
+
+fn bias_kinematics_masked<T: RealField + Copy>(
+    model: &Model,
+    data: &mut Data<T>,
+    q: &DVector<T>,
+    v: &DVector<T>,
+    need: Option<&[bool]>,
+) {
     for (i, b) in model.bodies.iter().enumerate() {
+        if need.is_some_and(|n| !n[i]) {
+            continue;
+        }
         let axis = data.axis[i];
         let xp = parent_transform(model, data, i, q);
         data.x_parent[i] = xp;

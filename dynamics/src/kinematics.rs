@@ -144,6 +144,48 @@ pub fn forward_kinematics<T: RealField + Copy>(model: &Model, data: &mut Data<T>
     }
 }
 
+/// World poses of the URDF links `links` only (`data.link_pose[l] = X_WL`
+/// for each `l` listed) for configuration `q`: [`forward_kinematics`] and
+/// [`link_poses`] restricted to the bodies on the paths from the root to
+/// those links. Every other entry of `data.x_parent`, `data.x_world` and
+/// `data.link_pose` keeps its previous value. A foot of a humanoid needs
+/// the base and one leg, a third of the bodies.
+pub fn link_poses_of<T: RealField + Copy>(
+    model: &Model,
+    data: &mut Data<T>,
+    q: &DVector<T>,
+    links: &[LinkId],
+) {
+    let nb = model.bodies.len();
+    // Bodies on the links' chains; the tree is stored parent-first.
+    let mut need = vec![false; nb];
+    for l in links {
+        let mut b = Some(model.links[l.0].body);
+        while let Some(id) = b {
+            if need[id.0] {
+                break;
+            }
+            need[id.0] = true;
+            b = model.bodies[id.0].parent;
+        }
+    }
+    for (i, b) in model.bodies.iter().enumerate() {
+        if !need[i] {
+            continue;
+        }
+        let xp = parent_transform(model, data, i, q);
+        data.x_parent[i] = xp;
+        data.x_world[i] = match b.parent {
+            Some(p) => data.x_world[p.0].compose(&xp),
+            None => xp,
+        };
+    }
+    for l in links {
+        let link = &model.links[l.0];
+        data.link_pose[l.0] = data.x_world[link.body.0].compose(&data.link_placement[l.0]);
+    }
+}
+
 /// World poses of every URDF link (`data.link_pose[l] = X_WL`) from the body
 /// poses of the last [`forward_kinematics`] call.
 pub fn link_poses<T: RealField + Copy>(model: &Model, data: &mut Data<T>) {

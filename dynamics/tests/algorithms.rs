@@ -379,3 +379,59 @@ fn analytic_derivatives_match_automatic_differentiation() {
     check_analytic_derivatives(&robot("ur5_robot.urdf", RootJoint::Fixed), 23);
     check_analytic_derivatives(&robot("human.urdf", RootJoint::Floating), 24);
 }
+
+/// The chain-restricted passes (`link_poses_of`, `bias_kinematics_of`)
+/// give, on the links asked for, exactly what the full passes give, and
+/// touch fewer bodies: a leg's end link needs the base and that leg.
+#[test]
+fn restricted_kinematics_equal_the_full_passes_on_their_links() {
+    for (file, root) in [
+        ("bolt.urdf", RootJoint::Floating),
+        ("ur5_robot.urdf", RootJoint::Fixed),
+    ] {
+        let model = robot(file, root);
+        let (q, v, _) = random_state(&model, 7);
+        let mut full = Data::<f64>::new(&model);
+        kinematics::forward_kinematics(&model, &mut full, &q);
+        kinematics::link_poses(&model, &mut full);
+        let mut full_b = Data::<f64>::new(&model);
+        bias_kinematics(&model, &mut full_b, &q, &v);
+        let offset = Vector3::new(0.01, 0.02, -0.03);
+        for l in 0..model.links.len() {
+            let id = humanoid_dynamics::LinkId(l);
+            let mut part = Data::<f64>::new(&model);
+            kinematics::link_poses_of(&model, &mut part, &q, &[id]);
+            assert_eq!(part.link_pose[l], full.link_pose[l], "{file} link {l}");
+            let mut part_b = Data::<f64>::new(&model);
+            humanoid_dynamics::jacobian::bias_kinematics_of(&model, &mut part_b, &q, &v, &[id]);
+            let (mut ja, mut jb) = (Matrix6xX::zeros(model.nv), Matrix6xX::zeros(model.nv));
+            frame_jacobian(&model, &full_b, id, &offset, &mut ja);
+            frame_jacobian(&model, &part_b, id, &offset, &mut jb);
+            assert_eq!(ja, jb, "{file} link {l} jacobian");
+            assert_eq!(
+                frame_jacobian_dot_v(&model, &full_b, id, &offset),
+                frame_jacobian_dot_v(&model, &part_b, id, &offset),
+                "{file} link {l} dJ v"
+            );
+        }
+    }
+    // bolt: a foot's chain leaves the other leg's bodies untouched.
+    let model = robot("bolt.urdf", RootJoint::Floating);
+    let (q, _, _) = random_state(&model, 8);
+    let foot = model
+        .links
+        .iter()
+        .position(|l| l.name.contains("FOOT") || l.name.contains("foot"))
+        .expect("bolt has feet");
+    let mut part = Data::<f64>::new(&model);
+    let before = part.x_world.clone();
+    kinematics::link_poses_of(&model, &mut part, &q, &[humanoid_dynamics::LinkId(foot)]);
+    let moved = (0..model.bodies.len())
+        .filter(|&i| part.x_world[i] != before[i])
+        .count();
+    assert!(
+        moved < model.bodies.len(),
+        "{moved} of {} bodies",
+        model.bodies.len()
+    );
+}

@@ -501,7 +501,10 @@ impl Kernel {
     /// The locals the kernel reads directly (besides the node dynamics of
     /// [`Kernel::dyn_nodes`]), as a mask over the `locals` variables of the
     /// instance: the others enter only through the node dynamics, so their
-    /// Jacobian columns come from the chain rule alone.
+    /// Jacobian columns come from the chain rule alone. For a kernel without
+    /// node dynamics the others are not read at all (their Jacobian columns
+    /// are zero), which saves the dual passes that would seed them: a
+    /// kinematic row reads the node's `q`, not its `v`, torques or forces.
     pub fn direct_locals(&self, s: &NodeShape, locals: usize) -> Vec<bool> {
         let mut m = vec![true; locals];
         let only = |m: &mut Vec<bool>, keep: std::ops::Range<usize>| {
@@ -515,7 +518,21 @@ impl Kernel {
             | Kernel::NormalForce { .. }
             | Kernel::ZeroForce { .. }
             | Kernel::PeriodicForce { .. } => only(&mut m, 0..0),
-            Kernel::CopInSole { .. } | Kernel::BaseOrientation { .. } => only(&mut m, 0..s.nq),
+            Kernel::CopInSole { .. }
+            | Kernel::BaseOrientation { .. }
+            | Kernel::SwingOrientation { .. }
+            | Kernel::LegReach { .. } => only(&mut m, 0..s.nq),
+            // The node's q, then the duration or target variables after it.
+            Kernel::SwingHeight { .. } | Kernel::FootPlace { .. } => {
+                only(&mut m, 0..s.nq);
+                m[s.per_node().min(locals)..].fill(true);
+            }
+            // The q of both knots.
+            Kernel::StanceHold { .. } => {
+                only(&mut m, 0..s.nq);
+                let n = s.per_node();
+                m[n..(n + s.nq).min(locals)].fill(true);
+            }
             Kernel::UnitQuaternion => only(&mut m, 3..7),
             Kernel::FriCost { .. } => only(&mut m, s.per_node()..locals),
             _ => {}
@@ -705,7 +722,7 @@ impl Kernel {
                 yaw,
             } => {
                 let (q, _, _) = node(s, x, 0);
-                r.kinematics(data, &q);
+                r.foot_kinematics(data, &q, *foot, None);
                 let (p, rot) = r.foot_pose(data, *foot);
                 let mut k = 0;
                 for &(axis, t) in axes {
@@ -730,10 +747,10 @@ impl Kernel {
             }
             Kernel::StanceHold { foot } => {
                 let (qa, _, _) = node(s, x, 0);
-                r.kinematics(data, &qa);
+                r.foot_kinematics(data, &qa, *foot, None);
                 let (pa, _) = r.foot_pose(data, *foot);
                 let (qb, _, _) = node(s, x, n);
-                r.kinematics(data, &qb);
+                r.foot_kinematics(data, &qb, *foot, None);
                 let (pb, _) = r.foot_pose(data, *foot);
                 let axes: &[usize] = if r.planar { &[0, 2] } else { &[0, 1, 2] };
                 for (o, &a) in out.iter_mut().zip(axes) {
@@ -749,7 +766,7 @@ impl Kernel {
                 phase,
             } => {
                 let (q, _, _) = node(s, x, 0);
-                r.kinematics(data, &q);
+                r.foot_kinematics(data, &q, *foot, None);
                 let (p, _) = r.foot_pose(data, *foot);
                 let d = dur.get(x);
                 let t = d * c(*at);
@@ -757,7 +774,7 @@ impl Kernel {
             }
             Kernel::SwingOrientation { foot, max } => {
                 let (q, _, _) = node(s, x, 0);
-                r.kinematics(data, &q);
+                r.foot_kinematics(data, &q, *foot, None);
                 let (_, rot) = r.foot_pose(data, *foot);
                 orientation_cone(r, *max, &rpy(&rot), out);
             }
@@ -767,7 +784,7 @@ impl Kernel {
             }
             Kernel::LegReach { foot, hip, max } => {
                 let (q, _, _) = node(s, x, 0);
-                r.kinematics(data, &q);
+                r.foot_kinematics(data, &q, *foot, Some(*hip));
                 let (p, _) = r.foot_pose(data, *foot);
                 let h: Vector3<T> = r.link_origin(data, *hip);
                 out[0] = c(*max);
@@ -798,8 +815,8 @@ impl Kernel {
             Kernel::CopInSole { contacts, slot } => {
                 let w = wrench_at(0, contacts, *slot);
                 let (q, _, _) = node(s, x, 0);
-                r.kinematics(data, &q);
                 let f = contacts[*slot];
+                r.foot_kinematics(data, &q, f, None);
                 let (_, rot) = r.foot_pose(data, f);
                 let t_sole = rot.transpose() * Vector3::new(w[3], w[4], w[5]);
                 let (lx, ly, pr) = r.feet[f].sole.unwrap_or((0.0, 0.0, [0.0, 0.0]));

@@ -13,7 +13,7 @@ use humanoid_dynamics::contact_derivatives::{
     ConstrainedDerivativeData, constrained_dynamics_derivatives,
 };
 use humanoid_dynamics::impact::impact;
-use humanoid_dynamics::kinematics::{forward_kinematics, link_poses};
+use humanoid_dynamics::kinematics::{forward_kinematics, link_poses, link_poses_of};
 use humanoid_dynamics::{Data, Model, ModelOptions, RootJoint};
 use nalgebra::{DMatrix, DVector, Matrix3, RealField, Vector3};
 
@@ -66,6 +66,11 @@ pub struct FootModel {
     /// Hip link for the leg-reach constraint.
     pub hip: Option<humanoid_dynamics::LinkId>,
 }
+
+/// Scratch space of [`RobotModel::dynamics_jacobian_in`]: one
+/// [`ConstrainedDerivativeData`] per contact set (a gait has two or three).
+#[derive(Default)]
+pub struct DerivativeBuffers(Vec<(Vec<usize>, ConstrainedDerivativeData)>);
 
 /// The robot model of a lowered problem.
 #[derive(Debug, Clone)]
@@ -328,12 +333,33 @@ impl RobotModel {
         tau: &[f64],
         contacts: &[usize],
     ) -> Option<(Vec<f64>, DMatrix<f64>)> {
+        self.dynamics_jacobian_in(&mut DerivativeBuffers::default(), q, v, tau, contacts)
+    }
+
+    /// [`RobotModel::dynamics_jacobian`] with the scratch space of `bufs`
+    /// (one per contact set, made on first use), which a caller evaluating
+    /// many nodes keeps from one node to the next.
+    pub fn dynamics_jacobian_in(
+        &self,
+        bufs: &mut DerivativeBuffers,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        tau: &[f64],
+        contacts: &[usize],
+    ) -> Option<(Vec<f64>, DMatrix<f64>)> {
         let (nq, nv, nu) = (self.nq, self.nv, self.act_v.len());
         let qu = self.unit_base(q);
         let (tau_full, cs) = (self.full_tau(tau), self.contact_set(contacts));
-        let mut buf = ConstrainedDerivativeData::new(&self.model, &cs);
-        let d =
-            constrained_dynamics_derivatives(&self.model, &mut buf, &qu, v, &tau_full, &cs).ok()?;
+        let at = match bufs.0.iter().position(|(c, _)| c == contacts) {
+            Some(i) => i,
+            None => {
+                let b = ConstrainedDerivativeData::new(&self.model, &cs);
+                bufs.0.push((contacts.to_vec(), b));
+                bufs.0.len() - 1
+            }
+        };
+        let buf = &mut bufs.0[at].1;
+        let d = constrained_dynamics_derivatives(&self.model, buf, &qu, v, &tau_full, &cs).ok()?;
         let nc = d.forces.len();
         let rows = nv + nc;
         let mut dq = DMatrix::zeros(rows, nv);
@@ -388,8 +414,27 @@ impl RobotModel {
         link_poses(&self.model, data);
     }
 
+    /// [`RobotModel::kinematics`] for foot `f` alone: enough for
+    /// [`RobotModel::foot_pose`] of that foot (and [`RobotModel::link_origin`]
+    /// of `also`, a link such as its hip), a third of the work for a
+    /// humanoid. Other links keep stale poses.
+    pub fn foot_kinematics<T: Real>(
+        &self,
+        data: &mut Data<T>,
+        q: &DVector<T>,
+        f: usize,
+        also: Option<humanoid_dynamics::LinkId>,
+    ) {
+        let foot = self.feet[f].contact.link;
+        match also {
+            Some(l) => link_poses_of(&self.model, data, q, &[foot, l]),
+            None => link_poses_of(&self.model, data, q, &[foot]),
+        }
+    }
+
     /// World position of foot `f`'s reference point and the rotation of its
-    /// link, after [`RobotModel::kinematics`].
+    /// link, after [`RobotModel::kinematics`] (or
+    /// [`RobotModel::foot_kinematics`] of `f`).
     pub fn foot_pose<T: Real>(&self, data: &Data<T>, f: usize) -> (Vector3<T>, Matrix3<T>) {
         let foot = &self.feet[f];
         let x = &data.link_pose[foot.contact.link.0];
