@@ -94,18 +94,7 @@ pub fn bias_kinematics_of<T: RealField + Copy>(
     v: &DVector<T>,
     links: &[LinkId],
 ) {
-    let mut need = vec![false; model.bodies.len()];
-    for l in links {
-        let mut b = Some(model.links[l.0].body);
-        while let Some(id) = b {
-            if need[id.0] {
-                break;
-            }
-            need[id.0] = true;
-            b = model.bodies[id.0].parent;
-        }
-    }
-    bias_kinematics_masked(model, data, q, v, Some(&need));
+    bias_kinematics_masked(model, data, q, v, Some(&model.chain_mask(links)));
 }
 
 fn bias_kinematics_masked<T: RealField + Copy>(

@@ -134,7 +134,21 @@ pub(crate) fn joint_motion<T: RealField + Copy>(
 /// Body poses for configuration `q` (length nq). Writes `data.x_parent`
 /// (`X_λi`) and `data.x_world` (`X_Wi`) for every body.
 pub fn forward_kinematics<T: RealField + Copy>(model: &Model, data: &mut Data<T>, q: &DVector<T>) {
+    forward_kinematics_masked(model, data, q, None);
+}
+
+/// [`forward_kinematics`] over the bodies with `need[i]` set (all without
+/// a mask).
+fn forward_kinematics_masked<T: RealField + Copy>(
+    model: &Model,
+    data: &mut Data<T>,
+    q: &DVector<T>,
+    need: Option<&[bool]>,
+) {
     for (i, b) in model.bodies.iter().enumerate() {
+        if need.is_some_and(|n| !n[i]) {
+            continue;
+        }
         let xp = parent_transform(model, data, i, q);
         data.x_parent[i] = xp;
         data.x_world[i] = match b.parent {
@@ -156,30 +170,7 @@ pub fn link_poses_of<T: RealField + Copy>(
     q: &DVector<T>,
     links: &[LinkId],
 ) {
-    let nb = model.bodies.len();
-    // Bodies on the links' chains; the tree is stored parent-first.
-    let mut need = vec![false; nb];
-    for l in links {
-        let mut b = Some(model.links[l.0].body);
-        while let Some(id) = b {
-            if need[id.0] {
-                break;
-            }
-            need[id.0] = true;
-            b = model.bodies[id.0].parent;
-        }
-    }
-    for (i, b) in model.bodies.iter().enumerate() {
-        if !need[i] {
-            continue;
-        }
-        let xp = parent_transform(model, data, i, q);
-        data.x_parent[i] = xp;
-        data.x_world[i] = match b.parent {
-            Some(p) => data.x_world[p.0].compose(&xp),
-            None => xp,
-        };
-    }
+    forward_kinematics_masked(model, data, q, Some(&model.chain_mask(links)));
     for l in links {
         let link = &model.links[l.0];
         data.link_pose[l.0] = data.x_world[link.body.0].compose(&data.link_placement[l.0]);

@@ -694,6 +694,24 @@ impl Model {
         }
     }
 
+    /// Which bodies lie on the paths from the root to `links` (indexed like
+    /// [`Model::bodies`]): the bodies a pass restricted to those links
+    /// visits, in the stored parent-first order.
+    pub(crate) fn chain_mask(&self, links: &[LinkId]) -> Vec<bool> {
+        let mut need = vec![false; self.bodies.len()];
+        for l in links {
+            let mut b = Some(self.links[l.0].body);
+            while let Some(id) = b {
+                if need[id.0] {
+                    break;
+                }
+                need[id.0] = true;
+                b = self.bodies[id.0].parent;
+            }
+        }
+        need
+    }
+
     /// The neutral configuration: zero joints, root at the origin with
     /// identity orientation.
     pub fn neutral<T: RealField + Copy>(&self) -> DVector<T> {
