@@ -186,6 +186,29 @@ fn tud17_shared_jacobian_matches_per_kernel_duals() {
     assert!(e <= 1e-12, "max relative difference {e:e}");
 }
 
+/// The kinematic form adds the stance-hold rows (both knots' `q`), whose
+/// Jacobian seeds only those columns: checked against the unmasked
+/// per-kernel duals like the full NLP's.
+#[test]
+fn tud17_kinematic_form_jacobian_matches_per_kernel_duals() {
+    let full = lower("tud17_half_stride.gait", Some(&[5, 3]));
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/tud17_half_stride.gait");
+    let mut p = humanoidc::check::check_file(&path).ir.expect("spec checks");
+    for (ph, n) in p.gait.phases.iter_mut().zip([5, 3]) {
+        ph.nodes = n;
+    }
+    let robot = humanoidc::lower::RobotModel::from_ir(&p).expect("robot");
+    let mut kin = GaitNlp::kinematic(&p, robot).expect("lowers");
+    assert!(
+        kin.num_rows() > full.num_rows(),
+        "stance-hold rows appended"
+    );
+    kin.x0 = full.x0.clone();
+    let e = shared_jacobian_error(&kin);
+    eprintln!("tud17 kinematic form: max relative difference {e:e}");
+    assert!(e <= 1e-12, "max relative difference {e:e}");
+}
+
 #[test]
 fn tud17_guess_unloads_the_lifting_foot_and_keeps_interior_defects_small() {
     let nlp = lower("tud17_half_stride.gait", None);
