@@ -1597,33 +1597,20 @@ impl GaitNlp {
         mut put: impl FnMut(usize, usize, f64),
     ) {
         let rows = kernel.rows(&self.robot);
-        type D = Dual;
-        let base: Vec<D> = vars.iter().map(|&v| D::from_re(x[v])).collect();
-        let mut out = vec![D::from_re(0.0); rows];
+        let loc: Vec<f64> = vars.iter().map(|&v| x[v]).collect();
         // Without node dynamics a kernel reads only its direct locals: the
         // other columns are zero and need no pass.
-        let seeded: Vec<usize> = if masked && kernel.dyn_nodes().is_empty() {
-            let mask = kernel.direct_locals(&self.shape, vars.len());
-            for j in (0..vars.len()).filter(|&j| !mask[j]) {
-                for r in 0..rows {
-                    put(r, j, 0.0);
-                }
-            }
-            (0..vars.len()).filter(|&j| mask[j]).collect()
+        let seed = if masked && kernel.dyn_nodes().is_empty() {
+            kernel.direct_locals(&self.shape, vars.len())
         } else {
-            (0..vars.len()).collect()
+            vec![true; vars.len()]
         };
-        for chunk in seeded.chunks(DUAL_WIDTH) {
-            let mut loc = base.clone();
-            for (k, &j) in chunk.iter().enumerate() {
-                loc[j] = loc[j].derivative(k);
-            }
-            kernel.eval(&self.robot, &self.shape, data, &loc, &mut out);
-            for (r, o) in out.iter().enumerate() {
-                let eps = o.eps.unwrap_generic(Const::<DUAL_WIDTH>, U1);
-                for (k, &j) in chunk.iter().enumerate() {
-                    put(r, j, eps[k]);
-                }
+        let (_, jac) = dual_jac_masked(&loc, &seed, rows, |inp, out| {
+            kernel.eval(&self.robot, &self.shape, data, inp, out)
+        });
+        for r in 0..rows {
+            for j in 0..vars.len() {
+                put(r, j, jac[(r, j)]);
             }
         }
     }
