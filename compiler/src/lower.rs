@@ -1476,8 +1476,7 @@ impl GaitNlp {
         contacts: &[usize],
     ) -> Option<(Vec<f64>, DMatrix<f64>)> {
         let (q, v, tau) = kernel::node(&self.shape, x_node, 0);
-        self.robot
-            .dynamics_jacobian_in(bufs, &q, &v, &tau, contacts)
+        self.robot.dynamics_jacobian(bufs, &q, &v, &tau, contacts)
     }
 
     /// Jacobian (rows × locals) of an instance that reads node dynamics:

@@ -67,7 +67,7 @@ pub struct FootModel {
     pub hip: Option<humanoid_dynamics::LinkId>,
 }
 
-/// Scratch space of [`RobotModel::dynamics_jacobian_in`]: one
+/// Scratch space of [`RobotModel::dynamics_jacobian`]: one
 /// [`ConstrainedDerivativeData`] per contact set (a gait has two or three).
 #[derive(Default)]
 pub struct DerivativeBuffers(Vec<(Vec<usize>, ConstrainedDerivativeData)>);
@@ -326,20 +326,11 @@ impl RobotModel {
     /// left inverse, divided by `|quat|` on a floating base's quaternion
     /// (the normalisation of [`RobotModel::unit_base`]; `Q⁺` annihilates
     /// the radial direction `q̂`).
+    ///
+    /// `bufs` is scratch space (one buffer per contact set, made on first
+    /// use), which a caller evaluating many nodes keeps from one node to
+    /// the next.
     pub fn dynamics_jacobian(
-        &self,
-        q: &DVector<f64>,
-        v: &DVector<f64>,
-        tau: &[f64],
-        contacts: &[usize],
-    ) -> Option<(Vec<f64>, DMatrix<f64>)> {
-        self.dynamics_jacobian_in(&mut DerivativeBuffers::default(), q, v, tau, contacts)
-    }
-
-    /// [`RobotModel::dynamics_jacobian`] with the scratch space of `bufs`
-    /// (one per contact set, made on first use), which a caller evaluating
-    /// many nodes keeps from one node to the next.
-    pub fn dynamics_jacobian_in(
         &self,
         bufs: &mut DerivativeBuffers,
         q: &DVector<f64>,
