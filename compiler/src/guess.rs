@@ -183,6 +183,7 @@ pub fn heuristic(p: &ir::Problem, nlp: &mut GaitNlp) {
     }
     clamp(nlp, &mut x);
     nlp.x0 = x;
+    nlp.place_feet_at_nodes();
 }
 
 /// Fills `nlp.x0` from a previous solution: node states where the grids
@@ -226,6 +227,7 @@ pub fn from_solution(nlp: &mut GaitNlp, prev: &SolvedGait) {
     }
     clamp(nlp, &mut x);
     nlp.x0 = x;
+    nlp.place_feet_at_nodes();
 }
 
 fn clamp(nlp: &GaitNlp, x: &mut [f64]) {

@@ -30,6 +30,7 @@
 
 pub mod kernel;
 pub mod robot;
+mod warm;
 
 use std::collections::BTreeSet;
 
@@ -1409,6 +1410,27 @@ impl GaitNlp {
         &self.blocks
     }
 
+    /// Sets every foot-placement variable of `x0` to where its foot is at
+    /// its node in `x0` (within the variable's bounds), so that an initial
+    /// point built from node values meets the placement rows.
+    pub fn place_feet_at_nodes(&mut self) {
+        let mut data = Data::<f64>::new(&self.robot.model);
+        let nq = self.shape.nq;
+        for inst in &self.instances {
+            let Kernel::FootPlace { foot, axes, .. } = &inst.kernel else {
+                continue;
+            };
+            let q = nalgebra::DVector::from_column_slice(&self.x0[inst.vars[0]..inst.vars[0] + nq]);
+            self.robot.foot_kinematics(&mut data, &q, *foot, None);
+            let (p, _) = self.robot.foot_pose(&data, *foot);
+            for &(axis, t) in axes {
+                if let Target::Var(i) = t {
+                    let j = inst.vars[i];
+                    self.x0[j] = p[axis].max(self.x_lower[j]).min(self.x_upper[j]);
+                }
+            }
+        }
+    }
     /// Variable index of node `k` of phase `pi` (start of its `q`).
     pub fn node_start(&self, pi: usize, k: usize) -> usize {
         self.phases[pi].first_var + k * self.shape.per_node()

@@ -364,3 +364,118 @@ fn tud17_motors_put_their_reflected_rotor_inertia_on_the_joints() {
         assert!(m[(iv, iv)] > arm, "M[{iv}, {iv}] = {}", m[(iv, iv)]);
     }
 }
+
+/// The last bracketed index of a block label (`dynamics[sls][7]` → 7) and
+/// the label without it, when the index is a number.
+fn split_index(label: &str) -> Option<(&str, usize)> {
+    let open = label.rfind('[')?;
+    let k = label[open + 1..].strip_suffix(']')?.parse().ok()?;
+    Some((&label[..open], k))
+}
+
+#[test]
+fn multipliers_carry_over_to_a_grid_with_every_interval_halved() {
+    let spec = "five_link_walker.gait";
+    let coarse = lower(spec, None);
+    let nodes: Vec<usize> = coarse.phases.iter().map(|ph| 2 * ph.nodes - 1).collect();
+    let fine = lower(spec, Some(&nodes));
+    let (sc, sf) = (
+        Structure::of(&coarse).expect("consistent"),
+        Structure::of(&fine).expect("consistent"),
+    );
+    // Distinct values, so that a row or variable taken from the wrong site
+    // shows.
+    let lambda: Vec<f64> = (0..sc.m).map(|r| 1.0 + r as f64).collect();
+    let z: Vec<f64> = (0..sc.n).map(|j| -1.0 - j as f64).collect();
+
+    // Onto its own grid: the identity.
+    let same = coarse.carry_multipliers(&coarse, &lambda, &z);
+    assert_eq!(same.constraint_multipliers, lambda);
+    assert_eq!(same.bound_multipliers, z);
+
+    let w = fine.carry_multipliers(&coarse, &lambda, &z);
+    assert_eq!(w.constraint_multipliers.len(), sf.m);
+    assert_eq!(w.bound_multipliers.len(), sf.n);
+    let rows_of = |st: &Structure, b: usize| st.block_offsets[b]..st.block_offsets[b + 1];
+    let old: std::collections::HashMap<&str, usize> = sc
+        .blocks
+        .iter()
+        .enumerate()
+        .map(|(b, blk)| (blk.name.as_str(), b))
+        .collect();
+    let (mut nodes_checked, mut defects_checked) = (0, 0);
+    for (b, blk) in sf.blocks.iter().enumerate() {
+        // New node 2k is old node k; new interval j lies in old interval
+        // j / 2. Blocks without a node index (events, periodicity) keep
+        // their label.
+        let want = match split_index(&blk.name) {
+            Some((stem, j)) if stem.starts_with("dynamics") => {
+                defects_checked += 1;
+                Some(format!("{stem}[{}]", j / 2))
+            }
+            Some((stem, k)) if stem.contains('[') => (k % 2 == 0).then(|| {
+                nodes_checked += 1;
+                format!("{stem}[{}]", k / 2)
+            }),
+            _ => Some(blk.name.clone()),
+        };
+        let Some(want) = want else { continue };
+        let ob = *old
+            .get(want.as_str())
+            .unwrap_or_else(|| panic!("{} has no counterpart {want}", blk.name));
+        assert_eq!(
+            &w.constraint_multipliers[rows_of(&sf, b)],
+            &lambda[rows_of(&sc, ob)],
+            "{} from {want}",
+            blk.name
+        );
+    }
+    assert!(nodes_checked > 20 && defects_checked > 20);
+    // Bound multipliers: node 2k of the fine grid is node k of the coarse.
+    let per = fine.shape.per_node();
+    for (p, ph) in coarse.phases.iter().enumerate() {
+        for k in 0..ph.nodes {
+            let (a, b) = (coarse.node_start(p, k), fine.node_start(p, 2 * k));
+            assert_eq!(&w.bound_multipliers[b..b + per], &z[a..a + per]);
+        }
+    }
+}
+
+#[test]
+fn the_guess_puts_the_placement_variables_where_the_feet_are() {
+    // tud17's placement variable (where the foot put down lands
+    // laterally) is set by the heuristic guess from that foot at its node,
+    // so its row holds there.
+    let nlp = lower("tud17_half_stride.gait", None);
+    let st = Structure::of(&nlp).expect("consistent");
+    let place = nlp
+        .var_blocks
+        .iter()
+        .find(|b| b.name == "foot placements")
+        .expect("placement variables");
+    let cols = place.start..place.start + place.len;
+    let mut x = vec![0.0; st.n];
+    nlp.initial_point(&mut x);
+    let mut g = vec![0.0; st.m];
+    nlp.constraints(&x, &mut g);
+    let mut jac = vec![0.0; st.jacobian.len()];
+    nlp.jacobian_values(&x, &mut jac);
+    // The rows `p_axis(q) − target` of the placement blocks (others, such
+    // as the periodicity with the step offset, read the variables too).
+    let block_of = |r: usize| st.block_offsets.partition_point(|&o| o <= r) - 1;
+    let rows: Vec<usize> = st
+        .jacobian
+        .iter()
+        .zip(&jac)
+        .filter(|&(&(r, c), &d)| {
+            cols.contains(&c)
+                && d == -1.0
+                && st.blocks[block_of(r)].name.starts_with("foot_placement")
+        })
+        .map(|(&(r, _), _)| r)
+        .collect();
+    assert_eq!(rows.len(), place.len);
+    for r in rows {
+        assert!(g[r].abs() < 1e-12, "placement row {r}: {}", g[r]);
+    }
+}

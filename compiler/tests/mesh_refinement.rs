@@ -76,11 +76,12 @@ fn five_link_refines_until_every_interval_holds_1e_4() {
     );
 
     // Nothing lost when a refined solve fails. From this solution the even
-    // grid solves in 12 iterations; the first refined grid for 1e-5 (97
-    // nodes) needs 16, so with a limit of 14 its solve stops: the result
-    // is the even grid's solution, and the round says why.
+    // grid solves in 12 iterations; the first refined grid for 1e-7 (193
+    // nodes) needs more than 14 even warm-started (for 1e-5 it needed 13),
+    // so with a limit of 14 its solve stops: the result is the even grid's
+    // solution, and the round says why.
     let mut q = p.clone();
-    q.discretization.mesh_tolerance = Some(1e-5);
+    q.discretization.mesh_tolerance = Some(1e-7);
     q.solver.max_iterations = 14;
     let opts = SolveOptions {
         guess: Some(gait.clone()),

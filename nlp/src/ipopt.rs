@@ -241,11 +241,40 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
         return Ok(failed(nlp, &structure, x, start));
     }
 
-    let mut bridge = Bridge::new(nlp, &structure, &map, options, start, partitioned);
-    let mut obj = 0.0;
     let mut mult_c = vec![0.0; m_ip];
     let mut z_l = vec![0.0; n_ip];
     let mut z_u = vec![0.0; n_ip];
+    if let Some(w) = options
+        .warm_start
+        .as_ref()
+        .filter(|w| w.constraint_multipliers.len() == structure.m && w.bound_multipliers.len() == n)
+    {
+        let mut g = vec![0.0; structure.m];
+        nlp.constraints(&x[..n], &mut g);
+        map.ipopt_multipliers(&w.constraint_multipliers, &g, &mut mult_c);
+        for (j, &z) in w.bound_multipliers.iter().enumerate() {
+            z_l[j] = (-z).max(0.0);
+            z_u[j] = z.max(0.0);
+        }
+        ok &= problem.str("warm_start_init_point", "yes");
+        ok &= problem.num("mu_init", WARM_MU);
+        for key in [
+            "warm_start_bound_push",
+            "warm_start_bound_frac",
+            "warm_start_slack_bound_push",
+            "warm_start_slack_bound_frac",
+            "warm_start_mult_bound_push",
+        ] {
+            ok &= problem.num(key, WARM_PUSH);
+        }
+        if !ok {
+            x.truncate(n);
+            return Ok(failed(nlp, &structure, x, start));
+        }
+    }
+
+    let mut bridge = Bridge::new(nlp, &structure, &map, options, start, partitioned);
+    let mut obj = 0.0;
     // SAFETY: arrays have the lengths IPOPT expects (n_ip, m_ip, n_ip, n_ip);
     // `bridge` outlives the call and is only touched by the callbacks
     // during it, one at a time, on this thread.
@@ -299,6 +328,13 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
         nlp, &structure, &map, status, x, &mult_c, &z_l, &z_u, iterations, start,
     ))
 }
+
+/// Barrier parameter a warm start begins with.
+const WARM_MU: f64 = 1e-9;
+/// How far a warm start's point and multipliers are pushed off their
+/// bounds (IPOPT's `warm_start_*_push` and `_frac`; its default, 1e-3,
+/// moves a converged point away from its active bounds).
+const WARM_PUSH: f64 = 1e-9;
 
 /// Owns an `IpoptProblem` and frees it on drop.
 struct Problem(ffi::IpoptProblem);
@@ -531,6 +567,35 @@ impl Mapping {
     /// Number of Hessian entries passed to IPOPT (0 for quasi-Newton).
     fn hess_len(&self) -> usize {
         if self.exact { self.hess.len() } else { 0 }
+    }
+
+    /// The problem's multipliers `lambda` (length `m`) to IPOPT's `mu`
+    /// (length `c`), given the constraint values `g`: the inverse of
+    /// [`Mapping::multipliers`]. For a cone, `μ_b` is the least-squares fit
+    /// of `λ_i = 2 μ_b g_i` (`i ≥ 1`), kept `≥ 0` (zero at the apex), and
+    /// `μ_a = λ_0 + 2 μ_b g_0`, kept `≤ 0`.
+    fn ipopt_multipliers(&self, lambda: &[f64], g: &[f64], mu: &mut [f64]) {
+        for (i, role) in self.roles.iter().enumerate() {
+            if let Role::Direct(q) = *role {
+                mu[q] = lambda[i];
+            }
+        }
+        for c in &self.cones {
+            let (l, v) = (
+                &lambda[c.first..c.first + c.dim],
+                &g[c.first..c.first + c.dim],
+            );
+            let mut mu_b = 0.0;
+            if let Some(q) = c.norm_row {
+                let gg: f64 = v[1..].iter().map(|a| a * a).sum();
+                let lg: f64 = l[1..].iter().zip(&v[1..]).map(|(a, b)| a * b).sum();
+                if gg > 0.0 {
+                    mu_b = (lg / (2.0 * gg)).max(0.0);
+                }
+                mu[q] = mu_b;
+            }
+            mu[c.axis_row] = (l[0] + 2.0 * mu_b * v[0]).min(0.0);
+        }
     }
 
     /// IPOPT's multipliers `mu` (length `c`) to the problem's `lambda`

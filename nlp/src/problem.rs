@@ -413,6 +413,23 @@ pub struct Options {
     pub hessian: HessianMode,
     /// Iteration log destination; `None` (the default) is silent.
     pub log: Option<LogSink>,
+    /// Multipliers to start from along with [`Nlp::initial_point`], for a
+    /// solve that continues an earlier one (default: none). Only the IPOPT
+    /// backend uses them; see [`WarmStart`].
+    pub warm_start: Option<WarmStart>,
+}
+
+/// Multiplier estimates for the initial point, in the sign convention of
+/// [`Solution::constraint_multipliers`] and [`Solution::bound_multipliers`]
+/// (lengths `m` and `n`), e.g. a solution's multipliers carried over to a
+/// refined grid. A backend ignores a warm start whose lengths do not match
+/// the problem.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WarmStart {
+    /// One per constraint row.
+    pub constraint_multipliers: Vec<f64>,
+    /// One per variable: `z = z_U − z_L`.
+    pub bound_multipliers: Vec<f64>,
 }
 
 impl Default for Options {
@@ -425,6 +442,7 @@ impl Default for Options {
             time_limit: None,
             hessian: HessianMode::Auto,
             log: None,
+            warm_start: None,
         }
     }
 }
@@ -449,6 +467,10 @@ impl fmt::Debug for Options {
             .field("time_limit", &self.time_limit)
             .field("hessian", &self.hessian)
             .field("log", &self.log.as_ref().map(|_| "<writer>"))
+            .field(
+                "warm_start",
+                &self.warm_start.as_ref().map(|_| "<multipliers>"),
+            )
             .finish()
     }
 }

@@ -11,8 +11,12 @@
 //! stride's structure (phases, events, periodicity) does not change: only
 //! the node times inside each phase do.
 
-/// Most parts one interval is split into per round.
-pub const MAX_SPLIT: usize = 4;
+/// Most parts one interval is split into per round. On tud17's half
+/// stride, 4 left the worst intervals above the tolerance for two more
+/// rounds (44 -> 136 -> 187 -> 192 nodes, the last re-solve for 5
+/// intervals); 8 gets there in one fewer full re-solve (44 -> 152 -> 184 ->
+/// 185, the last a warm start of a few iterations).
+pub const MAX_SPLIT: usize = 8;
 
 /// Order of the error in the step that the split count assumes.
 pub const ASSUMED_ORDER: f64 = 3.0;
@@ -145,7 +149,7 @@ mod tests {
     #[test]
     fn splits_only_the_intervals_above_the_tolerance() {
         let meshes = vec![vec![0.0, 0.5, 1.0], vec![0.0, 1.0]];
-        // 8 tol → 2 parts, 27 tol → 3 parts, 1000 tol → clamped to 4.
+        // 8 tol → 2 parts, 27 tol → 3 parts, 1000 tol → 10, clamped to 8.
         let errors = vec![vec![8.0e-4, 0.5e-4], vec![2.7e-3]];
         let out = refine(&meshes, &errors, 1e-4, 100).expect("splits");
         assert_eq!(out[0], vec![0.0, 0.25, 0.5, 1.0]);
@@ -155,7 +159,8 @@ mod tests {
             assert!((a - b).abs() < 1e-15);
         }
         let big = refine(&meshes, &[vec![0.1, 0.0], vec![0.0]], 1e-4, 100).expect("splits");
-        assert_eq!(big[0], vec![0.0, 0.125, 0.25, 0.375, 0.5, 1.0]);
+        let eighths: Vec<f64> = (0..=8).map(|j| j as f64 / 16.0).chain([1.0]).collect();
+        assert_eq!(big[0], eighths);
     }
 
     #[test]

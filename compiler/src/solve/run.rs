@@ -210,7 +210,18 @@ pub fn solve_problem(
                 ph.mesh = Some(m);
             }
             let finer_nlp = lower_with_guess(&finer, Some(&gait))?;
-            let finer_sol = run_backend(backend, &finer_nlp, &nlp_opts)?;
+            // The refined grid starts from this grid's solution and
+            // multipliers: IPOPT then takes a few iterations where only a
+            // few intervals were split, instead of a fresh barrier solve.
+            let warm_opts = Options {
+                warm_start: Some(finer_nlp.carry_multipliers(
+                    &nlp,
+                    &solution.constraint_multipliers,
+                    &solution.bound_multipliers,
+                )),
+                ..nlp_opts.clone()
+            };
+            let finer_sol = run_backend(backend, &finer_nlp, &warm_opts)?;
             let status = GaitStatus::from(finer_sol.status);
             if !status.is_success() {
                 // Nothing lost: the last grid that solved stays the result.
