@@ -33,23 +33,7 @@ pub fn heuristic(p: &ir::Problem, nlp: &mut GaitNlp) {
     let nq = r.nq;
     let nv = r.nv;
     let step = p.gait.step;
-    let durations: Vec<f64> = p
-        .gait
-        .phases
-        .iter()
-        .map(|ph| match ph.duration {
-            ir::Duration::Fixed(d) => d,
-            ir::Duration::Between(a, b) => 0.5 * (a + b),
-            ir::Duration::FractionOfPeriod(a, b) => {
-                let per = match p.gait.period {
-                    ir::Period::Fixed(t) => t,
-                    ir::Period::Between(lo, hi) => 0.5 * (lo + hi),
-                    ir::Period::Free => 1.0,
-                };
-                0.5 * (a + b) * per
-            }
-        })
-        .collect();
+    let durations = nominal_durations(p);
     let total: f64 = durations.iter().sum();
     let mut x = vec![0.0; nlp.num_vars()];
 
@@ -237,19 +221,30 @@ fn clamp(nlp: &GaitNlp, x: &mut [f64]) {
     }
 }
 
-/// Largest amplitude of the swing-height profiles (sampled), for the
-/// nominal swing path.
-fn swing_amplitude(p: &ir::Problem) -> f64 {
-    let durs: Vec<f64> = p
-        .gait
+/// Each phase's duration (s) in the guess: a fixed one, the middle of a
+/// range, or the middle of a share of the period (the middle of the
+/// period's range; 1 s when the period is free).
+fn nominal_durations(p: &ir::Problem) -> Vec<f64> {
+    let period = match p.gait.period {
+        ir::Period::Fixed(t) => t,
+        ir::Period::Between(lo, hi) => 0.5 * (lo + hi),
+        ir::Period::Free => 1.0,
+    };
+    p.gait
         .phases
         .iter()
         .map(|ph| match ph.duration {
             ir::Duration::Fixed(d) => d,
             ir::Duration::Between(a, b) => 0.5 * (a + b),
-            ir::Duration::FractionOfPeriod(a, b) => 0.5 * (a + b),
+            ir::Duration::FractionOfPeriod(a, b) => 0.5 * (a + b) * period,
         })
-        .collect();
+        .collect()
+}
+
+/// Largest amplitude of the swing-height profiles (sampled over each
+/// phase's nominal duration), for the nominal swing path.
+fn swing_amplitude(p: &ir::Problem) -> f64 {
+    let durs = nominal_durations(p);
     let mut amp: f64 = 0.0;
     for c in &p.constraints {
         if let ir::ConstraintKind::SwingHeight { profile, .. } = &c.kind {
@@ -449,5 +444,49 @@ fn split_torques(
     match k.lu().solve(&rhs) {
         Some(sol) => (0..nu).map(|a| sol[nv + a]).collect(),
         None => vec![0.0; nu],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// tud17's spec with `from` replaced by `to`, checked.
+    fn tud17_with(edits: &[(&str, &str)]) -> ir::Problem {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../specs/tud17_half_stride.gait");
+        let mut text = std::fs::read_to_string(&path).expect("spec");
+        for (from, to) in edits {
+            assert!(text.contains(from), "{from}");
+            text = text.replace(from, to);
+        }
+        crate::check::check_source(&path, text)
+            .ir
+            .expect("edited spec checks")
+    }
+
+    #[test]
+    fn shares_of_the_period_are_durations_in_seconds() {
+        // SLS 80..85 % and DLS 15..20 % of a 2 s period: 1.65 s and 0.35 s.
+        let p = tud17_with(&[
+            ("period 1 s", "period 2 s"),
+            (
+                "2 cm * sin(pi * t / T_sls) * sin(pi * t / T_sls)",
+                "10 cm * t / 1 s",
+            ),
+        ]);
+        let d = nominal_durations(&p);
+        assert!(
+            (d[0] - 1.65).abs() < 1e-12 && (d[1] - 0.35).abs() < 1e-12,
+            "{d:?}"
+        );
+        // A profile rising at 10 cm/s peaks at the end of the 1.65 s SLS
+        // (16.5 cm); the nominal path takes 1.5 times that. Read as 0.825 s
+        // (the share as seconds), it was half.
+        assert!(
+            (swing_amplitude(&p) - 1.5 * 0.165).abs() < 1e-9,
+            "{}",
+            swing_amplitude(&p)
+        );
     }
 }
