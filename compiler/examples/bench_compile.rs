@@ -9,7 +9,10 @@
 //! SPEC defaults to `specs/tud17_half_stride.gait`. Prints one line per
 //! stage and backend, the time of one evaluation of the objective and
 //! gradient, the constraints and the Jacobian at the initial point, then
-//! the SQP/IPOPT ratio. `--max-iter N` caps the
+//! the SQP/IPOPT ratio. `--full` (with the `ipopt` feature) then times the
+//! whole compile as `humanoidc compile` runs it with IPOPT: the spec's
+//! coarse passes, its grid and the mesh-refinement rounds, one line per
+//! round. `--max-iter N` caps the
 //! iterations of both solvers below the spec's `max_iterations` (the output
 //! says so): a capped SQP that has not converged gives a lower bound on its
 //! time, and the ratio is then not a like-for-like comparison.
@@ -23,9 +26,12 @@ use humanoidc::solve::run::{build_gait, lower_with_guess, nlp_options};
 fn main() {
     let mut spec = PathBuf::from("specs/tud17_half_stride.gait");
     let mut max_iter: Option<usize> = None;
+    let mut full = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
-        if a == "--max-iter" {
+        if a == "--full" {
+            full = true;
+        } else if a == "--max-iter" {
             match args.next().and_then(|n| n.parse().ok()) {
                 Some(n) => max_iter = Some(n),
                 None => {
@@ -125,5 +131,35 @@ fn main() {
         }
         println!("total_ipopt_s {:.6}", check_s + lower_s + ip_s);
         println!("sqp_over_ipopt {:.3}", sqp_s / ip_s.max(1e-12));
+        if full {
+            let opts = humanoidc::solve::run::SolveOptions {
+                backend: Some(Backend::Ipopt),
+                ..Default::default()
+            };
+            let t = Instant::now();
+            match humanoidc::solve::run::solve_problem(p, Some(&out.sources), &opts) {
+                Ok(solved) => {
+                    let g = &solved.gait;
+                    for (k, r) in g.mesh_rounds.iter().enumerate() {
+                        println!(
+                            "full_round {k} nodes {:?} iterations {} worst {:.1e}",
+                            r.nodes, r.iterations, r.worst
+                        );
+                    }
+                    println!(
+                        "full_compile_ipopt_s {:.3} status {} objective {:.6e} kkt_dual {:.1e}",
+                        t.elapsed().as_secs_f64(),
+                        g.status,
+                        g.objective,
+                        g.kkt.dual
+                    );
+                }
+                Err(e) => println!("full_compile_ipopt_s error {e}"),
+            }
+        }
+    }
+    #[cfg(not(feature = "ipopt"))]
+    if full {
+        eprintln!("--full needs the ipopt feature");
     }
 }

@@ -66,6 +66,10 @@ pub enum Command {
         /// `max_iterations`.
         #[arg(long, value_name = "N")]
         max_iterations: Option<usize>,
+        /// Wall-time budget (s) of the diagnosis that follows a failed
+        /// solve (its relaxed re-solves).
+        #[arg(long, value_name = "SECONDS", default_value_t = crate::diagnose::DIAGNOSIS_SECONDS)]
+        diagnosis_seconds: f64,
         /// No iteration log.
         #[arg(long, short)]
         quiet: bool,
@@ -217,6 +221,7 @@ pub fn run(cmd: Command) -> i32 {
             out,
             backend,
             max_iterations,
+            diagnosis_seconds,
             quiet,
         } => {
             let backend = backend.map(|b| match b {
@@ -228,6 +233,7 @@ pub fn run(cmd: Command) -> i32 {
                 out.as_ref(),
                 backend,
                 max_iterations,
+                diagnosis_seconds,
                 quiet,
             )
         }

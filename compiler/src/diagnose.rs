@@ -63,6 +63,9 @@
 //! conflict groups first, by their violation at the final point, then the
 //! other violated groups.
 
+use std::cell::Cell;
+use std::time::{Duration, Instant};
+
 use humanoid_nlp::{ConstraintBlock, Nlp, Options, Solution, SolveStatus};
 
 use crate::ir::{self, Backend};
@@ -74,9 +77,16 @@ use crate::solve::run::{block_tally, bound_violation, group_violations, run_back
 const RELAXED_ITERATIONS: usize = 300;
 
 /// Wall-time limit of each relaxed solve (s): a feasibility solve of the
-/// whole problem is as large as the failed solve, and a diagnosis should
-/// not take hours on a slow backend.
+/// whole problem is as large as the failed solve.
 const RELAXED_SECONDS: f64 = 60.0;
+
+/// Default wall-time budget of a whole diagnosis (s; `compile
+/// --diagnosis-seconds`). Its relaxed solves (up to
+/// three starts for each of the kinematic relaxation, the whole problem
+/// and every candidate group) stop being started once it is spent, and
+/// each gets at most what is left ([`Diagnosis::incomplete`]). Without it, the SQP's failure on tud17's
+/// half stride was followed by an hour of silent relaxed solves.
+pub const DIAGNOSIS_SECONDS: f64 = 240.0;
 
 /// Relative distance from a variable's bounds of the relaxed solves'
 /// starting points (see [`pushed`]).
@@ -275,6 +285,10 @@ pub struct Diagnosis {
     /// did not find the optimum, but the spec is not infeasible, and there
     /// are no suspects.
     pub feasible: Option<(f64, usize)>,
+    /// The budget [`DIAGNOSIS_SECONDS`] ran out before every relaxed solve
+    /// ran: the verdicts are those of the solves run by then, and a group
+    /// whose solve did not run has none (no relaxed violation).
+    pub incomplete: bool,
 }
 
 /// `x` pushed into the interior of `nlp`'s variable bounds by
@@ -304,6 +318,9 @@ struct Settle<'o> {
     backend: Backend,
     opts: &'o Options,
     starts: Vec<Vec<f64>>,
+    /// End of the diagnosis's budget ([`DIAGNOSIS_SECONDS`]); set when a
+    /// solve was skipped for it.
+    deadline: (Instant, &'o Cell<bool>),
 }
 
 /// Outcome of [`Settle::run`].
@@ -328,8 +345,20 @@ impl Settle<'_> {
         let mut out: Option<Settled> = None;
         let mut iterations = 0;
         for start in &self.starts {
+            let (deadline, spent) = self.deadline;
+            let left = deadline
+                .saturating_duration_since(Instant::now())
+                .as_secs_f64();
+            if left <= 0.0 {
+                spent.set(true);
+                break;
+            }
             relaxed.start.clone_from(start);
-            let Ok(s) = run_backend(self.backend, &relaxed, self.opts) else {
+            let opts = Options {
+                time_limit: Some(self.opts.time_limit.unwrap_or(f64::INFINITY).min(left)),
+                ..self.opts.clone()
+            };
+            let Ok(s) = run_backend(self.backend, &relaxed, &opts) else {
                 continue;
             };
             iterations += s.iterations;
@@ -448,7 +477,9 @@ fn rank(out: &mut [Suspect]) {
 /// Ranks the groups violated at `sol` (a failed solve of `nlp`) by
 /// re-solving without each (see the module docs). `tol` is the violation
 /// above which a group is a candidate; `opts` and `backend` are those of
-/// the failed solve (pass `opts` without a log).
+/// the failed solve (pass `opts` without a log); `seconds` is the wall time
+/// (s) the relaxed solves may take in all ([`DIAGNOSIS_SECONDS`] by
+/// default).
 pub fn diagnose(
     p: &ir::Problem,
     nlp: &GaitNlp,
@@ -456,16 +487,23 @@ pub fn diagnose(
     tol: f64,
     backend: Backend,
     opts: &Options,
+    seconds: f64,
 ) -> Diagnosis {
     let mut budget = opts.clone();
     budget.max_iterations = RELAXED_ITERATIONS;
     budget.time_limit = Some(RELAXED_SECONDS);
     // Starts: the initial point and the failed solve's final point, each
     // pushed into the bounds, then the initial point as it is.
+    let spent = Cell::new(false);
     let settle = Settle {
         backend,
         opts: &budget,
         starts: vec![pushed(nlp, &nlp.x0), pushed(nlp, &sol.x), nlp.x0.clone()],
+        deadline: (
+            Instant::now()
+                + Duration::from_secs_f64(if seconds > 0.0 { seconds.min(1e9) } else { 0.0 }),
+            &spent,
+        ),
     };
     if let Ok(kin) = RobotModel::from_ir(p)
         .map_err(LowerError::from)
@@ -484,6 +522,7 @@ pub fn diagnose(
                 groups: kin.groups,
                 kinematic: Some(r.violation),
                 feasible: None,
+                incomplete: spent.get(),
             };
         }
     }
@@ -502,6 +541,7 @@ pub fn diagnose(
             groups: nlp.groups.clone(),
             kinematic: None,
             feasible: Some((r.violation, r.iterations)),
+            incomplete: spent.get(),
         };
     }
     let cands = group_violations(nlp, sol)
@@ -513,5 +553,6 @@ pub fn diagnose(
         groups: nlp.groups.clone(),
         kinematic: None,
         feasible: None,
+        incomplete: spent.get(),
     }
 }

@@ -109,3 +109,47 @@ fn a_feasible_spec_cut_off_by_the_iteration_limit_is_not_called_infeasible() {
     assert!(!stderr.contains("E0903"), "{stderr}");
     assert!(!stderr.contains("E0901"), "{stderr}");
 }
+
+/// With no time for the diagnosis (`--diagnosis-seconds 0`) nothing is
+/// called infeasible: the unreachable step's failure is reported as the
+/// solver's stop (E0902, saying the budget ran out), and its violated
+/// groups as untested warnings, not as a conflict.
+#[test]
+fn a_diagnosis_out_of_time_blames_nothing() {
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/cases/infeasible/unreachable_step.gait");
+    let out = Command::new(env!("CARGO_BIN_EXE_humanoidc"))
+        .args(["compile", "-q", "--diagnosis-seconds", "0"])
+        .arg(&spec)
+        .output()
+        .expect("humanoidc runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("the diagnosis stopped at its 0 s budget"),
+        "{stdout}"
+    );
+    let first = stderr
+        .lines()
+        .find(|l| l.starts_with("error[") || l.starts_with("warning["))
+        .unwrap_or_default();
+    assert!(
+        first.starts_with("error[E0902]: the solver stopped without an optimal point")
+            && first.ends_with("before it could tell whether the problem is feasible"),
+        "{stderr}"
+    );
+    assert!(
+        !stderr.contains("E0901") && !stderr.contains("E0903"),
+        "{stderr}"
+    );
+    let untested = stderr
+        .lines()
+        .filter(|l| {
+            l.starts_with("warning[W0901]")
+                && l.ends_with("not tested: the diagnosis ran out of its 0 s budget first")
+        })
+        .count();
+    assert!(untested >= 3, "{stderr}");
+    assert!(stderr.contains("constraint `reach`"), "{stderr}");
+}

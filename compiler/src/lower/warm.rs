@@ -83,8 +83,18 @@ impl GaitNlp {
     /// The multipliers of a solution of `old` (`lambda` per row, `z` per
     /// variable, as in [`humanoid_nlp::Solution`]) carried over to this
     /// lowering (see the module documentation). Rows and variables
-    /// without a counterpart in `old` start at zero.
+    /// without a counterpart in `old` start at zero. `old` must lower the
+    /// same problem (same phases, groups and kernels) on another grid.
+    ///
+    /// # Panics
+    ///
+    /// If the lengths of `lambda_old` and `z_old` are not `old`'s rows and
+    /// variables.
     pub fn carry_multipliers(&self, old: &GaitNlp, lambda_old: &[f64], z_old: &[f64]) -> WarmStart {
+        assert!(
+            lambda_old.len() == old.m && z_old.len() == old.n,
+            "multipliers of another problem"
+        );
         let mut lambda = vec![0.0; self.m];
         let mut by_kind: HashMap<Kind, Vec<(f64, usize, usize)>> = HashMap::new();
         for (kind, time, row, rows) in old.instance_sites() {

@@ -69,13 +69,15 @@ impl Write for BarWriter {
     }
 }
 
-/// `humanoidc compile SPEC [-o DIR] [--backend B] [--max-iterations N]`:
-/// check, lower, solve, emit.
+/// `humanoidc compile SPEC [-o DIR] [--backend B] [--max-iterations N]
+/// [--diagnosis-seconds S]`: check, lower, solve, emit (or diagnose a
+/// failed solve within `diagnosis_seconds`).
 pub fn compile_command(
     spec: &Path,
     out_dir: Option<&PathBuf>,
     backend: Option<ir::Backend>,
     max_iterations: Option<usize>,
+    diagnosis_seconds: f64,
     quiet: bool,
 ) -> i32 {
     let out = match checked(spec) {
@@ -202,7 +204,14 @@ pub fn compile_command(
     println!("  {}", verification.summary());
     if !gait.status.is_success() {
         let backend = backend.unwrap_or(p.solver.backend);
-        return diagnose_failure(p, &out.sources, &nlp, &solution, gait.status, backend);
+        return diagnose_failure(
+            p,
+            &out.sources,
+            (&nlp, &solution),
+            gait.status,
+            backend,
+            diagnosis_seconds,
+        );
     }
     if let Some(dir) = out_dir {
         let source = out
@@ -235,14 +244,22 @@ pub fn compile_command(
 fn diagnose_failure(
     p: &ir::Problem,
     sources: &Sources,
-    nlp: &GaitNlp,
-    solution: &humanoid_nlp::Solution,
+    (nlp, solution): (&GaitNlp, &humanoid_nlp::Solution),
     status: GaitStatus,
     backend: ir::Backend,
+    budget: f64,
 ) -> i32 {
     let tol = p.solver.tolerance.max(1e-6);
     let opts = nlp_options(p, None);
-    let diagnosis = crate::diagnose::diagnose(p, nlp, solution, tol, backend, &opts);
+    eprintln!(
+        "diagnosing: relaxed solves of the problem without each violated constraint group (at most {budget} s, `--diagnosis-seconds`)"
+    );
+    let diagnosis = crate::diagnose::diagnose(p, nlp, solution, tol, backend, &opts, budget);
+    if diagnosis.incomplete {
+        println!(
+            "  the diagnosis stopped at its {budget} s budget: groups without a relaxed result were not tested"
+        );
+    }
     let suspects = &diagnosis.suspects;
     let conflict: Vec<&str> = suspects
         .iter()
@@ -338,6 +355,15 @@ fn diagnose_failure(
                 ),
                 "if the conflict above does not explain the failure, look at this constraint too",
             )
+        } else if s.relaxed_violation.is_none() && diagnosis.incomplete {
+            (
+                "W0901",
+                Severity::Warning,
+                format!(
+                    "{violated}; not tested: the diagnosis ran out of its {budget} s budget first"
+                ),
+                "the failure may be the solver's, not the spec's: try the other backend or start from a previous solution",
+            )
         } else if conflict.is_empty() {
             (
                 "E0901",
@@ -373,6 +399,20 @@ fn diagnose_failure(
             severity,
             ..d.with_hint(hint)
         });
+    }
+    if diagnosis.incomplete && conflict.is_empty() {
+        // Nothing shown infeasible before the budget ran out: the verdict
+        // is the solver's stop, not the spec's infeasibility.
+        diags.insert(
+            0,
+            Diagnostic::bare(
+                "E0902",
+                format!(
+                    "the solver stopped without an optimal point: {status}; the diagnosis ran out of its {budget} s budget before it could tell whether the problem is feasible"
+                ),
+            )
+            .with_hint("try the other backend, raise `max_iterations` or start from a previous solution"),
+        );
     }
     if diags.is_empty() {
         diags.push(Diagnostic::bare(
