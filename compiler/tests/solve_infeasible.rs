@@ -9,6 +9,26 @@
 use std::path::Path;
 use std::process::Command;
 
+/// Runs `humanoidc compile -q ARGS SPEC` (SPEC relative to the repository
+/// root), checks that it exits 1, and gives its stdout and stderr.
+fn compile_fails(spec: &str, args: &[&str]) -> (String, String) {
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(spec);
+    let out = Command::new(env!("CARGO_BIN_EXE_humanoidc"))
+        .args(["compile", "-q"])
+        .args(args)
+        .arg(&spec)
+        .output()
+        .expect("humanoidc runs");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "stdout:\n{stdout}\nstderr:\n{stderr}"
+    );
+    (stdout, stderr)
+}
+
 #[test]
 fn unreachable_step_is_infeasible_and_names_reach_and_step() {
     let spec = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -24,18 +44,7 @@ fn unreachable_step_is_infeasible_and_names_reach_and_step() {
         line_of("constraint reach {"),
         line_of("constraint placement {"),
     );
-    let out = Command::new(env!("CARGO_BIN_EXE_humanoidc"))
-        .args(["compile", "-q"])
-        .arg(&spec)
-        .output()
-        .expect("humanoidc runs");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(
-        out.status.code(),
-        Some(1),
-        "stdout:\n{stdout}\nstderr:\n{stderr}"
-    );
+    let (stdout, stderr) = compile_fails("tests/cases/infeasible/unreachable_step.gait", &[]);
     assert!(!stdout.contains(": optimal after"), "{stdout}");
     assert!(
         stdout.contains("infeasible: the kinematic relaxation"),
@@ -80,22 +89,10 @@ fn unreachable_step_is_infeasible_and_names_reach_and_step() {
 #[cfg(feature = "ipopt")]
 #[test]
 fn a_feasible_spec_cut_off_by_the_iteration_limit_is_not_called_infeasible() {
-    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/five_link_walker.gait");
-    let out = Command::new(env!("CARGO_BIN_EXE_humanoidc"))
-        .args([
-            "compile",
-            "-q",
-            "--backend",
-            "ipopt",
-            "--max-iterations",
-            "3",
-        ])
-        .arg(&spec)
-        .output()
-        .expect("humanoidc runs");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(out.status.code(), Some(1), "{stdout}\n{stderr}");
+    let (stdout, stderr) = compile_fails(
+        "specs/five_link_walker.gait",
+        &["--backend", "ipopt", "--max-iterations", "3"],
+    );
     assert!(
         stdout.contains("maximum iterations after 3 iterations"),
         "{stdout}"
@@ -116,16 +113,10 @@ fn a_feasible_spec_cut_off_by_the_iteration_limit_is_not_called_infeasible() {
 /// groups as untested warnings, not as a conflict.
 #[test]
 fn a_diagnosis_out_of_time_blames_nothing() {
-    let spec = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../tests/cases/infeasible/unreachable_step.gait");
-    let out = Command::new(env!("CARGO_BIN_EXE_humanoidc"))
-        .args(["compile", "-q", "--diagnosis-seconds", "0"])
-        .arg(&spec)
-        .output()
-        .expect("humanoidc runs");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(out.status.code(), Some(1), "{stdout}\n{stderr}");
+    let (stdout, stderr) = compile_fails(
+        "tests/cases/infeasible/unreachable_step.gait",
+        &["--diagnosis-seconds", "0"],
+    );
     assert!(
         stdout.contains("the diagnosis stopped at its 0 s budget"),
         "{stdout}"
