@@ -1431,6 +1431,7 @@ impl GaitNlp {
             }
         }
     }
+
     /// Variable index of node `k` of phase `pi` (start of its `q`).
     pub fn node_start(&self, pi: usize, k: usize) -> usize {
         self.phases[pi].first_var + k * self.shape.per_node()

@@ -39,6 +39,15 @@
 //!
 //! and `−λ` lies in the (self-dual) cone whenever `g_0 = ‖g_{1..}‖`.
 //!
+//! # Warm start
+//!
+//! With [`Options::warm_start`] the given multipliers go to IPOPT through
+//! the inverse of the map above ([`Mapping::ipopt_multipliers`]; bounds:
+//! `z_L = max(−z, 0)`, `z_U = max(z, 0)`), with `warm_start_init_point`,
+//! the barrier at `mu_init = 1e-9` and the point and multipliers pushed at
+//! most 1e-9 off their bounds: a converged point restarts converged
+//! (`tests/ipopt_warm_start.rs`: 0 iterations).
+//!
 //! # Hessian
 //!
 //! With an exact Hessian ([`Nlp::has_hessian`]) IPOPT's Lagrangian Hessian
