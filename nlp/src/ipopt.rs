@@ -42,7 +42,7 @@
 //! # Warm start
 //!
 //! With [`Options::warm_start`] the given multipliers go to IPOPT through
-//! the inverse of the map above ([`Mapping::ipopt_multipliers`]; bounds:
+//! the inverse of the map above (`Mapping::ipopt_multipliers`; bounds:
 //! `z_L = max(−z, 0)`, `z_U = max(z, 0)`), with `warm_start_init_point`,
 //! the barrier at `mu_init = 1e-9` and the point and multipliers pushed at
 //! most 1e-9 off their bounds: a converged point restarts converged
