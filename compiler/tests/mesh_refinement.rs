@@ -40,6 +40,18 @@ fn five_link_refines_until_every_interval_holds_1e_4() {
     for w in rounds.windows(2) {
         assert!(w[1].nodes[0] > w[0].nodes[0], "{rounds:?}");
     }
+    // Each round's solve time is part of the whole solve's.
+    assert!(rounds.iter().all(|r| r.seconds > 0.0), "{rounds:?}");
+    let in_rounds: f64 = rounds.iter().map(|r| r.seconds).sum();
+    assert!(
+        in_rounds <= gait.solve_time,
+        "{in_rounds} > {}",
+        gait.solve_time
+    );
+    // The last round split a few intervals and starts from the previous
+    // grid's point and multipliers: 6 iterations (20 when it started
+    // afresh).
+    assert!(last.iterations <= 10, "{rounds:?}");
 
     // The final grid is the refined one, and it is graded, not even.
     let ph = &solved.problem.gait.phases[0];

@@ -196,26 +196,28 @@ fn mesh_section(o: &mut String, solved: &SolvedGait) {
     );
     let _ = writeln!(
         o,
-        "| round | nodes | iterations | worst interval error | at | intervals above |"
+        "| round | nodes | iterations | solve time | worst interval error | at | intervals above |"
     );
-    let _ = writeln!(o, "|---|---|---|---|---|---|");
+    let _ = writeln!(o, "|---|---|---|---|---|---|---|");
     for (i, r) in solved.mesh_rounds.iter().enumerate() {
         let nodes: Vec<String> = r.nodes.iter().map(usize::to_string).collect();
         if let Some(status) = &r.failed {
             let _ = writeln!(
                 o,
-                "| {i} | {} | {} | — | the solve ended {status}: the previous grid is the result | — |",
+                "| {i} | {} | {} | {:.2} s | — | the solve ended {status}: the previous grid is the result | — |",
                 nodes.join("+"),
-                r.iterations
+                r.iterations,
+                r.seconds
             );
             continue;
         }
         let phase = solved.phases.get(r.at.0).map_or("?", |p| p.name.as_str());
         let _ = writeln!(
             o,
-            "| {i} | {} | {} | {} | {phase} interval {} | {} |",
+            "| {i} | {} | {} | {:.2} s | {} | {phase} interval {} | {} |",
             nodes.join("+"),
             r.iterations,
+            r.seconds,
             sci(r.worst),
             r.at.1,
             r.above

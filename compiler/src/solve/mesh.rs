@@ -28,6 +28,9 @@ pub struct MeshRound {
     pub nodes: Vec<usize>,
     /// Major iterations of its solve.
     pub iterations: usize,
+    /// Wall time of its solve (s).
+    #[serde(default)]
+    pub seconds: f64,
     /// The largest interval error after the solve (defects and path
     /// violations, each in its own unit).
     pub worst: f64,
@@ -50,8 +53,13 @@ fn severity(e: f64) -> f64 {
 
 impl MeshRound {
     /// The round of a solve on a grid with `nodes` per phase that took
-    /// `iterations`, from its interval errors per phase.
-    pub fn measure(nodes: Vec<usize>, iterations: usize, errors: &[Vec<f64>], tol: f64) -> Self {
+    /// `iterations` and `seconds`, from its interval errors per phase.
+    pub fn measure(
+        nodes: Vec<usize>,
+        (iterations, seconds): (usize, f64),
+        errors: &[Vec<f64>],
+        tol: f64,
+    ) -> Self {
         let mut worst = 0.0;
         let mut at = (0, 0);
         let mut above = 0;
@@ -70,6 +78,7 @@ impl MeshRound {
         MeshRound {
             nodes,
             iterations,
+            seconds,
             worst,
             at,
             above,

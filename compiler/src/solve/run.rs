@@ -180,16 +180,18 @@ pub fn solve_problem(
                 .collect();
             let round = super::mesh::MeshRound::measure(
                 nlp.phases.iter().map(|ph| ph.nodes).collect(),
-                solution.iterations,
+                (solution.iterations, solution.solve_time),
                 &errors,
                 tol,
             );
             log_line(
                 &opts.log,
                 &format!(
-                    "mesh round {}: nodes {}, worst interval {:.1e} ({} interval {}), {} above {tol:.0e}",
+                    "mesh round {}: nodes {} ({} iterations, {:.1} s), worst interval {:.1e} ({} interval {}), {} above {tol:.0e}",
                     rounds.len(),
                     join_counts(&round.nodes),
+                    round.iterations,
+                    round.seconds,
                     round.worst,
                     nlp.phases[round.at.0].name,
                     round.at.1,
@@ -238,6 +240,7 @@ pub fn solve_problem(
                 rounds.push(super::mesh::MeshRound {
                     nodes,
                     iterations: finer_sol.iterations,
+                    seconds: finer_sol.solve_time,
                     worst: f64::NAN,
                     at: (0, 0),
                     above: 0,
