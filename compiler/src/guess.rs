@@ -33,7 +33,7 @@ pub fn heuristic(p: &ir::Problem, nlp: &mut GaitNlp) {
     let nq = r.nq;
     let nv = r.nv;
     let step = p.gait.step;
-    let durations = nominal_durations(p);
+    let durations = p.gait.nominal_durations();
     let total: f64 = durations.iter().sum();
     let mut x = vec![0.0; nlp.num_vars()];
 
@@ -221,30 +221,10 @@ fn clamp(nlp: &GaitNlp, x: &mut [f64]) {
     }
 }
 
-/// Each phase's duration (s) in the guess: a fixed one, the middle of a
-/// range, or the middle of a share of the period (the middle of the
-/// period's range; 1 s when the period is free).
-fn nominal_durations(p: &ir::Problem) -> Vec<f64> {
-    let period = match p.gait.period {
-        ir::Period::Fixed(t) => t,
-        ir::Period::Between(lo, hi) => 0.5 * (lo + hi),
-        ir::Period::Free => 1.0,
-    };
-    p.gait
-        .phases
-        .iter()
-        .map(|ph| match ph.duration {
-            ir::Duration::Fixed(d) => d,
-            ir::Duration::Between(a, b) => 0.5 * (a + b),
-            ir::Duration::FractionOfPeriod(a, b) => 0.5 * (a + b) * period,
-        })
-        .collect()
-}
-
 /// Largest amplitude of the swing-height profiles (sampled over each
 /// phase's nominal duration), for the nominal swing path.
 fn swing_amplitude(p: &ir::Problem) -> f64 {
-    let durs = nominal_durations(p);
+    let durs = p.gait.nominal_durations();
     let mut amp: f64 = 0.0;
     for c in &p.constraints {
         if let ir::ConstraintKind::SwingHeight { profile, .. } = &c.kind {
@@ -475,7 +455,7 @@ mod tests {
                 "10 cm * t / 1 s",
             ),
         ]);
-        let d = nominal_durations(&p);
+        let d = p.gait.nominal_durations();
         assert!(
             (d[0] - 1.65).abs() < 1e-12 && (d[1] - 0.35).abs() < 1e-12,
             "{d:?}"

@@ -362,6 +362,25 @@ impl Gait {
     pub fn nodes(&self) -> usize {
         self.phases.iter().map(|p| p.nodes).sum()
     }
+
+    /// Each phase's nominal duration (s): a fixed one, the middle of a
+    /// range, or the middle of a share of the period (the middle of the
+    /// period's range; 1 s when the period is free).
+    pub fn nominal_durations(&self) -> Vec<f64> {
+        let period = match self.period {
+            Period::Fixed(t) => t,
+            Period::Between(lo, hi) => 0.5 * (lo + hi),
+            Period::Free => 1.0,
+        };
+        self.phases
+            .iter()
+            .map(|ph| match ph.duration {
+                Duration::Fixed(d) => d,
+                Duration::Between(a, b) => 0.5 * (a + b),
+                Duration::FractionOfPeriod(a, b) => 0.5 * (a + b) * period,
+            })
+            .collect()
+    }
 }
 
 /// Which quantities the periodicity map constrains.

@@ -104,10 +104,7 @@ impl GaitNlp {
             let Some(cands) = by_kind.get(&kind) else {
                 continue;
             };
-            let nearest = cands
-                .iter()
-                .min_by(|a, b| (a.0 - time).abs().total_cmp(&(b.0 - time).abs()));
-            if let Some(&(_, orow, orows)) = nearest
+            if let Some(&(_, orow, orows)) = nearest(cands, time, |c| c.0).map(|i| &cands[i])
                 && orows == rows
             {
                 lambda[row..row + rows].copy_from_slice(&lambda_old[orow..orow + rows]);
@@ -123,11 +120,7 @@ impl GaitNlp {
                 Some((p, k)) => {
                     let t = self.phases[p].mesh[k];
                     let oph = &old.phases[p];
-                    let ok = (0..oph.nodes)
-                        .min_by(|&a, &b| {
-                            (oph.mesh[a] - t).abs().total_cmp(&(oph.mesh[b] - t).abs())
-                        })
-                        .unwrap_or(0);
+                    let ok = nearest(&oph.mesh, t, |&m| m).unwrap_or(0);
                     let c = j - self.phases[p].first_var - k * stride;
                     *zj = z_old[oph.first_var + ok * stride + c];
                 }
@@ -144,4 +137,13 @@ impl GaitNlp {
             bound_multipliers: z,
         }
     }
+}
+
+/// Index of the first of `items` whose time (`time_of`) is nearest to `t`.
+fn nearest<T>(items: &[T], t: f64, time_of: impl Fn(&T) -> f64) -> Option<usize> {
+    (0..items.len()).min_by(|&a, &b| {
+        (time_of(&items[a]) - t)
+            .abs()
+            .total_cmp(&(time_of(&items[b]) - t).abs())
+    })
 }
