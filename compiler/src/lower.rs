@@ -1177,16 +1177,7 @@ impl GaitNlp {
         // Costs.
         let mut cost_terms = Vec::new();
         let mut costs = Vec::new();
-        let total_nominal: f64 = p
-            .gait
-            .phases
-            .iter()
-            .map(|ph| match ph.duration {
-                Duration::Fixed(d) => d,
-                Duration::Between(a, bb) => 0.5 * (a + bb),
-                Duration::FractionOfPeriod(a, bb) => 0.5 * (a + bb) * fixed_period.unwrap_or(1.0),
-            })
-            .sum();
+        let total_nominal: f64 = p.gait.nominal_durations().iter().sum();
         for (ti, term) in p.costs.iter().enumerate() {
             let span = p.spans.costs.get(ti).copied();
             let mut factor = if term.per_step && p.gait.step > 0.0 {

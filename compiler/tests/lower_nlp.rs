@@ -479,3 +479,32 @@ fn the_guess_puts_the_placement_variables_where_the_feet_are() {
         assert!(g[r].abs() < 1e-12, "placement row {r}: {}", g[r]);
     }
 }
+
+#[test]
+fn specific_resistance_takes_its_speed_at_the_middle_of_a_ranged_period() {
+    // J_e2 divides by m g v with v = s / T at the nominal period. Shares of
+    // a period of 1 s .. 2 s last as long as shares of a fixed 1.5 s, so
+    // at the same point the two NLPs have the same cost (counting a share
+    // of a ranged period as a share of 1 s made the first 1.5 times the
+    // second).
+    use humanoidc::ir::{CostKind, CostTerm, Period};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/tud17_half_stride.gait");
+    let base = humanoidc::check::check_file(&path).ir.expect("spec checks");
+    let with_period = |period| {
+        let mut p = base.clone();
+        p.gait.period = period;
+        p.costs = vec![CostTerm {
+            kind: CostKind::SpecificResistance,
+            weight: 1.0,
+            per_step: false,
+        }];
+        humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers")
+    };
+    let ranged = with_period(Period::Between(1.0, 2.0));
+    let fixed = with_period(Period::Fixed(1.5));
+    assert_eq!(ranged.num_variables(), fixed.num_variables());
+    let x = perturbed(&fixed, 7, 0.05);
+    let (a, b) = (ranged.objective(&x), fixed.objective(&x));
+    assert!(b > 1e-3, "cost {b}");
+    assert!((a - b).abs() <= 1e-12 * b, "ranged {a} against fixed {b}");
+}

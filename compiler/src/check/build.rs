@@ -582,16 +582,7 @@ fn swing_slope_warnings(
     constraints: &[ir::Constraint],
     spans: &Spans,
 ) {
-    let durations: Vec<f64> = g
-        .phases
-        .iter()
-        .map(|ph| match (ph.duration, g.period) {
-            (Duration::Fixed(d), _) => d,
-            (Duration::Between(a, b), _) => 0.5 * (a + b),
-            (Duration::FractionOfPeriod(a, b), Period::Fixed(t)) => 0.5 * (a + b) * t,
-            (Duration::FractionOfPeriod(a, b), _) => 0.5 * (a + b),
-        })
-        .collect();
+    let durations = g.nominal_durations();
     for (ci, con) in constraints.iter().enumerate() {
         let ConstraintKind::SwingHeight { foot, profile } = &con.kind else {
             continue;
