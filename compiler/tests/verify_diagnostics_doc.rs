@@ -74,3 +74,33 @@ fn code_scanner_finds_literals_only() {
     let got: Vec<String> = codes_in(s).into_iter().collect();
     assert_eq!(got, ["E0102", "W0003"]);
 }
+
+#[test]
+fn the_case_examples_are_the_case_snapshots() {
+    // Each `Example (`tests/cases/errors/CASE`):` block is part of CASE's
+    // rendered snapshot, so a changed message cannot leave the doc behind
+    // (regenerate with `python3 tests/cases/tools/make_diagnostics_doc.py`).
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let doc = std::fs::read_to_string(root.join("../docs/diagnostics.md")).expect("doc readable");
+    let mut checked = 0;
+    let mut rest = doc.as_str();
+    while let Some(i) = rest.find("Example (`tests/cases/errors/") {
+        rest = &rest[i + "Example (`tests/cases/errors/".len()..];
+        let case = &rest[..rest.find('`').expect("closing backtick")];
+        let open = rest.find("```text\n").expect("example block") + "```text\n".len();
+        let close = open + rest[open..].find("```").expect("block end");
+        let block = &rest[open..close];
+        let snap = root.join(format!(
+            "tests/snapshots/check_cases__error_cases@{case}.snap"
+        ));
+        let snap =
+            std::fs::read_to_string(&snap).unwrap_or_else(|e| panic!("{}: {e}", snap.display()));
+        assert!(
+            snap.contains(block),
+            "docs/diagnostics.md's example of {case} is not in its snapshot:\n{block}"
+        );
+        checked += 1;
+        rest = &rest[close..];
+    }
+    assert!(checked >= 50, "only {checked} case examples found");
+}

@@ -67,32 +67,21 @@ MEANING = {
     "W0003": "Warning: something the URDF reader dropped or tolerated.",
     "W0005": "Warning: a `swing_height` profile rises with a positive slope at the start of a phase whose swing foot was in contact just before, with no impact in between, so the foot leaves the ground at rest. `z(t) >= profile(t)` then needs an unbounded acceleration as `t -> 0`: the collocation meets it only at the nodes, with an acceleration of about `2 slope / h` at the first one, which grows as the grid is refined (on tud17 the paper's `sin` profile defeated the adaptive mesh refinement). A profile with zero slope there, such as `A * sin(pi * t / T)^2`, has no such corner.",
     "W0004": "Warning: the `periodic` block applies `positions`, `velocities` and `torques` and also `forces`. The contact wrenches are a function of the state and the torques (the contact-constrained dynamics), so their periodicity rows would repeat the others and make the constraint Jacobian rank-deficient (IPOPT then stalls with a large dual infeasibility). The compiler leaves the `forces` rows out.",
-    "E0901": "`humanoidc compile`: the solve ended without a feasible point and this constraint group (at its spec span) is violated there. When the relaxation test (below) finds the conflict, E0901 marks each group whose removal makes the problem feasible; when it finds none, every violated group is an E0901.",
-    "E0902": "`humanoidc compile`: the solver stopped without an optimal point (iteration or time limit, numerical error) while every constraint holds to the tolerance: nothing to blame on the spec; raise `max_iterations`, change the initial guess or the backend.",
-    "E0903": "`humanoidc compile`: the problem is infeasible: re-solving the feasibility problem without each violated group (see `compiler/src/diagnose.rs`) made it feasible for the groups named, so they cannot hold together. Followed by an E0901 at each of them.",
-    "W0901": "`humanoidc compile`: a group violated at the failed solve's final point that is not in the conflict found: the re-solve without it ended without a feasible point too. The test is one-sided (a solver that stops is no proof of infeasibility), so it may still take part in the conflict.",
+    "E0901": '`humanoidc compile`: the solve ended without a feasible point and this constraint group (at its spec span) takes part in the conflict. The diagnosis (`compiler/src/diagnose.rs`) first solves the kinematic relaxation: the problem without the dynamics and every contact-force condition, with the stance feet held in place at position level (the group `contact`, at the phase). When that has no feasible point either, a deletion filter finds the conflict among the kinematic constraints, and E0901 marks each group the others are feasible without. Otherwise each group whose removal makes the full problem feasible is an E0901; when there is none, every violated group is. The relaxed solves share a budget of 240 s (`compile --diagnosis-seconds S` sets it); when it runs out, `compile` says so and a group whose relaxed solve did not run gets no verdict.',
+    "E0902": "`humanoidc compile`: the solver stopped without an optimal point (iteration limit, numerical error), but the problem is not infeasible: solved for feasibility alone (zero objective) from the failed solve's final point or the initial point, every constraint holds to 1e-6. Also when the diagnosis ran out of its 240 s budget before it showed a conflict: the message says so, and the violated groups follow as W0901. Nothing is blamed on the spec; raise `max_iterations` (or `--max-iterations`), try the other backend or start from a previous solution. Also given, without that sentence, when the solve failed while no constraint is violated.",
+    "E0903": '`humanoidc compile`: the problem is infeasible. Either its kinematic relaxation has no feasible point (then the full problem has none, and the message says "even without the dynamics and the contact-force conditions"), or, when the whole problem solved for feasibility alone has no feasible point either, re-solving without each violated group made it feasible for the groups named (the message then says "the problem looks infeasible": a local solver\'s failure to find a feasible point is evidence, not proof). Followed by an E0901 at each of them; a constraint through which the step length enters (foot placement, the periodicity\'s offset) also labels the gait\'s `step` entry.',
+    "W0901": "`humanoidc compile`: a group that may take part in the conflict but was not shown to: the solve without it ended neither feasible nor with the verdict Infeasible (iteration limit, numerical error), so the deletion filter kept it; or, on the full problem, a group violated at the failed solve's final point whose removal did not give a feasible point either. Also a violated group the diagnosis did not test because its 240 s budget ran out (then with an E0902 first). The test is one-sided (a solver that stops is no proof of infeasibility).",
 }
 
-# Codes of `humanoidc compile` (E09xx/W09xx): the rendered output of a real
-# run, pasted (solver figures change with the solver, so no snapshot):
-#   humanoidc compile -q tests/cases/infeasible/unreachable_step.gait
-INFEASIBLE_RUN = """error[E0903]: the problem is infeasible (numerical error at the solver's final point): the constraints `periodic`, `dynamics` cannot hold together; without any one of them it is feasible
+# Codes of `humanoidc compile` (E09xx/W09xx): the command and the rendered
+# output of a real run, pasted (solver figures change with the solver, so
+# no snapshot; rerun the command and paste again when they change).
+COMPILE_RUNS = {
+    "E0901": (
+        'humanoidc compile -q tests/cases/infeasible/unreachable_step.gait',
+        """error[E0903]: the problem is infeasible (numerical error): even without the dynamics and the contact-force conditions, the constraints `reach`, `foot_placement`, `contact` cannot hold together; without any one of them they can
 
-error[E0901]: constraint `periodic` (mirrored start = end (+ step)) is violated by 2.147e0 at the solver's final point; without it the problem is feasible (largest violation 1.2e-10 after 18 iterations)
-  --> tests/cases/infeasible/unreachable_step.gait:40:1
-    ╭─[tests/cases/infeasible/unreachable_step.gait:40:1]
- 39 │
- 40 │ ╭─▶ periodic {
- 41 │ │       map mirror
- 42 │ │       offset x += step
- 43 │ │       apply positions velocities
- 44 │ ├─▶ }
-    · ╰──── 12 equality rows
- 45 │
-    ╰────
-  help: relax this constraint or another one of the conflict
-"""
-W0901_RUN = """warning[W0901]: constraint `reach` (leg reach |p_hip - p_contact| <= l) is violated by 1.500e-1 at the solver's final point; without it the solver found no feasible point either (largest violation 1.2e-1 after 60 iterations)
+error[E0901]: constraint `reach` (leg reach |p_hip - p_contact| <= l) is violated by 1.387e-1 at the kinematic relaxation's final point; without it the kinematic relaxation is feasible (largest violation 1.0e-11 after 8 iterations)
   --> tests/cases/infeasible/unreachable_step.gait:63:1
     ╭─[tests/cases/infeasible/unreachable_step.gait:63:1]
  62 │
@@ -103,8 +92,51 @@ W0901_RUN = """warning[W0901]: constraint `reach` (leg reach |p_hip - p_contact|
     · ╰──── 15 cone rows
  67 │
     ╰────
-  help: violated with the conflict above; relaxing it alone did not help the solver
-"""
+  help: relax this constraint or another one of the conflict
+""",
+    ),
+    "E0902": (
+        'humanoidc compile -q specs/five_link_walker.gait --backend ipopt --max-iterations 3',
+        """error[E0902]: the solver stopped without an optimal point: maximum iterations; the problem is feasible (solved for feasibility alone, every constraint holds to 2.0e-15 after 29 iterations)
+  = help: raise `max_iterations`, try the other backend or start from a previous solution
+""",
+    ),
+    "E0903": (
+        'humanoidc compile -q tests/cases/infeasible/unreachable_step.gait',
+        """error[E0903]: the problem is infeasible (numerical error): even without the dynamics and the contact-force conditions, the constraints `reach`, `foot_placement`, `contact` cannot hold together; without any one of them they can
+
+error[E0901]: constraint `contact` (feet in contact stay put, kinematic form) is violated by 1.480e-3 at the kinematic relaxation's final point; without it the kinematic relaxation is feasible (largest violation 3.0e-14 after 5 iterations)
+  --> tests/cases/infeasible/unreachable_step.gait:49:5
+    ╭─[tests/cases/infeasible/unreachable_step.gait:49:5]
+ 48 │         period 0.7 s
+ 49 │ ╭─▶     phase single_support {
+ 50 │ │           contact right
+ 51 │ │           nodes 5
+ 52 │ │           duration 0.7 s
+ 53 │ ├─▶     }
+    · ╰──── 8 equality rows
+ 54 │         event touchdown left impact inelastic
+    ╰────
+  help: relax this constraint or another one of the conflict
+""",
+    ),
+    "W0901": (
+        'humanoidc compile -q tests/cases/infeasible/unreachable_step.gait --backend ipopt',
+        """warning[W0901]: constraint `limits` (q v tau) holds at the kinematic relaxation's final point (to 0.0e0); it may belong to the conflict: without it the solver ended neither feasible nor infeasible (largest violation 1.8e-1 after 900 iterations)
+  --> tests/cases/infeasible/unreachable_step.gait:58:1
+    ╭─[tests/cases/infeasible/unreachable_step.gait:58:1]
+ 57 │
+ 58 │ ╭─▶ constraint limits {
+ 59 │ │       phases all
+ 60 │ │       bounds position velocity torque
+ 61 │ ├─▶ }
+    · ╰──── variable bounds
+ 62 │
+    ╰────
+  help: if the conflict above does not explain the failure, look at this constraint too
+""",
+    ),
+}
 
 MANUAL = {
     "E0009": "error[E0009]: cannot read spec file `no/such.gait`: No such file or directory (os error 2)\n  = help: check the path given on the command line\n",
@@ -113,11 +145,11 @@ MANUAL = {
     "W0003": "warning[W0003]: URDF: <the reader's message>\n  --> spec.gait:4:10\n",
     "W0005": "warning[W0005]: the swing-height profile of `swing_height` rises at 0.076 m/s at the start of phase `sls`, where the foot leaves the ground at rest\n  --> spec.gait:136:1\n  help: no finite acceleration follows it just after the lift-off: the grid meets it only at its nodes, harder the finer the grid; use a profile with zero slope there, e.g. `A * sin(pi * t / T)^2`\n",
     "W0004": "warning[W0004]: `forces` follows from `positions`, `velocities` and `torques`; its rows are left out\n  --> spec.gait:69:31\n  help: the contact wrenches are a function of the state and the torques: the same rows twice make the constraint Jacobian rank-deficient\n",
-    "E0901": INFEASIBLE_RUN,
-    "E0902": "error[E0902]: the solver stopped without an optimal point: maximum iterations\n",
-    "E0903": INFEASIBLE_RUN,
-    "W0901": W0901_RUN,
 }
+
+# The case shown for a code that several cases give (otherwise the first
+# case in name order).
+PREFERRED = {"E0004": "leg_reach_without_hip.gait"}
 
 examples = {}
 for s in snaps:
@@ -125,8 +157,9 @@ for s in snaps:
     rendered = text.split("---- humanoidc check ----\n", 1)[1]
     for block in re.split(r"\n(?=(?:error|warning)\[)", rendered):
         m = re.match(r"(?:error|warning)\[(\w+)\]", block)
-        if m and m.group(1) not in examples:
-            examples[m.group(1)] = (s.name.split("@")[1].replace(".snap", ""), block.rstrip() + "\n")
+        case = s.name.split("@")[1].replace(".snap", "")
+        if m and (m.group(1) not in examples or PREFERRED.get(m.group(1)) == case):
+            examples[m.group(1)] = (case, block.rstrip() + "\n")
 
 out = ["# Diagnostics", "",
        "Every diagnostic has a code, a message, a primary label at the place it is",
@@ -140,15 +173,19 @@ out = ["# Diagnostics", "",
        "`python3 tests/cases/tools/make_diagnostics_doc.py`).", "",
        "The `E09xx`/`W09xx` codes come from `humanoidc compile` when a solve",
        "ends without an optimal point (exit 1). Their examples are the output",
-       "of `humanoidc compile -q tests/cases/infeasible/unreachable_step.gait`",
-       "(solver figures change with the solver). How the conflict is found:",
-       "after the failed solve, every constraint group violated at its final",
-       "point is removed in turn and the remaining feasibility problem (zero",
-       "objective, same backend and options, same initial point) solved again;",
-       "a group whose removal makes it feasible (every remaining row and bound",
-       "within 1e-6) is part of the conflict. Conflict groups are listed",
-       "first, then the other violated groups, each by its violation at the",
-       "failed solve's final point.", "",
+       "of the command each names (solver figures change with the solver).",
+       "How the conflict is found (`compiler/src/diagnose.rs`): the kinematic",
+       "relaxation (no dynamics, no contact-force conditions, stance feet held",
+       "at position level) is solved for feasibility first; when it has no",
+       "feasible point, a deletion filter finds the conflict among the",
+       "kinematic constraints. Otherwise the whole problem is solved for",
+       "feasibility alone: a feasible point there blames nothing (E0902);",
+       "when there is none, every group violated at the failed solve's final",
+       "point is removed in turn and the rest solved again, and a group whose",
+       "removal makes it feasible (every remaining row and bound within 1e-6)",
+       "is part of the conflict. Conflict groups are listed first, then the",
+       "undecided ones (W0901). The relaxed solves share one wall-time budget",
+       "(240 s, `compile --diagnosis-seconds S`).", "",
        "`compiler/tests/verify_diagnostics_doc.rs` checks that every code in",
        "the compiler's source has a section here.", ""]
 for code in sorted(MEANING):
@@ -163,13 +200,20 @@ for code in sorted(MEANING):
         out.append("```text")
         out.append(block.rstrip())
         out.append("```")
+    elif code in COMPILE_RUNS:
+        command, text = COMPILE_RUNS[code]
+        out.append(f"Example (`{command}`):")
+        out.append("")
+        out.append("```text")
+        out.append(text.rstrip())
+        out.append("```")
     elif code in MANUAL:
-        out.append("Example (`humanoidc compile -q tests/cases/infeasible/unreachable_step.gait`):" if code[1:3] == "09" else "Example:")
+        out.append("Example:")
         out.append("")
         out.append("```text")
         out.append(MANUAL[code].rstrip())
         out.append("```")
     out.append("")
 (root / "docs/diagnostics.md").write_text("\n".join(out))
-missing = [c for c in MEANING if c not in examples and c not in MANUAL]
+missing = [c for c in MEANING if c not in examples and c not in COMPILE_RUNS and c not in MANUAL]
 print(len(MEANING), "codes;", "without example:", missing)
