@@ -282,38 +282,29 @@ fn a_swing_profile_rising_at_a_lift_off_from_rest_warns() {
     let shipped = "swing_height left >= 2 cm * sin(pi * t / T_sls) * sin(pi * t / T_sls)";
     assert!(text.contains(shipped), "the spec's profile moved");
     let paper = text.replace(shipped, "swing_height left >= 2 cm * sin(pi * t / T_sls)");
-    let out = check_source(&path, paper.clone());
-    assert_eq!(out.exit_code(), 0);
-    let w: Vec<_> = out
-        .diagnostics
-        .iter()
-        .filter(|d| d.code == "W0005")
-        .collect();
-    assert_eq!(w.len(), 1, "{:?}", out.diagnostics);
-    assert!(
-        w[0].message.contains("rises at 0.076 m/s"),
-        "{}",
-        w[0].message
-    );
-    let span = w[0].primary.as_ref().expect("span").span;
+    // The one W0005 of a checked variant of the spec.
+    let w0005 = |text: String| {
+        let out = check_source(&path, text);
+        assert_eq!(out.exit_code(), 0);
+        let mut w: Vec<_> = out
+            .diagnostics
+            .into_iter()
+            .filter(|d| d.code == "W0005")
+            .collect();
+        assert_eq!(w.len(), 1, "{w:?}");
+        w.remove(0)
+    };
+    let w = w0005(paper.clone());
+    assert!(w.message.contains("rises at 0.076 m/s"), "{}", w.message);
+    let span = w.primary.as_ref().expect("span").span;
     assert!(paper[span.start..].starts_with("constraint swing_height {"));
     // With a ranged period the SLS lasts 82.5 % of the period's middle,
     // 1.5 s here: π · 2 cm / 1.2375 s = 0.051 m/s (reading the share as
     // seconds gave the 0.076 m/s of a 1 s period).
     let ranged = paper.replace("    period 1 s\n", "    period 1 s .. 2 s\n");
     assert_ne!(ranged, paper, "the spec's period moved");
-    let out = check_source(&path, ranged);
-    let w: Vec<_> = out
-        .diagnostics
-        .iter()
-        .filter(|d| d.code == "W0005")
-        .collect();
-    assert_eq!(w.len(), 1, "{:?}", out.diagnostics);
-    assert!(
-        w[0].message.contains("rises at 0.051 m/s"),
-        "{}",
-        w[0].message
-    );
+    let w = w0005(ranged);
+    assert!(w.message.contains("rises at 0.051 m/s"), "{}", w.message);
     for spec in [
         "specs/tud17_half_stride.gait",
         "specs/five_link_walker.gait",

@@ -195,24 +195,16 @@ for code in sorted(MEANING):
     out.append("")
     if code in examples:
         case, block = examples[code]
-        out.append(f"Example (`tests/cases/errors/{case}`):")
-        out.append("")
-        out.append("```text")
-        out.append(block.rstrip())
-        out.append("```")
+        example = (f"Example (`tests/cases/errors/{case}`):", block)
     elif code in COMPILE_RUNS:
         command, text = COMPILE_RUNS[code]
-        out.append(f"Example (`{command}`):")
-        out.append("")
-        out.append("```text")
-        out.append(text.rstrip())
-        out.append("```")
+        example = (f"Example (`{command}`):", text)
     elif code in MANUAL:
-        out.append("Example:")
-        out.append("")
-        out.append("```text")
-        out.append(MANUAL[code].rstrip())
-        out.append("```")
+        example = ("Example:", MANUAL[code])
+    else:
+        example = None
+    if example:
+        out += [example[0], "", "```text", example[1].rstrip(), "```"]
     out.append("")
 (root / "docs/diagnostics.md").write_text("\n".join(out))
 missing = [c for c in MEANING if c not in examples and c not in COMPILE_RUNS and c not in MANUAL]
