@@ -230,11 +230,17 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
         "hessian_approximation",
         if map.exact { "exact" } else { "limited-memory" },
     );
-    // L-BFGS with 20 pairs instead of IPOPT's 6: on tud17's half stride the
-    // tail of the solve then reaches the tolerance instead of wandering at a
-    // dual residual of 3e-6..1e-5 (313 -> 186 iterations, 59 -> 45 s).
+    // L-BFGS with 10 pairs instead of IPOPT's 6. With cold mesh rounds 20
+    // pairs were needed on tud17's half stride: the tail of the solve then
+    // reached the tolerance instead of wandering at a dual residual of
+    // 3e-6..1e-5 (313 -> 186 iterations, 59 -> 45 s). With warm-started
+    // rounds 10 pairs give the same iteration counts at half the low-rank
+    // back solves per iteration: the refined tud17 compile took 33.8, 36.2
+    // and 35.1 s against 36.3, 39.0 and 41.3 s with 20, alternating in one
+    // run, then 35.8 and 35.8 s against 41.0 and 40.3 s (6 pairs: 35.8 s;
+    // 30: 37.0 s); the five-link walker is unchanged (1.1-1.3 s).
     if !map.exact {
-        ok &= problem.int("limited_memory_max_history", 20);
+        ok &= problem.int("limited_memory_max_history", 10);
     }
     // MUMPS orders its pivots by AMD. Its automatic choice (the default)
     // takes a graph partitioner on large systems, which here gave a

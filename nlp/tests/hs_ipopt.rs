@@ -66,6 +66,12 @@ const LBFGS_MISSES: &[(&str, &str)] = &[
          the exact-Hessian run solves it",
     ),
     (
+        "hs047",
+        "with 10 L-BFGS pairs ends at another KKT point, x = (0.677, 0.726, 1.215, 1.751, \
+         1.477), f = -0.0267142 below the documented f* = 0 (KKT primal 1e-16, dual 2e-10): \
+         the cubic term lets f fall below 0; 20 pairs reached f*",
+    ),
+    (
         "hs054",
         "variables of scale 1e4 ... 1e8: stops Optimal at f = -0.9047658 (f* = -0.9080748) \
          with the quasi-Newton model flat in the large variables; the exact-Hessian run \
