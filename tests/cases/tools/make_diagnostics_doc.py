@@ -122,7 +122,7 @@ error[E0901]: constraint `contact` (feet in contact stay put, kinematic form) is
     ),
     "W0901": (
         'humanoidc compile -q tests/cases/infeasible/unreachable_step.gait --backend ipopt',
-        """warning[W0901]: constraint `limits` (q v tau) holds at the kinematic relaxation's final point (to 0.0e0); it may belong to the conflict: without it the solver ended neither feasible nor infeasible (largest violation 1.8e-1 after 900 iterations)
+        """warning[W0901]: constraint `limits` (q v tau) holds at the kinematic relaxation's final point (to 0.0e0); it may belong to the conflict: without it the solver ended neither feasible nor infeasible (largest violation 9.6e-2 after 900 iterations)
   --> tests/cases/infeasible/unreachable_step.gait:58:1
     ╭─[tests/cases/infeasible/unreachable_step.gait:58:1]
  57 │
