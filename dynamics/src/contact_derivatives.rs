@@ -27,7 +27,7 @@ use num_dual::DualSVec64;
 use crate::contact::{
     Contact, ContactError, ContactWorkspace, constrained_dynamics_in, contact_jacobian,
 };
-use crate::derivatives::{CHUNK, chunked, lift, perturb_q};
+use crate::derivatives::{CHUNK, chunked_over, lift, perturb_q};
 use crate::model::{Data, Model};
 use crate::rnea_derivatives::{DerivativeData, rnea_derivatives};
 
@@ -94,17 +94,33 @@ pub fn constrained_dynamics_derivatives(
     rnea_derivatives(model, data, dd, q, v, &a);
 
     // Contact terms over the 2 nv directions (δq, δv):
-    // rows [J^T f (nv); J a + γ (n_c)].
+    // rows [J^T f (nv); J a + γ (n_c)]. They read the joints on the paths
+    // from the root to the contact links only (the base and a leg per
+    // foot): the other directions are not seeded.
+    let links: Vec<_> = contacts.iter().map(|c| c.link).collect();
+    let need = model.chain_mask(&links);
+    let mut dirs: Vec<usize> = Vec::with_capacity(2 * nv);
+    for half in 0..2 {
+        for (b, body) in model.bodies.iter().enumerate() {
+            if need[b] {
+                dirs.extend((0..body.joint.nv()).map(|k| half * nv + body.v_index + k));
+            }
+        }
+    }
     let (qd, vd, ad, fd) = (lift(q), lift(v), lift(&a), lift(&f));
-    let (_, g) = chunked(2 * nv, |delta| -> Result<_, std::convert::Infallible> {
-        let qp = perturb_q(model, &qd, delta);
-        let vp = &vd + delta.rows(nv, nv);
-        let (jc, gamma) = contact_jacobian(model, dual, &qp, &vp, contacts);
-        let mut out = DVector::zeros(nv + nc);
-        out.rows_mut(0, nv).copy_from(&(jc.transpose() * &fd));
-        out.rows_mut(nv, nc).copy_from(&(jc * &ad + gamma));
-        Ok(out)
-    })
+    let (_, g) = chunked_over(
+        2 * nv,
+        &dirs,
+        |delta| -> Result<_, std::convert::Infallible> {
+            let qp = perturb_q(model, &qd, delta);
+            let vp = &vd + delta.rows(nv, nv);
+            let (jc, gamma) = contact_jacobian(model, dual, &qp, &vp, contacts);
+            let mut out = DVector::zeros(nv + nc);
+            out.rows_mut(0, nv).copy_from(&(jc.transpose() * &fd));
+            out.rows_mut(nv, nc).copy_from(&(jc * &ad + gamma));
+            Ok(out)
+        },
+    )
     .unwrap_or_else(|e| match e {});
 
     // Right-hand sides, columns [q | v | τ].

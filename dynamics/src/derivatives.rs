@@ -84,29 +84,41 @@ fn eps_of(x: &Dual, i: usize) -> f64 {
 /// Jacobian of `f`'s output.
 pub(crate) fn chunked<E>(
     n_in: usize,
+    f: impl FnMut(&DVector<Dual>) -> Result<DVector<Dual>, E>,
+) -> Result<(DVector<f64>, DMatrix<f64>), E> {
+    let all: Vec<usize> = (0..n_in).collect();
+    chunked_over(n_in, &all, f)
+}
+
+/// [`chunked`] seeding only the inputs `seeded` (in order): the other
+/// columns of the Jacobian are zero, so `f` must not depend on those
+/// inputs.
+pub(crate) fn chunked_over<E>(
+    n_in: usize,
+    seeded: &[usize],
     mut f: impl FnMut(&DVector<Dual>) -> Result<DVector<Dual>, E>,
 ) -> Result<(DVector<f64>, DMatrix<f64>), E> {
     let mut value = DVector::zeros(0);
     let mut jac = DMatrix::zeros(0, n_in);
-    let mut start = 0;
-    loop {
-        let delta = DVector::from_fn(n_in, |i, _| {
-            let k = (i >= start && i < start + CHUNK).then(|| i - start);
-            seed(0.0, k)
-        });
+    let chunks: Vec<&[usize]> = if seeded.is_empty() {
+        vec![&[]]
+    } else {
+        seeded.chunks(CHUNK).collect()
+    };
+    for (n, chunk) in chunks.into_iter().enumerate() {
+        let mut delta = DVector::from_fn(n_in, |_, _| seed(0.0, None));
+        for (k, &i) in chunk.iter().enumerate() {
+            delta[i] = seed(0.0, Some(k));
+        }
         let out = f(&delta)?;
-        if start == 0 {
+        if n == 0 {
             value = out.map(|x| value_of(&x));
             jac = DMatrix::zeros(out.len(), n_in);
         }
-        for c in start..(start + CHUNK).min(n_in) {
+        for (k, &c) in chunk.iter().enumerate() {
             for r in 0..out.len() {
-                jac[(r, c)] = eps_of(&out[r], c - start);
+                jac[(r, c)] = eps_of(&out[r], k);
             }
-        }
-        start += CHUNK;
-        if start >= n_in {
-            break;
         }
     }
     Ok((value, jac))
