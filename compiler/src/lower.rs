@@ -1530,32 +1530,10 @@ impl GaitNlp {
                     .collect::<Option<Vec<usize>>>()?;
                 let ne: usize = lens.iter().sum();
                 let mut seed = defect_seed(s, nl, &lens);
-                let mid = Compression::of(nl + ne, &seed, s.per_node(), |inp, out| {
-                    out.copy_from_slice(&defect_mid(
-                        r,
-                        s,
-                        *dur,
-                        *frac,
-                        contacts,
-                        &inp[..nl],
-                        &inp[nl..],
-                    ))
-                });
+                let (mid_pass, rows_pass) = defect_passes(r, s, *dur, *frac, contacts, nl, ne);
+                let mid = Compression::of(nl + ne, &seed, s.per_node(), mid_pass);
                 seed.resize(nl + ne + s.nv, true);
-                let rows =
-                    Compression::of(nl + ne + s.nv, &seed, inst.kernel.rows(r), |inp, out| {
-                        defect_rows(
-                            r,
-                            s,
-                            *dur,
-                            *frac,
-                            contacts,
-                            &inp[..nl],
-                            &inp[nl..nl + ne],
-                            &inp[nl + ne..],
-                            out,
-                        )
-                    });
+                let rows = Compression::of(nl + ne + s.nv, &seed, inst.kernel.rows(r), rows_pass);
                 Some(Some([mid, rows]))
             })
             .collect()
@@ -1616,17 +1594,8 @@ impl GaitNlp {
         let per = s.per_node();
         let lens: Vec<usize> = spans.iter().map(|(_, jd)| jd.nrows()).collect();
         let mut seed = defect_seed(s, nl, &lens);
-        let (mid, mut jmid_full) = dual_jac(&input, &seed, comp.map(|c| &c[0]), per, |inp, out| {
-            out.copy_from_slice(&defect_mid(
-                r,
-                s,
-                *dur,
-                *frac,
-                contacts,
-                &inp[..nl],
-                &inp[nl..],
-            ))
-        });
+        let (mid_pass, rows_pass) = defect_passes(r, s, *dur, *frac, contacts, nl, ne);
+        let (mid, mut jmid_full) = dual_jac(&input, &seed, comp.map(|c| &c[0]), per, mid_pass);
         // τ_m = (τ_k + τ_{k+1}) / 2.
         for i in s.nq + s.nv..per {
             jmid_full[(i, i)] = 0.5;
@@ -1637,19 +1606,7 @@ impl GaitNlp {
         let jam = jfd.rows(0, s.nv) * jmid;
         input.extend_from_slice(&am[..s.nv]);
         seed.resize(input.len(), true);
-        let (_, full) = dual_jac(&input, &seed, comp.map(|c| &c[1]), rows, |inp, out| {
-            defect_rows(
-                r,
-                s,
-                *dur,
-                *frac,
-                contacts,
-                &inp[..nl],
-                &inp[nl..nl + ne],
-                &inp[nl + ne..],
-                out,
-            )
-        });
+        let (_, full) = dual_jac(&input, &seed, comp.map(|c| &c[1]), rows, rows_pass);
         let mut j = chain(&full.columns(0, nl + ne).into_owned());
         j += full.columns(nl + ne, s.nv) * jam;
         Some(j)
@@ -1775,6 +1732,50 @@ struct Scratch {
     dual: Data<Dual>,
     /// Node dynamics derivatives, per contact set.
     derivatives: DerivativeBuffers,
+}
+
+/// The two dual passes of a Hermite–Simpson defect with `nl` locals and
+/// `ne` node-dynamics values: the midpoint `[q_m; v_m; τ_m]` of `[locals;
+/// node dynamics]`, and the defect rows of `[locals; node dynamics;
+/// midpoint acceleration]`.
+#[allow(clippy::type_complexity)] // two unnameable closure types
+fn defect_passes<'a>(
+    r: &'a RobotModel,
+    s: &'a NodeShape,
+    dur: Dur,
+    frac: f64,
+    contacts: &'a [usize],
+    nl: usize,
+    ne: usize,
+) -> (
+    impl Fn(&[Dual], &mut [Dual]) + 'a,
+    impl Fn(&[Dual], &mut [Dual]) + 'a,
+) {
+    let mid = move |inp: &[Dual], out: &mut [Dual]| {
+        out.copy_from_slice(&defect_mid(
+            r,
+            s,
+            dur,
+            frac,
+            contacts,
+            &inp[..nl],
+            &inp[nl..],
+        ))
+    };
+    let rows = move |inp: &[Dual], out: &mut [Dual]| {
+        defect_rows(
+            r,
+            s,
+            dur,
+            frac,
+            contacts,
+            &inp[..nl],
+            &inp[nl..nl + ne],
+            &inp[nl + ne..],
+            out,
+        )
+    };
+    (mid, rows)
 }
 
 /// The seeded inputs of a Hermite–Simpson defect's dual passes, from its
