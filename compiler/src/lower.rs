@@ -1505,7 +1505,7 @@ impl GaitNlp {
     /// reach few of its rows (a joint's knots only that joint's rows, the
     /// base's only the base's): on tud17 the 106 and 129 seeded inputs of
     /// the two passes share 17 and 29 directions, and the whole Jacobian
-    /// takes 25 ms instead of 36 ms.
+    /// takes 25.5 ms instead of 31.0 ms (docs/transcription.md).
     fn defect_compressions(
         &self,
         cache: &[Option<(Vec<f64>, DMatrix<f64>)>],
