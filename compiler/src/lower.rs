@@ -245,10 +245,11 @@ pub struct GaitNlp {
     /// Per element: the cost instances of its objective part, each with the
     /// position in the element's `vars` of every local variable.
     element_costs: ElementCosts,
-    /// Per instance, for a Hermite–Simpson defect: the column groups of its
-    /// two dual passes (midpoint, rows), found at the first Jacobian
-    /// evaluation ([`GaitNlp::defect_compressions`]).
-    compressions: OnceLock<Vec<Option<[Compression; 2]>>>,
+    /// Per instance that reads node dynamics: the column groups of its dual
+    /// passes (a Hermite–Simpson defect's midpoint and rows, another
+    /// kernel's one), found at the first Jacobian evaluation
+    /// ([`GaitNlp::compressions_of`]); empty for the others.
+    compressions: OnceLock<Vec<Vec<Compression>>>,
 }
 
 struct Builder<'a> {
@@ -1499,42 +1500,55 @@ impl GaitNlp {
         self.robot.dynamics_jacobian(bufs, &q, &v, &tau, contacts)
     }
 
-    /// The column groups of every Hermite–Simpson defect's two dual passes
-    /// ([`Compression`]), with the node dynamics' lengths from `cache`
-    /// (`None` when a node's dynamics is missing there). A defect's inputs
-    /// reach few of its rows (a joint's knots only that joint's rows, the
-    /// base's only the base's): on tud17 the 106 and 129 seeded inputs of
-    /// the two passes share 17 and 29 directions, and the whole Jacobian
-    /// takes 25.5 ms instead of 31.0 ms (docs/transcription.md).
-    fn defect_compressions(
+    /// The column groups ([`Compression`]) of the dual passes of every
+    /// instance that reads node dynamics, with the node dynamics' lengths
+    /// from `cache` (`None` when a node's dynamics is missing there). A
+    /// defect's inputs reach few of its rows (a joint's knots only that
+    /// joint's rows, the base's only the base's): on tud17 the 106 and 129
+    /// seeded inputs of its two passes share 17 and 29 directions. The
+    /// other kernels read a few of their node dynamics' values (a friction
+    /// cone one foot's force, not the accelerations), so the others need
+    /// no direction.
+    fn compressions_of(
         &self,
         cache: &[Option<(Vec<f64>, DMatrix<f64>)>],
-    ) -> Option<Vec<Option<[Compression; 2]>>> {
+    ) -> Option<Vec<Vec<Compression>>> {
         let (r, s) = (&self.robot, &self.shape);
+        let mut data = Data::<Dual>::new(&r.model);
         self.instances
             .iter()
             .map(|inst| {
-                let Kernel::Defect {
-                    contacts,
-                    dur,
-                    frac,
-                } = &inst.kernel
-                else {
-                    return Some(None);
-                };
+                if inst.dyn_ids.is_empty() {
+                    return Some(Vec::new());
+                }
                 let nl = inst.vars.len();
                 let lens = inst
                     .dyn_ids
                     .iter()
                     .map(|&d| cache[d].as_ref().map(|(v, _)| v.len()))
                     .collect::<Option<Vec<usize>>>()?;
+                let Kernel::Defect {
+                    contacts,
+                    dur,
+                    frac,
+                } = &inst.kernel
+                else {
+                    let n = nl + lens.iter().sum::<usize>();
+                    let mut seed = inst.kernel.direct_locals(s, nl);
+                    seed.resize(n, true);
+                    let rows = inst.kernel.rows(r);
+                    return Some(vec![Compression::of(n, &seed, rows, |inp, out| {
+                        inst.kernel
+                            .eval_ext(r, s, &mut data, &inp[..nl], &inp[nl..], out)
+                    })]);
+                };
                 let ne: usize = lens.iter().sum();
                 let mut seed = defect_seed(s, nl, &lens);
                 let (mid_pass, rows_pass) = defect_passes(r, s, *dur, *frac, contacts, nl, ne);
                 let mid = Compression::of(nl + ne, &seed, s.per_node(), mid_pass);
                 seed.resize(nl + ne + s.nv, true);
                 let rows = Compression::of(nl + ne + s.nv, &seed, inst.kernel.rows(r), rows_pass);
-                Some(Some([mid, rows]))
+                Some(vec![mid, rows])
             })
             .collect()
     }
@@ -1549,7 +1563,7 @@ impl GaitNlp {
         x: &[f64],
         cache: &[Option<(Vec<f64>, DMatrix<f64>)>],
         scratch: &mut Scratch,
-        comp: Option<&[Compression; 2]>,
+        comp: &[Compression],
     ) -> Option<DMatrix<f64>> {
         let (r, s) = (&self.robot, &self.shape);
         let nl = inst.vars.len();
@@ -1583,7 +1597,7 @@ impl GaitNlp {
             let data = &mut scratch.dual;
             let mut seed = inst.kernel.direct_locals(s, nl);
             seed.resize(input.len(), true);
-            let (_, full) = dual_jac_masked(&input, &seed, rows, |inp, out| {
+            let (_, full) = dual_jac(&input, &seed, comp.first(), rows, |inp, out| {
                 inst.kernel
                     .eval_ext(r, s, data, &inp[..nl], &inp[nl..], out)
             });
@@ -1595,7 +1609,7 @@ impl GaitNlp {
         let lens: Vec<usize> = spans.iter().map(|(_, jd)| jd.nrows()).collect();
         let mut seed = defect_seed(s, nl, &lens);
         let (mid_pass, rows_pass) = defect_passes(r, s, *dur, *frac, contacts, nl, ne);
-        let (mid, mut jmid_full) = dual_jac(&input, &seed, comp.map(|c| &c[0]), per, mid_pass);
+        let (mid, mut jmid_full) = dual_jac(&input, &seed, comp.first(), per, mid_pass);
         // τ_m = (τ_k + τ_{k+1}) / 2.
         for i in s.nq + s.nv..per {
             jmid_full[(i, i)] = 0.5;
@@ -1606,7 +1620,7 @@ impl GaitNlp {
         let jam = jfd.rows(0, s.nv) * jmid;
         input.extend_from_slice(&am[..s.nv]);
         seed.resize(input.len(), true);
-        let (_, full) = dual_jac(&input, &seed, comp.map(|c| &c[1]), rows, rows_pass);
+        let (_, full) = dual_jac(&input, &seed, comp.get(1), rows, rows_pass);
         let mut j = chain(&full.columns(0, nl + ne).into_owned());
         j += full.columns(nl + ne, s.nv) * jam;
         Some(j)
@@ -2022,7 +2036,7 @@ impl Nlp for GaitNlp {
         let comps = match self.compressions.get() {
             Some(c) => Some(c),
             None => self
-                .defect_compressions(&cache)
+                .compressions_of(&cache)
                 .map(|c| self.compressions.get_or_init(|| c)),
         };
         for (i, inst) in self.instances.iter().enumerate() {
@@ -2040,7 +2054,7 @@ impl Nlp for GaitNlp {
                 );
                 continue;
             }
-            let comp = comps.and_then(|c| c[i].as_ref());
+            let comp = comps.map_or(&[][..], |c| &c[i][..]);
             match self.chained_jacobian(inst, x, &cache, &mut scratch, comp) {
                 Some(jac) => {
                     for r in 0..rows {
