@@ -1527,23 +1527,20 @@ impl GaitNlp {
                     .iter()
                     .map(|&d| cache[d].as_ref().map(|(v, _)| v.len()))
                     .collect::<Option<Vec<usize>>>()?;
+                let ne: usize = lens.iter().sum();
+                let mut seed = chained_seed(&inst.kernel, s, nl, &lens);
                 let Kernel::Defect {
                     contacts,
                     dur,
                     frac,
                 } = &inst.kernel
                 else {
-                    let n = nl + lens.iter().sum::<usize>();
-                    let mut seed = inst.kernel.direct_locals(s, nl);
-                    seed.resize(n, true);
                     let rows = inst.kernel.rows(r);
-                    return Some(vec![Compression::of(n, &seed, rows, |inp, out| {
+                    return Some(vec![Compression::of(nl + ne, &seed, rows, |inp, out| {
                         inst.kernel
                             .eval_ext(r, s, &mut data, &inp[..nl], &inp[nl..], out)
                     })]);
                 };
-                let ne: usize = lens.iter().sum();
-                let mut seed = defect_seed(s, nl, &lens);
                 let (mid_pass, rows_pass) = defect_passes(r, s, *dur, *frac, contacts, nl, ne);
                 let mid = Compression::of(nl + ne, &seed, s.per_node(), mid_pass);
                 seed.resize(nl + ne + s.nv, true);
@@ -1588,6 +1585,8 @@ impl GaitNlp {
             }
             j
         };
+        let lens: Vec<usize> = spans.iter().map(|(_, jd)| jd.nrows()).collect();
+        let mut seed = chained_seed(&inst.kernel, s, nl, &lens);
         let Kernel::Defect {
             contacts,
             dur,
@@ -1595,19 +1594,14 @@ impl GaitNlp {
         } = &inst.kernel
         else {
             let data = &mut scratch.dual;
-            let mut seed = inst.kernel.direct_locals(s, nl);
-            seed.resize(input.len(), true);
             let (_, full) = dual_jac(&input, &seed, comp.first(), rows, |inp, out| {
                 inst.kernel
                     .eval_ext(r, s, data, &inp[..nl], &inp[nl..], out)
             });
             return Some(chain(&full));
         };
-        // Dual passes only for the inputs of `defect_seed`; the torques
-        // enter the midpoint linearly (set below).
+        // The torques enter the midpoint linearly (set below).
         let per = s.per_node();
-        let lens: Vec<usize> = spans.iter().map(|(_, jd)| jd.nrows()).collect();
-        let mut seed = defect_seed(s, nl, &lens);
         let (mid_pass, rows_pass) = defect_passes(r, s, *dur, *frac, contacts, nl, ne);
         let (mid, mut jmid_full) = dual_jac(&input, &seed, comp.first(), per, mid_pass);
         // τ_m = (τ_k + τ_{k+1}) / 2.
@@ -1792,15 +1786,24 @@ fn defect_passes<'a>(
     (mid, rows)
 }
 
-/// The seeded inputs of a Hermite–Simpson defect's dual passes, from its
-/// `nl` locals and the lengths of its node dynamics (`[q̈; f_c]` per knot):
-/// the midpoint's q and v and the defect rows read both knots' q and v,
-/// the duration (a local after the knots) and the knots' accelerations;
-/// the torques enter the midpoint linearly (set by the caller) and the
-/// defect rows not at all, the forces neither.
-fn defect_seed(s: &NodeShape, nl: usize, dyn_lens: &[usize]) -> Vec<bool> {
+/// The seeded inputs of the (first) dual pass of an instance that reads
+/// node dynamics, from its `nl` locals and the lengths of its node
+/// dynamics (`[q̈; f_c]` per node), for the Jacobian and its column groups
+/// alike. A kernel other than the defect: its direct locals and all node
+/// dynamics. A Hermite–Simpson defect: the midpoint's q and v and the
+/// defect rows read both knots' q and v, the duration (a local after the
+/// knots) and the knots' accelerations; the torques enter the midpoint
+/// linearly (set by the caller) and the defect rows not at all, the forces
+/// neither.
+fn chained_seed(kernel: &Kernel, s: &NodeShape, nl: usize, dyn_lens: &[usize]) -> Vec<bool> {
+    let n = nl + dyn_lens.iter().sum::<usize>();
+    if !matches!(kernel, Kernel::Defect { .. }) {
+        let mut seed = kernel.direct_locals(s, nl);
+        seed.resize(n, true);
+        return seed;
+    }
     let per = s.per_node();
-    let mut seed = vec![true; nl + dyn_lens.iter().sum::<usize>()];
+    let mut seed = vec![true; n];
     for k in 0..2 {
         seed[k * per + s.nq + s.nv..(k + 1) * per].fill(false);
     }
@@ -1876,6 +1879,11 @@ fn dual_jac(
     let Some(comp) = comp.filter(|c| c.reach.len() == x.len() && !c.groups.is_empty()) else {
         return dual_jac_masked(x, seed, rows, f);
     };
+    debug_assert!(
+        comp.groups.iter().map(Vec::len).sum::<usize>() == seed.iter().filter(|&&b| b).count()
+            && comp.groups.iter().flatten().all(|&j| seed[j]),
+        "column groups of another seed"
+    );
     let base: Vec<Dual> = x.iter().map(|&v| Dual::from_re(v)).collect();
     let mut out = vec![Dual::from_re(0.0); rows];
     let mut jac = DMatrix::zeros(rows, x.len());
