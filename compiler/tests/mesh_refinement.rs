@@ -49,9 +49,10 @@ fn five_link_refines_until_every_interval_holds_1e_4() {
         gait.solve_time
     );
     // The last round split a few intervals and starts from the previous
-    // grid's point and multipliers: 6 iterations (20 when it started
-    // afresh).
-    assert!(last.iterations <= 10, "{rounds:?}");
+    // grid's point and multipliers: it takes at most half the iterations
+    // of the first round, which starts from the spec's guess (6 against
+    // 20 on the reference machine).
+    assert!(2 * last.iterations <= rounds[0].iterations, "{rounds:?}");
 
     // The final grid is the refined one, and it is graded, not even.
     let ph = &solved.problem.gait.phases[0];
@@ -87,26 +88,43 @@ fn five_link_refines_until_every_interval_holds_1e_4() {
         gait.objective
     );
 
-    // Nothing lost when a refined solve fails. From this solution the even
-    // grid solves in 12 iterations; the first refined grid for 1e-7 (193
-    // nodes) needs more than 14 even warm-started (for 1e-5 it needed 13),
-    // so with a limit of 14 its solve stops: the result is the even grid's
-    // solution, and the round says why.
+    // Nothing lost when a refined solve fails. From this solution, a first
+    // run for 1e-7 with a generous iteration limit shows how many
+    // iterations each round takes on this machine; a second run with the
+    // limit set to the first round's count must then stop in the first
+    // later round that needed more, and keep the grid before it. (Which
+    // round that is depends on the machine's floating-point path; both
+    // runs are on the same machine, so the second retraces the first.)
     let mut q = p.clone();
     q.discretization.mesh_tolerance = Some(1e-7);
-    q.solver.max_iterations = 14;
+    q.solver.max_iterations = 100;
     let opts = SolveOptions {
         guess: Some(gait.clone()),
         ..SolveOptions::default()
     };
+    let free = solve_problem(&q, None, &opts).expect("solves");
+    let free_rounds = &free.gait.mesh_rounds;
+    let limit = free_rounds[0].iterations;
+    let k = free_rounds
+        .iter()
+        .position(|r| r.iterations > limit)
+        .unwrap_or_else(|| {
+            panic!("no refined round took more iterations than the first: {free_rounds:?}")
+        });
+    assert!(k >= 1);
+    q.solver.max_iterations = limit;
     let kept = solve_problem(&q, None, &opts).expect("solves");
     let rounds = &kept.gait.mesh_rounds;
-    assert_eq!(rounds.len(), 2, "{rounds:?}");
-    assert!(rounds[0].failed.is_none() && rounds[0].iterations <= 14);
-    assert_eq!(rounds[1].failed.as_deref(), Some("maximum iterations"));
-    assert!(rounds[1].nodes[0] > spec_nodes);
+    assert_eq!(rounds.len(), k + 1, "{rounds:?} against {free_rounds:?}");
+    assert!(rounds[..k].iter().all(|r| r.failed.is_none()), "{rounds:?}");
+    assert_eq!(rounds[k].failed.as_deref(), Some("maximum iterations"));
+    assert!(rounds[k].nodes[0] > spec_nodes);
     assert_eq!(kept.gait.status, GaitStatus::Optimal);
-    assert_eq!(kept.nlp.phases[0].nodes, spec_nodes);
-    assert_eq!(kept.problem.gait.phases[0].mesh, None);
+    // The result is the last grid that solved, with its solution.
+    assert_eq!(kept.nlp.phases[0].nodes, rounds[k - 1].nodes[0]);
+    assert_eq!(kept.gait.phases[0].nodes.len(), rounds[k - 1].nodes[0]);
+    if k == 1 {
+        assert_eq!(kept.problem.gait.phases[0].mesh, None);
+    }
     assert!((kept.gait.objective - 432.1314).abs() < 5e-3);
 }

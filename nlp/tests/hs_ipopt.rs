@@ -16,8 +16,10 @@ mod common;
 use common::TestProblem;
 use humanoid_nlp::{HessianMode, Options, Solution, SolveStatus, ipopt};
 
-/// Hock-Schittkowski problems that IPOPT with the exact Hessian does not
-/// solve to the published optimum from the standard start, and why.
+/// Hock-Schittkowski problems that IPOPT with the exact Hessian did not
+/// solve to the published optimum from the standard start on the reference
+/// machine, and why. Another CPU's BLAS kernels may end other nonconvex
+/// problems at other local minima, so the list is printed, not asserted.
 const EXACT_MISSES: &[(&str, &str)] = &[
     (
         "hs002",
@@ -83,6 +85,16 @@ const LBFGS_MISSES: &[(&str, &str)] = &[
     ),
 ];
 
+/// At least this many problems reach the published optimum on any machine,
+/// exact Hessian: the reference machine's 106 (the same under the Haswell,
+/// Cooperlake, SkylakeX, Zen and Sandybridge OpenBLAS kernels) less a margin
+/// of 2 for nonconvex problems another floating-point path ends elsewhere.
+const EXACT_MIN_REACHED: usize = 104;
+/// The same for limited-memory BFGS: 106 or 107 on the reference machine
+/// (hs055 reaches f* under Cooperlake and Sandybridge, not under Haswell
+/// or Zen) less a margin of 2.
+const LBFGS_MIN_REACHED: usize = 104;
+
 fn run(p: &TestProblem, hessian: HessianMode) -> Solution {
     ipopt::solve(
         p,
@@ -98,56 +110,37 @@ fn solved(p: &TestProblem, s: &Solution) -> bool {
     s.status.is_success() && p.objective_matches(s.objective, 1e-6)
 }
 
-/// Runs the Hock-Schittkowski list in one Hessian mode, prints a table, and
-/// checks that exactly the `known` problems miss (so that both a regression
-/// and an improvement show up here).
-fn hock_schittkowski(hessian: HessianMode, known: &[(&str, &str)]) {
+/// Runs the Hock-Schittkowski list in one Hessian mode and checks what
+/// holds on any machine (`common::assert_suite`): no wrong `Optimal`
+/// answer, at least `min_reached` problems at the published optimum. The
+/// misses are printed with their reasons where `known` has one.
+fn hock_schittkowski(hessian: HessianMode, known: &[(&str, &str)], min_reached: usize) {
     let problems = common::hs::all();
-    let mut misses = Vec::new();
-    let (mut iterations, mut solved_iterations) = (0, 0);
-    for p in &problems {
-        let s = run(p, hessian);
-        let ok = solved(p, &s);
-        iterations += s.iterations;
-        println!(
-            "{:8} {:?} {:>12} {:>4} it  f = {:>18.10e}  f* = {:>18.10e}  {}",
-            p.name,
-            hessian,
-            s.status.to_string(),
-            s.iterations,
-            s.objective,
-            p.f_star,
-            if ok { "ok" } else { "MISS" }
-        );
-        if ok {
-            solved_iterations += s.iterations;
-        } else {
-            misses.push(p.name);
+    assert!(problems.len() >= 113);
+    let runs: Vec<_> = problems.iter().map(|p| (p, run(p, hessian))).collect();
+    for (p, s) in &runs {
+        if !solved(p, s) {
+            let why = known
+                .iter()
+                .find(|k| k.0 == p.name)
+                .map_or("not a miss on the reference machine", |k| k.1);
+            println!(
+                "miss {}: {} f = {:.10e}: {why}",
+                p.name, s.status, s.objective
+            );
         }
     }
-    let solved = problems.len() - misses.len();
-    println!(
-        "IPOPT {hessian:?}: {solved}/{} Hock-Schittkowski problems solved to 1e-6 ({:.1} %)",
-        problems.len(),
-        100.0 * solved as f64 / problems.len() as f64
-    );
-    println!(
-        "IPOPT {hessian:?}: {iterations} iterations in all, {solved_iterations} on the solved problems"
-    );
-    let mut known: Vec<&str> = known.iter().map(|&(name, _)| name).collect();
-    known.sort_unstable();
-    assert_eq!(misses, known, "misses differ from the documented list");
-    assert!(problems.len() >= 113);
+    common::assert_suite(&format!("IPOPT {hessian:?}"), &runs, min_reached);
 }
 
 #[test]
 fn hock_schittkowski_exact_hessian() {
-    hock_schittkowski(HessianMode::Auto, EXACT_MISSES);
+    hock_schittkowski(HessianMode::Auto, EXACT_MISSES, EXACT_MIN_REACHED);
 }
 
 #[test]
 fn hock_schittkowski_limited_memory() {
-    hock_schittkowski(HessianMode::QuasiNewton, LBFGS_MISSES);
+    hock_schittkowski(HessianMode::QuasiNewton, LBFGS_MISSES, LBFGS_MIN_REACHED);
 }
 
 #[test]

@@ -245,3 +245,136 @@ impl Nlp for TestProblem {
         }
     }
 }
+
+/// How a solve of a test problem ended, judged by what holds on any
+/// machine: the floating-point path (BLAS kernels chosen by CPU, MUMPS
+/// pivots, quasi-Newton updates) decides which local minimum a nonconvex
+/// problem ends at, so the suites count outcomes instead of pinning them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// A successful status and `f` within 1e-6 relative of the published
+    /// optimum.
+    Reached,
+    /// `Optimal` at a KKT point with `f ≥ f* − tol`: another local
+    /// minimum (or a stationary point of the same formulation).
+    OtherKktPoint,
+    /// A status that claims no optimum (`Acceptable`, iteration or time
+    /// limit, numerical trouble): allowed, counted as a miss.
+    Stopped,
+    /// `Optimal` claimed but the KKT residuals are not small, or `f` is
+    /// below the published optimum: a wrong answer, never allowed.
+    Wrong,
+}
+
+/// Largest primal residual (constraint and bound violation) an `Optimal`
+/// status may come with.
+pub const KKT_PRIMAL_TOL: f64 = 1e-6;
+
+/// Largest unscaled stationarity residual `‖∇f + Jᵀλ + z‖∞` an `Optimal`
+/// status may come with, relative to `max(1, ‖∇f‖-scale)`: IPOPT and the
+/// SQP test a scaled residual at 1e-8 .. 1e-6, so the unscaled one may be
+/// up to a factor of the multipliers' size larger.
+pub const KKT_DUAL_TOL: f64 = 1e-4;
+
+/// Problems whose published `f*` is not the global minimum on the feasible
+/// set, so that `f < f*` at a verified KKT point is no error.
+pub const F_STAR_NOT_GLOBAL: &[(&str, &str)] = &[(
+    "hs047",
+    "the cubic term (x2 − x3)³ lets f fall below the published f* = 0: \
+     x = (0.677, 0.726, 1.215, 1.751, 1.477) satisfies the three equalities \
+     with f = −0.0267",
+)];
+
+/// Problems at whose optimum no constraint qualification holds: there are
+/// no multipliers there, so a solver's `Optimal` near it is no KKT
+/// certificate (IPOPT stops at f = 0.99979 with the cusp's constraint
+/// violated by 1e-12, or with an unscaled dual residual of 0.9). Unless it
+/// reaches `f*`, such a run counts as [`Outcome::Stopped`].
+pub const NO_CONSTRAINT_QUALIFICATION: &[(&str, &str)] = &[(
+    "hs013",
+    "the optimum (1, 0) is the cusp of (1 − x1)³ ≥ x2 ≥ 0",
+)];
+
+impl TestProblem {
+    /// Judges a solution of this problem (see [`Outcome`]).
+    pub fn judge(&self, s: &humanoid_nlp::Solution) -> Outcome {
+        use humanoid_nlp::SolveStatus;
+        let scale = self.f_star.abs().max(1.0);
+        if s.status.is_success() && self.objective_matches(s.objective, 1e-6) {
+            return Outcome::Reached;
+        }
+        if s.status != SolveStatus::Optimal
+            || NO_CONSTRAINT_QUALIFICATION
+                .iter()
+                .any(|&(n, _)| n == self.name)
+        {
+            return Outcome::Stopped;
+        }
+        let kkt_ok = s.kkt.primal <= KKT_PRIMAL_TOL && s.kkt.dual <= KKT_DUAL_TOL * scale;
+        let below = s.objective < self.f_star - 1e-6 * scale
+            && !F_STAR_NOT_GLOBAL.iter().any(|&(n, _)| n == self.name);
+        if kkt_ok && !below {
+            Outcome::OtherKktPoint
+        } else {
+            Outcome::Wrong
+        }
+    }
+}
+
+/// Tallies a suite run: prints one line per problem and the counts, and
+/// checks that no `Optimal` answer is wrong and that at least `min_reached`
+/// problems reach the published optimum. The exact list of misses is
+/// printed, not asserted: it is one machine's.
+pub fn assert_suite(
+    label: &str,
+    runs: &[(&TestProblem, humanoid_nlp::Solution)],
+    min_reached: usize,
+) {
+    let count = |o: Outcome| runs.iter().filter(|(p, s)| p.judge(s) == o).count();
+    let (reached, other, stopped, wrong) = (
+        count(Outcome::Reached),
+        count(Outcome::OtherKktPoint),
+        count(Outcome::Stopped),
+        count(Outcome::Wrong),
+    );
+    let mut iterations = 0;
+    for (p, s) in runs {
+        iterations += s.iterations;
+        println!(
+            "{label} {:8} {:>12} {:>4} it  f = {:>18.10e}  f* = {:>18.10e}  primal {:.1e} dual {:.1e}  {:?}",
+            p.name,
+            s.status.to_string(),
+            s.iterations,
+            s.objective,
+            p.f_star,
+            s.kkt.primal,
+            s.kkt.dual,
+            p.judge(s)
+        );
+    }
+    let misses: Vec<&str> = runs
+        .iter()
+        .filter(|(p, s)| p.judge(s) != Outcome::Reached)
+        .map(|(p, _)| p.name)
+        .collect();
+    println!(
+        "{label}: {reached}/{} reach f* to 1e-6 (at least {min_reached} required), {other} end at \
+         another KKT point, {stopped} stop without an optimum, {wrong} wrong; {iterations} \
+         iterations; misses on this machine: {misses:?}",
+        runs.len()
+    );
+    let wrong: Vec<String> = runs
+        .iter()
+        .filter(|(p, s)| p.judge(s) == Outcome::Wrong)
+        .map(|(p, s)| format!("{} f = {} kkt {:?}", p.name, s.objective, s.kkt))
+        .collect();
+    assert!(
+        wrong.is_empty(),
+        "{label}: Optimal but not a KKT point at or above f*: {wrong:?}"
+    );
+    assert!(
+        reached >= min_reached,
+        "{label}: {reached}/{} reach f*, fewer than {min_reached}",
+        runs.len()
+    );
+}
