@@ -5,6 +5,8 @@
 //! [`ir::Problem`] or coded [`diagnostic::Diagnostic`]s; [`cli`] is the
 //! command line.
 
+#![warn(missing_docs)]
+
 pub mod check;
 pub mod cli;
 pub mod diagnose;

@@ -211,8 +211,8 @@ pub struct ContactDynamics<T: RealField + Copy> {
 }
 
 /// Solves the KKT system of the module docs for given `M` (`nv x nv`), `h`
-/// (nv), `tau` (nv), `J` (`n_c x nv`) and `dJ v` (`n_c`). Allocating form of
-/// [`solve_kkt_in`].
+/// (nv), `tau` (nv), `J` (`n_c x nv`) and `dJ v` (`n_c`); allocates its
+/// results.
 pub fn solve_kkt<T: RealField + Copy>(
     m: &DMatrix<T>,
     h: &DVector<T>,

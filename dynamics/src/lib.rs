@@ -5,6 +5,8 @@
 //! and the preallocated `Data`, `spatial` holds the 6-D algebra, and each
 //! algorithm has its own file.
 
+#![warn(missing_docs)]
+
 pub mod aba;
 pub mod centroidal;
 pub mod com;

@@ -9,6 +9,8 @@
 //! assert_eq!(text, "gait {\n    step 10 cm\n}\n");
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod ast;
 pub mod parse;
 pub mod print;

@@ -12,9 +12,15 @@ use pest::Parser;
 use pest::error::InputLocation;
 use pest::iterators::Pair;
 
-#[derive(pest_derive::Parser)]
-#[grammar = "../gait.pest"]
-struct GaitParser;
+/// The pest-generated parser and its `Rule` enum, one variant per grammar
+/// rule (documented in `gait.pest`, not here).
+mod generated {
+    #![allow(missing_docs)]
+    #[derive(pest_derive::Parser)]
+    #[grammar = "../gait.pest"]
+    pub(super) struct GaitParser;
+}
+use generated::{GaitParser, Rule};
 
 /// A syntax error in words a user knows.
 #[derive(Debug, Clone, PartialEq)]

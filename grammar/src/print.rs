@@ -7,7 +7,7 @@
 //!
 //! Comments are re-inserted before the statement that follows them in the
 //! source (a comment at the end of a line stays at the end of that line), so
-//! that [`format`] keeps them. `parse(print(parse(x))) == parse(x)` modulo
+//! that [`format()`] keeps them. `parse(print(parse(x))) == parse(x)` modulo
 //! spans is the crate's round-trip property.
 
 use crate::ast::*;

@@ -9,6 +9,8 @@
 //! * [`quasi_newton`]: the partitioned SR1 model over [`Nlp::elements`],
 //!   used by the SQP and (with `HessianMode::Partitioned`) by IPOPT.
 
+#![warn(missing_docs)]
+
 pub mod problem;
 pub mod quasi_newton;
 pub mod sqp;

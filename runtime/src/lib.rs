@@ -15,6 +15,8 @@
 //! This crate never links the parser or the solver: a robot runs a program,
 //! not a compiler.
 
+#![warn(missing_docs)]
+
 pub mod hardware;
 pub mod kinematics;
 pub mod program;
