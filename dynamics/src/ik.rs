@@ -51,11 +51,12 @@
 //!
 //! # Any leg: damped least squares
 //!
-//! [`newton_ik`] solves `FK(q) = X_target` for any chain of a [`Model`] by
+//! [`newton_ik`] solves `FK(q) = X_target` (the foot pose in the base link
+//! frame) for any chain of a [`Model`] by
 //! `dq = J^T (J J^T + lambda^2 I)^-1 e`, with the 6-D pose error `e` (linear
-//! position error and the rotation vector of `R_target R(q)^T`, world axes)
-//! and the world-aligned frame Jacobian of the foot restricted to the chain's
-//! joints.
+//! position error and the rotation vector of `R_target R(q)^T`, base axes)
+//! and the foot's frame Jacobian relative to the base, in base axes,
+//! restricted to the chain's joints.
 //!
 //! # Velocity IK
 //!
@@ -742,7 +743,8 @@ pub fn chain_velocity_ik(
 
 /// Rotation vector of `r`, accurate near the identity (where the trace
 /// formula loses half the digits): from the skew part `v` and the angle
-/// `atan2(|v|, (tr r - 1) / 2)`.
+/// `atan2(|v|, (tr r - 1) / 2)` up to a quarter turn, nalgebra's
+/// `scaled_axis` beyond.
 fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
     let v = Vector3::new(
         r[(2, 1)] - r[(1, 2)],

@@ -316,9 +316,10 @@ fn urdf_pose(xyz: [f64; 3], rpy: [f64; 3]) -> Transform<f64> {
 }
 
 impl Model {
-    /// Sets the armature of the free joint `joint` (see
-    /// [`Model::armature`]); `false` if it is not a free revolute or
-    /// prismatic joint, or `value` is negative or not finite.
+    /// Sets the armature of the URDF joint `joint` (see
+    /// [`Model::armature`]); `false` if it is not a moving (neither fixed
+    /// nor held) revolute, continuous or prismatic joint, or `value` is
+    /// negative or not finite.
     pub fn set_armature(&mut self, joint: &str, value: f64) -> bool {
         if !(value >= 0.0 && value.is_finite()) {
             return false;

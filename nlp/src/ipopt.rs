@@ -46,7 +46,7 @@
 //! `z_L = max(−z, 0)`, `z_U = max(z, 0)`), with `warm_start_init_point`,
 //! the barrier at `mu_init = 1e-9` and the point and multipliers pushed at
 //! most 1e-9 off their bounds: a converged point restarts converged
-//! (`tests/ipopt_warm_start.rs`: 0 iterations).
+//! (`tests/ipopt_warm_start.rs`: at most one iteration).
 //!
 //! # Hessian
 //!
@@ -120,13 +120,18 @@ static SOLVE_LOCK: Mutex<()> = Mutex::new(());
 /// iteration), `hessian` (exact when the problem has one and the mode is
 /// `Auto` or `Exact`; the partitioned SR1 model through `eval_h` for
 /// `Partitioned` when the problem declares elements; else IPOPT's
-/// limited-memory BFGS, with 20 correction pairs) and `log` (one line per
-/// iteration; IPOPT's own output is always off). `expect_infeasible_problem`
-/// is on, so that IPOPT enters its restoration phase (and can report
-/// infeasibility) when the multipliers blow up instead of looping. IPOPT's
-/// other options keep their defaults; in particular it relaxes every side by
-/// `bound_relax_factor = 1e-8` relative (variable bounds are honoured again
-/// at the end, constraint sides may be violated by that much).
+/// limited-memory BFGS, with 10 correction pairs,
+/// `limited_memory_max_history 10`), `log` (one line per iteration; IPOPT's
+/// own output is always off: `print_level 0`, `sb yes`) and `warm_start`
+/// (see the module documentation).
+///
+/// IPOPT options set regardless of `options`: `expect_infeasible_problem
+/// yes`, so that IPOPT enters its restoration phase (and can report
+/// infeasibility) when the multipliers blow up instead of looping;
+/// `bound_relax_factor 0`, so that every bound and side holds as the
+/// problem states it (IPOPT's default relaxes each by 1e-8 relative); and
+/// `mumps_pivot_order 0` (AMD), so that a solve is deterministic on one
+/// machine. IPOPT's other options keep their defaults.
 ///
 /// Returns `Err` only for an inconsistent declared structure (see
 /// [`Structure::of`]); how the solve ended is `Solution::status`.
@@ -218,9 +223,9 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
     ok &= problem.num("acceptable_tol", options.acceptable_tolerance);
     ok &= problem.num("constr_viol_tol", options.constraint_tolerance);
     // Bounds exactly as given: IPOPT's default relaxes every bound by 1e-8
-    // (relative), and a multiplier of a few hundred on a relaxed bound then
-    // leaves a complementarity product of ~3e-6 against the bound the NLP
-    // states (tud17's half stride), which our KKT report measures.
+    // (relative), and a large multiplier on a relaxed bound then leaves a
+    // complementarity product against the bound the NLP states, which our
+    // KKT report measures (figures: docs/decisions.md).
     ok &= problem.num("bound_relax_factor", 0.0);
     ok &= problem.int(
         "max_iter",
@@ -230,24 +235,18 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
         "hessian_approximation",
         if map.exact { "exact" } else { "limited-memory" },
     );
-    // L-BFGS with 10 pairs instead of IPOPT's 6. With cold mesh rounds 20
-    // pairs were needed on tud17's half stride: the tail of the solve then
-    // reached the tolerance instead of wandering at a dual residual of
-    // 3e-6..1e-5 (313 -> 186 iterations, 59 -> 45 s). With warm-started
-    // rounds 10 pairs give the same iteration counts at half the low-rank
-    // back solves per iteration: the refined tud17 compile took 33.8, 36.2
-    // and 35.1 s against 36.3, 39.0 and 41.3 s with 20, alternating in one
-    // run, then 35.8 and 35.8 s against 41.0 and 40.3 s (6 pairs: 35.8 s;
-    // 30: 37.0 s); the five-link walker is unchanged (1.1-1.3 s).
+    // L-BFGS keeps 10 correction pairs (IPOPT's default is 6): enough for
+    // the tail of tud17's warm-started mesh rounds to reach the tolerance,
+    // at half the low-rank back solves per iteration of 20 pairs
+    // (figures: docs/decisions.md).
     if !map.exact {
         ok &= problem.int("limited_memory_max_history", 10);
     }
     // MUMPS orders its pivots by AMD. Its automatic choice (the default)
-    // takes a graph partitioner on large systems, which here gave a
-    // different ordering from run to run: on tud17's refined grids the same
-    // problem took 46 to 49 iterations and the program differed in its last
-    // bits. With AMD two compiles are byte-identical, and faster (88 s
-    // against 107-124 s for the refined tud17 compile).
+    // takes a graph partitioner on large systems, whose ordering varies
+    // from run to run, and with it the iterates and the program's last
+    // bits; with AMD two compiles on one machine are byte-identical
+    // (figures: docs/decisions.md).
     ok &= problem.int("mumps_pivot_order", 0);
     // SAFETY: `problem` is live; the callback matches the header.
     ok &= unsafe { ffi::SetIntermediateCallback(problem.0, Some(intermediate)) } != 0;

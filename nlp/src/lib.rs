@@ -8,6 +8,7 @@
 //! * [`sqp`]: the SQP solver with Clarabel QP subproblems ([`sqp::solve`]).
 //! * [`quasi_newton`]: the partitioned SR1 model over [`Nlp::elements`],
 //!   used by the SQP and (with `HessianMode::Partitioned`) by IPOPT.
+//! * `ipopt` (cargo feature `ipopt`): the IPOPT backend (`ipopt::solve`).
 
 #![warn(missing_docs)]
 

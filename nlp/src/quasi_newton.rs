@@ -34,10 +34,9 @@
 //! BFGS cannot. The assembled model is therefore indefinite in general;
 //! the solvers convexify it exactly as they do an exact Hessian (the SQP's
 //! inertia correction and augmented-Lagrangian term, IPOPT's own inertia
-//! correction). Measured on the cart-pole collocation bench, a damped BFGS
-//! per element Lagrangian (Powell, θ = 0.2) did not converge in 1000
-//! iterations at N = 25 in either solver; this model takes IPOPT 31–33
-//! iterations at N = 25 and 100 (L-BFGS: 36–43).
+//! correction). A damped BFGS per element Lagrangian is not used: on the
+//! cart-pole collocation bench it does not converge (figures in
+//! docs/decisions.md).
 //!
 //! When no element carries an objective part, the objective is treated as
 //! undeclared: its curvature goes to a remainder model, the damped BFGS

@@ -2,16 +2,17 @@
 //!
 //! **Scaling.** At the start point `x₀` the objective and every constraint
 //! row are scaled by gradient size (Wächter & Biegler 2006, §3.8):
-//! `s_f = min(1, 100/‖∇f(x₀)‖∞)`, `sᵢ = min(1, 100/‖∇gᵢ(x₀)‖∞)`, one common
-//! factor (the smallest) per cone block so that the cone is preserved. The
-//! solver works on `f̃ = s_f f`, `g̃ᵢ = sᵢ gᵢ` (sides scaled alike).
+//! `s_f = min(1, 100/‖∇f(x₀)‖∞)`, `sᵢ = min(1, 100/‖∇gᵢ(x₀)‖∞)` (at least
+//! 1e-8), one common factor (the smallest) per cone block so that the cone
+//! is preserved. The solver works on `f̃ = s_f f`, `g̃ᵢ = sᵢ gᵢ` (sides
+//! scaled alike).
 //! Before that, a variable whose start value (projected onto the bounds)
 //! exceeds 100 in magnitude is scaled by it, `xⱼ = |x₀ⱼ| x̃ⱼ`
 //! (`sqp/scaling.rs`): the whole solve (QP, convexification shifts, step
 //! and termination tests) runs in `x̃`, and the solution is reported in
 //! `x`. Without it a variable of scale 1e8 in an objective of scale 1
-//! (HS054) had curvature below Clarabel's regularisation and a gradient
-//! below the termination tolerance long before it was optimal.
+//! (HS054) has curvature below Clarabel's regularisation and a gradient
+//! below the termination tolerance long before it is optimal.
 //!
 //! **Step.** At `xₖ` with multipliers `λₖ` the QP (`sqp/qp.rs`) gives a
 //! step `d`, new multipliers and the linearised ℓ1 violation `v_lin(d)`.
@@ -22,7 +23,7 @@
 //! only where the linearisation is inconsistent.
 //! The Hessian model is the exact `∇²L̃(xₖ, λₖ)`, or, when the problem
 //! declares elements and the exact Hessian is not used (every
-//! quasi-Newton mode, and `Auto` without an exact Hessian), the
+//! quasi-Newton mode, and `Auto` or `Exact` without one), the
 //! partitioned SR1 model of [`crate::quasi_newton`] assembled at
 //! `(s_f, λ̃ₖ sᵢ)`, which takes the same convexification as the exact
 //! Hessian; otherwise a damped BFGS per connected component of the
@@ -38,10 +39,11 @@
 //! its solution with those rows active (`J̃_A d + c_A = 0`) is the Newton
 //! step of the unmodified model; its multipliers are the QP's plus
 //! `μ(J̃_A d + c_A)` on the rows of `A` (without that term Clarabel's
-//! feasibility error, times μ, stalled the dual residual). Without the active inequalities in `A` a
-//! problem whose Lagrangian is indefinite off the active constraints'
-//! tangent space (HS104) gave Clarabel a nonconvex QP on every iteration,
-//! and the diagonal shifts that rescued it made the steps gradient-like.
+//! feasibility error, times μ, stalls the dual residual). The active
+//! inequalities belong in `A`: without them a problem whose Lagrangian is
+//! indefinite off the active constraints' tangent space (HS104) gives
+//! Clarabel a nonconvex QP on every iteration, and the diagonal shifts that
+//! rescue it make the steps gradient-like.
 //! When no μ ≤ 1e6 makes the rows' term do and the last QP needed more
 //! than the model (below), the bounds that QP kept active join the term
 //! (`μ e_j e_jᵀ`, with μ up to 1e8); a model whose term held bounds lets
@@ -49,9 +51,9 @@
 //! without waiting for another failed QP. At a vertex-like solution
 //! (HS116: 11 active rows and 2 active bounds in 13 variables) the rows
 //! alone leave the bilinear Lagrangian indefinite on the variables at
-//! their bounds; a model that dropped the bounds on the iteration after
-//! it had needed them gave Clarabel a nonconvex QP every other iteration,
-//! and the diagonal shifts that rescued those stalled the solve. If
+//! their bounds; a model that drops the bounds on the iteration after it
+//! needed them gives Clarabel a nonconvex QP every other iteration, and
+//! the diagonal shifts that rescue those stall the solve. If
 //! Clarabel still fails, or returns a non-stationary point, the diagonal
 //! is shifted further and the QP re-solved.
 //!
@@ -62,9 +64,12 @@
 //! the least violation `v_inf` the linearisation allows, and `ρ` is raised
 //! tenfold (up to 1e8) until the step reaches it (if `v_inf ≈ 0`) or a tenth
 //! of the possible reduction `v − v_inf` (steering, Byrd, Nocedal & Waltz
-//! 2008). When `v − v_inf ≤ 1e-6 v` with `v` above the tolerance, the point
-//! is a stationary point of the violation and the problem is reported
-//! `Infeasible`.
+//! 2008). When `v − v_inf ≤ 1e-6 v` while the largest scaled violation
+//! exceeds `max(100 · constraint_tolerance, 1e-6)`, the point is a
+//! stationary point of the violation and the problem is reported
+//! `Infeasible`; a failed step or line search at such a point is reported
+//! `Infeasible` when `v − v_inf ≤ 0.01 v`, else `Acceptable` or
+//! `LineSearchFailed` (the method's failure, not the problem's).
 //!
 //! **Line search.** Backtracking on `φ` with the non-monotone Armijo
 //! condition `φ(x + αd) ≤ φ_ref − η α Δ`,
@@ -74,9 +79,8 @@
 //! watchdog in the same spirit), and one second-order correction (the QP
 //! re-solved with `g̃(x + d) − J̃d` in place of `g̃(x)`) when the full step
 //! is rejected. Both are against the Maratos effect: near a curved feasible
-//! set a monotone ℓ1 merit with a large ρ accepts only tiny steps (HS111
-//! stalled at violation 2e-5 with steps of 1e-4 before the reference was
-//! non-monotone).
+//! set a monotone ℓ1 merit with a large ρ accepts only tiny steps (HS111;
+//! figures in docs/decisions.md).
 //!
 //! **Termination.** On the KKT conditions of the scaled problem at `xₖ` with
 //! the QP's multipliers, `∇f̃ + J̃ᵀλ̃ + z̃ = 0` (dual), complementarity of
@@ -88,8 +92,8 @@
 //! `Optimal` also needs the dual residual without `s_d`, relative to
 //! `max(1, ‖∇f̃‖∞)`, within the acceptable tolerance: where no constraint
 //! qualification holds the multipliers diverge and `s_d` alone would pass
-//! a point that is not stationary (HS013's cusp stopped "optimal" at
-//! f = 1.00044 with λ = −1.4e7 and an unscaled dual residual of 1.5e-4).
+//! a point that is not stationary (HS013's cusp; figures in
+//! docs/decisions.md).
 //! Also `Acceptable` when, on 3 consecutive iterates, the QP predicts a
 //! merit reduction below the merit's rounding with a step below 1e-6
 //! relative to `x` and the KKT conditions hold to the acceptable tolerance
@@ -120,11 +124,9 @@ const RHO_MAX: f64 = 1e8;
 /// constraint rows alone.
 const MU_MAX: f64 = 1e6;
 /// Largest weight when the active bounds join the term (after QP
-/// trouble). At a vertex-like solution (HS116: 11 active rows and 2 active
-/// bounds in 13 variables) the model took μ = 1e7 on 5 and 1e8 on 3 of its
-/// 202 iterations; capped at 1e6 or 1e7 Clarabel got nonconvex QPs there
-/// and HS116 ended at the iteration limit. The HS suite gives the same
-/// result for any cap from 1e8 to 1e20.
+/// trouble): a vertex-like solution (HS116: 11 active rows and 2 active
+/// bounds in 13 variables) needs weights up to 1e8, and a lower cap leaves
+/// Clarabel nonconvex QPs there (figures: docs/decisions.md).
 const MU_MAX_BOUNDS: f64 = 1e8;
 const ARMIJO: f64 = 1e-4;
 /// Number of earlier merit values the line search may compare against.
@@ -406,8 +408,8 @@ impl<'a> Sqp<'a> {
     /// carries `λ̃ᵢ + μ(J̃ᵢd + cᵢ)` (an inequality side's sign kept). The QP
     /// meets `J̃_A d + c_A = 0` only to Clarabel's feasibility tolerance, and
     /// μ (up to 1e6, 1e8 with the bounds) amplifies that error into the
-    /// dual residual of the termination test (HS106 stalled at a dual
-    /// residual of 4e-5 at the optimum with μ = 1e4).
+    /// dual residual of the termination test (HS106 at its optimum; figures
+    /// in docs/decisions.md).
     fn aug_multipliers(
         &self,
         p: &Point,
@@ -613,10 +615,9 @@ impl<'a> Sqp<'a> {
         // Whether the bounds may join the augmented-Lagrangian term: the
         // last iteration's QP needed more than the model, or its term held
         // bounds already (once a vertex-like active set has needed its
-        // bounds, the next model needs them too; without that, HS116
-        // alternated between a convex model with the bounds and a model
-        // without them that Clarabel failed on, shifted by up to 1e4, for
-        // hundreds of iterations).
+        // bounds, the next model needs them too; otherwise the models
+        // alternate between a convex one with the bounds and one without
+        // them that Clarabel fails on, HS116).
         let mut bounds_may_join = false;
         let ndecl = nuser + jtj.len();
         let mut hval = vec![0.0; hpat.len()];
@@ -736,8 +737,10 @@ impl<'a> Sqp<'a> {
                             break;
                         }
                     }
-                    // Smallest μ of 0, μ_prev/10, ×10 … making the model
-                    // positive definite in the full space.
+                    // Smallest μ making the model positive definite in
+                    // the full space, trying from μ_prev/10 (at least
+                    // 1e-3) upwards by ×10, or from 0 (then 1e-2, ×10)
+                    // when μ_prev is 0.
                     if let Some(pd) = pd_test.as_mut() {
                         aug = self.aug_rows(&p, &lambda);
                         let bounds_active = self.aug_bounds(&p, &zb);
@@ -1050,13 +1053,14 @@ impl<'a> Sqp<'a> {
             let xnorm = p.x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             // The model predicts a merit reduction below the merit's own
             // rounding with a step below 1e-6 relative to x, on 3
-            // consecutive iterates: no step makes measurable progress. Stop as Acceptable if the KKT conditions hold to
-            // the acceptable tolerance relative to the gradient (SNOPT's
+            // consecutive iterates: no step makes measurable progress.
+            // Stop as Acceptable if the KKT conditions hold to the
+            // acceptable tolerance relative to the gradient (SNOPT's
             // "requested accuracy could not be achieved"). The dual
             // residual is then `H d` for a step at the QP's noise level
-            // (HS114: x₂ ≈ 1.6e4, d₂ ≈ 3e-4, dual 3.3e-6 for 350
-            // iterations). One or two such iterates are usual just before
-            // `Optimal`.
+            // (HS114, whose x₂ is about 1.6e4; figures in
+            // docs/decisions.md). One or two such iterates are usual just
+            // before `Optimal`.
             let step_rel = d
                 .iter()
                 .zip(&p.x)

@@ -1,14 +1,18 @@
 //! The shared test problems (`tests/common`: 113 Hock-Schittkowski problems,
 //! second-order-cone problems, infeasible problems, a redundant equality)
-//! through the IPOPT backend, with the same check as the SQP suite: success
-//! status and objective within 1e-6 relative of the published optimum
-//! (`TestProblem::objective_matches`), from the standard starting points.
+//! through the IPOPT backend, from the standard starting points. The
+//! Hock-Schittkowski suites are judged like the SQP's (`common::assert_suite`:
+//! no wrong `Optimal`, at least a minimum number at the published optimum);
+//! the cone and redundant-equality problems must reach the published
+//! optimum to 1e-6 relative (`TestProblem::objective_matches`), and the
+//! infeasible ones must be reported `Infeasible`.
 //!
 //! IPOPT is Debian's 3.11.9 with its default options (MUMPS, adaptive
-//! barrier off, gradient-based scaling) except `expect_infeasible_problem`
-//! and `bound_relax_factor = 0` (bounds as stated; with IPOPT's default
-//! relaxation the heat-conduction problems HS088-HS092 stopped with the
-//! constraint 1e-8 beyond its bound and f 1.1e-5 below f*).
+//! barrier off, gradient-based scaling) except those `ipopt::solve` sets:
+//! `expect_infeasible_problem`, `bound_relax_factor = 0` (bounds as stated;
+//! the heat-conduction problems HS088-HS092 need it, docs/decisions.md),
+//! `mumps_pivot_order = 0` and, for L-BFGS, `limited_memory_max_history =
+//! 10`.
 #![cfg(feature = "ipopt")]
 
 mod common;
@@ -16,7 +20,7 @@ mod common;
 use common::TestProblem;
 use humanoid_nlp::{HessianMode, Options, Solution, SolveStatus, ipopt};
 
-/// Hock-Schittkowski problems that IPOPT with the exact Hessian did not
+/// Hock-Schittkowski problems that IPOPT with the exact Hessian does not
 /// solve to the published optimum from the standard start on the reference
 /// machine, and why. Another CPU's BLAS kernels may end other nonconvex
 /// problems at other local minima, so the list is printed, not asserted.

@@ -1,12 +1,14 @@
 //! The SQP solver on the Hock-Schittkowski problems of `common::hs` (from
-//! their standard starting points, exact Hessians), checked against the
-//! published optimal values to 1e-6 relative (absolute for |f*| < 1).
+//! their standard starting points, exact Hessians), judged by
+//! `common::assert_suite`: no wrong `Optimal`, and at least `MIN_REACHED`
+//! problems at the published optimal value to 1e-6 relative (absolute for
+//! |f*| < 1).
 
 mod common;
 
 use humanoid_nlp::{Options, sqp};
 
-/// Problems the SQP solver did not solve to the published optimum from
+/// Problems the SQP solver does not solve to the published optimum from
 /// the standard start on the reference machine, with the reason (printed
 /// for the misses of a run, not asserted: another machine may end another
 /// nonconvex problem elsewhere). The published values are the book's
@@ -17,10 +19,10 @@ use humanoid_nlp::{Options, sqp};
 /// different local minima, not transcription errors. IPOPT misses HS002,
 /// HS013, HS020, HS055 and HS108 for the same reasons (`hs_ipopt.rs`).
 /// HS108 is solved to the book's f* = -√3/2 (IPOPT stops at another local
-/// minimum). HS054 solves since the variable scaling
-/// (`sqp/scaling.rs`), HS116 since the active bounds stay in the
-/// augmented-Lagrangian convexification once they have joined it (its
-/// vertex solution needs them; `sqp.rs`, `MU_MAX_BOUNDS`).
+/// minimum). HS054 needs the variable scaling (`sqp/scaling.rs`), and
+/// HS116 needs the active bounds kept in the augmented-Lagrangian
+/// convexification once they have joined it (its vertex solution needs
+/// them; `sqp.rs`, `MU_MAX_BOUNDS`).
 const UNSOLVED: &[(&str, &str)] = &[
     (
         "hs002",

@@ -230,8 +230,8 @@ fn violations_are_reported_per_block_with_tags() {
 fn cusp_without_constraint_qualification_is_not_reported_optimal() {
     // HS013: min (x1 − 2)² + x2² s.t. (1 − x1)³ ≥ x2, x ≥ 0; at x* = (1, 0)
     // no constraint qualification holds and the multipliers diverge. The
-    // multiplier-scaled dual test alone passed f = 1.00044 with λ ≈ −1.4e7
-    // and ‖∇f + Jᵀλ + z‖∞ = 1.5e-4 as "optimal".
+    // multiplier-scaled dual test alone would pass a non-stationary point
+    // near the cusp as "optimal" (figures: docs/decisions.md).
     let p = common::hs::all()
         .into_iter()
         .find(|p| p.name == "hs013")
@@ -250,8 +250,9 @@ fn cusp_without_constraint_qualification_is_not_reported_optimal() {
 #[test]
 fn badly_scaled_variables_are_solved_and_reported_in_original_units() {
     // HS054: variables of scale 1e4 ... 1e8 (x6* = 1e8) in an objective of
-    // scale 1. Unscaled, ∂²f/∂x6² ≈ 4e-18 was below Clarabel's
-    // regularisation and the solve stopped at x6 = 7.5e7.
+    // scale 1. Unscaled, ∂²f/∂x6² ≈ 4e-18 is below Clarabel's
+    // regularisation and the solve stops short of x6* (figures:
+    // docs/decisions.md).
     let p = common::hs::all()
         .into_iter()
         .find(|p| p.name == "hs054")
@@ -323,11 +324,10 @@ fn vertex_solution_with_active_bounds_is_reached_with_moderate_multipliers() {
     // HS116: the solution is a vertex, 11 active rows and 2 active bounds
     // (x4 = 0.1 upper, x10 = 0.1 lower) in 13 variables, of a bilinear
     // Lagrangian. Only the bounds' share of the augmented-Lagrangian term
-    // makes the model convex there; while the bounds left the term on the
-    // iteration after they had joined it, Clarabel got nonconvex QPs every
-    // other iteration, the diagonal shifts that rescued them inflated the
-    // multipliers to 1e6 ... 1e9 and the solve ended at the iteration limit
-    // at f = 99.29.
+    // makes the model convex there; a model that lets the bounds leave the
+    // term on the iteration after they joined it gives Clarabel nonconvex
+    // QPs every other iteration, and the diagonal shifts that rescue them
+    // inflate the multipliers (figures: docs/decisions.md).
     let p = common::hs::all()
         .into_iter()
         .find(|p| p.name == "hs116")

@@ -1,7 +1,7 @@
 //! Cart-pole swing-up by Hermite-Simpson collocation at N = 25, 50, 100 and
 //! 200 knots: iterations, time per iteration and total time per backend and
-//! Hessian (SQP exact and partitioned BFGS; with `--features ipopt` also
-//! IPOPT exact, limited-memory BFGS and partitioned BFGS), where the SQP's
+//! Hessian (SQP exact and partitioned SR1; with `--features ipopt` also
+//! IPOPT exact, limited-memory BFGS and partitioned SR1), where the SQP's
 //! time goes (problem evaluations, Hessian model, QP), and the SQP/IPOPT
 //! ratios of the same run.
 //!

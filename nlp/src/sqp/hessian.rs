@@ -1,13 +1,15 @@
 //! Hessian models for the QP subproblem.
 //!
 //! * [`Exact`]: the problem's Lagrangian Hessian `∇²L̃ = s_f ∇²f + Σ λ̃ᵢ sᵢ
-//!   ∇²gᵢ` (or the partitioned SR1 model of it), convexified as `∇²L̃ + δ I` with the smallest `δ` of the
-//!   sequence `0, δ₀, 8δ₀, …` (δ₀ = δ_prev/3, as in Wächter & Biegler's
-//!   inertia correction; without a previous shift `1e-4, 1e-2`, then ×8, so
-//!   that a first large shift overshoots the needed one by at most 8 and
-//!   not 100, which took 620 → 573 iterations over the HS suite) for which a sparse LDLᵀ (QDLDL with AMD
-//!   ordering, no regularisation) has `n` positive pivots, so every QP is
-//!   convex. Cost O(nnz(L)) per trial; the symbolic analysis is done once.
+//!   ∇²gᵢ` (or the partitioned SR1 model of it), convexified as
+//!   `∇²L̃ + δ I` with the smallest `δ` of the sequence `0, δ₀, 8δ₀, …`
+//!   (δ₀ = max(δ_prev/3, 1e-20), as in Wächter & Biegler's inertia
+//!   correction; without a previous shift `0, 1e-4, 1e-2`, then ×8, so that
+//!   a first large shift overshoots the needed one by at most 8, not 100:
+//!   a large overshoot makes the steps gradient-like, docs/decisions.md;
+//!   `None` beyond 1e20) for which a sparse LDLᵀ (QDLDL with AMD ordering,
+//!   no regularisation) has `n` positive pivots, so every QP is convex.
+//!   Cost O(nnz(L)) per trial; the symbolic analysis is done once.
 //! * The quasi-Newton models live in [`crate::quasi_newton`]: the
 //!   partitioned SR1 over the problem's elements (convexified here like
 //!   the exact Hessian), or, without elements, a damped BFGS per connected

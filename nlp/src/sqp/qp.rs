@@ -22,9 +22,10 @@
 //! columns or rows, `p = q = w = t = 0`): about half the size, and the same
 //! solution as the elastic QP whenever the linearisation is consistent and
 //! `ρ ≥ ‖λ̃‖∞` (exact penalty). The solver tries it first and only goes
-//! elastic when Clarabel reports it infeasible or fails on it. The sparsity of `P` and `A` is
-//! fixed at construction, so later iterations only call Clarabel's
-//! `update_P/A/q/b` (presolve off), which keeps its symbolic KKT set-up.
+//! elastic when Clarabel reports it infeasible or fails on it. The sparsity
+//! of `P` and `A` is fixed at construction, so later iterations only call
+//! Clarabel's `update_P/A/q/b` (presolve off), which keeps its symbolic KKT
+//! set-up.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -317,7 +318,8 @@ impl ElasticQp {
         }
     }
 
-    /// Number of nonzeros of the QP constraint matrix (for logs).
+    /// Numbers of nonzeros of the QP's `P` (Hessian block) and `A`
+    /// (constraint matrix), for logs.
     pub fn nnz(&self) -> (usize, usize) {
         (self.p.nnz(), self.a.nnz())
     }

@@ -148,7 +148,8 @@ impl TestProblem {
             .collect()
     }
 
-    /// Whether `x` satisfies the solution check: `|f − f*| ≤ rel·max(1, |f*|)`.
+    /// Whether the objective value `f` passes the solution check:
+    /// `|f − f*| ≤ rel·max(1, |f*|)`.
     pub fn objective_matches(&self, f: f64, rel: f64) -> bool {
         (f - self.f_star).abs() <= rel * self.f_star.abs().max(1.0)
     }
@@ -271,9 +272,9 @@ pub enum Outcome {
 pub const KKT_PRIMAL_TOL: f64 = 1e-6;
 
 /// Largest unscaled stationarity residual `‖∇f + Jᵀλ + z‖∞` an `Optimal`
-/// status may come with, relative to `max(1, ‖∇f‖-scale)`: IPOPT and the
-/// SQP test a scaled residual at 1e-8 .. 1e-6, so the unscaled one may be
-/// up to a factor of the multipliers' size larger.
+/// status may come with, relative to `max(1, |f*|)`: IPOPT and the SQP
+/// test a scaled residual at 1e-8 .. 1e-6, so the unscaled one may be up
+/// to a factor of the multipliers' size larger.
 pub const KKT_DUAL_TOL: f64 = 1e-4;
 
 /// Problems whose published `f*` is not the global minimum on the feasible

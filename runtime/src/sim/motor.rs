@@ -6,8 +6,8 @@
 //! `tau_d = kp (q_d - q_m) + kd (dq_d - dq)` with the setpoint's rate
 //! `dq_d = (q_d[k] - q_d[k-1]) / T_b` (0 on the first tick), so that the
 //! damping acts on the tracking error and not against the motion the
-//! walker asks for. It asks for
-//! i.e. the current `i_d = tau_d / (K G)`, and sets the PWM voltage
+//! walker asks for. For `tau_d` the board wants the current
+//! `i_d = tau_d / (K G)` and sets the PWM voltage
 //! `U = R i_d + K G dq` (cancelling the back EMF), limited to the supply:
 //! `pwm = U / U_s` in [-1, 1]. The voltage is held until the next tick. On
 //! each physics step the armature current follows from the voltage balance

@@ -3,10 +3,12 @@
 //!
 //! The walker is activated at t = 0 (the simulated robot stands in the
 //! program's start posture, so the ramp just holds it for
-//! `min_ramp_time`), then runs `steps` half strides. The physics runs at
-//! `1 / dt`, the walker at the program's control rate. The run stops early
-//! on a fall (torso tilt beyond `tilt_bound`, or the origin of a link other
-//! than a foot's below `ground_clearance`) or on a safe hold.
+//! `min_ramp_time`; with [`RunOptions::moving_start`] the robot starts in
+//! motion and the ramp takes no time), then runs `steps` half strides.
+//! The physics runs at `1 / dt`, the walker at the program's control rate.
+//! The run stops early on a fall (torso tilt beyond `tilt_bound`, or the
+//! origin of a link other than a foot's below `ground_clearance`) or on a
+//! safe hold.
 //!
 //! Tracking errors compare the setpoint written at a tick with the true
 //! link angle at that tick; the time series of the plotted joint (the left

@@ -1,6 +1,6 @@
 //! A synthetic quasi-static walk for tud17, built by the leg IK of
 //! `humanoid-dynamics` (paper Sect. 2.1), for exercising the walker and the
-//! simulator before compiled gaits exist. It is not an optimised gait.
+//! simulator without a compiled gait. It is not an optimised gait.
 //!
 //! Half stride `[0, T/2]`, left foot in support, the pelvis upright at
 //! constant height `z_p` above the foot frames:
