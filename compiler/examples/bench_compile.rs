@@ -3,7 +3,7 @@
 //! same run.
 //!
 //! ```text
-//! cargo run --release -p humanoidc --features ipopt --example bench_compile -- [SPEC] [--max-iter N]
+//! cargo run --release -p humanoidc --features ipopt --example bench_compile -- [SPEC] [--max-iter N] [--full]
 //! ```
 //!
 //! SPEC defaults to `specs/tud17_half_stride.gait`. Prints one line per
@@ -12,10 +12,10 @@
 //! the SQP/IPOPT ratio. `--full` (with the `ipopt` feature) then times the
 //! whole compile as `humanoidc compile` runs it with IPOPT: the spec's
 //! coarse passes, its grid and the mesh-refinement rounds, one line per
-//! round. `--max-iter N` caps the
-//! iterations of both solvers below the spec's `max_iterations` (the output
-//! says so): a capped SQP that has not converged gives a lower bound on its
-//! time, and the ratio is then not a like-for-like comparison.
+//! round. `--max-iter N` caps the iterations of both solvers below the
+//! spec's `max_iterations` (the output says so): a capped SQP that has not
+//! converged gives a lower bound on its time, and the ratio is then not a
+//! like-for-like comparison.
 
 use std::path::PathBuf;
 use std::time::Instant;

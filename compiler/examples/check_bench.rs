@@ -2,7 +2,8 @@
 //!
 //!     cargo run --release -p humanoidc --example check_bench
 //!
-//! Prints the median and minimum over repeated runs; the goal is < 10 ms.
+//! Prints the median, minimum and maximum over repeated runs; the goal is
+//! < 10 ms.
 
 use std::path::Path;
 use std::time::Instant;

@@ -24,10 +24,12 @@
 //! therefore lies in the sole: it equals the FRI point while that point is
 //! inside the sole, and is the nearest sole point otherwise (the foot is
 //! then about to rotate about that edge, Goswami's FRI argument). Soles are
-//! axis-aligned rectangles `l_x × l_y` centred on `p_r`: the foot-placement
-//! constraint keeps stance feet flat and pointing along world x. A point
-//! foot's CoP is its contact point. The ZMP is eq. 3 for the net wrench about
-//! the world origin; the GCoM is `(c_x, c_y)`.
+//! taken as axis-aligned rectangles `l_x × l_y` centred on `p_r` (the
+//! solved gait keeps no offset of `p_r` in the sole; by default `p_r` is
+//! the sole's centre): the foot-placement constraint keeps stance feet flat
+//! and pointing along world x. A point foot's CoP is its contact point. The
+//! ZMP is eq. 3 for the net wrench about the world origin; the GCoM is
+//! `(c_x, c_y)`.
 //!
 //! # Determinism
 //!

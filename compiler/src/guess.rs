@@ -8,16 +8,18 @@
 //!    `0.97 sqrt(h₀² − (s/2)²)` (`h₀` the standing base height above the
 //!    soles), laterally midway between the feet, upright.
 //! 2. Leg inverse kinematics to joint angles: damped least-squares Newton
-//!    `Δq = (JᵀJ + μI)⁻¹ Jᵀ r` on every foot's position (and sole level for
-//!    flat feet), projected onto the joint bounds (which picks the knee
-//!    branch), Jacobians by dual numbers through the model's kinematics.
+//!    `Δq = (JᵀJ + μI)⁻¹ Jᵀ r` on every foot's position (and, for flat
+//!    feet, sole level and, in 3-D, heading along x), projected onto the
+//!    joint bounds (which picks the knee branch), Jacobians by dual numbers
+//!    through the model's kinematics.
 //! 3. Velocities and accelerations by central differences of the node
 //!    positions and velocities.
-//! 4. Torques: the least-squares split of the inverse dynamics,
-//!    `[Sᵀ J_cᵀ] [τ; f] = M(q) a + h(q, v)` minimising `‖τ‖² + ‖f − f_d‖²`
-//!    with `f_d` the static split of the weight between the stance feet (a
+//! 4. Torques: a weighted least-squares split of the contact dynamics
+//!    `M(q) a + h(q, v) = Sᵀ τ + J_cᵀ f`, `J_c a + J̇_c v = 0` over
+//!    `[a; τ; f]`, keeping `a` near the differenced acceleration and `f` near
+//!    `f_d`, the static split of the weight between the stance feet (a
 //!    foot about to lift off unloads linearly over its last phase, a foot
-//!    that has just landed loads).
+//!    that has just landed loads); see `split_torques`.
 
 use humanoid_dynamics::Data;
 use nalgebra::{DMatrix, DVector, Vector3};
@@ -431,7 +433,7 @@ fn split_torques(
 mod tests {
     use super::*;
 
-    /// tud17's spec with `from` replaced by `to`, checked.
+    /// tud17's spec with every `(from, to)` of `edits` applied, checked.
     fn tud17_with(edits: &[(&str, &str)]) -> ir::Problem {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../specs/tud17_half_stride.gait");
@@ -461,8 +463,8 @@ mod tests {
             "{d:?}"
         );
         // A profile rising at 10 cm/s peaks at the end of the 1.65 s SLS
-        // (16.5 cm); the nominal path takes 1.5 times that. Read as 0.825 s
-        // (the share as seconds), it was half.
+        // (16.5 cm); the nominal path takes 1.5 times that: the share is a
+        // share of the 2 s period, not 0.825 s.
         assert!(
             (swing_amplitude(&p) - 1.5 * 0.165).abs() < 1e-9,
             "{}",

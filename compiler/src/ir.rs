@@ -198,8 +198,9 @@ pub enum FootShape {
 
 impl FootShape {
     /// The contact point in the link frame: a sole's reference point
-    /// (its frame origin plus `p_r`, the point the sole is centred on and
-    /// the wrenches are taken about), or the point foot's offset.
+    /// (its frame origin plus `p_r`, the point the wrenches are taken
+    /// about; the lowering's sole rows centre the sole on its frame
+    /// origin), or the point foot's offset.
     pub fn contact_point(&self) -> [f64; 3] {
         match *self {
             FootShape::Sole {
@@ -574,13 +575,16 @@ pub enum Scheme {
 pub struct Discretization {
     /// Scheme.
     pub scheme: Scheme,
-    /// Grid refinement passes after the first solve.
+    /// Successive-refinement passes: the problem is solved first on grids
+    /// with the node counts halved this many times, each solution the next
+    /// grid's guess, up to the spec's grid.
     pub refine: usize,
     /// Adaptive mesh refinement: after the solve on the spec's grid,
     /// intervals whose 1 kHz verification (dynamics defects and path
     /// violations, each in its own SI unit) exceeds this are split and the
-    /// problem is solved again, until every interval holds it. `None`: the
-    /// spec's grid is final.
+    /// problem is solved again, until every interval holds it, the node
+    /// budget is spent or the rounds run out. `None`: the spec's grid is
+    /// final.
     pub mesh_tolerance: Option<f64>,
     /// Most nodes (all phases) the adaptive refinement may use.
     pub max_nodes: Option<usize>,

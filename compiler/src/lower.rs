@@ -7,7 +7,9 @@
 //!
 //! * variables at every node `k`: `q_k` (nq), `v_k` (nv), the actuated
 //!   torques `τ_k` (nu); a phase duration where the spec leaves it free;
-//!   the lateral placement of every foot that is put down;
+//!   the placement of every foot in contact at the start but the first
+//!   (forward, and lateral in 3-D) and the lateral placement (3-D) of
+//!   every foot that is put down;
 //! * dynamics: contact-constrained forward dynamics `q̈ = FD_c(q, v, τ)`
 //!   (paper eq. 1 with `J_c q̈ + J̇_c v = 0`, so the contact wrenches are
 //!   functions of the node variables, not variables), transcribed by
@@ -339,7 +341,7 @@ impl GaitNlp {
     /// contact-constrained dynamics (zero contact acceleration), so once
     /// the diagnosis drops the groups that read the dynamics, these rows
     /// keep what they implied for the feet. Same variables and initial
-    /// point as [`GaitNlp::new`], the same groups before `stance`.
+    /// point as [`GaitNlp::new`], the same groups before the `contact` ones.
     pub fn kinematic(p: &ir::Problem, robot: RobotModel) -> Result<Self, LowerError> {
         Self::build(p, robot, true)
     }
@@ -435,7 +437,7 @@ impl GaitNlp {
         // rate `Q(q) v` keeps the norm, so the defects carry it through the
         // half stride (to the collocation's accuracy); without this row the
         // norm is free, and kinematics of a non-unit quaternion is not a
-        // rigid motion (the optimiser used that to move stance feet).
+        // rigid motion (an optimiser can use it to move stance feet).
         if robot.floating {
             let tag = b.group(
                 "unit_quaternion",
@@ -539,8 +541,9 @@ impl GaitNlp {
         }
 
         // Foot placement: the first stance foot at the origin (fixes the
-        // translation gauge), other initial stance feet and every foot put
-        // down at `x = step` with a free lateral placement.
+        // translation gauge), the other initial stance feet at a free
+        // placement, every foot put down at `x = step` with a free lateral
+        // placement.
         let place_span = b
             .constraint_span(|k| matches!(k, ConstraintKind::FootPlacement))
             .or(p.spans.gait);
@@ -1504,11 +1507,11 @@ impl GaitNlp {
     /// instance that reads node dynamics, with the node dynamics' lengths
     /// from `cache` (`None` when a node's dynamics is missing there). A
     /// defect's inputs reach few of its rows (a joint's knots only that
-    /// joint's rows, the base's only the base's): on tud17 the 106 and 129
-    /// seeded inputs of its two passes share 17 and 29 directions. The
-    /// other kernels read a few of their node dynamics' values (a friction
-    /// cone one foot's force, not the accelerations), so the others need
-    /// no direction.
+    /// joint's rows, the base's only the base's), so its seeded inputs
+    /// share few directions. The other kernels read a few of their node
+    /// dynamics' values (a friction cone one foot's force, not the
+    /// accelerations), so the values they do not read take no direction of
+    /// their own.
     fn compressions_of(
         &self,
         cache: &[Option<(Vec<f64>, DMatrix<f64>)>],
@@ -1660,9 +1663,10 @@ impl GaitNlp {
 /// duration when it is a variable), owning the interval's defect rows, the
 /// rows of the node-local path constraints of its first knot (of both knots
 /// for the last interval of a phase) and the cost parts over its knots;
-/// every other nonlinear instance (events, periodicity, foot placements)
-/// is an element of its own. Linear rows (period, duration fractions) are
-/// affine and owned by none.
+/// every other nonlinear instance (events, periodicity, foot placements
+/// with a placement variable) is an element of its own. Linear rows
+/// (period, duration fractions, torque periodicity) are affine and owned
+/// by none.
 fn partition(
     phases: &[PhaseLayout],
     stride: usize,

@@ -2,9 +2,9 @@
 //!
 //! [`SolvedGait`] is the hand-off from the solver to `emit`: everything a
 //! report, a plot or a runtime program needs, in SI units, with no reference
-//! back to the NLP. It is self-contained on purpose (the CoM and the sole
-//! frames are stored per node), so that the derived quantities below need no
-//! dynamics model.
+//! back to the NLP. It is self-contained on purpose (the CoM and each foot's
+//! sole reference point are stored per node), so that the derived quantities
+//! below need no dynamics model.
 //!
 //! # Interpolation between nodes
 //!
@@ -18,9 +18,11 @@
 //!   H00 = 2s³ − 3s² + 1,  H10 = s³ − 2s² + s,  H01 = −2s³ + 3s²,  H11 = s³ − s²
 //! ```
 //!
-//! where `a_k = q̈(t_k)` is the dynamics' acceleration at the node. Torques
-//! and contact wrenches are linear in `s`; the CoM uses the same cubic with
-//! its velocity `J_com v` at the nodes.
+//! where `a_k = q̈(t_k)` is the dynamics' acceleration at the node. The
+//! `q` cubic needs `q̇ = v`: with a floating base (quaternion coordinates,
+//! `nq ≠ nv`) [`SolvedGait::sample`] interpolates `q` linearly instead.
+//! Torques and contact wrenches are linear in `s`; the CoM uses the same
+//! cubic with its velocity `J_com v` at the nodes.
 //!
 //! # Derived quantities (paper Sect. 4.1)
 //!
@@ -140,7 +142,9 @@ pub enum FootShape {
     /// Point contact: the wrench has a force only (`torque` is zero).
     Point,
     /// Flat rectangular sole, `length` along the sole frame's x, `width`
-    /// along its y \[m\], centred on the reference point.
+    /// along its y \[m\]. The outputs take it as centred on the reference
+    /// point: the solved gait keeps no offset of `p_r` in the sole (zero by
+    /// default).
     Flat {
         /// Sole length `l_x` \[m\].
         length: f64,
@@ -263,13 +267,15 @@ pub struct CostTermValue {
 /// one spec item.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BlockReport {
-    /// Block-group name (e.g. `friction_cone`, `dynamics`, `leg_reach`).
+    /// The group's name and what its rows are, as `name (what)` (e.g.
+    /// `dynamics (Hermite-Simpson defects)`).
     pub name: String,
-    /// Block kind: `equality`, `inequality` or `cone`.
+    /// Group kind: `equality`, `inequality`, `cone` or `bounds`.
     pub kind: String,
     /// Number of constraint rows in the group.
     pub rows: usize,
-    /// Largest violation over the rows (≥ 0).
+    /// Largest violation over the rows (≥ 0); for a bounds group, the
+    /// largest bound violation of the whole problem.
     pub max_violation: f64,
     /// The spec item it came from (`None` for structural blocks such as
     /// dynamics defects without a spec line).
@@ -326,7 +332,8 @@ pub struct SolvedGait {
     /// between the end of the half stride (after the impact) and its start.
     pub periodicity_error: f64,
     /// The adaptive mesh refinement's rounds (empty without
-    /// `mesh_tolerance`): the grid of each solve and its worst interval.
+    /// `mesh_tolerance` or when the solve on the spec's grid does not
+    /// succeed): the grid of each solve and its worst interval.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub mesh_rounds: Vec<mesh::MeshRound>,
 }

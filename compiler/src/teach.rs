@@ -24,8 +24,8 @@
 //! from a file: one line per pause, holding that pause's keys as the same
 //! characters (spaces ignored; `#` starts a comment; the end of the line
 //! resumes; an empty line resumes unchanged). Pauses after the last line
-//! resume unchanged. Without a terminal on standard input and without
-//! `--keys` the command refuses to start.
+//! resume unchanged. Without a terminal on standard input and output and
+//! without `--keys` the command refuses to start.
 
 use std::collections::{BTreeMap, VecDeque};
 use std::fmt::Write as _;

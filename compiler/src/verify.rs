@@ -3,9 +3,10 @@
 //! The solver only sees the collocation conditions at the grid nodes and
 //! the Hermite–Simpson midpoints. [`verify`] resamples the solution with the
 //! collocation's own interpolants (cubic Hermite `q` and `v`, linear `τ`, see
-//! [`crate::solve`]) at a fixed rate (1 kHz by default, the runtime's control
-//! rate) and measures, on every sample, how far the interpolated motion is
-//! from the robot's model and from the spec's constraints.
+//! [`crate::solve`]) at a fixed rate ([`DEFAULT_RATE_HZ`], 1 kHz: the
+//! simulator's physics rate, four times the runtime's default control rate)
+//! and measures, on every sample, how far the interpolated motion is from
+//! the robot's model and from the spec's constraints.
 //!
 //! # Dynamics defects
 //!
@@ -28,8 +29,9 @@
 //! exactly `3/(2h)` times the NLP's Hermite–Simpson defect rows, so a
 //! solution that meets the collocation equations has `d = 0` at nodes and
 //! midpoints, and the values in between are the interpolation error of the
-//! transcription, which shrinks as `h⁴` on a smooth solution. The report
-//! gives the largest value per phase with its time and coordinate.
+//! transcription, which shrinks as `h³` on a smooth solution (the error of
+//! the cubic's derivative, [`crate::solve::mesh::ASSUMED_ORDER`]). The
+//! report gives the largest value per phase with its time and coordinate.
 //!
 //! # Path constraints
 //!
@@ -42,10 +44,10 @@
 //! distance of the CoP outside its sole rectangle \[m\] (samples with
 //! `F_z ≤ 10⁻⁶ m g` are counted as unloaded, not measured), normal force
 //! `min − F_z` \[N\], swing height `profile(t) − z` \[m\] (phase interior),
-//! swing orientation `‖(roll, pitch, yaw)‖ − U` \[rad\], leg reach
-//! `‖p_hip − p_foot‖ − l` \[m\], foot placement the drift of a stance foot
-//! from its position at the phase start \[m\], lift-off force `‖f_c‖` at the
-//! phase's last node \[N\].
+//! swing and base orientation `‖(roll, pitch, yaw)‖ − U` \[rad\], leg
+//! reach `‖p_hip − p_foot‖ − l` \[m\], foot placement the drift of a stance
+//! foot from its position at the phase start \[m\], lift-off force `‖f_c‖`
+//! at the phase's last node \[N\].
 //!
 //! # At the nodes
 //!
@@ -68,8 +70,9 @@ fn angle_norm(r: &RobotModel, a: &[f64; 3]) -> f64 {
 }
 
 /// How far (m) an FRI point may lie outside its sole at a node and still
-/// count as inside: the sole rows hold to the solver's constraint tolerance
-/// (1e-6 in units of the weight), which is ~1e-7 m of CoP position.
+/// count as inside: the sole rows hold only to the solver's constraint
+/// tolerance (the spec's `tolerance`, in units of the robot's weight: about
+/// as many metres of CoP position under a foot that carries the weight).
 pub const FRI_NODE_TOLERANCE: f64 = 1e-6;
 
 use humanoid_dynamics::Data;

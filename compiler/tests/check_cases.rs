@@ -272,8 +272,8 @@ fn periodic_forces_with_torques_warn_and_are_left_out() {
 
 #[test]
 fn a_swing_profile_rising_at_a_lift_off_from_rest_warns() {
-    // tud17's swing foot was a stance foot in the DLS (lift-off, no
-    // impact): the paper's `sin` profile rises at π · 2 cm / 0.825 s =
+    // tud17's swing foot leaves the ground from rest (a lift-off after the
+    // DLS, no impact): the paper's `sin` profile rises at π · 2 cm / 0.825 s =
     // 0.076 m/s there (W0005 at the constraint); the shipped `sin²` does
     // not. The five-link walker's swing foot leaves with the touchdown
     // impact's velocity, so its `sin` profile is fine.
@@ -299,8 +299,7 @@ fn a_swing_profile_rising_at_a_lift_off_from_rest_warns() {
     let span = w.primary.as_ref().expect("span").span;
     assert!(paper[span.start..].starts_with("constraint swing_height {"));
     // With a ranged period the SLS lasts 82.5 % of the period's middle,
-    // 1.5 s here: π · 2 cm / 1.2375 s = 0.051 m/s (reading the share as
-    // seconds gave the 0.076 m/s of a 1 s period).
+    // 1.5 s here: π · 2 cm / 1.2375 s = 0.051 m/s.
     let ranged = paper.replace("    period 1 s\n", "    period 1 s .. 2 s\n");
     assert_ne!(ranged, paper, "the spec's period moved");
     let w = w0005(ranged);

@@ -364,7 +364,7 @@ fn flat_sole_cop_is_clamped_fri_is_not() {
     assert!((csv.num(last, "cop.right.x") - 0.18).abs() < 1e-12);
     assert!((csv.num(last, "cop.right.y") - 0.045).abs() < 1e-12);
     let svg = std::fs::read_to_string(dir.join(files::GROUND)).expect("svg");
-    // The one stance placement: a 16 × 9 cm outline.
+    // The legend names the sole outlines and the stance foot's FRI path.
     assert!(has_text(&svg, "sole outlines"));
     assert!(has_text(&svg, "FRI right"));
     // The one stance placement: a closed grey outline of 5 points whose

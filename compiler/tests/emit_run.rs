@@ -98,9 +98,8 @@ fn a_program_for_another_robot_is_refused() {
     assert_eq!(code, 2);
 }
 
-/// The whole `humanoidc run` path on the synthetic tud17 walk (until a
-/// compiled tud17 program lands): two steps walked, exit 0, the report's
-/// figures in run.json.
+/// The whole `humanoidc run` path on the synthetic tud17 walk: two steps
+/// walked, exit 0, the report's figures in run.json.
 #[test]
 fn the_synthetic_tud17_walk_runs_two_steps() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");

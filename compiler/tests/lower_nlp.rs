@@ -225,8 +225,8 @@ fn tud17_guess_unloads_the_lifting_foot_and_keeps_interior_defects_small() {
             .fold(0.0f64, f64::max)
     };
     // Wrench rows are in units of the robot's weight: the static split puts
-    // the weight on the leading foot by the end of the DLS (the minimum-norm
-    // split left half of it on the lifting foot).
+    // the weight on the leading foot by the end of the DLS, so the lifting
+    // foot's lift-off wrench is a small share of it.
     let liftoff = worst(&|n| n.starts_with("liftoff_force"));
     assert!(liftoff < 0.05, "lift-off wrench {liftoff} of the weight");
     // Interior SLS intervals (away from the kinked start and the touchdown)
@@ -243,8 +243,8 @@ fn tud17_guess_unloads_the_lifting_foot_and_keeps_interior_defects_small() {
 fn the_base_quaternion_is_unit_at_the_first_node() {
     // tud17 on a small grid: the unit_quaternion row is |q|² − 1 of node 0's
     // base quaternion, so it is 0 at the (unit) guess and s² − 1 when the
-    // quaternion is scaled by s. A solution once had |q| = 2e-6 because the
-    // row was |q|² = 0.
+    // quaternion is scaled by s (equality rows are kernel(x) = 0, so the
+    // kernel carries the − 1).
     let nlp = lower("tud17_half_stride.gait", Some(&[4, 3]));
     let blocks = nlp.block_list();
     let mut row = 0;
@@ -483,10 +483,9 @@ fn the_guess_puts_the_placement_variables_where_the_feet_are() {
 #[test]
 fn specific_resistance_takes_its_speed_at_the_middle_of_a_ranged_period() {
     // J_e2 divides by m g v with v = s / T at the nominal period. Shares of
-    // a period of 1 s .. 2 s last as long as shares of a fixed 1.5 s, so
-    // at the same point the two NLPs have the same cost (counting a share
-    // of a ranged period as a share of 1 s made the first 1.5 times the
-    // second).
+    // a period of 1 s .. 2 s last as long as shares of a fixed 1.5 s (the
+    // range's middle), so at the same point the two NLPs have the same
+    // cost.
     use humanoidc::ir::{CostKind, CostTerm, Period};
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/tud17_half_stride.gait");
     let base = humanoidc::check::check_file(&path).ir.expect("spec checks");

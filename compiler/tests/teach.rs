@@ -98,9 +98,10 @@ fn keys_file_gives_the_expected_recording() {
 
 /// A recording holding the hip 1 cm to the left over the whole stride
 /// moves the trunk about 1 cm left of where the same walk ends without it
-/// (both runs end after two strides, in double support). It measured
-/// 1.14 cm: the PD loops of the support leg sag a little more under the
-/// shifted load (kp = 400 Nm/rad), which leans the trunk further left.
+/// (both runs end after two strides, in double support), a little more
+/// than 1 cm: the PD loops of the support leg sag a little more under the
+/// shifted load (kp = 400 Nm/rad), which leans the trunk further left. The
+/// test accepts 0.8 to 1.5 cm.
 #[test]
 fn teach_file_shifts_the_trunk() {
     let program = walk_program("teach_run");

@@ -379,9 +379,10 @@ pub fn build_program(
     )?)
 }
 
-/// The spec's feet for the simulator's contacts: link, sole centre in the
-/// link frame (the sole frame's origin plus the reference point, on which
-/// the sole is centred), sole size; a point foot has size 0.
+/// The spec's feet for the simulator's contacts: link, the reference point
+/// in the link frame as the simulated sole's centre (the sole frame's origin
+/// plus `p_r`: the sole's own centre while `p_r` is at its default, the
+/// sole-frame origin), sole size; a point foot has size 0.
 fn feet(ir: &Problem) -> Vec<humanoid_runtime::program::Foot> {
     ir.feet
         .iter()
@@ -470,9 +471,9 @@ mod tests {
 
     #[test]
     fn a_half_stride_without_an_end_impact_keeps_its_last_knot() {
-        // tud17 ends with a lift-off, not a touchdown: the reference must
-        // still reach the end of the half stride (it used to lose the last
-        // knot, and the unrolling refused the program).
+        // tud17 ends with a lift-off, not a touchdown: the reference keeps
+        // its last knot and reaches the end of the half stride (the
+        // unrolling refuses a reference that stops short of it).
         let mut k = vec![
             knot(0.0, 0.1, 0.2),
             knot(1.8, 0.3, 0.4),

@@ -2,16 +2,18 @@
 //! that reads well as text and renders as Markdown tables.
 //!
 //! Sections: solve (status, backend, iterations, wall time, objective, KKT
-//! residuals, periodicity error), cost terms (weight, unweighted and
-//! weighted value, spec line), constraint blocks (kind, rows, largest
-//! violation, spec line; the worst block is named above the table), NLP
-//! dimensions, and the grid (per phase: nodes, times, contacts, largest
-//! collocation error estimate), and with a [`Verification`] its section
-//! (per phase the worst dynamics defects on the 1 kHz resampling and the
-//! node checks, per path constraint the worst violation with its unit and
-//! spec line, the periodicity error). Residuals and violations are printed with
-//! four significant digits in scientific notation; nothing depends on the
-//! clock or on hash-map order.
+//! residuals, periodicity error, step length, half-stride duration, control
+//! rate), cost terms (weight, unweighted and weighted value, spec line),
+//! constraint blocks (kind, rows, largest violation, spec line; the worst
+//! block is named above the table), NLP dimensions, the grid (per phase:
+//! nodes, times, contacts, largest collocation error estimate) followed by
+//! the adaptive mesh refinement's rounds when it ran, and with a
+//! [`Verification`] its section (per phase the worst dynamics defects on
+//! the resampling and the node checks, per path constraint the worst
+//! violation with its unit and spec line, the periodicity error).
+//! Residuals and violations are printed with four significant digits in
+//! scientific notation; the text is a function of its inputs (no clock
+//! read, no hash-map order).
 
 use std::fmt::Write as _;
 use std::path::Path;

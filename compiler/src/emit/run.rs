@@ -1,7 +1,8 @@
 //! `humanoidc run PROGRAM --sim --urdf URDF [--steps N] [--perturb FILE]
-//! [--teach FILE] [-o DIR]`: a closed-loop simulation of a compiled program
-//! (`humanoid_runtime::sim::run_closed_loop`: floating-base model with
-//! flat-foot contact, 250 Hz PD boards, DC motors) and what it measured.
+//! [--teach FILE] [--moving-start] [-o DIR]`: a closed-loop simulation of a
+//! compiled program (`humanoid_runtime::sim::run_closed_loop`: floating-base
+//! model with flat-foot contact, 250 Hz PD boards, DC motors) and what it
+//! measured.
 //!
 //! Printed: steps completed, distance walked (root x), lateral drift, the
 //! fall (torso tilt beyond 0.5 rad or a non-foot link at the ground) or

@@ -5,8 +5,9 @@
 //! a phase duration, a foot placement). The Jacobian pattern of an instance
 //! is dense over its rows × its variables, which is exactly the node-local
 //! structure of the collocation NLP; values come from forward-mode dual
-//! numbers (`num_dual::Dual64`, one seed per local variable) run through the
-//! same generic code that computes the values.
+//! numbers (`num_dual::DualSVec64`, [`super::DUAL_WIDTH`] seeded local
+//! variables or column groups per pass) run through the same generic code
+//! that computes the values.
 
 use humanoid_dynamics::Data;
 use nalgebra::{DVector, Vector3};
@@ -159,7 +160,8 @@ pub enum Kernel {
         /// Index of the own phase.
         phase: usize,
     },
-    /// Swing-foot orientation cone: rows `[U, roll, pitch, yaw]`.
+    /// Swing-foot orientation cone: rows `[U, roll, pitch, yaw]` (planar:
+    /// `[U, pitch]`).
     SwingOrientation {
         /// Foot.
         foot: usize,
@@ -195,8 +197,10 @@ pub enum Kernel {
         /// Position of the foot in `contacts`.
         slot: usize,
     },
-    /// CoP inside the sole: rows `0.5 F_z l_y ∓ T_x`, `0.5 F_z l_x ∓ T_y`
-    /// (sole-frame torques, ≥ 0); planar: the two `T_y` rows only.
+    /// CoP inside the sole: rows `(l_x/2 ∓ p_r,x) F_z ± T_y`, then
+    /// `(l_y/2 ∓ p_r,y) F_z ∓ T_x` (sole-frame torques about `p_r`, the
+    /// sole centred on its frame origin, ≥ 0); planar: the two `T_y` rows
+    /// only.
     CopInSole {
         /// Contacts at the node.
         contacts: Vec<usize>,
@@ -220,7 +224,8 @@ pub enum Kernel {
     /// `x² + y² + z² + w² − 1` of the floating base's quaternion `q[3..7]`
     /// of one node (one equality row).
     UnitQuaternion,
-    /// Linear sum `Σ coef_i x_i` (period and duration-fraction rows).
+    /// Linear sum `Σ coef_i x_i` (period, duration-fraction and
+    /// torque-periodicity rows).
     Linear {
         /// Coefficient per local variable.
         coef: Vec<f64>,

@@ -19,7 +19,8 @@ use nalgebra::{DMatrix, DVector, Matrix3, RealField, Vector3};
 
 use crate::ir;
 
-/// The scalar every kernel is generic over (`f64` and `num_dual::Dual64`).
+/// The scalar every kernel is generic over (`f64`, the Jacobian passes'
+/// `num_dual::DualSVec64` and the guess's `num_dual::Dual64`).
 pub trait Real: RealField + Copy {}
 impl<T: RealField + Copy> Real for T {}
 

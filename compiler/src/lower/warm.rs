@@ -9,11 +9,12 @@
 //! foot's friction cone) and where it is (phase and time as a fraction of
 //! the phase: a node's time, or the middle of an interval for a defect).
 //! A site on the new grid takes the multipliers of the old grid's site of
-//! the same kind nearest in time; instances without nodes (events,
-//! periodicity, period rows) and variables outside the nodes (durations)
-//! take the ones of the same rank. No value is scaled: a defect's
-//! multiplier estimates the costate whatever the interval length, and the
-//! others are left for the solver to correct.
+//! the same kind nearest in time (an event or the periodicity, one site of
+//! its kind, takes its own); instances without nodes (period and
+//! duration-fraction rows) and variables outside the nodes (durations,
+//! foot placements) take the ones of the same rank. No value is scaled: a
+//! defect's multiplier estimates the costate whatever the interval length,
+//! and the others are left for the solver to correct.
 
 use std::collections::HashMap;
 use std::mem::Discriminant;

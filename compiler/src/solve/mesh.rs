@@ -11,11 +11,9 @@
 //! stride's structure (phases, events, periodicity) does not change: only
 //! the node times inside each phase do.
 
-/// Most parts one interval is split into per round. On tud17's half
-/// stride, 4 left the worst intervals above the tolerance for two more
-/// rounds (44 -> 136 -> 187 -> 192 nodes, the last re-solve for 5
-/// intervals); 8 gets there in one fewer full re-solve (44 -> 152 -> 184 ->
-/// 185, the last a warm start of a few iterations).
+/// Most parts one interval is split into per round. Every round is a
+/// re-solve, so the cap is high enough that the worst intervals reach the
+/// tolerance in few rounds (`docs/decisions.md` gives the tud17 figures).
 pub const MAX_SPLIT: usize = 8;
 
 /// Order of the error in the step that the split count assumes.
@@ -175,8 +173,8 @@ mod tests {
     #[test]
     fn the_budget_goes_to_the_worst_intervals_first() {
         let meshes = vec![vec![0.0, 0.5, 1.0]];
-        // Three nodes now, four allowed: one split, of the worse interval,
-        // into two parts.
+        // Three nodes on the grid, four allowed: one split, of the worse
+        // interval, into two parts.
         let out = refine(&meshes, &[vec![1e-3, 1e-2]], 1e-4, 4).expect("splits");
         assert_eq!(out[0], vec![0.0, 0.5, 0.75, 1.0]);
         assert_eq!(refine(&meshes, &[vec![1e-3, 1e-2]], 1e-4, 3), None);

@@ -1,9 +1,9 @@
-//! Driving the solver: lower, initial guess, optional coarse-grid pass
+//! Driving the solver: lower, initial guess, optional coarse-grid passes
 //! (DIRCOL's successive refinement: solve with about half the nodes per
-//! phase, interpolate, solve on the spec's grid), optional adaptive mesh
-//! refinement after it ([`super::mesh`]: split the intervals whose 1 kHz
-//! verification exceeds the spec's `mesh_tolerance`, interpolate, solve
-//! again), then the [`SolvedGait`].
+//! phase of the next grid, interpolate, and so on up to the spec's grid),
+//! optional adaptive mesh refinement after it ([`super::mesh`]: split the
+//! intervals whose 1 kHz verification exceeds the spec's `mesh_tolerance`,
+//! interpolate, solve again), then the [`SolvedGait`].
 
 use std::time::Instant;
 
@@ -587,8 +587,8 @@ mod tests {
     /// tud17's floating base (nq = nv + 1): over a 10 µs interval a
     /// second-order Taylor step of the dynamics is within 1e-6 of the
     /// estimate's RK4 integration, and moving one velocity of the end node
-    /// by 1e-3 shows up as 1e-3. (Until 2026-12-16 the estimate was 0 for
-    /// every floating-base robot.)
+    /// by 1e-3 shows up as 1e-3: the estimate integrates `q̇ = Q(q) v`, so
+    /// it covers a floating base.
     #[test]
     fn the_collocation_error_covers_a_floating_base() {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
