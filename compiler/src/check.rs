@@ -25,7 +25,7 @@ pub(crate) mod suggest;
 pub mod units;
 mod values;
 
-use crate::diagnostic::Diagnostic;
+use crate::diagnostic::{Code, Diagnostic};
 use crate::ir;
 use crate::source::{FileId, Sources, SrcSpan};
 use humanoid_grammar::{Block, Item, Span};
@@ -46,7 +46,11 @@ impl CheckOutput {
     /// Process exit class: 0 clean (warnings allowed), 1 spec errors,
     /// 2 the spec file itself could not be read.
     pub fn exit_code(&self) -> i32 {
-        if self.diagnostics.iter().any(|d| d.code == "E0009") {
+        if self
+            .diagnostics
+            .iter()
+            .any(|d| d.code == Code::SpecUnreadable)
+        {
             2
         } else if self.diagnostics.iter().any(Diagnostic::is_error) {
             1
@@ -69,7 +73,7 @@ pub fn check_file(path: &Path) -> CheckOutput {
             ir: None,
             diagnostics: vec![
                 Diagnostic::bare(
-                    "E0009",
+                    Code::SpecUnreadable,
                     format!("cannot read spec file `{}`: {e}", path.display()),
                 )
                 .with_hint("check the path given on the command line"),
@@ -89,7 +93,7 @@ pub fn check_source(path: &Path, text: String) -> CheckOutput {
     // After a syntax error the items that did not parse are missing, and
     // checking the rest would report their absence as more errors: report
     // the syntax errors of every item and stop.
-    if c.diags.iter().any(|d| d.code == "E0001") {
+    if c.diags.iter().any(|d| d.code == Code::Syntax) {
         return CheckOutput {
             ir: None,
             diagnostics: c.diags,
@@ -143,7 +147,7 @@ impl Checker {
         let parsed = humanoid_grammar::parse(&text);
         for e in &parsed.errors {
             let d = Diagnostic::error(
-                "E0001",
+                Code::Syntax,
                 format!("syntax error: {}", e.message()),
                 self.sp(f, e.span),
                 {
@@ -169,7 +173,7 @@ impl Checker {
                     let span = self.sp(f, inc.path.span);
                     if depth >= 8 || self.sources.files.iter().any(|s| s.path == path) {
                         self.push(Diagnostic::error(
-                            "E0008",
+                            Code::BadInclude,
                             format!(
                                 "`{}` is included more than once (or includes itself)",
                                 inc.path.value
@@ -186,7 +190,7 @@ impl Checker {
                         }
                         Err(e) => self.push(
                             Diagnostic::error(
-                                "E0008",
+                                Code::BadInclude,
                                 format!("cannot read included file `{}`: {e}", path.display()),
                                 span,
                                 "included here",

@@ -2,7 +2,7 @@
 //! the process exit code (0 ok, 1 spec errors, 2 usage or IO).
 
 use crate::check::{CheckOutput, check_file};
-use crate::diagnostic::{render_all, to_json};
+use crate::diagnostic::{Code, render_all, to_json};
 use crate::ir::Problem;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -46,6 +46,14 @@ pub enum Command {
         /// Rewrite the files instead of printing.
         #[arg(long)]
         write: bool,
+    },
+    /// Explain diagnostic codes: their meaning and what to do.
+    Explain {
+        /// Codes to explain (`E0102`); all of them when none is given.
+        codes: Vec<String>,
+        /// Print one JSON object per code (id, severity, meaning, help).
+        #[arg(long)]
+        json: bool,
     },
     /// Print the structure of the collocation NLP a spec lowers to.
     Nlp {
@@ -175,6 +183,7 @@ pub fn run(cmd: Command) -> i32 {
             worst
         }
         Command::Nlp { spec } => crate::solve::command::nlp_command(&spec),
+        Command::Explain { codes, json } => explain(&codes, json),
         Command::Run {
             program,
             sim: _,
@@ -243,7 +252,11 @@ pub fn run(cmd: Command) -> i32 {
                 let text = match std::fs::read_to_string(&s) {
                     Ok(t) => t,
                     Err(e) => {
-                        eprintln!("error[E0009]: cannot read spec file `{}`: {e}", s.display());
+                        eprintln!(
+                            "error[{}]: cannot read spec file `{}`: {e}",
+                            Code::SpecUnreadable,
+                            s.display()
+                        );
                         worst = 2;
                         continue;
                     }
@@ -268,6 +281,42 @@ pub fn run(cmd: Command) -> i32 {
             worst
         }
     }
+}
+
+/// `humanoidc explain`: exit 0, or 2 when a code is unknown (the others
+/// are still explained).
+fn explain(ids: &[String], json: bool) -> i32 {
+    let mut status = 0;
+    let codes: Vec<Code> = if ids.is_empty() {
+        Code::ALL.to_vec()
+    } else {
+        ids.iter()
+            .filter_map(|id| {
+                let c = Code::from_id(&id.to_ascii_uppercase());
+                if c.is_none() {
+                    eprintln!(
+                        "error: `{id}` is not a diagnostic code (`humanoidc explain` lists them)"
+                    );
+                    status = 2;
+                }
+                c
+            })
+            .collect()
+    };
+    for c in codes {
+        if json {
+            let j = serde_json::json!({
+                "code": c.id(),
+                "severity": if c.is_warning() { "warning" } else { "error" },
+                "meaning": c.meaning(),
+                "help": c.help(),
+            });
+            println!("{j}");
+        } else {
+            println!("{c}: {}\n  help: {}\n", c.meaning(), c.help());
+        }
+    }
+    status
 }
 
 fn report(out: &CheckOutput, format: MessageFormat) {

@@ -11,7 +11,11 @@
 //! ```
 //!
 //! and [`to_json`] gives the same content for `--message-format json`.
-//! The wording of every code is catalogued in docs/diagnostics.md.
+//! The codes are the [`Code`] enum; docs/diagnostics.md is generated from it.
+
+pub mod code;
+
+pub use code::Code;
 
 use crate::source::{Sources, SrcSpan};
 use miette::{GraphicalReportHandler, GraphicalTheme, LabeledSpan, NamedSource};
@@ -41,8 +45,8 @@ pub struct Label {
 pub struct Diagnostic {
     /// Error or warning.
     pub severity: Severity,
-    /// `E0xxx` / `W0xxx`.
-    pub code: &'static str,
+    /// `E0xxx` / `W0xxx` (see [`Code`]).
+    pub code: Code,
     /// One line, lower case, no full stop.
     pub message: String,
     /// The main place; its line is the line reported.
@@ -58,7 +62,7 @@ pub struct Diagnostic {
 impl Diagnostic {
     /// An error at `span`.
     pub fn error(
-        code: &'static str,
+        code: Code,
         message: impl Into<String>,
         span: SrcSpan,
         label: impl Into<String>,
@@ -78,7 +82,7 @@ impl Diagnostic {
     }
     /// A warning at `span`.
     pub fn warning(
-        code: &'static str,
+        code: Code,
         message: impl Into<String>,
         span: SrcSpan,
         label: impl Into<String>,
@@ -89,7 +93,7 @@ impl Diagnostic {
         }
     }
     /// An error with no source location (e.g. a missing spec file).
-    pub fn bare(code: &'static str, message: impl Into<String>) -> Self {
+    pub fn bare(code: Code, message: impl Into<String>) -> Self {
         Diagnostic {
             severity: Severity::Error,
             code,
@@ -279,7 +283,7 @@ fn json_label(sources: &Sources, l: &Label) -> JsonLabel {
 pub fn to_json(sources: &Sources, d: &Diagnostic) -> String {
     let j = JsonDiagnostic {
         severity: d.severity,
-        code: d.code,
+        code: d.code.id(),
         message: &d.message,
         primary: d.primary.as_ref().map(|l| json_label(sources, l)),
         secondary: d.secondary.iter().map(|l| json_label(sources, l)).collect(),

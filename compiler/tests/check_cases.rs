@@ -3,11 +3,14 @@
 //! - `tests/cases/errors/*.gait`: each exits 1 and reports the code named in
 //!   its `// expect: E0xxx @ line N` header with the primary label on line
 //!   N; the rendered diagnostics are snapshotted together with the source.
+//!   A header ending in `only` asks for exactly that one diagnostic: one
+//!   root cause, no cascade.
 //! - `tests/cases/ok/*.gait` and `specs/*.gait` check clean (exit 0).
 //! - Misspelling any joint name in `specs/tud17_half_stride.gait` gives
 //!   E0102 at that line with the right did-you-mean.
 
 use humanoidc::check::{CheckOutput, check_file, check_source};
+use humanoidc::diagnostic::Code;
 use humanoidc::diagnostic::render_all;
 use std::path::{Path, PathBuf};
 
@@ -36,29 +39,38 @@ fn check_case(path: &Path) -> CheckOutput {
     out
 }
 
-fn expectation(text: &str) -> (String, usize) {
+/// The case header `// expect: CODE @ line N`, or `// expect: CODE @ line
+/// N only` for a case whose root cause must give exactly that one
+/// diagnostic (no cascade).
+fn expectation(text: &str) -> (String, usize, bool) {
     let first = text.lines().next().unwrap_or_default();
     let rest = first.strip_prefix("// expect: ").unwrap_or_else(|| {
         panic!("case must start with `// expect: CODE @ line N`, found {first:?}")
     });
     let (code, line) = rest.split_once(" @ line ").expect("`CODE @ line N`");
+    let (line, only) = match line.trim().strip_suffix(" only") {
+        Some(l) => (l, true),
+        None => (line.trim(), false),
+    };
     (
         code.trim().to_string(),
         line.trim().parse().expect("line number"),
+        only,
     )
 }
 
 #[test]
 fn error_cases() {
     let mut count = 0;
+    let mut only_cases = 0;
     insta::glob!("../../tests/cases/errors", "*.gait", |path| {
         count += 1;
         let text = std::fs::read_to_string(path).expect("read case");
-        let (code, line) = expectation(&text);
+        let (code, line, only) = expectation(&text);
         let out = check_case(path);
         assert_eq!(out.exit_code(), 1, "{}: exit class", path.display());
         let hit = out.diagnostics.iter().any(|d| {
-            d.code == code
+            d.code.id() == code
                 && d.primary.as_ref().is_some_and(|p| {
                     p.span.file.0 == 0 && out.sources.line_col(p.span.file, p.span.start).0 == line
                 })
@@ -76,9 +88,19 @@ fn error_cases() {
             "{}: expected {code} at line {line}, got:\n{rendered}",
             path.display()
         );
+        if only {
+            assert_eq!(
+                out.diagnostics.len(),
+                1,
+                "{}: exactly one diagnostic expected, got:\n{rendered}",
+                path.display()
+            );
+            only_cases += 1;
+        }
         insta::assert_snapshot!(format!("{text}\n---- humanoidc check ----\n{rendered}"));
     });
     assert!(count >= 40, "only {count} error cases");
+    assert!(only_cases >= 4, "{only_cases} no-cascade cases");
 }
 
 #[test]
@@ -164,7 +186,7 @@ fn shipped_specs_have_the_papers_shape() {
 fn missing_spec_file_is_an_io_error() {
     let out = check_file(Path::new("no/such/spec.gait"));
     assert_eq!(out.exit_code(), 2);
-    assert_eq!(out.diagnostics[0].code, "E0009");
+    assert_eq!(out.diagnostics[0].code, Code::SpecUnreadable);
 }
 
 fn is_ident_char(c: char) -> bool {
@@ -202,7 +224,7 @@ fn every_misspelt_joint_name_is_caught_at_its_line() {
                     let out = check_source(&path, mutated);
                     let line_no = text[..at].matches('\n').count() + 1;
                     let found = out.diagnostics.iter().any(|d| {
-                        d.code == "E0102"
+                        d.code == Code::UnknownJoint
                             && d.suggestions.first().is_some_and(|s| s == word)
                             && d.primary.as_ref().is_some_and(|p| {
                                 out.sources.line_col(p.span.file, p.span.start).0 == line_no
@@ -243,8 +265,8 @@ fn periodic_forces_with_torques_warn_and_are_left_out() {
     let w = out
         .diagnostics
         .iter()
-        .find(|d| d.code == "W0004")
-        .expect("W0004");
+        .find(|d| d.code == Code::ForcesPeriodicityDropped)
+        .expect("the forces-periodicity warning");
     let span = w.primary.as_ref().expect("span").span;
     assert_eq!(&both[span.start..span.end], "forces");
     let p = out.ir.expect("ir");
@@ -289,7 +311,7 @@ fn a_swing_profile_rising_at_a_lift_off_from_rest_warns() {
         let mut w: Vec<_> = out
             .diagnostics
             .into_iter()
-            .filter(|d| d.code == "W0005")
+            .filter(|d| d.code == Code::SwingProfileCorner)
             .collect();
         assert_eq!(w.len(), 1, "{w:?}");
         w.remove(0)
@@ -310,7 +332,9 @@ fn a_swing_profile_rising_at_a_lift_off_from_rest_warns() {
     ] {
         let out = check_file(&repo().join(spec));
         assert!(
-            out.diagnostics.iter().all(|d| d.code != "W0005"),
+            out.diagnostics
+                .iter()
+                .all(|d| d.code != Code::SwingProfileCorner),
             "{spec}: {:?}",
             out.diagnostics
         );

@@ -6,6 +6,7 @@
 //! foot staying put (the phase, line 49), each at its span (see
 //! `humanoidc::diagnose`).
 
+use humanoidc::diagnostic::Code;
 use std::path::Path;
 use std::process::Command;
 
@@ -103,8 +104,8 @@ fn a_feasible_spec_cut_off_by_the_iteration_limit_is_not_called_infeasible() {
         ),
         "{stderr}"
     );
-    assert!(!stderr.contains("E0903"), "{stderr}");
-    assert!(!stderr.contains("E0901"), "{stderr}");
+    assert!(!stderr.contains(Code::Infeasible.id()), "{stderr}");
+    assert!(!stderr.contains(Code::ConflictGroup.id()), "{stderr}");
 }
 
 /// With no time for the diagnosis (`--diagnosis-seconds 0`) nothing is
@@ -131,7 +132,7 @@ fn a_diagnosis_out_of_time_blames_nothing() {
         "{stderr}"
     );
     assert!(
-        !stderr.contains("E0901") && !stderr.contains("E0903"),
+        !stderr.contains(Code::ConflictGroup.id()) && !stderr.contains(Code::Infeasible.id()),
         "{stderr}"
     );
     let untested = stderr

@@ -1,8 +1,9 @@
-//! Every diagnostic code the compiler can emit (a string literal `"E0123"` or
-//! `"W0123"` anywhere in `compiler/src`) has its section in
-//! `docs/diagnostics.md`, and the doc lists no code the source does not
-//! know.
+//! The diagnostic codes are the `Code` enum and nothing else: no code is a
+//! string literal elsewhere, `docs/diagnostics.md` has exactly the enum's
+//! codes with their meanings and help, and its case examples are the case
+//! snapshots.
 
+use humanoidc::diagnostic::Code;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
@@ -37,35 +38,72 @@ fn codes_in(text: &str) -> BTreeSet<String> {
     out
 }
 
+/// The codes are the `Code` enum: no source or test file of the compiler
+/// writes one as a string literal (only `diagnostic/code.rs`, which
+/// defines them, and this file's scanner test).
 #[test]
-fn every_emitted_code_is_documented() {
+fn no_code_is_a_string_literal_outside_the_enum() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = Vec::new();
     rust_files(&root.join("src"), &mut files);
-    let mut emitted = BTreeSet::new();
+    rust_files(&root.join("tests"), &mut files);
+    let mut found = Vec::new();
     for f in &files {
-        emitted.extend(codes_in(&std::fs::read_to_string(f).expect("readable")));
+        if f.ends_with("diagnostic/code.rs") || f.ends_with("verify_diagnostics_doc.rs") {
+            continue;
+        }
+        let codes = codes_in(&std::fs::read_to_string(f).expect("readable"));
+        if !codes.is_empty() {
+            found.push(format!("{}: {codes:?}", f.display()));
+        }
     }
+    assert!(
+        found.is_empty(),
+        "code literals outside the enum: {found:#?}"
+    );
+    // The enum defines the codes as literals, so the scanner sees them.
+    let defined =
+        codes_in(&std::fs::read_to_string(root.join("src/diagnostic/code.rs")).expect("readable"));
+    assert_eq!(defined.len(), Code::ALL.len());
+}
+
+/// docs/diagnostics.md has one section per code of the enum, in the
+/// enum's order, each opening with the code's meaning; it lists no other
+/// code.
+#[test]
+fn the_doc_is_the_enum() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let doc = std::fs::read_to_string(root.join("../docs/diagnostics.md")).expect("doc readable");
-    let documented: BTreeSet<String> = doc
+    let sections: Vec<&str> = doc
         .lines()
         .filter_map(|l| l.strip_prefix("## "))
-        .map(|c| c.trim().to_string())
+        .map(str::trim)
         .collect();
-    // The solve-time codes this check was written for are among them.
-    for c in ["E0001", "E0901", "E0902", "E0903", "W0901"] {
-        assert!(emitted.contains(c), "{c} not found in the source");
+    let codes: Vec<&str> = Code::ALL.iter().map(|c| c.id()).collect();
+    assert_eq!(
+        sections, codes,
+        "regenerate with tests/cases/tools/make_diagnostics_doc.py"
+    );
+    for c in Code::ALL {
+        let heading = format!("## {}\n\n{}\n", c.id(), c.meaning());
+        assert!(
+            doc.contains(&heading),
+            "{c}: the doc's meaning is not the enum's"
+        );
+        assert!(
+            doc.contains(&format!("Help: {}", c.help())),
+            "{c}: the doc's help is not the enum's"
+        );
     }
-    let missing: Vec<&String> = emitted.difference(&documented).collect();
-    assert!(
-        missing.is_empty(),
-        "codes without a section in docs/diagnostics.md: {missing:?}"
-    );
-    let stale: Vec<&String> = documented.difference(&emitted).collect();
-    assert!(
-        stale.is_empty(),
-        "documented codes the source never emits: {stale:?}"
-    );
+    // The solve-time codes are among them.
+    for c in [
+        Code::Syntax,
+        Code::ConflictGroup,
+        Code::SolveStopped,
+        Code::Infeasible,
+    ] {
+        assert!(codes.contains(&c.id()));
+    }
 }
 
 #[test]

@@ -4,7 +4,7 @@ use super::Checker;
 use super::suggest::similar;
 use super::units::Dim;
 use super::values::ExprEnv;
-use crate::diagnostic::Diagnostic;
+use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::{self, *};
 use crate::source::{FileId, SrcSpan};
 use humanoid_grammar::{Block, BlockName, Entry, Expr as AExpr, Ident, OpKind, Span, Stmt, Term};
@@ -89,7 +89,7 @@ impl Checker {
                     }
                     Some(k) if kinds.contains(&k.name.as_str()) => self.push(
                         Diagnostic::error(
-                            "E0006",
+                            Code::BlockWithoutBody,
                             format!("`{}` needs a block `{{ … }}` here", k.name),
                             self.sp(f, k.span),
                             "expected `{` after this",
@@ -100,7 +100,7 @@ impl Checker {
                         let s = similar(&k.name, keys.iter().chain(kinds).copied());
                         self.push(
                             Diagnostic::error(
-                                "E0003",
+                                Code::UnknownSetting,
                                 format!("unknown setting `{}` in `{what}`", k.name),
                                 self.sp(f, k.span),
                                 "not a setting of this block",
@@ -110,7 +110,7 @@ impl Checker {
                         )
                     }
                     None => self.push(Diagnostic::error(
-                        "E0006",
+                        Code::NotASettingName,
                         format!("a line in `{what}` must start with the name of a setting"),
                         self.sp(f, e.terms[0].span()),
                         "expected a setting name",
@@ -122,7 +122,7 @@ impl Checker {
                     } else {
                         let s = similar(&inner.kind.name, kinds.iter().chain(keys).copied());
                         let d = Diagnostic::error(
-                            "E0002",
+                            Code::UnknownBlock,
                             format!("unknown block `{}` in `{what}`", inner.kind.name),
                             self.sp(f, inner.kind.span),
                             "not a block kind here",
@@ -155,7 +155,7 @@ impl Checker {
         for dup in all.iter().skip(1) {
             self.push(
                 Diagnostic::error(
-                    "E0005",
+                    Code::GivenTwice,
                     format!("`{key}` is given twice"),
                     self.sp(fl.f, dup.span),
                     "given again here",
@@ -171,7 +171,7 @@ impl Checker {
         if e.is_none() {
             self.push(
                 Diagnostic::error(
-                    "E0004",
+                    Code::MissingSetting,
                     format!("`{}` needs `{key}`", b.kind.name),
                     self.sp(fl.f, block_span(b)),
                     format!("no `{key}` in this block"),
@@ -200,7 +200,7 @@ impl Checker {
             (format!("missing value after `{key}`"), e.span, "incomplete")
         };
         self.push(
-            Diagnostic::error("E0006", message, self.sp(f, span), label)
+            Diagnostic::error(Code::WrongForm, message, self.sp(f, span), label)
                 .with_hint(format!("write `{form}`")),
         );
         false
@@ -214,7 +214,7 @@ impl Checker {
         let s = similar(&i.name, options.iter().copied());
         self.push(
             Diagnostic::error(
-                "E0007",
+                Code::UnknownChoice,
                 format!("unknown {what} `{}`", i.name),
                 self.sp(f, i.span),
                 format!("not a {what}"),
@@ -245,7 +245,7 @@ impl Checker {
                 .collect();
             if m.is_empty() {
                 self.push(Diagnostic::error(
-                    "E0115",
+                    Code::PatternMatchesNothing,
                     format!("pattern `{name}` matches no movable joint of the URDF"),
                     self.sp(f, span),
                     "matches nothing",
@@ -259,7 +259,7 @@ impl Checker {
         let s = similar(name, u.joints.iter().map(|j| j.name.as_str()));
         let links: Vec<&str> = u.links.iter().map(String::as_str).collect();
         let d = Diagnostic::error(
-            "E0102",
+            Code::UnknownJoint,
             format!("unknown joint `{name}`"),
             self.sp(f, span),
             "no joint of this name in the URDF",
@@ -280,7 +280,7 @@ impl Checker {
             Term::Expr(AExpr::Pattern(i)) => self.joints_named(f, ctx, &i.name, i.span, true),
             _ => {
                 self.push(Diagnostic::error(
-                    "E0006",
+                    Code::NameExpected,
                     "expected a joint name or pattern",
                     self.sp(f, t.span()),
                     "expected a joint name",
@@ -298,7 +298,7 @@ impl Checker {
         }
         let s = similar(&i.name, u.links.iter().map(String::as_str));
         let d = Diagnostic::error(
-            "E0103",
+            Code::UnknownLink,
             format!("unknown link `{}`", i.name),
             self.sp(f, i.span),
             "no link of this name in the URDF",
@@ -321,7 +321,7 @@ impl Checker {
         let s = similar(&i.name, ctx.feet.iter().map(|(n, _)| n.as_str()));
         self.push(
             Diagnostic::error(
-                "E0104",
+                Code::UnknownFoot,
                 format!("unknown foot `{}`", i.name),
                 self.sp(f, i.span),
                 "no foot of this name",
@@ -340,7 +340,7 @@ impl Checker {
         let s = similar(&i.name, ctx.phases.iter().map(String::as_str));
         self.push(
             Diagnostic::error(
-                "E0105",
+                Code::UnknownPhase,
                 format!("unknown phase `{}`", i.name),
                 self.sp(f, i.span),
                 "no phase of this name in `gait`",
@@ -372,7 +372,7 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
             let s = similar(&b.kind.name, TOP);
             c.push(
                 Diagnostic::error(
-                    "E0002",
+                    Code::UnknownBlock,
                     format!("unknown block `{}`", b.kind.name),
                     c.sp(*f, b.kind.span),
                     "not a block kind",
@@ -398,7 +398,7 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
             let (f0, b0) = list[0];
             c.push(
                 Diagnostic::error(
-                    "E0005",
+                    Code::GivenTwice,
                     format!("a second `{k}` block"),
                     c.sp(*f, block_span(b)),
                     "given again here",
@@ -420,10 +420,10 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
             let (f, span) = blocks
                 .first()
                 .map_or((FileId(0), Span::new(0, 0)), |(f, b)| (*f, block_span(b)));
-            if c.diags.iter().all(|d| d.code != "E0001") {
+            if c.diags.iter().all(|d| d.code != Code::Syntax) {
                 c.push(
                     Diagnostic::error(
-                        "E0004",
+                        Code::MissingBlock,
                         "the spec has no `robot` block",
                         c.sp(f, span),
                         "expected a `robot` block",
@@ -464,7 +464,7 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
             if let Some((f, b)) = get("robot").first() {
                 c.push(
                     Diagnostic::error(
-                        "E0004",
+                        Code::MissingBlock,
                         "the spec has no `gait` block",
                         c.sp(*f, block_span(b)),
                         "this robot has no gait",
@@ -485,7 +485,7 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
         if let Some((_, first)) = seen.iter().find(|(n, _)| *n == name) {
             c.push(
                 Diagnostic::error(
-                    "E0112",
+                    Code::ConstraintTwice,
                     format!("constraint `{name}` is declared twice"),
                     c.sp(f, block_span(b)),
                     "declared again here",
@@ -536,7 +536,7 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
             if !in_event && !g.phases.iter().any(|p| p.contacts.contains(&FootId(k))) {
                 c.push(
                     Diagnostic::warning(
-                        "W0001",
+                        Code::FootNeverInContact,
                         format!("foot `{name}` is never in contact"),
                         *span,
                         "unused foot",
@@ -629,7 +629,7 @@ fn swing_slope_warnings(
             {
                 c.push(
                     Diagnostic::warning(
-                        "W0005",
+                        Code::SwingProfileCorner,
                         format!(
                             "the swing-height profile of `{}` rises at {:.3} m/s at the start of phase `{}`, where the foot leaves the ground at rest",
                             con.name, slope, g.phases[p].name
@@ -665,7 +665,7 @@ fn robot(
                     Ok(u) => {
                         for w in &u.warnings {
                             c.push(Diagnostic::warning(
-                                "W0003",
+                                Code::UrdfTolerated,
                                 format!("URDF: {w}"),
                                 c.sp(f, s.span),
                                 "read with a warning",
@@ -723,8 +723,8 @@ fn robot(
                     Err(err) => {
                         use humanoid_dynamics::urdf::UrdfError;
                         let (code, what) = match &err {
-                            UrdfError::Io { .. } => ("E0100", "cannot read URDF"),
-                            _ => ("E0101", "invalid URDF"),
+                            UrdfError::Io { .. } => (Code::UrdfUnreadable, "cannot read URDF"),
+                            _ => (Code::UrdfInvalid, "invalid URDF"),
                         };
                         c.push(
                             Diagnostic::error(
@@ -741,7 +741,7 @@ fn robot(
             }
             t => {
                 c.push(Diagnostic::error(
-                    "E0006",
+                    Code::StringExpected,
                     "the URDF path must be a quoted string",
                     c.sp(f, t.span()),
                     "expected \"path\"",
@@ -774,7 +774,7 @@ fn robot(
         if a.len() != 3 || !matches!(a[1], Term::Op(OpKind::Eq, _)) {
             c.push(
                 Diagnostic::error(
-                    "E0006",
+                    Code::MalformedHold,
                     "expected `hold JOINT = VALUE`",
                     c.sp(f, e.span),
                     "malformed hold",
@@ -794,7 +794,7 @@ fn robot(
             };
             if matches!(j.kind, JointKind::Fixed | JointKind::Other) {
                 c.push(Diagnostic::error(
-                    "E0116",
+                    Code::HoldFixedJoint,
                     format!(
                         "joint `{}` is not a movable joint and cannot be held",
                         j.name
@@ -807,7 +807,7 @@ fn robot(
             if let Some(prev) = held_at.get(&id) {
                 c.push(
                     Diagnostic::error(
-                        "E0114",
+                        Code::JointHeldTwice,
                         format!("joint `{}` is held twice", j.name),
                         c.sp(f, e.span),
                         "held again here",
@@ -825,7 +825,7 @@ fn robot(
             {
                 c.push(
                     Diagnostic::error(
-                        "E0208",
+                        Code::HeldOutsideLimits,
                         format!("joint `{}` is held outside its URDF limits", js[id].name),
                         c.sp(f, a[2].span()),
                         format!("{v:.4} is outside [{}, {}]", lim.lower, lim.upper),
@@ -858,7 +858,7 @@ fn robot(
             Some(BlockName::Pattern(i)) => c.joints_named(f, ctx, &i.name, i.span, true),
             _ => {
                 c.push(Diagnostic::error(
-                    "E0006",
+                    Code::NameExpected,
                     format!("`{}` needs a joint name or pattern", jb.kind.name),
                     c.sp(f, jb.kind.span),
                     "expected a joint name after this",
@@ -896,7 +896,7 @@ fn robot(
                     let e = sub.all("position")[0];
                     c.push(
                         Diagnostic::warning(
-                            "W0002",
+                            Code::BoundsWiderThanUrdf,
                             format!(
                                 "position bounds of `{}` are wider than its URDF limits",
                                 js[id].name
@@ -943,7 +943,7 @@ fn robot(
                         && v <= 0.0
                     {
                         c.push(Diagnostic::error(
-                            "E0206",
+                            Code::NotPositive,
                             format!("{key} must be positive"),
                             c.sp(f, e.terms[1].span()),
                             "not positive",
@@ -998,7 +998,7 @@ fn feet(
         if let Some((_, first)) = ctx.feet.iter().find(|(n, _)| *n == name) {
             c.push(
                 Diagnostic::error(
-                    "E0110",
+                    Code::FootTwice,
                     format!("foot `{name}` is declared twice"),
                     c.sp(f, block_span(b)),
                     "declared again here",
@@ -1062,7 +1062,7 @@ fn feet(
             if v < 0.0 {
                 c.push(
                     Diagnostic::error(
-                        "E0202",
+                        Code::NegativeFriction,
                         format!("friction coefficient `{key}` is negative"),
                         c.sp(f, e.terms[1].span()),
                         "must be >= 0",
@@ -1077,7 +1077,7 @@ fn feet(
         let shape = match (fl.has("sole"), fl.has("point")) {
             (true, true) => {
                 c.push(Diagnostic::error(
-                    "E0005",
+                    Code::GivenTwice,
                     format!("foot `{name}` is given both a sole and a point contact"),
                     c.sp(f, block_span(b)),
                     "choose one",
@@ -1087,7 +1087,7 @@ fn feet(
             (false, false) => {
                 c.push(
                     Diagnostic::error(
-                        "E0004",
+                        Code::MissingSetting,
                         format!("foot `{name}` needs `sole` or `point`"),
                         c.sp(f, block_span(b)),
                         "no contact geometry",
@@ -1108,7 +1108,7 @@ fn feet(
                         (Some(l), Some(w)) if l > 0.0 && w > 0.0 => Some((l, w)),
                         (Some(_), Some(_)) => {
                             c.push(Diagnostic::error(
-                                "E0206",
+                                Code::NotPositive,
                                 "sole length and width must be positive",
                                 c.sp(f, e.span),
                                 "not positive",
@@ -1120,7 +1120,7 @@ fn feet(
                 } else {
                     c.push(
                         Diagnostic::error(
-                            "E0006",
+                            Code::MalformedSole,
                             "expected `sole LENGTH x WIDTH`",
                             c.sp(f, e.span),
                             "malformed sole",
@@ -1155,7 +1155,7 @@ fn feet(
                 c.arity(f, e, 0, "point");
                 if let Some(r) = c.one(&fl, "reference") {
                     c.push(Diagnostic::error(
-                        "E0003",
+                        Code::UnknownSetting,
                         "a point foot has no reference point",
                         c.sp(f, r.span),
                         "only for soles",
@@ -1192,6 +1192,7 @@ fn mirror(
     feet: &Option<Vec<Foot>>,
     robot: Option<&ir::Robot>,
 ) -> Option<Mirror> {
+    let errors_before = c.diags.iter().filter(|d| d.is_error()).count();
     let fl = c.fields(f, b, &["pair", "map", "self", "sign"], &[]);
     spans.mirror = Some(c.sp(f, b.span));
     let mut rotational = [-1.0, 1.0, -1.0];
@@ -1207,7 +1208,7 @@ fn mirror(
         if let (Some(w), Some(v)) = (which, v) {
             if v.iter().any(|s| s.abs() != 1.0) {
                 c.push(Diagnostic::error(
-                    "E0202",
+                    Code::MirrorSignNotUnit,
                     "mirror signs must be 1 or -1",
                     c.sp(f, a[1].span()),
                     "not +-1",
@@ -1233,7 +1234,7 @@ fn mirror(
             if *prev != bb {
                 c.push(
                     Diagnostic::error(
-                        "E0400",
+                        Code::MirrorNotInvolution,
                         format!("the mirror map is not an involution: {what} `{}` is mapped to both `{}` and `{}`", names(a), names(*prev), names(bb)),
                         span,
                         format!("maps `{}` again", names(a)),
@@ -1263,7 +1264,7 @@ fn mirror(
             if a.len() != 3 || !matches!(a[1], Term::Op(k, _) if k == op) {
                 c.push(
                     Diagnostic::error(
-                        "E0006",
+                        Code::MalformedMirrorPair,
                         format!("expected `{key} A {} B`", op.as_str()),
                         c.sp(f, e.span),
                         "malformed",
@@ -1302,7 +1303,7 @@ fn mirror(
                             }
                             None => c.push(
                                 Diagnostic::error(
-                                    "E0404",
+                                    Code::MirrorNoCounterpart,
                                     format!("joint `{}` has no counterpart `{target}`", u.joints[id].name),
                                     c.sp(f, q.span),
                                     format!("`{}` maps to `{target}`, which the URDF does not have", u.joints[id].name),
@@ -1337,7 +1338,7 @@ fn mirror(
         if jmap.get(&bb).map(|x| x.0) != Some(a) {
             c.push(
                 Diagnostic::error(
-                    "E0400",
+                    Code::MirrorNotInvolution,
                     format!("the mirror map is not an involution: `{}` maps to `{}` but `{}` does not map back", jn(a), jn(bb), jn(bb)),
                     span,
                     "one-way map",
@@ -1349,7 +1350,7 @@ fn mirror(
     for (&a, &(bb, span)) in &fmap {
         if fmap.get(&bb).map(|x| x.0) != Some(a) {
             c.push(Diagnostic::error(
-                "E0400",
+                Code::MirrorNotInvolution,
                 format!(
                     "the mirror map is not an involution: foot `{}` maps to `{}` but not back",
                     fname(a),
@@ -1383,7 +1384,7 @@ fn mirror(
             }
             c.push(
                 Diagnostic::error(
-                    "E0401",
+                    Code::MirrorAxesDiffer,
                     format!(
                         "joints `{}` and `{}` cannot mirror: their axes differ",
                         ja.name, jb.name
@@ -1414,7 +1415,7 @@ fn mirror(
                 }
                 c.push(
                     Diagnostic::error(
-                        "E0402",
+                        Code::MirrorLimitsDiffer,
                         format!(
                             "joints `{}` and `{}` cannot mirror: their limits do not match",
                             ja.name, jb.name
@@ -1432,7 +1433,12 @@ fn mirror(
         }
         joints.push((JointId(a), JointId(bb), s));
     }
-    // Every movable joint must be mapped.
+    // Every movable joint must be mapped, unless a line of the map itself
+    // is wrong: then the joints it meant to map would each be reported
+    // again as unmapped.
+    if c.diags.iter().filter(|d| d.is_error()).count() > errors_before {
+        return None;
+    }
     let mapped: Vec<usize> = jmap.keys().copied().collect();
     for (i, j) in u.joints.iter().enumerate() {
         // Held joints are not states and need no image.
@@ -1445,7 +1451,7 @@ fn mirror(
         {
             c.push(
                 Diagnostic::error(
-                    "E0403",
+                    Code::MirrorUnmapped,
                     format!("joint `{}` is left unmapped by the mirror map", j.name),
                     c.sp(f, block_span(b)),
                     format!("`{}` has no image", j.name),
@@ -1461,7 +1467,7 @@ fn mirror(
         if !fmap.contains_key(&i) && ctx.feet.len() > 1 {
             c.push(
                 Diagnostic::error(
-                    "E0403",
+                    Code::MirrorUnmapped,
                     format!("foot `{n}` is left unmapped by the mirror map"),
                     c.sp(f, block_span(b)),
                     "no image",
@@ -1503,7 +1509,7 @@ fn gait(
         let v = c.quantity(f, &e.terms[1], Dim::LENGTH, "the step length")?;
         if v <= 0.0 {
             c.push(Diagnostic::error(
-                "E0206",
+                Code::NotPositive,
                 "the step length must be positive",
                 c.sp(f, e.terms[1].span()),
                 "not positive",
@@ -1523,7 +1529,7 @@ fn gait(
         .filter(|p| match p {
             Period::Fixed(v) | Period::Between(v, _) if *v <= 0.0 => {
                 c.push(Diagnostic::error(
-                    "E0206",
+                    Code::NotPositive,
                     "the period must be positive",
                     c.sp(f, e.terms[1].span()),
                     "not positive",
@@ -1553,7 +1559,7 @@ fn gait(
                 if let Some((_, first)) = seen.iter().find(|(n, _)| *n == name) {
                     c.push(
                         Diagnostic::error(
-                            "E0111",
+                            Code::PhaseTwice,
                             format!("phase `{name}` is declared twice"),
                             c.sp(f, block_span(p)),
                             "declared again here",
@@ -1573,7 +1579,7 @@ fn gait(
                         for t in a {
                             match c.foot_ref(f, ctx, t) {
                                 Some(id) if contacts.contains(&id) => c.push(Diagnostic::error(
-                                    "E0110",
+                                    Code::FootTwice,
                                     "a foot is listed twice in `contact`",
                                     c.sp(f, t.span()),
                                     "listed again",
@@ -1593,7 +1599,7 @@ fn gait(
                     if v < 2.0 || v.fract() != 0.0 {
                         c.push(
                             Diagnostic::error(
-                                "E0203",
+                                Code::TooFewNodes,
                                 format!(
                                     "a phase needs a whole number of at least 2 nodes, found {v}"
                                 ),
@@ -1622,7 +1628,7 @@ fn gait(
                         if lo <= 0.0 || hi > 1.0 + 1e-12 {
                             c.push(
                                 Diagnostic::error(
-                                    "E0204",
+                                    Code::FractionOutOfRange,
                                     "a phase's fraction of the period must be above 0 % and at most 100 %",
                                     c.sp(f, a[0].span()),
                                     format!("{} % .. {} %", lo * 100.0, hi * 100.0),
@@ -1646,7 +1652,7 @@ fn gait(
                     };
                     if let Duration::Fixed(v) | Duration::Between(v, _) = d
                         && v <= 0.0 {
-                            c.push(Diagnostic::error("E0206", "a phase duration must be positive", c.sp(f, a[0].span()), "not positive"));
+                            c.push(Diagnostic::error(Code::NotPositive, "a phase duration must be positive", c.sp(f, a[0].span()), "not positive"));
                             return None;
                         }
                     Some(d)
@@ -1658,7 +1664,7 @@ fn gait(
                             let n = &ctx.feet[foot.0].0;
                             c.push(
                                 Diagnostic::error(
-                                    "E0303",
+                                    Code::ContactWithoutTouchdown,
                                     format!("foot `{n}` comes into contact in phase `{name}` without a touchdown event"),
                                     c.sp(f, block_span(p)),
                                     format!("`{n}` is in contact here but not in the phase before"),
@@ -1672,7 +1678,7 @@ fn gait(
                             let n = &ctx.feet[foot.0].0;
                             c.push(
                                 Diagnostic::error(
-                                    "E0300",
+                                    Code::LeavesWithoutLiftoff,
                                     format!("foot `{n}` leaves contact before phase `{name}` without a lift-off event"),
                                     c.sp(f, block_span(p)),
                                     format!("`{n}` is not in contact here"),
@@ -1703,7 +1709,7 @@ fn gait(
                 let Some(cur) = current.as_mut() else {
                     c.push(
                         Diagnostic::error(
-                            "E0306",
+                            Code::EventBeforePhase,
                             "an event before the first phase",
                             c.sp(f, e.span),
                             "no phase before this event",
@@ -1738,7 +1744,7 @@ fn gait(
                     if !(rest.is_empty() || rest == "impact inelastic") {
                         c.push(
                             Diagnostic::error(
-                                "E0007",
+                                Code::UnknownChoice,
                                 format!("unknown touchdown option `{rest}`"),
                                 c.sp(f, a[2].span().join(e.span)),
                                 "not an option",
@@ -1749,7 +1755,7 @@ fn gait(
                     if cur.contains(&foot) {
                         c.push(
                             Diagnostic::error(
-                                "E0301",
+                                Code::TouchdownInContact,
                                 format!("foot `{n}` touches down while already in contact"),
                                 c.sp(f, a[1].span()),
                                 "already in contact",
@@ -1775,7 +1781,7 @@ fn gait(
                     if !(rest.is_empty() || rest == "force zero") {
                         c.push(
                             Diagnostic::error(
-                                "E0007",
+                                Code::UnknownChoice,
                                 format!("unknown lift-off option `{rest}`"),
                                 c.sp(f, a[2].span().join(e.span)),
                                 "not an option",
@@ -1786,7 +1792,7 @@ fn gait(
                     if !cur.contains(&foot) {
                         c.push(
                             Diagnostic::error(
-                                "E0302",
+                                Code::LiftoffNotInContact,
                                 format!("foot `{n}` lifts off but is not in contact"),
                                 c.sp(f, a[1].span()),
                                 "not in contact",
@@ -1816,7 +1822,7 @@ fn gait(
     if seen.is_empty() {
         c.push(
             Diagnostic::error(
-                "E0004",
+                Code::MissingBlock,
                 "`gait` needs at least one phase",
                 c.sp(f, block_span(b)),
                 "no phase",
@@ -1833,7 +1839,7 @@ fn gait(
     {
         c.push(
             Diagnostic::error(
-                "E0305",
+                Code::FractionsDoNotFit,
                 format!("the phases' fractions cannot add up to 100 % of the period ({:.0} % .. {:.0} %)", frac_lo * 100.0, frac_hi * 100.0),
                 frac_span,
                 "fractions do not fit",
@@ -1871,7 +1877,7 @@ fn gait(
                 };
                 c.push(
                     Diagnostic::error(
-                        "E0304",
+                        Code::CycleDoesNotClose,
                         format!(
                             "the half-stride ends with {} in contact, which maps to {} but the first phase starts with {}",
                             names(end),
@@ -1916,10 +1922,12 @@ fn periodic(
         && c.keyword(f, &e.terms[1], &["mirror", "identity"], "periodicity map") == Some(0)
     {
         use_mirror = true;
-        if mirror.is_none() && !c.diags.iter().any(|d| d.code.starts_with("E04")) {
+        // Only a spec without a `mirror` block gets this: a block that
+        // failed has its own diagnostics, and the map it meant stands.
+        if mirror.is_none() && spans.mirror.is_none() {
             c.push(
                 Diagnostic::error(
-                    "E0405",
+                    Code::PeriodicWithoutMirror,
                     "periodicity uses the mirror map, but there is no `mirror` block",
                     c.sp(f, e.span),
                     "no mirror map",
@@ -1934,7 +1942,7 @@ fn periodic(
         if a.len() != 3 || !matches!(a[1], Term::Op(OpKind::AddAssign, _)) {
             c.push(
                 Diagnostic::error(
-                    "E0006",
+                    Code::MalformedOffset,
                     "expected `offset x|y|z += LENGTH`",
                     c.sp(f, e.span),
                     "malformed",
@@ -1988,7 +1996,7 @@ fn periodic(
         // and make the constraint Jacobian rank-deficient.
         c.push(
             Diagnostic::warning(
-                "W0004",
+                Code::ForcesPeriodicityDropped,
                 "`forces` follows from `positions`, `velocities` and `torques`; its rows are left out",
                 c.sp(f, sp),
                 "implied by the others",
@@ -2043,7 +2051,7 @@ fn constraint(
                     if let Some(first) = kind_entry {
                         c.push(
                             Diagnostic::error(
-                                "E0005",
+                                Code::GivenTwice,
                                 "a constraint block holds one constraint",
                                 c.sp(f, e.span),
                                 "a second constraint",
@@ -2059,7 +2067,7 @@ fn constraint(
                     let s = similar(&k.name, keys.iter().copied());
                     c.push(
                         Diagnostic::error(
-                            "E0107",
+                            Code::UnknownConstraint,
                             format!("unknown constraint `{}`", k.name),
                             c.sp(f, k.span),
                             "not a constraint kind",
@@ -2074,7 +2082,7 @@ fn constraint(
                 }
                 None => {
                     c.push(Diagnostic::error(
-                        "E0006",
+                        Code::NotASettingName,
                         "a line in `constraint` must start with a name",
                         c.sp(f, e.span),
                         "expected a name",
@@ -2084,7 +2092,7 @@ fn constraint(
             },
             Stmt::Block(inner) => {
                 c.push(Diagnostic::error(
-                    "E0002",
+                    Code::UnknownBlock,
                     format!("unknown block `{}` in `constraint`", inner.kind.name),
                     c.sp(f, inner.kind.span),
                     "not allowed here",
@@ -2097,7 +2105,7 @@ fn constraint(
     let Some(pe) = phases_entry else {
         c.push(
             Diagnostic::error(
-                "E0004",
+                Code::MissingSetting,
                 format!("constraint `{name}` needs `phases`"),
                 c.sp(f, block_span(b)),
                 "no `phases`",
@@ -2109,7 +2117,7 @@ fn constraint(
     let Some(ke) = kind_entry else {
         c.push(
             Diagnostic::error(
-                "E0004",
+                Code::MissingSetting,
                 format!("constraint `{name}` says nothing to constrain"),
                 c.sp(f, block_span(b)),
                 "no constraint",
@@ -2141,7 +2149,7 @@ fn constraint(
             if in_contact(foot, p) {
                 c.push(
                     Diagnostic::error(
-                        "E0500",
+                        Code::SwingConstraintOnStanceFoot,
                         format!("`{kname}` applies to a swing foot, but `{}` is in contact in phase `{}`", foot_names[foot.0].0, ctx.phases[p.0]),
                         c.sp(f, t.span()),
                         "in contact",
@@ -2160,7 +2168,7 @@ fn constraint(
             }
             _ => {
                 c.push(Diagnostic::error(
-                    "E0006",
+                    Code::MalformedConstraint,
                     format!("expected `{form}`"),
                     c.sp(f, ke.span),
                     "malformed constraint",
@@ -2175,7 +2183,7 @@ fn constraint(
         let (op, v) = relation(c, want, form)?;
         if op != at {
             c.push(Diagnostic::error(
-                "E0006",
+                Code::MalformedConstraint,
                 format!("expected `{form}`"),
                 c.sp(f, ke.span),
                 "malformed",
@@ -2189,7 +2197,7 @@ fn constraint(
         let max = c.quantity(f, t, Dim::ANGLE, "the orientation bound")?;
         if max < 0.0 {
             c.push(Diagnostic::error(
-                "E0206",
+                Code::NotPositive,
                 "the orientation bound must not be negative",
                 c.sp(f, t.span()),
                 "negative",
@@ -2238,7 +2246,7 @@ fn constraint(
                         if matches!(fs[foot.0].shape, FootShape::Point { .. }) {
                             c.push(
                                 Diagnostic::error(
-                                    "E0503",
+                                    Code::SoleConstraintOnPointFoot,
                                     format!(
                                         "`{kname}` needs a sole, but foot `{}` is a point contact",
                                         fs[foot.0].name
@@ -2270,7 +2278,7 @@ fn constraint(
             swing_check(c, foot, &a[0]);
             let Term::Expr(e) = &a[v] else {
                 c.push(Diagnostic::error(
-                    "E0006",
+                    Code::MalformedConstraint,
                     "expected a height profile",
                     c.sp(f, a[v].span()),
                     "expected a value",
@@ -2287,7 +2295,7 @@ fn constraint(
             if d != Dim::LENGTH && !zero {
                 c.push(
                     Diagnostic::error(
-                        "E0200",
+                        Code::WrongDimension,
                         format!(
                             "a swing height must be a length (m), found {}",
                             d.describe()
@@ -2313,7 +2321,7 @@ fn constraint(
             let max = c.quantity(f, &a[v], Dim::LENGTH, "the leg reach")?;
             if max <= 0.0 {
                 c.push(Diagnostic::error(
-                    "E0206",
+                    Code::NotPositive,
                     "the leg reach must be positive",
                     c.sp(f, a[v].span()),
                     "not positive",
@@ -2326,7 +2334,7 @@ fn constraint(
                         if fs[foot.0].hip.is_none() {
                             c.push(
                                 Diagnostic::error(
-                                    "E0004",
+                                    Code::LegReachWithoutHip,
                                     format!(
                                         "`leg_reach` needs the hip link of foot `{}`",
                                         fs[foot.0].name
@@ -2350,7 +2358,7 @@ fn constraint(
             if robot.is_some_and(|r| r.base == ir::BaseKind::Fixed) {
                 c.push(
                     Diagnostic::error(
-                        "E0004",
+                        Code::BaseOrientationFixedBase,
                         "`base_orientation` needs a moving base",
                         c.sp(f, ke.span),
                         "the base is fixed",
@@ -2371,7 +2379,7 @@ fn constraint(
                         if !lifts {
                             c.push(
                                 Diagnostic::error(
-                                    "E0501",
+                                    Code::LiftoffForceWithoutLiftoff,
                                     format!("`liftoff_force` on foot `{}`, which does not lift off after phase `{}`", foot_names[foot.0].0, ctx.phases[p.0]),
                                     c.sp(f, t.span()),
                                     "no lift-off event for this foot",
@@ -2396,7 +2404,7 @@ fn constraint(
             if min < 0.0 {
                 c.push(
                     Diagnostic::error(
-                        "E0206",
+                        Code::NotPositive,
                         "the minimum normal force must not be negative",
                         c.sp(f, a[v].span()),
                         "a foot cannot pull the ground",
@@ -2432,7 +2440,7 @@ fn costs(
         let Stmt::Entry(e) = s else {
             if let Stmt::Block(inner) = s {
                 c.push(Diagnostic::error(
-                    "E0002",
+                    Code::UnknownBlock,
                     format!("unknown block `{}` in `cost`", inner.kind.name),
                     c.sp(f, inner.kind.span),
                     "not allowed here",
@@ -2457,7 +2465,7 @@ fn costs(
         let Some(term) = term else {
             c.push(
                 Diagnostic::error(
-                    "E0006",
+                    Code::MalformedCostTerm,
                     "expected `WEIGHT * TERM` or `TERM`",
                     c.sp(f, e.span),
                     "malformed cost term",
@@ -2476,7 +2484,7 @@ fn costs(
             other => {
                 c.push(
                     Diagnostic::error(
-                        "E0007",
+                        Code::UnknownChoice,
                         format!("unknown cost option `{other}`"),
                         c.sp(f, e.terms[1].span().join(e.span)),
                         "not an option",
@@ -2495,7 +2503,7 @@ fn costs(
                 let s = similar(&term.name, COST_TERMS);
                 c.push(
                     Diagnostic::error(
-                        "E0106",
+                        Code::UnknownCostTerm,
                         format!("unknown cost term `{}`", term.name),
                         c.sp(f, term.span),
                         "not a cost term",
@@ -2514,7 +2522,7 @@ fn costs(
         if weight < 0.0 {
             c.push(
                 Diagnostic::error(
-                    "E0205",
+                    Code::NegativeWeight,
                     format!("the weight of `{}` is negative", term.name),
                     c.sp(f, weight_expr.map_or(term.span, |w| w.span())),
                     "must be >= 0",
@@ -2526,7 +2534,7 @@ fn costs(
         if let Some((_, first)) = seen.iter().find(|(k, _)| *k == kind) {
             c.push(
                 Diagnostic::error(
-                    "E0113",
+                    Code::CostTermTwice,
                     format!("cost term `{}` is given twice", term.name),
                     c.sp(f, term.span),
                     "given again here",
@@ -2547,7 +2555,7 @@ fn costs(
             if !missing.is_empty() {
                 c.push(
                         Diagnostic::error(
-                            "E0502",
+                            Code::JouleLossWithoutMotors,
                             format!("`joule_loss` needs motor data for every free joint; missing for {}", missing.join(", ")),
                             c.sp(f, term.span),
                             "needs R, G and K per joint",
@@ -2605,7 +2613,7 @@ fn discretization(c: &mut Checker, f: FileId, b: &Block) -> Option<Discretizatio
         let v = c.quantity(f, &e.terms[1], Dim::NONE, "the mesh tolerance")?;
         if !(v > 0.0 && v.is_finite()) {
             c.push(Diagnostic::error(
-                "E0206",
+                Code::NotPositive,
                 "the mesh tolerance must be positive",
                 c.sp(f, e.terms[1].span()),
                 "not positive",
@@ -2652,7 +2660,7 @@ fn solver(c: &mut Checker, f: FileId, b: &Block) -> Option<SolverOptions> {
             Some(v) if v > 0.0 => s.tolerance = v,
             Some(_) => {
                 c.push(Diagnostic::error(
-                    "E0206",
+                    Code::NotPositive,
                     "the tolerance must be positive",
                     c.sp(f, e.terms[1].span()),
                     "not positive",
@@ -2694,7 +2702,7 @@ fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Option<Runtime> 
         let v = c.quantity(f, &e.terms[1], Dim::FREQUENCY, "the control rate")?;
         if v <= 0.0 {
             c.push(Diagnostic::error(
-                "E0206",
+                Code::NotPositive,
                 "the control rate must be positive",
                 c.sp(f, e.terms[1].span()),
                 "not positive",
@@ -2723,7 +2731,7 @@ fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Option<Runtime> 
                     Some(BlockName::Pattern(i)) => c.joints_named(f, ctx, &i.name, i.span, true),
                     _ => {
                         c.push(Diagnostic::error(
-                            "E0006",
+                            Code::NameExpected,
                             "`pd` needs a joint name or pattern",
                             c.sp(f, sb.kind.span),
                             "expected a joint name",
@@ -2748,7 +2756,7 @@ fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Option<Runtime> 
                 };
                 if kp < 0.0 || kd < 0.0 {
                     c.push(Diagnostic::error(
-                        "E0206",
+                        Code::NotPositive,
                         "PD gains must not be negative",
                         c.sp(f, block_span(sb)),
                         "negative gain",
@@ -2807,7 +2815,7 @@ fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Option<Runtime> 
                     let k: Vec<f64> = if full {
                         let Term::Expr(AExpr::Vector(rows, span)) = t else { return None };
                         if rows.len() != n {
-                            c.push(Diagnostic::error("E0504", format!("the gain matrix needs {n} rows (one per direction), found {}", rows.len()), c.sp(f, *span), "wrong size"));
+                            c.push(Diagnostic::error(Code::BadGainMatrix, format!("the gain matrix needs {n} rows (one per direction), found {}", rows.len()), c.sp(f, *span), "wrong size"));
                             return None;
                         }
                         let mut k = Vec::new();
@@ -2825,7 +2833,7 @@ fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Option<Runtime> 
                     };
                     if !positive_definite(&k, n) {
                         c.push(
-                            Diagnostic::error("E0504", "the gain matrix K must be symmetric positive definite", c.sp(f, t.span()), "not positive definite")
+                            Diagnostic::error(Code::BadGainMatrix, "the gain matrix K must be symmetric positive definite", c.sp(f, t.span()), "not positive definite")
                                 .with_hint("Jacobi compensation needs K > 0 (paper Sect. 5); use positive diagonal gains"),
                         );
                         return None;
@@ -2849,7 +2857,7 @@ fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Option<Runtime> 
                     let s = similar(&name, tasks.iter().map(|t| t.name.as_str()));
                     c.push(
                         Diagnostic::error(
-                            "E0004",
+                            Code::UnknownTask,
                             format!("compensation for unknown task `{name}`"),
                             c.sp(f, block_span(sb)),
                             "no task of this name before it",
@@ -2876,7 +2884,7 @@ fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Option<Runtime> 
                     if keys.last().is_some_and(|(t0, _)| *t0 >= t) {
                         c.push(
                             Diagnostic::error(
-                                "E0505",
+                                Code::KeyframesOutOfOrder,
                                 "keyframe times must increase",
                                 c.sp(f, e.terms[1].span()),
                                 "not after the previous keyframe",

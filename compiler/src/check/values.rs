@@ -8,7 +8,7 @@
 
 use super::Checker;
 use super::units::{self, Dim};
-use crate::diagnostic::Diagnostic;
+use crate::diagnostic::{Code, Diagnostic};
 use crate::ir;
 use crate::source::FileId;
 use humanoid_grammar::{BinOp, Expr, Ident, Term};
@@ -50,7 +50,7 @@ impl Checker {
             Expr::Ident(i) => self.expr_name(f, i, env)?,
             Expr::Pattern(i) => {
                 self.push(Diagnostic::error(
-                    "E0006",
+                    Code::PatternInValue,
                     format!("a name pattern `{}` cannot be used in a value", i.name),
                     self.sp(f, i.span),
                     "expected a number or a name here",
@@ -64,7 +64,7 @@ impl Checker {
             }
             Expr::Vector(_, span) => {
                 self.push(Diagnostic::error(
-                    "E0006",
+                    Code::WrongForm,
                     "a vector cannot be used here",
                     self.sp(f, *span),
                     "expected a single value",
@@ -82,7 +82,7 @@ impl Checker {
                         if ld != rd && !zero(&bl) && !zero(&br) {
                             self.push(
                                 Diagnostic::error(
-                                    "E0200",
+                                    Code::WrongDimension,
                                     format!(
                                         "cannot {} {} and {}",
                                         if *op == BinOp::Add { "add" } else { "subtract" },
@@ -114,7 +114,7 @@ impl Checker {
                             _ if ld == Dim::NONE && rd == Dim::NONE => 1,
                             _ => {
                                 self.push(Diagnostic::error(
-                                    "E0200",
+                                    Code::WrongDimension,
                                     "the exponent of a quantity must be a whole plain number",
                                     self.sp(f, rhs.span()),
                                     format!("this is {}", rd.describe()),
@@ -136,7 +136,7 @@ impl Checker {
                     let s = super::suggest::similar(&func.name, ["sin", "cos", "sqrt", "abs"]);
                     self.push(
                         Diagnostic::error(
-                            "E0109",
+                            Code::UnknownFunction,
                             format!("unknown function `{}`", func.name),
                             self.sp(f, func.span),
                             "not a function",
@@ -148,7 +148,7 @@ impl Checker {
                 }
                 if args.len() != 1 {
                     self.push(Diagnostic::error(
-                        "E0006",
+                        Code::WrongArgumentCount,
                         format!("`{}` takes one argument, found {}", func.name, args.len()),
                         self.sp(f, *span),
                         "wrong number of arguments",
@@ -161,7 +161,7 @@ impl Checker {
                     "sin" | "cos" => {
                         if !d.is_angle_like() {
                             self.push(Diagnostic::error(
-                                "E0200",
+                                Code::WrongDimension,
                                 format!(
                                     "`{}` needs an angle or a plain number, found {}",
                                     func.name,
@@ -181,7 +181,7 @@ impl Checker {
                     "sqrt" => {
                         if d.0.iter().any(|e| e % 2 != 0) {
                             self.push(Diagnostic::error(
-                                "E0200",
+                                Code::WrongDimension,
                                 format!("cannot take the square root of {}", d.describe()),
                                 self.sp(f, args[0].span()),
                                 "odd powers of units",
@@ -228,7 +228,7 @@ impl Checker {
         };
         self.push(
             Diagnostic::error(
-                "E0108",
+                Code::UnknownName,
                 format!("unknown name `{}` in a value", i.name),
                 self.sp(f, i.span),
                 "not known here",
@@ -243,7 +243,7 @@ impl Checker {
     pub(crate) fn quantity(&mut self, f: FileId, t: &Term, want: Dim, what: &str) -> Option<f64> {
         let Term::Expr(e) = t else {
             self.push(Diagnostic::error(
-                "E0006",
+                Code::WrongForm,
                 format!("expected {what}"),
                 self.sp(f, t.span()),
                 format!("expected {}", want.describe()),
@@ -255,7 +255,7 @@ impl Checker {
         if !fits(d, want, v) {
             self.push(
                 Diagnostic::error(
-                    "E0200",
+                    Code::WrongDimension,
                     format!("{what} must be {}, found {}", want.describe(), d.describe()),
                     self.sp(f, e.span()),
                     format!("this is {}", d.describe()),
@@ -266,7 +266,7 @@ impl Checker {
         }
         if !v.is_finite() {
             self.push(Diagnostic::error(
-                "E0206",
+                Code::NotFinite,
                 format!("{what} is not a finite number"),
                 self.sp(f, e.span()),
                 "not finite",
@@ -286,7 +286,7 @@ impl Checker {
     ) -> Option<(f64, f64)> {
         let Term::Range(a, b, span) = t else {
             self.push(Diagnostic::error(
-                "E0006",
+                Code::WrongForm,
                 format!("expected a range `lower .. upper` for {what}"),
                 self.sp(f, t.span()),
                 "expected `lower .. upper`",
@@ -299,7 +299,7 @@ impl Checker {
         if lo > hi {
             self.push(
                 Diagnostic::error(
-                    "E0207",
+                    Code::LowerAboveUpper,
                     format!("lower bound above upper bound in {what}"),
                     self.sp(f, *span),
                     "lower > upper",
@@ -325,7 +325,7 @@ impl Checker {
             Term::Expr(Expr::Vector(items, span)) => {
                 if items.len() != n {
                     self.push(Diagnostic::error(
-                        "E0506",
+                        Code::WrongVectorLength,
                         format!("{what} needs {n} components, found {}", items.len()),
                         self.sp(f, *span),
                         format!("expected {n} components"),
@@ -343,7 +343,7 @@ impl Checker {
             }) if *value == 0.0 => Some(vec![0.0; n]),
             _ => {
                 self.push(Diagnostic::error(
-                    "E0006",
+                    Code::WrongForm,
                     format!("expected a vector `[…]` of {n} values for {what}"),
                     self.sp(f, t.span()),
                     "expected `[a, b, …]`",
@@ -359,7 +359,7 @@ impl Checker {
             Term::Expr(Expr::Ident(i)) => Some(i),
             _ => {
                 self.push(Diagnostic::error(
-                    "E0006",
+                    Code::WrongForm,
                     format!("expected {what}"),
                     self.sp(f, t.span()),
                     format!("expected {what}"),
@@ -374,7 +374,7 @@ impl Checker {
         let v = self.quantity(f, t, Dim::NONE, what)?;
         if v < 0.0 || v.fract() != 0.0 || v > 1e9 {
             self.push(Diagnostic::error(
-                "E0209",
+                Code::NotWholeNumber,
                 format!("{what} must be a whole number, found {v}"),
                 self.sp(f, t.span()),
                 "not a whole number",

@@ -1,5 +1,6 @@
 //! The `nlp` and `compile` subcommands (wired into [`crate::cli`]).
 
+use crate::diagnostic::Code;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -275,7 +276,7 @@ fn diagnose_failure(
     if let Some((v, it)) = diagnosis.feasible {
         diags.push(
             Diagnostic::bare(
-                "E0902",
+                Code::SolveStopped,
                 format!(
                     "the solver stopped without an optimal point: {status}; the problem is feasible (solved for feasibility alone, every constraint holds to {v:.1e} after {it} iterations)"
                 ),
@@ -290,7 +291,7 @@ fn diagnose_failure(
             "  infeasible: the kinematic relaxation (no dynamics, forces or contact conditions) has no feasible point, largest violation {v:.3e}"
         );
         diags.push(Diagnostic::bare(
-            "E0903",
+            Code::Infeasible,
             if conflict.is_empty() {
                 format!(
                     "the problem is infeasible ({status}): even without the dynamics and the contact-force conditions the kinematic constraints cannot hold together"
@@ -303,7 +304,7 @@ fn diagnose_failure(
         ));
     } else if !conflict.is_empty() {
         diags.push(Diagnostic::bare(
-            "E0903",
+            Code::Infeasible,
             format!(
                 "the problem looks infeasible ({status}; solved for feasibility alone it has no feasible point either): the constraints {names} cannot hold together; without any one of them a feasible point is found"
             ),
@@ -341,14 +342,14 @@ fn diagnose_failure(
         // before; with one, the others are its consequences (warnings).
         let (code, severity, msg, hint) = if s.in_conflict {
             (
-                "E0901",
+                Code::ConflictGroup,
                 Severity::Error,
                 format!("{violated}; without it {problem} is feasible ({relaxed})"),
                 "relax this constraint or another one of the conflict",
             )
         } else if s.undecided {
             (
-                "W0901",
+                Code::PossibleConflictGroup,
                 Severity::Warning,
                 format!(
                     "{violated}; it may belong to the conflict: without it the solver ended neither feasible nor infeasible ({relaxed})"
@@ -357,7 +358,7 @@ fn diagnose_failure(
             )
         } else if s.relaxed_violation.is_none() && diagnosis.incomplete {
             (
-                "W0901",
+                Code::PossibleConflictGroup,
                 Severity::Warning,
                 format!(
                     "{violated}; not tested: the diagnosis ran out of its {budget} s budget first"
@@ -366,7 +367,7 @@ fn diagnose_failure(
             )
         } else if conflict.is_empty() {
             (
-                "E0901",
+                Code::ConflictGroup,
                 Severity::Error,
                 format!(
                     "{violated}; without it the solver found no feasible point either ({relaxed})"
@@ -375,7 +376,7 @@ fn diagnose_failure(
             )
         } else {
             (
-                "W0901",
+                Code::PossibleConflictGroup,
                 Severity::Warning,
                 format!(
                     "{violated}; without it the solver found no feasible point either ({relaxed})"
@@ -406,7 +407,7 @@ fn diagnose_failure(
         diags.insert(
             0,
             Diagnostic::bare(
-                "E0902",
+                Code::SolveStopped,
                 format!(
                     "the solver stopped without an optimal point: {status}; the diagnosis ran out of its {budget} s budget before it could tell whether the problem is feasible"
                 ),
@@ -416,7 +417,7 @@ fn diagnose_failure(
     }
     if diags.is_empty() {
         diags.push(Diagnostic::bare(
-            "E0902",
+            Code::SolveStopped,
             format!("the solver stopped without an optimal point: {status}"),
         ));
     }
