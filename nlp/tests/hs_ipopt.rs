@@ -122,19 +122,7 @@ fn hock_schittkowski(hessian: HessianMode, known: &[(&str, &str)], min_reached: 
     let problems = common::hs::all();
     assert!(problems.len() >= 113);
     let runs: Vec<_> = problems.iter().map(|p| (p, run(p, hessian))).collect();
-    for (p, s) in &runs {
-        if !solved(p, s) {
-            let why = known
-                .iter()
-                .find(|k| k.0 == p.name)
-                .map_or("not a miss on the reference machine", |k| k.1);
-            println!(
-                "miss {}: {} f = {:.10e}: {why}",
-                p.name, s.status, s.objective
-            );
-        }
-    }
-    common::assert_suite(&format!("IPOPT {hessian:?}"), &runs, min_reached);
+    common::assert_suite(&format!("IPOPT {hessian:?}"), &runs, min_reached, known);
 }
 
 #[test]

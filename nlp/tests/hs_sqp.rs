@@ -76,18 +76,6 @@ fn hock_schittkowski_suite() {
             )
         })
         .collect();
-    for (p, s) in &runs {
-        if p.judge(s) != common::Outcome::Reached {
-            let why = UNSOLVED
-                .iter()
-                .find(|k| k.0 == p.name)
-                .map_or("not a miss on the reference machine", |k| k.1);
-            println!(
-                "miss {}: {} f = {:.10e}: {why}",
-                p.name, s.status, s.objective
-            );
-        }
-    }
     let reached = runs
         .iter()
         .filter(|(p, s)| p.judge(s) == common::Outcome::Reached)
@@ -100,5 +88,5 @@ fn hock_schittkowski_suite() {
         100.0 * ACCEPTANCE,
         if rate >= ACCEPTANCE { "met" } else { "NOT met" }
     );
-    common::assert_suite("SQP", &runs, MIN_REACHED);
+    common::assert_suite("SQP", &runs, MIN_REACHED, UNSOLVED);
 }

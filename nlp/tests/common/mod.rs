@@ -324,12 +324,14 @@ impl TestProblem {
 
 /// Tallies a suite run: prints one line per problem and the counts, and
 /// checks that no `Optimal` answer is wrong and that at least `min_reached`
-/// problems reach the published optimum. The exact list of misses is
-/// printed, not asserted: it is one machine's.
+/// problems reach the published optimum. The misses are printed, with
+/// their reasons where `known` (the reference machine's misses) has one,
+/// not asserted: they are one machine's.
 pub fn assert_suite(
     label: &str,
     runs: &[(&TestProblem, humanoid_nlp::Solution)],
     min_reached: usize,
+    known: &[(&str, &str)],
 ) {
     let count = |o: Outcome| runs.iter().filter(|(p, s)| p.judge(s) == o).count();
     let (reached, other, stopped, wrong) = (
@@ -352,6 +354,18 @@ pub fn assert_suite(
             s.kkt.dual,
             p.judge(s)
         );
+    }
+    for (p, s) in runs {
+        if p.judge(s) != Outcome::Reached {
+            let why = known
+                .iter()
+                .find(|k| k.0 == p.name)
+                .map_or("not a miss on the reference machine", |k| k.1);
+            println!(
+                "miss {}: {} f = {:.10e}: {why}",
+                p.name, s.status, s.objective
+            );
+        }
     }
     let misses: Vec<&str> = runs
         .iter()
