@@ -20,10 +20,10 @@
 //! as in both shipped URDFs); then `q_b = s q_a`, and the limits must map:
 //! `[lo_b, hi_b] = s [lo_a, hi_a]`.
 
-mod build;
+pub(crate) mod build;
 pub(crate) mod suggest;
 pub mod units;
-mod values;
+pub(crate) mod values;
 
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir;

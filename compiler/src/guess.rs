@@ -229,7 +229,11 @@ fn swing_amplitude(p: &ir::Problem) -> f64 {
     let durs = p.gait.nominal_durations();
     let mut amp: f64 = 0.0;
     for c in &p.constraints {
-        if let ir::ConstraintKind::SwingHeight { profile, .. } = &c.kind {
+        if let ir::ConstraintKind::SwingHeight(crate::constraint::swing_height::SwingHeight {
+            profile,
+            ..
+        }) = &c.kind
+        {
             for ph in &c.phases {
                 let d = durs[ph.0];
                 for i in 0..=20 {

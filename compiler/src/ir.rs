@@ -473,58 +473,7 @@ pub struct BoundSet {
     pub torque: bool,
 }
 
-/// What a constraint imposes (paper Sect. 3.1).
-#[derive(Debug, Clone, PartialEq)]
-pub enum ConstraintKind {
-    /// Magnitude constraints on states and controls (item 1), with the
-    /// merged bounds of [`Joint`].
-    Bounds(BoundSet),
-    /// sqrt(F_x^2 + F_y^2) <= mu_t F_z and |T_z| <= mu_d F_z (item 3).
-    FrictionCone,
-    /// |T_x| <= 0.5 F_z l_y, |T_y| <= 0.5 F_z l_x (item 3).
-    CopInSole,
-    /// dist(ZMP, HULL) <= 0 (item 3).
-    ZmpInHull,
-    /// FRI point (eq. 3) inside the sole (Sect. 4.1).
-    FriInSole,
-    /// z of the swing foot >= profile(t) (item 3).
-    SwingHeight {
-        /// The swing foot.
-        foot: FootId,
-        /// Lower bound on the height (m) as a function of time.
-        profile: Expr,
-    },
-    /// ||FO|| <= U_orient for the swing foot (item 3).
-    SwingOrientation {
-        /// The swing foot.
-        foot: FootId,
-        /// U_orient (rad).
-        max: f64,
-    },
-    /// dist(P_contact, P_hip) <= l for feet in contact (item 3).
-    LegReach {
-        /// l_hip-leg (m).
-        max: f64,
-    },
-    /// ||(roll, pitch, yaw)|| <= max for the floating base (the torso), the
-    /// base part of item 1's L_q <= q <= U_q (planar base: |pitch| <= max).
-    BaseOrientation {
-        /// Bound (rad).
-        max: f64,
-    },
-    /// Stance feet stationary at fp_d and flat (fo = I_3) (item 4).
-    FootPlacement,
-    /// f_c,i = 0 at the end of the phase for these feet (item 2).
-    LiftoffForce {
-        /// Feet that lift off.
-        feet: Vec<FootId>,
-    },
-    /// F_z >= min for feet in contact (item 3).
-    NormalForce {
-        /// Minimum normal force (N).
-        min: f64,
-    },
-}
+pub use crate::constraint::ConstraintKind;
 
 /// A constraint with the phases it applies to.
 #[derive(Debug, Clone, PartialEq)]

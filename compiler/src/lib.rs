@@ -9,6 +9,7 @@
 
 pub mod check;
 pub mod cli;
+pub mod constraint;
 pub mod diagnose;
 pub mod diagnostic;
 pub mod emit;

@@ -254,7 +254,7 @@ pub struct GaitNlp {
     compressions: OnceLock<Vec<Vec<Compression>>>,
 }
 
-struct Builder<'a> {
+pub(crate) struct Builder<'a> {
     p: &'a ir::Problem,
     r: &'a RobotModel,
     groups: Vec<Group>,
@@ -265,7 +265,13 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
-    fn group(&mut self, name: &str, what: &str, kind: GroupKind, span: Option<SrcSpan>) -> u32 {
+    pub(crate) fn group(
+        &mut self,
+        name: &str,
+        what: &str,
+        kind: GroupKind,
+        span: Option<SrcSpan>,
+    ) -> u32 {
         if let Some(i) = self
             .groups
             .iter()
@@ -283,7 +289,7 @@ impl Builder<'_> {
         (self.groups.len() - 1) as u32
     }
 
-    fn push(
+    pub(crate) fn push(
         &mut self,
         tag: u32,
         label: String,
@@ -315,7 +321,7 @@ impl Builder<'_> {
         self.jac += rows * nv;
     }
 
-    fn push_cone(&mut self, tag: u32, label: String, kernel: Kernel, vars: Vec<usize>) {
+    pub(crate) fn push_cone(&mut self, tag: u32, label: String, kernel: Kernel, vars: Vec<usize>) {
         self.push(tag, label, kernel, vars, 0.0, 0.0);
     }
 
@@ -545,7 +551,7 @@ impl GaitNlp {
         // placement, every foot put down at `x = step` with a free lateral
         // placement.
         let place_span = b
-            .constraint_span(|k| matches!(k, ConstraintKind::FootPlacement))
+            .constraint_span(|k| matches!(k, ConstraintKind::FootPlacement(_)))
             .or(p.spans.gait);
         let mut place_vars = Vec::new();
         let place_tag = b.group(
@@ -772,40 +778,12 @@ impl GaitNlp {
             }
         }
 
-        // Zero-force nodes (lift-off): (phase, node, foot).
-        let mut zero: BTreeSet<(usize, usize, usize)> = BTreeSet::new();
-        let mut zero_span = Vec::new();
-        for (ei, e) in p.gait.events.iter().enumerate() {
-            if let EventKind::Liftoff {
-                foot,
-                zero_force: true,
-            } = e.kind
-            {
-                let pi = e.after.0;
-                if phases[pi].contacts.contains(&foot.0) && phases[pi].contacts.len() > 1 {
-                    zero.insert((pi, phases[pi].nodes - 1, foot.0));
-                    zero_span.push((
-                        (pi, phases[pi].nodes - 1, foot.0),
-                        p.spans.events.get(ei).copied(),
-                    ));
-                }
-            }
-        }
-        for (ci, con) in p.constraints.iter().enumerate() {
-            if let ConstraintKind::LiftoffForce { feet } = &con.kind {
-                for ph in &con.phases {
-                    let pi = ph.0;
-                    for f in feet {
-                        if phases[pi].contacts.contains(&f.0) {
-                            let key = (pi, phases[pi].nodes - 1, f.0);
-                            if zero.insert(key) {
-                                zero_span.push((key, p.spans.constraints.get(ci).copied()));
-                            }
-                        }
-                    }
-                }
-            }
-        }
+        // Zero-force nodes (lift-off): the last node of the phase.
+        let zero_sites = crate::constraint::liftoff_force::zero_force_sites(p);
+        let zero_span: Vec<((usize, usize, usize), Option<SrcSpan>)> = zero_sites
+            .iter()
+            .map(|&((pi, f), span)| ((pi, phases[pi].nodes - 1, f), span))
+            .collect();
         for ((pi, k, f), span) in &zero_span {
             let tag = b.group(
                 "liftoff_force",
@@ -834,13 +812,9 @@ impl GaitNlp {
             );
         }
 
-        // Path constraints.
-        let has_cop = p.constraints.iter().any(|c| {
-            matches!(
-                c.kind,
-                ConstraintKind::CopInSole | ConstraintKind::FriInSole
-            )
-        });
+        // Path constraints: each kind's sites at each node of its phases
+        // (`crate::constraint`).
+        let has_cop = crate::constraint::has_cop(p);
         let mut bounds_spans: Vec<(usize, ir::BoundSet, Option<SrcSpan>)> = Vec::new();
         let durations: Vec<f64> = phases
             .iter()
@@ -851,200 +825,44 @@ impl GaitNlp {
             .collect();
         for (ci, con) in p.constraints.iter().enumerate() {
             let span = p.spans.constraints.get(ci).copied();
-            let name = con.name.as_str();
             for ph in &con.phases {
                 let pi = ph.0;
                 let phl = &phases[pi];
-                let contacts = phl.contacts.clone();
+                let zero_at_end: Vec<usize> = zero_sites
+                    .iter()
+                    .filter(|((zp, _), _)| *zp == pi)
+                    .map(|((_, f), _)| *f)
+                    .collect();
                 for k in 0..phl.nodes {
-                    let vars: Vec<usize> = node_vars(pi, k).collect();
-                    let lbl = |what: &str, f: usize| {
-                        format!("{name}.{what}[{}][{}][{k}]", robot.feet[f].name, phl.name)
+                    let at = crate::constraint::Instant {
+                        robot: &robot,
+                        phase: pi,
+                        contacts: &phl.contacts,
+                        start: k == 0,
+                        end: k + 1 == phl.nodes,
+                        zero_at_end: &zero_at_end,
+                        has_cop,
                     };
-                    match &con.kind {
-                        ConstraintKind::Bounds(set) => {
-                            if k == 0 {
-                                bounds_spans.push((pi, *set, span));
-                            }
-                        }
-                        ConstraintKind::FrictionCone => {
-                            for (slot, &f) in contacts.iter().enumerate() {
-                                if zero.contains(&(pi, k, f)) {
-                                    continue;
-                                }
-                                let tag = b.group(name, "friction cone", GroupKind::Cone, span);
-                                b.push_cone(
-                                    tag,
-                                    lbl("cone", f),
-                                    Kernel::FrictionCone {
-                                        contacts: contacts.clone(),
-                                        slot,
-                                    },
-                                    vars.clone(),
-                                );
-                                if robot.feet[f].sole.is_some()
-                                    && !planar
-                                    && robot.feet[f].mu_d.is_some()
-                                {
-                                    let tag = b.group(
-                                        name,
-                                        "torsional friction |T_z| <= mu_d F_z",
-                                        GroupKind::Inequality,
-                                        span,
-                                    );
-                                    b.push(
-                                        tag,
-                                        lbl("torsion", f),
-                                        Kernel::Torsion {
-                                            contacts: contacts.clone(),
-                                            slot,
-                                        },
-                                        vars.clone(),
-                                        0.0,
-                                        f64::INFINITY,
-                                    );
-                                }
-                            }
-                        }
-                        ConstraintKind::CopInSole
-                        | ConstraintKind::FriInSole
-                        | ConstraintKind::ZmpInHull => {
-                            if matches!(con.kind, ConstraintKind::ZmpInHull) && has_cop {
-                                continue;
-                            }
-                            let what = match con.kind {
-                                ConstraintKind::CopInSole => "CoP in sole |T| <= F_z l/2",
-                                ConstraintKind::FriInSole => "FRI (eq. 3) in sole",
-                                _ => "ZMP in hull (per-sole CoP)",
-                            };
-                            for (slot, &f) in contacts.iter().enumerate() {
-                                if robot.feet[f].sole.is_none() || zero.contains(&(pi, k, f)) {
-                                    continue;
-                                }
-                                let tag = b.group(name, what, GroupKind::Inequality, span);
-                                b.push(
-                                    tag,
-                                    lbl("sole", f),
-                                    Kernel::CopInSole {
-                                        contacts: contacts.clone(),
-                                        slot,
-                                    },
-                                    vars.clone(),
-                                    0.0,
-                                    f64::INFINITY,
-                                );
-                            }
-                        }
-                        ConstraintKind::NormalForce { min } => {
-                            for (slot, &f) in contacts.iter().enumerate() {
-                                if zero.contains(&(pi, k, f)) {
-                                    continue;
-                                }
-                                let tag = b.group(
-                                    name,
-                                    "normal force F_z >= min",
-                                    GroupKind::Inequality,
-                                    span,
-                                );
-                                b.push(
-                                    tag,
-                                    lbl("fz", f),
-                                    Kernel::NormalForce {
-                                        contacts: contacts.clone(),
-                                        slot,
-                                    },
-                                    vars.clone(),
-                                    *min * robot.wrench_scale(),
-                                    f64::INFINITY,
-                                );
-                            }
-                        }
-                        ConstraintKind::SwingHeight { foot, profile } => {
-                            if k == 0 || k + 1 == phl.nodes || contacts.contains(&foot.0) {
-                                continue;
-                            }
-                            let tag = b.group(
-                                name,
-                                "swing height >= profile(t)",
-                                GroupKind::Inequality,
-                                span,
-                            );
-                            let mut vars = vars.clone();
-                            let dur = dur_of(pi, &mut vars);
-                            b.push(
-                                tag,
-                                lbl("height", foot.0),
-                                Kernel::SwingHeight {
-                                    foot: foot.0,
-                                    profile: profile.clone(),
-                                    at: phl.mesh[k],
-                                    dur,
-                                    durations: durations.clone(),
-                                    phase: pi,
-                                },
-                                vars,
-                                0.0,
-                                f64::INFINITY,
-                            );
-                        }
-                        ConstraintKind::SwingOrientation { foot, max } => {
-                            if contacts.contains(&foot.0) {
-                                continue;
-                            }
-                            let tag = b.group(
-                                name,
-                                "swing-foot orientation ||FO|| <= U",
-                                GroupKind::Cone,
-                                span,
-                            );
-                            b.push_cone(
-                                tag,
-                                lbl("orient", foot.0),
-                                Kernel::SwingOrientation {
-                                    foot: foot.0,
-                                    max: *max,
-                                },
-                                vars.clone(),
-                            );
-                        }
-                        ConstraintKind::BaseOrientation { max } => {
-                            let tag = b.group(
-                                name,
-                                "base orientation ||(roll, pitch, yaw)|| <= U",
-                                GroupKind::Cone,
-                                span,
-                            );
-                            b.push_cone(
-                                tag,
-                                format!("{name}.base[{}][{k}]", phl.name),
-                                Kernel::BaseOrientation { max: *max },
-                                vars.clone(),
-                            );
-                        }
-                        ConstraintKind::LegReach { max } => {
-                            for &f in &contacts {
-                                let Some(hip) = robot.feet[f].hip else {
-                                    continue;
-                                };
-                                let tag = b.group(
-                                    name,
-                                    "leg reach |p_hip - p_contact| <= l",
-                                    GroupKind::Cone,
-                                    span,
-                                );
-                                b.push_cone(
-                                    tag,
-                                    lbl("reach", f),
-                                    Kernel::LegReach {
-                                        foot: f,
-                                        hip,
-                                        max: *max,
-                                    },
-                                    vars.clone(),
-                                );
-                            }
-                        }
-                        ConstraintKind::FootPlacement | ConstraintKind::LiftoffForce { .. } => {}
+                    let sites = con.kind.sites(&at);
+                    if sites.is_empty() {
+                        continue;
+                    }
+                    let mut l = crate::constraint::Lower {
+                        b: &mut b,
+                        robot: &robot,
+                        name: &con.name,
+                        span,
+                        phase: (pi, &phl.name),
+                        k,
+                        at: phl.mesh[k],
+                        dur: phl.dur,
+                        durations: &durations,
+                        contacts: &phl.contacts,
+                        vars: node_vars(pi, k).collect(),
+                        bounds: &mut bounds_spans,
+                    };
+                    for site in sites {
+                        con.kind.lower(&mut l, site);
                     }
                 }
             }

@@ -63,12 +63,6 @@
 
 use std::fmt::Write as _;
 
-/// Euclidean norm of the angles an orientation cone bounds
-/// ([`RobotModel::cone_angles`]).
-fn angle_norm(r: &RobotModel, a: &[f64; 3]) -> f64 {
-    r.cone_angles(a).iter().map(|x| x * x).sum::<f64>().sqrt()
-}
-
 /// How far (m) an FRI point may lie outside its sole at a node and still
 /// count as inside: the sole rows hold only to the solver's constraint
 /// tolerance (the spec's `tolerance`, in units of the robot's weight: about
@@ -78,12 +72,11 @@ pub const FRI_NODE_TOLERANCE: f64 = 1e-6;
 use humanoid_dynamics::Data;
 use nalgebra::DVector;
 
-use crate::ir::{self, ConstraintKind, EventKind};
-use crate::lower::kernel::eval_expr;
-use crate::lower::robot::rpy;
-use crate::lower::{GaitNlp, RobotModel};
+use crate::ir::{self, ConstraintKind};
+use crate::lower::GaitNlp;
+pub(crate) use crate::solve::SpecSpan;
 use crate::solve::run::spec_span;
-use crate::solve::{SpecSpan, hermite_basis, hermite_basis_ds};
+use crate::solve::{hermite_basis, hermite_basis_ds};
 use crate::source::Sources;
 
 /// The default resampling rate \[Hz\].
@@ -431,68 +424,17 @@ impl Verification {
 /// Sole-relative CoP distance outside the rectangle \[m\] of a flat foot
 /// with world wrench `w` (about `p_r`) and link rotation `rot`; `None`
 /// for point feet.
-fn sole_outside(
-    r: &RobotModel,
-    f: usize,
-    w: &[f64; 6],
-    rot: &nalgebra::Matrix3<f64>,
-) -> Option<f64> {
-    let (lx, ly, pr) = r.feet[f].sole?;
-    let t = rot.transpose() * nalgebra::Vector3::new(w[3], w[4], w[5]);
-    let fz = w[2];
-    // CoP − p_r in the sole frame; the sole spans [−l/2, l/2] − p_r.
-    let cx = -t[1] / fz;
-    let cy = t[0] / fz;
-    let dx = (cx - (0.5 * lx - pr[0])).max(-(0.5 * lx + pr[0]) - cx);
-    let mut d = dx;
-    if !r.planar {
-        d = d.max((cy - (0.5 * ly - pr[1])).max(-(0.5 * ly + pr[1]) - cy));
-    }
-    Some(d.max(0.0))
-}
-
-fn friction_violation(r: &RobotModel, f: usize, w: &[f64; 6]) -> f64 {
-    let ft = if r.planar {
-        w[0].abs()
-    } else {
-        w[0].hypot(w[1])
-    };
-    (ft - r.feet[f].mu_t * w[2]).max(0.0)
-}
-
-/// Feet with a zero-force condition at the end of phase `pi` (lift-off
-/// events with `zero_force`, `liftoff_force` constraints).
-fn zero_force_feet(p: &ir::Problem, pi: usize) -> Vec<usize> {
-    let mut out = Vec::new();
-    for e in &p.gait.events {
-        if let EventKind::Liftoff {
-            foot,
-            zero_force: true,
-        } = e.kind
-            && e.after.0 == pi
-        {
-            out.push(foot.0);
-        }
-    }
-    for c in &p.constraints {
-        if let ConstraintKind::LiftoffForce { feet } = &c.kind
-            && c.phases.iter().any(|ph| ph.0 == pi)
-        {
-            out.extend(feet.iter().map(|f| f.0));
-        }
-    }
-    out
-}
+use crate::constraint::liftoff_force::zero_force_feet;
 
 /// A path-check slot: `(constraint index, sub-kind)` → index in the list.
-struct Checks {
+pub(crate) struct Checks {
     list: Vec<PathCheck>,
     /// Largest violation offered since the last reset.
     current: f64,
 }
 
 impl Checks {
-    fn slot(
+    pub(crate) fn slot(
         &mut self,
         name: &str,
         what: &str,
@@ -517,7 +459,7 @@ impl Checks {
         self.list.len() - 1
     }
 
-    fn offer(&mut self, i: usize, value: f64, t: f64, at: impl FnOnce() -> String) {
+    pub(crate) fn offer(&mut self, i: usize, value: f64, t: f64, at: impl FnOnce() -> String) {
         let c = &mut self.list[i];
         c.samples += 1;
         c.worst.offer(value.max(0.0), t, at);
@@ -545,12 +487,7 @@ pub fn verify(
         current: 0.0,
     };
     let mg = r.model.total_mass * 9.81;
-    let has_cop = p.constraints.iter().any(|c| {
-        matches!(
-            c.kind,
-            ConstraintKind::CopInSole | ConstraintKind::FriInSole
-        )
-    });
+    let has_cop = crate::constraint::has_cop(p);
     let durations: Vec<f64> = (0..nlp.phases.len()).map(|i| nlp.duration(i, x)).collect();
     let mut phases = Vec::new();
     let mut t0 = 0.0;
@@ -618,151 +555,40 @@ pub fn verify(
             r.kinematics(&mut data, &q);
             let t_phase = smp.t - t0;
             let interior = t_phase > 1e-9 && t_phase < d - 1e-9;
+            let at = crate::constraint::Instant {
+                robot: r,
+                phase: pi,
+                contacts: &contacts,
+                start: !interior && t_phase <= 1e-9,
+                end: !interior && t_phase > 1e-9,
+                zero_at_end: &zero,
+                has_cop,
+            };
             for &(_, con, ref span) in &cons {
-                let name = con.name.as_str();
-                match &con.kind {
-                    ConstraintKind::Bounds(set) => {
-                        for (a, id) in r.act_ir.iter().enumerate() {
-                            let j = &p.robot.joints[id.0];
-                            let jn = || r.act_names[a].clone();
-                            let viol = |b: Option<ir::Bounds>, x: f64| {
-                                b.map_or(0.0, |b| (b.lower - x).max(x - b.upper))
-                            };
-                            if set.position {
-                                let i = checks.slot(name, "position bounds", "rad", span.clone());
-                                checks.offer(i, viol(j.position, smp.q[r.act_q[a]]), smp.t, jn);
-                            }
-                            if set.velocity {
-                                let i = checks.slot(name, "velocity bounds", "rad/s", span.clone());
-                                checks.offer(i, viol(j.velocity, smp.v[r.act_v[a]]), smp.t, jn);
-                            }
-                            if set.torque {
-                                let i = checks.slot(name, "torque bounds", "N m", span.clone());
-                                checks.offer(i, viol(j.torque, smp.tau[a]), smp.t, jn);
-                            }
-                        }
-                    }
-                    ConstraintKind::FrictionCone => {
-                        let Some(ws) = &wrenches else { continue };
-                        for (slot, &f) in contacts.iter().enumerate() {
-                            let w = &ws[slot];
-                            let fname = || r.feet[f].name.clone();
-                            let i = checks.slot(
-                                name,
-                                "friction cone ‖F_t‖ − μ_t F_z",
-                                "N",
-                                span.clone(),
-                            );
-                            checks.offer(i, friction_violation(r, f, w), smp.t, fname);
-                            if let Some(mu_d) = r.feet[f].mu_d
-                                && r.feet[f].sole.is_some()
-                                && !r.planar
-                            {
-                                let i = checks.slot(
-                                    name,
-                                    "torsion |T_z| − μ_d F_z",
-                                    "N m",
-                                    span.clone(),
-                                );
-                                checks.offer(i, w[5].abs() - mu_d * w[2], smp.t, fname);
-                            }
-                        }
-                    }
-                    ConstraintKind::CopInSole
-                    | ConstraintKind::FriInSole
-                    | ConstraintKind::ZmpInHull => {
-                        if matches!(con.kind, ConstraintKind::ZmpInHull) && has_cop {
-                            continue;
-                        }
-                        let Some(ws) = &wrenches else { continue };
-                        for (slot, &f) in contacts.iter().enumerate() {
-                            let w = &ws[slot];
-                            if w[2] <= 1e-6 * mg {
-                                continue;
-                            }
-                            let (_, rot) = r.foot_pose(&data, f);
-                            if let Some(dist) = sole_outside(r, f, w, &rot) {
-                                let i = checks.slot(
-                                    name,
-                                    "CoP distance outside the sole",
-                                    "m",
-                                    span.clone(),
-                                );
-                                checks.offer(i, dist, smp.t, || r.feet[f].name.clone());
-                            }
-                        }
-                    }
-                    ConstraintKind::NormalForce { min } => {
-                        let Some(ws) = &wrenches else { continue };
-                        for (slot, &f) in contacts.iter().enumerate() {
-                            let i = checks.slot(name, "normal force min − F_z", "N", span.clone());
-                            checks.offer(i, min - ws[slot][2], smp.t, || r.feet[f].name.clone());
-                        }
-                    }
-                    ConstraintKind::SwingHeight { foot, profile } => {
-                        if !interior || contacts.contains(&foot.0) {
-                            continue;
-                        }
-                        let (pf, _) = r.foot_pose(&data, foot.0);
-                        let z_min = eval_expr(profile, t_phase, Some((pi, d)), &durations);
-                        let i = checks.slot(name, "swing height profile(t) − z", "m", span.clone());
-                        checks.offer(i, z_min - pf[2], smp.t, || r.feet[foot.0].name.clone());
-                    }
-                    ConstraintKind::SwingOrientation { foot, max } => {
-                        if contacts.contains(&foot.0) {
-                            continue;
-                        }
-                        let (_, rot) = r.foot_pose(&data, foot.0);
-                        let norm = angle_norm(r, &rpy(&rot));
-                        let i =
-                            checks.slot(name, "swing orientation ‖FO‖ − U", "rad", span.clone());
-                        checks.offer(i, norm - max, smp.t, || r.feet[foot.0].name.clone());
-                    }
-                    ConstraintKind::BaseOrientation { max } => {
-                        let norm = angle_norm(r, &r.base_rpy(&q));
-                        let i = checks.slot(
-                            name,
-                            "base orientation ‖(roll, pitch, yaw)‖ − U",
-                            "rad",
-                            span.clone(),
-                        );
-                        checks.offer(i, norm - max, smp.t, || "base".to_string());
-                    }
-                    ConstraintKind::LegReach { max } => {
-                        for &f in &contacts {
-                            let Some(hip) = r.feet[f].hip else { continue };
-                            let (pf, _) = r.foot_pose(&data, f);
-                            let ph = r.link_origin(&data, hip);
-                            let dvec = ph - pf;
-                            let dist = if r.planar {
-                                dvec[0].hypot(dvec[2])
-                            } else {
-                                dvec.norm()
-                            };
-                            let i = checks.slot(
-                                name,
-                                "leg reach ‖p_hip − p_foot‖ − l",
-                                "m",
-                                span.clone(),
-                            );
-                            checks.offer(i, dist - max, smp.t, || r.feet[f].name.clone());
-                        }
-                    }
-                    ConstraintKind::FootPlacement => {
-                        for &f in &contacts {
-                            let (pf, _) = r.foot_pose(&data, f);
-                            let i = checks.slot(
-                                name,
-                                "stance-foot drift from the phase start",
-                                "m",
-                                span.clone(),
-                            );
-                            checks.offer(i, (pf - start_feet[f]).norm(), smp.t, || {
-                                r.feet[f].name.clone()
-                            });
-                        }
-                    }
-                    ConstraintKind::LiftoffForce { .. } => {}
+                let sites = con.kind.sites(&at);
+                if sites.is_empty() {
+                    continue;
+                }
+                let mut m = crate::constraint::Measure {
+                    robot: r,
+                    problem: p,
+                    data: &data,
+                    q: &q,
+                    v: &smp.v,
+                    tau: &smp.tau,
+                    wrenches: wrenches.as_deref(),
+                    t: smp.t,
+                    t_phase,
+                    phase: (pi, d),
+                    durations: &durations,
+                    mg,
+                    start_feet: &start_feet,
+                    checks: &mut checks,
+                    name: &con.name,
+                    span: span.clone(),
+                };
+                for site in sites {
+                    con.kind.measure(&mut m, site);
                 }
             }
             if let Some(w) = path_worst.get_mut(smp.interval)
@@ -807,7 +633,7 @@ pub fn verify(
                 if last_zero {
                     let (name, span) = cons
                         .iter()
-                        .find(|(_, c, _)| matches!(c.kind, ConstraintKind::LiftoffForce { .. }))
+                        .find(|(_, c, _)| matches!(c.kind, ConstraintKind::LiftoffForce(_)))
                         .map_or(("liftoff".to_string(), None), |(_, c, s)| {
                             (c.name.clone(), s.clone())
                         });
@@ -818,10 +644,14 @@ pub fn verify(
                     continue;
                 }
                 nc.min_fz = Some(nc.min_fz.map_or(w[2], |m: f64| m.min(w[2])));
-                nc.friction.offer(friction_violation(r, fi, w), t, fname);
+                nc.friction.offer(
+                    crate::constraint::friction_cone::violation(r, fi, w),
+                    t,
+                    fname,
+                );
                 if w[2] > 1e-6 * mg {
                     let (_, rot) = r.foot_pose(&data, fi);
-                    if let Some(dist) = sole_outside(r, fi, w, &rot) {
+                    if let Some(dist) = crate::constraint::sole::outside(r, fi, w, &rot) {
                         nc.fri_nodes += 1;
                         if dist > FRI_NODE_TOLERANCE {
                             nc.fri_inside = false;

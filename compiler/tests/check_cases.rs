@@ -165,7 +165,7 @@ fn shipped_specs_have_the_papers_shape() {
         .constraints
         .iter()
         .find_map(|c| match &c.kind {
-            humanoidc::ir::ConstraintKind::SwingHeight { profile, .. } => Some(profile.clone()),
+            humanoidc::ir::ConstraintKind::SwingHeight(h) => Some(h.profile.clone()),
             _ => None,
         })
         .expect("swing height");

@@ -3,7 +3,6 @@
 use super::Checker;
 use super::suggest::similar;
 use super::units::Dim;
-use super::values::ExprEnv;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::{self, *};
 use crate::source::{FileId, SrcSpan};
@@ -62,15 +61,17 @@ fn block_span(b: &Block) -> Span {
 }
 
 /// The URDF as the checker needs it.
-struct Urdf {
+pub(crate) struct Urdf {
     links: Vec<String>,
     joints: Vec<ir::Joint>,
 }
 
-struct Ctx {
-    urdf: Option<Urdf>,
-    feet: Vec<(String, SrcSpan)>,
-    phases: Vec<String>,
+/// What the blocks checked so far tell the later ones: the URDF, the
+/// feet's and phases' names with their spans.
+pub(crate) struct Ctx {
+    pub(crate) urdf: Option<Urdf>,
+    pub(crate) feet: Vec<(String, SrcSpan)>,
+    pub(crate) phases: Vec<String>,
 }
 
 impl Checker {
@@ -183,7 +184,7 @@ impl Checker {
     }
 
     /// Checks that an entry has exactly `n` arguments.
-    fn arity(&mut self, f: FileId, e: &Entry, n: usize, form: &str) -> bool {
+    pub(crate) fn arity(&mut self, f: FileId, e: &Entry, n: usize, form: &str) -> bool {
         let got = e.terms.len() - 1;
         if got == n {
             return true;
@@ -206,7 +207,13 @@ impl Checker {
         false
     }
 
-    fn keyword(&mut self, f: FileId, t: &Term, options: &[&str], what: &str) -> Option<usize> {
+    pub(crate) fn keyword(
+        &mut self,
+        f: FileId,
+        t: &Term,
+        options: &[&str],
+        what: &str,
+    ) -> Option<usize> {
         let i = self.name(f, t, what)?;
         if let Some(k) = options.iter().position(|o| *o == i.name) {
             return Some(k);
@@ -313,7 +320,7 @@ impl Checker {
         None
     }
 
-    fn foot_ref(&mut self, f: FileId, ctx: &Ctx, t: &Term) -> Option<FootId> {
+    pub(crate) fn foot_ref(&mut self, f: FileId, ctx: &Ctx, t: &Term) -> Option<FootId> {
         let i = self.name(f, t, "a foot name")?;
         if let Some(k) = ctx.feet.iter().position(|(n, _)| *n == i.name) {
             return Some(FootId(k));
@@ -545,7 +552,7 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
                 );
             }
         }
-        swing_slope_warnings(
+        crate::constraint::swing_height::slope_warnings(
             c,
             g,
             periodic.as_ref(),
@@ -567,81 +574,6 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
         runtime,
         spans,
     })
-}
-
-/// W0005: a swing-height profile that rises with a positive slope at the
-/// start of a phase whose swing foot was in contact just before, with no
-/// impact in between (so it leaves the ground at rest). `z(t) ≥ profile(t)` then asks for an
-/// unbounded acceleration as `t → 0`: a grid meets it only at its nodes,
-/// with an acceleration that grows as the first interval shrinks.
-fn swing_slope_warnings(
-    c: &mut Checker,
-    g: &ir::Gait,
-    periodic: Option<&ir::Periodic>,
-    mirror: Option<&ir::Mirror>,
-    constraints: &[ir::Constraint],
-    spans: &Spans,
-) {
-    let durations = g.nominal_durations();
-    for (ci, con) in constraints.iter().enumerate() {
-        let ConstraintKind::SwingHeight { foot, profile } = &con.kind else {
-            continue;
-        };
-        for ph in &con.phases {
-            let p = ph.0;
-            if g.phases[p].contacts.contains(foot) {
-                continue;
-            }
-            // In contact just before: the previous phase, or for the first
-            // phase the last one through the periodicity map.
-            let before = if p > 0 {
-                g.phases[p - 1].contacts.contains(foot)
-            } else if let (Some(per), Some(last)) = (periodic, g.phases.last()) {
-                let img = if per.mirror {
-                    mirror.map_or(*foot, |m| m.foot(*foot))
-                } else {
-                    *foot
-                };
-                last.contacts.contains(&img)
-            } else {
-                false
-            };
-            // An impact at the boundary gives the lifting foot a velocity.
-            let prev = if p > 0 { p - 1 } else { g.phases.len() - 1 };
-            let impact = g.events.iter().any(|e| {
-                e.after.0 == prev
-                    && matches!(
-                        e.kind,
-                        EventKind::Touchdown {
-                            inelastic: true,
-                            ..
-                        }
-                    )
-            });
-            let d = durations[p];
-            if !before || impact || d.is_nan() || d <= 0.0 {
-                continue;
-            }
-            let eps = 1e-6 * d;
-            let slope = (profile.eval(eps, &durations) - profile.eval(0.0, &durations)) / eps;
-            if slope > 1e-3
-                && let Some(span) = spans.constraints.get(ci)
-            {
-                c.push(
-                    Diagnostic::warning(
-                        Code::SwingProfileCorner,
-                        format!(
-                            "the swing-height profile of `{}` rises at {:.3} m/s at the start of phase `{}`, where the foot leaves the ground at rest",
-                            con.name, slope, g.phases[p].name
-                        ),
-                        *span,
-                        "a profile with a slope at the lift-off",
-                    )
-                    .with_hint("no finite acceleration follows it just after the lift-off: the grid meets it only at its nodes, harder the finer the grid; use a profile with zero slope there, e.g. `A * sin(pi * t / T)^2`"),
-                );
-            }
-        }
-    }
 }
 
 fn robot(
@@ -2015,20 +1947,13 @@ fn periodic(
     })
 }
 
-const CONSTRAINT_KINDS: [&str; 12] = [
-    "bounds",
-    "friction_cone",
-    "cop_in_sole",
-    "zmp_in_hull",
-    "fri_in_sole",
-    "swing_height",
-    "swing_orientation",
-    "leg_reach",
-    "base_orientation",
-    "foot_placement",
-    "liftoff_force",
-    "normal_force",
-];
+/// The constraint keywords, in registry order (`crate::constraint`).
+fn constraint_keywords() -> Vec<&'static str> {
+    ConstraintKind::syntax()
+        .into_iter()
+        .map(|(k, _)| k)
+        .collect()
+}
 
 fn constraint(
     c: &mut Checker,
@@ -2039,15 +1964,16 @@ fn constraint(
     gait: Option<&Gait>,
     robot: Option<&ir::Robot>,
 ) -> Option<Constraint> {
+    let kinds = constraint_keywords();
     let mut keys = vec!["phases"];
-    keys.extend(CONSTRAINT_KINDS);
+    keys.extend(&kinds);
     let mut kind_entry: Option<&Entry> = None;
     let mut phases_entry: Option<&Entry> = None;
     for s in &b.body {
         match s {
             Stmt::Entry(e) => match e.key() {
                 Some(k) if k.name == "phases" => phases_entry = Some(e),
-                Some(k) if CONSTRAINT_KINDS.contains(&k.name.as_str()) => {
+                Some(k) if kinds.contains(&k.name.as_str()) => {
                     if let Some(first) = kind_entry {
                         c.push(
                             Diagnostic::error(
@@ -2073,10 +1999,7 @@ fn constraint(
                             "not a constraint kind",
                         )
                         .with_suggestions(s)
-                        .with_hint_if_none(&format!(
-                            "constraints: {}",
-                            CONSTRAINT_KINDS.join(", ")
-                        )),
+                        .with_hint_if_none(&format!("constraints: {}", kinds.join(", "))),
                     );
                     return None;
                 }
@@ -2122,7 +2045,7 @@ fn constraint(
                 c.sp(f, block_span(b)),
                 "no constraint",
             )
-            .with_hint(format!("constraints: {}", CONSTRAINT_KINDS.join(", "))),
+            .with_hint(format!("constraints: {}", kinds.join(", "))),
         );
         return None;
     };
@@ -2138,285 +2061,18 @@ fn constraint(
         c.arity(f, pe, 1, "phases all | phases P1 P2 …");
     }
     let kname = ke.key().map(|k| k.name.as_str()).unwrap_or_default();
-    let a = args(ke);
-    let foot_names = &ctx.feet;
-    let in_contact = |foot: FootId, p: PhaseId| {
-        gait.and_then(|g| g.phases.get(p.0))
-            .is_some_and(|ph| ph.contacts.contains(&foot))
+    let mut parse = crate::constraint::Parse {
+        c,
+        ctx,
+        f,
+        entry: ke,
+        phases_entry: pe,
+        phases: &phases,
+        feet,
+        gait,
+        robot,
     };
-    let swing_check = |c: &mut Checker, foot: FootId, t: &Term| {
-        for &p in &phases {
-            if in_contact(foot, p) {
-                c.push(
-                    Diagnostic::error(
-                        Code::SwingConstraintOnStanceFoot,
-                        format!("`{kname}` applies to a swing foot, but `{}` is in contact in phase `{}`", foot_names[foot.0].0, ctx.phases[p.0]),
-                        c.sp(f, t.span()),
-                        "in contact",
-                    )
-                    .with_label(c.sp(f, pe.span), "during these phases"),
-                );
-            }
-        }
-    };
-    let relation = |c: &mut Checker, want: OpKind, form: &str| -> Option<(usize, usize)> {
-        // Returns the index of the operator and of the value.
-        let pos = a.iter().position(|t| matches!(t, Term::Op(..)));
-        match pos {
-            Some(i) if matches!(a[i], Term::Op(k, _) if k == want) && i + 2 == a.len() => {
-                Some((i, i + 1))
-            }
-            _ => {
-                c.push(Diagnostic::error(
-                    Code::MalformedConstraint,
-                    format!("expected `{form}`"),
-                    c.sp(f, ke.span),
-                    "malformed constraint",
-                ));
-                None
-            }
-        }
-    };
-    // `relation` with the operator at term `at` (after `at` names); returns
-    // the index of the value.
-    let relation_at = |c: &mut Checker, want: OpKind, form: &str, at: usize| -> Option<usize> {
-        let (op, v) = relation(c, want, form)?;
-        if op != at {
-            c.push(Diagnostic::error(
-                Code::MalformedConstraint,
-                format!("expected `{form}`"),
-                c.sp(f, ke.span),
-                "malformed",
-            ));
-            return None;
-        }
-        Some(v)
-    };
-    // An orientation bound: an angle, not negative.
-    let orientation_bound = |c: &mut Checker, t: &Term| -> Option<f64> {
-        let max = c.quantity(f, t, Dim::ANGLE, "the orientation bound")?;
-        if max < 0.0 {
-            c.push(Diagnostic::error(
-                Code::NotPositive,
-                "the orientation bound must not be negative",
-                c.sp(f, t.span()),
-                "negative",
-            ));
-            return None;
-        }
-        Some(max)
-    };
-    let kind = match kname {
-        "bounds" => {
-            let mut set = BoundSet::default();
-            if a.is_empty() {
-                set = BoundSet {
-                    position: true,
-                    velocity: true,
-                    torque: true,
-                };
-            }
-            for t in a {
-                match c.keyword(f, t, &["position", "velocity", "torque"], "bound") {
-                    Some(0) => set.position = true,
-                    Some(1) => set.velocity = true,
-                    Some(_) => set.torque = true,
-                    None => return None,
-                }
-            }
-            ConstraintKind::Bounds(set)
-        }
-        "friction_cone" | "zmp_in_hull" | "foot_placement" => {
-            if !c.arity(f, ke, 0, kname) {
-                return None;
-            }
-            match kname {
-                "friction_cone" => ConstraintKind::FrictionCone,
-                "zmp_in_hull" => ConstraintKind::ZmpInHull,
-                _ => ConstraintKind::FootPlacement,
-            }
-        }
-        "cop_in_sole" | "fri_in_sole" => {
-            if !c.arity(f, ke, 0, kname) {
-                return None;
-            }
-            if let (Some(fs), Some(g)) = (feet, gait) {
-                for &p in &phases {
-                    for foot in &g.phases[p.0].contacts {
-                        if matches!(fs[foot.0].shape, FootShape::Point { .. }) {
-                            c.push(
-                                Diagnostic::error(
-                                    Code::SoleConstraintOnPointFoot,
-                                    format!(
-                                        "`{kname}` needs a sole, but foot `{}` is a point contact",
-                                        fs[foot.0].name
-                                    ),
-                                    c.sp(f, ke.span),
-                                    format!(
-                                        "`{}` is in contact in phase `{}`",
-                                        fs[foot.0].name, ctx.phases[p.0]
-                                    ),
-                                )
-                                .with_hint(
-                                    "give the foot `sole LENGTH x WIDTH` or drop the constraint",
-                                ),
-                            );
-                            return None;
-                        }
-                    }
-                }
-            }
-            if kname == "cop_in_sole" {
-                ConstraintKind::CopInSole
-            } else {
-                ConstraintKind::FriInSole
-            }
-        }
-        "swing_height" => {
-            let v = relation_at(c, OpKind::Ge, "swing_height FOOT >= PROFILE", 1)?;
-            let foot = c.foot_ref(f, ctx, &a[0])?;
-            swing_check(c, foot, &a[0]);
-            let Term::Expr(e) = &a[v] else {
-                c.push(Diagnostic::error(
-                    Code::MalformedConstraint,
-                    "expected a height profile",
-                    c.sp(f, a[v].span()),
-                    "expected a value",
-                ));
-                return None;
-            };
-            let env = ExprEnv {
-                time: true,
-                phase: (phases.len() == 1).then(|| phases[0].0),
-                phases: &ctx.phases,
-            };
-            let (profile, d) = c.expr(f, e, &env)?;
-            let zero = matches!(profile, ir::Expr::Const(x) if x == 0.0);
-            if d != Dim::LENGTH && !zero {
-                c.push(
-                    Diagnostic::error(
-                        Code::WrongDimension,
-                        format!(
-                            "a swing height must be a length (m), found {}",
-                            d.describe()
-                        ),
-                        c.sp(f, e.span()),
-                        format!("this is {}", d.describe()),
-                    )
-                    .with_hint("for example `2 cm * sin(pi * t / T)`"),
-                );
-                return None;
-            }
-            ConstraintKind::SwingHeight { foot, profile }
-        }
-        "swing_orientation" => {
-            let v = relation_at(c, OpKind::Le, "swing_orientation FOOT <= ANGLE", 1)?;
-            let foot = c.foot_ref(f, ctx, &a[0])?;
-            swing_check(c, foot, &a[0]);
-            let max = orientation_bound(c, &a[v])?;
-            ConstraintKind::SwingOrientation { foot, max }
-        }
-        "leg_reach" => {
-            let v = relation_at(c, OpKind::Le, "leg_reach <= LENGTH", 0)?;
-            let max = c.quantity(f, &a[v], Dim::LENGTH, "the leg reach")?;
-            if max <= 0.0 {
-                c.push(Diagnostic::error(
-                    Code::NotPositive,
-                    "the leg reach must be positive",
-                    c.sp(f, a[v].span()),
-                    "not positive",
-                ));
-                return None;
-            }
-            if let (Some(fs), Some(g)) = (feet, gait) {
-                for &p in &phases {
-                    for foot in &g.phases[p.0].contacts {
-                        if fs[foot.0].hip.is_none() {
-                            c.push(
-                                Diagnostic::error(
-                                    Code::LegReachWithoutHip,
-                                    format!(
-                                        "`leg_reach` needs the hip link of foot `{}`",
-                                        fs[foot.0].name
-                                    ),
-                                    c.sp(f, ke.span),
-                                    "hip unknown",
-                                )
-                                .with_label(foot_names[foot.0].1, "this foot has no `hip`")
-                                .with_hint("add `hip LINK` to the foot"),
-                            );
-                            return None;
-                        }
-                    }
-                }
-            }
-            ConstraintKind::LegReach { max }
-        }
-        "base_orientation" => {
-            let v = relation_at(c, OpKind::Le, "base_orientation <= ANGLE", 0)?;
-            let max = orientation_bound(c, &a[v])?;
-            if robot.is_some_and(|r| r.base == ir::BaseKind::Fixed) {
-                c.push(
-                    Diagnostic::error(
-                        Code::BaseOrientationFixedBase,
-                        "`base_orientation` needs a moving base",
-                        c.sp(f, ke.span),
-                        "the base is fixed",
-                    )
-                    .with_hint("write `base floating` or `base planar` in the robot block"),
-                );
-                return None;
-            }
-            ConstraintKind::BaseOrientation { max }
-        }
-        "liftoff_force" => {
-            let mut list = Vec::new();
-            for t in a {
-                let foot = c.foot_ref(f, ctx, t)?;
-                if let Some(g) = gait {
-                    for &p in &phases {
-                        let lifts = g.events.iter().any(|ev| ev.after == p && matches!(ev.kind, EventKind::Liftoff { foot: x, .. } if x == foot));
-                        if !lifts {
-                            c.push(
-                                Diagnostic::error(
-                                    Code::LiftoffForceWithoutLiftoff,
-                                    format!("`liftoff_force` on foot `{}`, which does not lift off after phase `{}`", foot_names[foot.0].0, ctx.phases[p.0]),
-                                    c.sp(f, t.span()),
-                                    "no lift-off event for this foot",
-                                )
-                                .with_hint("the zero-force condition belongs to the phase that ends with the foot's lift-off"),
-                            );
-                            return None;
-                        }
-                    }
-                }
-                list.push(foot);
-            }
-            if list.is_empty() {
-                c.arity(f, ke, 1, "liftoff_force FOOT");
-                return None;
-            }
-            ConstraintKind::LiftoffForce { feet: list }
-        }
-        _ => {
-            let v = relation_at(c, OpKind::Ge, "normal_force >= FORCE", 0)?;
-            let min = c.quantity(f, &a[v], Dim::FORCE, "the minimum normal force")?;
-            if min < 0.0 {
-                c.push(
-                    Diagnostic::error(
-                        Code::NotPositive,
-                        "the minimum normal force must not be negative",
-                        c.sp(f, a[v].span()),
-                        "a foot cannot pull the ground",
-                    )
-                    .with_hint("unilateral contact: F_z >= 0"),
-                );
-                return None;
-            }
-            ConstraintKind::NormalForce { min }
-        }
-    };
-    let _ = robot;
+    let kind = ConstraintKind::parse(kname, &mut parse)?;
     Some(Constraint { name, phases, kind })
 }
 

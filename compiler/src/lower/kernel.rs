@@ -10,9 +10,10 @@
 //! that computes the values.
 
 use humanoid_dynamics::Data;
-use nalgebra::{DVector, Vector3};
+use nalgebra::DVector;
 
-use super::robot::{Real, RobotModel, c, rpy};
+use super::robot::{Real, RobotModel, c};
+use crate::constraint::PathKernel;
 use crate::ir::Expr;
 
 /// How the local variables of an instance are laid out: `[node a][node b]
@@ -44,7 +45,7 @@ pub enum Dur {
 }
 
 impl Dur {
-    fn get<T: Real>(&self, x: &[T]) -> T {
+    pub(crate) fn get<T: Real>(&self, x: &[T]) -> T {
         match *self {
             Dur::Fixed(d) => c(d),
             Dur::Var(i) => x[i],
@@ -143,77 +144,8 @@ pub enum Kernel {
         /// Foot.
         foot: usize,
     },
-    /// Swing height: row `z_foot − profile(t_node)` (≥ 0). Locals: node,
-    /// duration if variable.
-    SwingHeight {
-        /// Foot.
-        foot: usize,
-        /// Profile expression.
-        profile: Expr,
-        /// The node's time as a fraction of the phase duration.
-        at: f64,
-        /// Phase duration.
-        dur: Dur,
-        /// Durations of every phase for `Expr::Duration` (fixed ones; the
-        /// own phase's comes from `dur`).
-        durations: Vec<f64>,
-        /// Index of the own phase.
-        phase: usize,
-    },
-    /// Swing-foot orientation cone: rows `[U, roll, pitch, yaw]` (planar:
-    /// `[U, pitch]`).
-    SwingOrientation {
-        /// Foot.
-        foot: usize,
-        /// `U_orient`.
-        max: f64,
-    },
-    /// Base (torso) orientation cone: rows `[U, roll, pitch, yaw]` of the
-    /// floating base's rotation (planar base: `[U, pitch]`).
-    BaseOrientation {
-        /// Bound (rad).
-        max: f64,
-    },
-    /// Leg reach cone: rows `[l, p_hip − p_foot]` (x, z in planar models).
-    LegReach {
-        /// Foot.
-        foot: usize,
-        /// Hip link.
-        hip: humanoid_dynamics::LinkId,
-        /// `l`.
-        max: f64,
-    },
-    /// Friction cone of one foot: rows `[μ F_z, F_x, (F_y)]` (cone).
-    FrictionCone {
-        /// Contacts at the node.
-        contacts: Vec<usize>,
-        /// Position of the foot in `contacts`.
-        slot: usize,
-    },
-    /// Torsional friction: rows `[μ_d F_z − T_z, μ_d F_z + T_z]` (≥ 0).
-    Torsion {
-        /// Contacts at the node.
-        contacts: Vec<usize>,
-        /// Position of the foot in `contacts`.
-        slot: usize,
-    },
-    /// CoP inside the sole: rows `(l_x/2 ∓ p_r,x) F_z ± T_y`, then
-    /// `(l_y/2 ∓ p_r,y) F_z ∓ T_x` (sole-frame torques about `p_r`, the
-    /// sole centred on its frame origin, ≥ 0); planar: the two `T_y` rows
-    /// only.
-    CopInSole {
-        /// Contacts at the node.
-        contacts: Vec<usize>,
-        /// Position of the foot in `contacts`.
-        slot: usize,
-    },
-    /// Normal force: row `F_z` (≥ min).
-    NormalForce {
-        /// Contacts at the node.
-        contacts: Vec<usize>,
-        /// Position of the foot in `contacts`.
-        slot: usize,
-    },
+    /// A path constraint's kernel (see [`crate::constraint`]).
+    Path(PathKernel),
     /// Zero wrench of one foot: rows its contact forces (= 0).
     ZeroForce {
         /// Contacts at the node.
@@ -293,13 +225,6 @@ pub fn eval_expr<T: Real>(e: &Expr, t: T, dur_self: Option<(usize, T)>, duration
         Expr::Sqrt(a) => r(a).sqrt(),
         Expr::Abs(a) => r(a).abs(),
     }
-}
-
-/// Rows `[U, angles]` of an orientation cone over [`RobotModel::cone_angles`].
-fn orientation_cone<T: Real>(r: &RobotModel, max: f64, a: &[T; 3], out: &mut [T]) {
-    let angles = r.cone_angles(a);
-    out[0] = c(max);
-    out[1..=angles.len()].copy_from_slice(angles);
 }
 
 fn fill_nan<T: Real>(out: &mut [T]) {
@@ -458,46 +383,8 @@ impl Kernel {
                     3
                 }
             }
-            Kernel::SwingHeight { .. }
-            | Kernel::NormalForce { .. }
-            | Kernel::Linear { .. }
-            | Kernel::UnitQuaternion => 1,
-            Kernel::SwingOrientation { .. } => {
-                if planar {
-                    2
-                } else {
-                    4
-                }
-            }
-            Kernel::BaseOrientation { .. } => {
-                if planar {
-                    2
-                } else {
-                    4
-                }
-            }
-            Kernel::LegReach { .. } => {
-                if planar {
-                    3
-                } else {
-                    4
-                }
-            }
-            Kernel::FrictionCone { .. } => {
-                if planar {
-                    2
-                } else {
-                    3
-                }
-            }
-            Kernel::Torsion { .. } => 2,
-            Kernel::CopInSole { .. } => {
-                if planar {
-                    2
-                } else {
-                    4
-                }
-            }
+            Kernel::Linear { .. } | Kernel::UnitQuaternion => 1,
+            Kernel::Path(k) => k.rows(r),
             Kernel::ZeroForce { contacts, slot, .. } => r.feet[contacts[*slot]].rows.len(),
             Kernel::TorqueCost { .. } | Kernel::PowerCost { .. } | Kernel::FriCost { .. } => 1,
         }
@@ -518,17 +405,10 @@ impl Kernel {
             }
         };
         match self {
-            Kernel::FrictionCone { .. }
-            | Kernel::Torsion { .. }
-            | Kernel::NormalForce { .. }
-            | Kernel::ZeroForce { .. }
-            | Kernel::PeriodicForce { .. } => only(&mut m, 0..0),
-            Kernel::CopInSole { .. }
-            | Kernel::BaseOrientation { .. }
-            | Kernel::SwingOrientation { .. }
-            | Kernel::LegReach { .. } => only(&mut m, 0..s.nq),
-            // The node's q, then the duration or target variables after it.
-            Kernel::SwingHeight { .. } | Kernel::FootPlace { .. } => {
+            Kernel::ZeroForce { .. } | Kernel::PeriodicForce { .. } => only(&mut m, 0..0),
+            Kernel::Path(k) => m = k.direct_locals(s, locals),
+            // The node's q, then the target variables after it.
+            Kernel::FootPlace { .. } => {
                 only(&mut m, 0..s.nq);
                 m[s.per_node().min(locals)..].fill(true);
             }
@@ -560,12 +440,10 @@ impl Kernel {
                 contacts_b,
                 ..
             } => vec![(0, contacts_a.as_slice()), (1, contacts_b.as_slice())],
-            Kernel::FrictionCone { contacts, .. }
-            | Kernel::Torsion { contacts, .. }
-            | Kernel::CopInSole { contacts, .. }
-            | Kernel::NormalForce { contacts, .. }
-            | Kernel::ZeroForce { contacts, .. }
-            | Kernel::FriCost { contacts, .. } => vec![(0, contacts.as_slice())],
+            Kernel::ZeroForce { contacts, .. } | Kernel::FriCost { contacts, .. } => {
+                vec![(0, contacts.as_slice())]
+            }
+            Kernel::Path(k) => k.dyn_contacts().map(|c| vec![(0, c)]).unwrap_or_default(),
             _ => Vec::new(),
         }
     }
@@ -762,82 +640,12 @@ impl Kernel {
                     *o = pb[a] - pa[a];
                 }
             }
-            Kernel::SwingHeight {
-                foot,
-                profile,
-                at,
-                dur,
-                durations,
-                phase,
-            } => {
-                let (q, _, _) = node(s, x, 0);
-                r.foot_kinematics(data, &q, *foot, None);
-                let (p, _) = r.foot_pose(data, *foot);
-                let d = dur.get(x);
-                let t = d * c(*at);
-                out[0] = p[2] - eval_expr(profile, t, Some((*phase, d)), durations);
-            }
-            Kernel::SwingOrientation { foot, max } => {
-                let (q, _, _) = node(s, x, 0);
-                r.foot_kinematics(data, &q, *foot, None);
-                let (_, rot) = r.foot_pose(data, *foot);
-                orientation_cone(r, *max, &rpy(&rot), out);
-            }
-            Kernel::BaseOrientation { max } => {
-                let (q, _, _) = node(s, x, 0);
-                orientation_cone(r, *max, &r.base_rpy(&q), out);
-            }
-            Kernel::LegReach { foot, hip, max } => {
-                let (q, _, _) = node(s, x, 0);
-                r.foot_kinematics(data, &q, *foot, Some(*hip));
-                let (p, _) = r.foot_pose(data, *foot);
-                let h: Vector3<T> = r.link_origin(data, *hip);
-                out[0] = c(*max);
-                if r.planar {
-                    out[1] = h[0] - p[0];
-                    out[2] = h[2] - p[2];
-                } else {
-                    out[1] = h[0] - p[0];
-                    out[2] = h[1] - p[1];
-                    out[3] = h[2] - p[2];
-                }
-            }
-            Kernel::FrictionCone { contacts, slot } => {
-                let w = wrench_at(0, contacts, *slot);
-                let mu = r.feet[contacts[*slot]].mu_t;
-                out[0] = c::<T>(mu) * w[2];
-                out[1] = w[0];
-                if !r.planar {
-                    out[2] = w[1];
-                }
-            }
-            Kernel::Torsion { contacts, slot } => {
-                let w = wrench_at(0, contacts, *slot);
-                let mu = r.feet[contacts[*slot]].mu_d.unwrap_or(0.0);
-                out[0] = c::<T>(mu) * w[2] - w[5];
-                out[1] = c::<T>(mu) * w[2] + w[5];
-            }
-            Kernel::CopInSole { contacts, slot } => {
-                let w = wrench_at(0, contacts, *slot);
-                let (q, _, _) = node(s, x, 0);
-                let f = contacts[*slot];
-                r.foot_kinematics(data, &q, f, None);
-                let (_, rot) = r.foot_pose(data, f);
-                let t_sole = rot.transpose() * Vector3::new(w[3], w[4], w[5]);
-                let (lx, ly, pr) = r.feet[f].sole.unwrap_or((0.0, 0.0, [0.0, 0.0]));
-                // Sole spans [-l/2, l/2] about the sole origin; the torque is
-                // about p_r, so CoP − p_r = (−T_y, T_x)/F_z ∈ sole − p_r.
-                let fz = w[2];
-                out[0] = c::<T>(0.5 * lx - pr[0]) * fz + t_sole[1];
-                out[1] = c::<T>(0.5 * lx + pr[0]) * fz - t_sole[1];
-                if !r.planar {
-                    out[2] = c::<T>(0.5 * ly - pr[1]) * fz - t_sole[0];
-                    out[3] = c::<T>(0.5 * ly + pr[1]) * fz + t_sole[0];
-                }
-            }
-            Kernel::NormalForce { contacts, slot } => {
-                let w = wrench_at(0, contacts, *slot);
-                out[0] = w[2];
+            Kernel::Path(k) => {
+                let forces = match nodes.first() {
+                    Some(&(_, contacts)) => &ext[s.nv..s.nv + r.contact_rows(contacts)],
+                    None => &ext[..0],
+                };
+                k.eval(r, s, data, x, forces, out);
             }
             Kernel::ZeroForce { contacts, slot } => {
                 let w = wrench_at(0, contacts, *slot);

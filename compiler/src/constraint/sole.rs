@@ -1,0 +1,201 @@
+//! `cop_in_sole`, `fri_in_sole`, `zmp_in_hull`: the centre of pressure of
+//! each loaded sole lies in the sole (paper item 3 and Sect. 4.1). The FRI
+//! point of a foot in contact is its CoP (eq. 3), and the ZMP lies in the
+//! hull of the CoPs, so all three are the same rows: `(l/2 ∓ p_r) F_z ± T`
+//! per sole edge. With a CoP or FRI constraint in the spec, a ZMP
+//! constraint adds nothing and is left out.
+
+use humanoid_dynamics::Data;
+use nalgebra::Vector3;
+
+use super::{
+    Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only, scaled_wrench,
+};
+use crate::diagnostic::{Code, Diagnostic};
+use crate::ir::FootShape;
+use crate::lower::kernel::{NodeShape, node};
+use crate::lower::robot::{Real, RobotModel, c};
+
+/// Which point the spec names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolePoint {
+    /// `cop_in_sole`.
+    Cop,
+    /// `fri_in_sole`.
+    Fri,
+    /// `zmp_in_hull`.
+    Zmp,
+}
+
+/// A pressure point inside the soles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sole {
+    /// Which point.
+    pub point: SolePoint,
+}
+
+/// CoP inside the sole of one foot: rows `(l_x/2 ∓ p_r,x) F_z ± T_y`, then
+/// `(l_y/2 ∓ p_r,y) F_z ∓ T_x` (sole-frame torques about `p_r`, the sole
+/// centred on its frame origin, ≥ 0); planar: the two `T_y` rows only.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CopKernel {
+    /// Contacts at the node.
+    pub contacts: Vec<usize>,
+    /// Position of the foot in `contacts`.
+    pub slot: usize,
+}
+
+impl Kind for Sole {
+    type Kernel = CopKernel;
+    const SYNTAX: &'static [(&'static str, &'static str)] = &[
+        ("cop_in_sole", "cop_in_sole"),
+        ("zmp_in_hull", "zmp_in_hull"),
+        ("fri_in_sole", "fri_in_sole"),
+    ];
+
+    fn parse(keyword: &str, p: &mut Parse<'_, '_>) -> Option<Self> {
+        if !p.no_args() {
+            return None;
+        }
+        let point = match keyword {
+            "cop_in_sole" => SolePoint::Cop,
+            "fri_in_sole" => SolePoint::Fri,
+            _ => {
+                return Some(Sole {
+                    point: SolePoint::Zmp,
+                });
+            }
+        };
+        if let Some(fs) = p.feet {
+            for (foot, ph) in p.stance_feet() {
+                if matches!(fs[foot.0].shape, FootShape::Point { .. }) {
+                    let d = Diagnostic::error(
+                        Code::SoleConstraintOnPointFoot,
+                        format!(
+                            "`{keyword}` needs a sole, but foot `{}` is a point contact",
+                            fs[foot.0].name
+                        ),
+                        p.line_span(),
+                        format!(
+                            "`{}` is in contact in phase `{}`",
+                            fs[foot.0].name, p.ctx.phases[ph.0]
+                        ),
+                    )
+                    .with_hint("give the foot `sole LENGTH x WIDTH` or drop the constraint");
+                    p.c.push(d);
+                    return None;
+                }
+            }
+        }
+        Some(Sole { point })
+    }
+
+    fn sites(&self, at: &Instant<'_>) -> Vec<Site> {
+        if self.point == SolePoint::Zmp && at.has_cop {
+            return Vec::new();
+        }
+        at.loaded_feet()
+            .into_iter()
+            .filter(|s| matches!(*s, Site::Foot { foot, .. } if at.robot.feet[foot].sole.is_some()))
+            .collect()
+    }
+
+    fn lower(&self, l: &mut Lower<'_, '_>, site: Site) {
+        let Site::Foot { slot, foot } = site else {
+            return;
+        };
+        let what = match self.point {
+            SolePoint::Cop => "CoP in sole |T| <= F_z l/2",
+            SolePoint::Fri => "FRI (eq. 3) in sole",
+            SolePoint::Zmp => "ZMP in hull (per-sole CoP)",
+        };
+        let k = PathKernel::Sole(CopKernel {
+            contacts: l.contacts.to_vec(),
+            slot,
+        });
+        l.push_ge(what, l.label("sole", foot), k, 0.0);
+    }
+
+    fn measure(&self, m: &mut Measure<'_>, site: Site) {
+        let (Site::Foot { slot, foot }, Some(ws)) = (site, m.wrenches) else {
+            return;
+        };
+        let w = ws[slot];
+        // Unloaded: the CoP is not defined.
+        if w[2] <= 1e-6 * m.mg {
+            return;
+        }
+        let (_, rot) = m.robot.foot_pose(m.data, foot);
+        if let Some(dist) = outside(m.robot, foot, &w, &rot) {
+            m.offer(
+                "CoP distance outside the sole",
+                "m",
+                dist,
+                m.foot_name(foot),
+            );
+        }
+    }
+}
+
+/// How far (m) the CoP of wrench `w` lies outside the sole of foot `f`
+/// with orientation `rot`; `None` for a point foot.
+pub fn outside(
+    r: &RobotModel,
+    f: usize,
+    w: &[f64; 6],
+    rot: &nalgebra::Matrix3<f64>,
+) -> Option<f64> {
+    let (lx, ly, pr) = r.feet[f].sole?;
+    let t = rot.transpose() * Vector3::new(w[3], w[4], w[5]);
+    let fz = w[2];
+    // CoP − p_r in the sole frame; the sole spans [−l/2, l/2] − p_r.
+    let cx = -t[1] / fz;
+    let cy = t[0] / fz;
+    let dx = (cx - (0.5 * lx - pr[0])).max(-(0.5 * lx + pr[0]) - cx);
+    let mut d = dx;
+    if !r.planar {
+        d = d.max((cy - (0.5 * ly - pr[1])).max(-(0.5 * ly + pr[1]) - cy));
+    }
+    Some(d.max(0.0))
+}
+
+impl PathKernelRule for CopKernel {
+    fn rows(&self, r: &RobotModel) -> usize {
+        if r.planar { 2 } else { 4 }
+    }
+
+    fn direct_locals(&self, s: &NodeShape, locals: usize) -> Vec<bool> {
+        only(locals, 0..s.nq)
+    }
+
+    fn dyn_contacts(&self) -> Option<&[usize]> {
+        Some(&self.contacts)
+    }
+
+    fn eval<T: Real>(
+        &self,
+        r: &RobotModel,
+        s: &NodeShape,
+        data: &mut Data<T>,
+        x: &[T],
+        forces: &[T],
+        out: &mut [T],
+    ) {
+        let w = scaled_wrench(r, &self.contacts, self.slot, forces);
+        let (q, _, _) = node(s, x, 0);
+        let f = self.contacts[self.slot];
+        r.foot_kinematics(data, &q, f, None);
+        let (_, rot) = r.foot_pose(data, f);
+        let t_sole = rot.transpose() * Vector3::new(w[3], w[4], w[5]);
+        let (lx, ly, pr) = r.feet[f].sole.unwrap_or((0.0, 0.0, [0.0, 0.0]));
+        // Sole spans [-l/2, l/2] about the sole origin; the torque is
+        // about p_r, so CoP − p_r = (−T_y, T_x)/F_z ∈ sole − p_r.
+        let fz = w[2];
+        out[0] = c::<T>(0.5 * lx - pr[0]) * fz + t_sole[1];
+        out[1] = c::<T>(0.5 * lx + pr[0]) * fz - t_sole[1];
+        if !r.planar {
+            out[2] = c::<T>(0.5 * ly - pr[1]) * fz - t_sole[0];
+            out[3] = c::<T>(0.5 * ly + pr[1]) * fz + t_sole[0];
+        }
+    }
+}
