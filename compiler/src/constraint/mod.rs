@@ -139,6 +139,8 @@ constraint_kinds! {
     LiftoffForce(liftoff_force::LiftoffForce),
     /// Minimum normal force of the loaded feet (item 3).
     NormalForce(normal_force::NormalForce),
+    /// The legs never cross: one foot stays left of the other.
+    LegDistance(leg_distance::LegDistance),
 }
 
 /// One constraint kind's rules (see the module docs).

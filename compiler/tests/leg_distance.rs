@@ -1,0 +1,114 @@
+//! `leg_distance LEFT RIGHT >= LENGTH` on tud17: the rows are the lateral
+//! distance of the feet along the base's heading, and a solve with 12 cm
+//! (the 9 cm soles plus a margin; the shipped gait keeps them 5.2 cm
+//! apart) keeps the feet apart by that much at every 1 kHz sample.
+
+use std::path::Path;
+
+use humanoid_dynamics::Data;
+use humanoid_nlp::Nlp;
+use humanoidc::check::check_source;
+use humanoidc::ir::Problem;
+use nalgebra::DVector;
+
+const APART: &str = "
+constraint apart {
+    phases all
+    leg_distance left right >= 12 cm
+}
+";
+
+fn problem() -> Problem {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/tud17_half_stride.gait");
+    let text = std::fs::read_to_string(&path).expect("spec") + APART;
+    let out = check_source(&path, text);
+    assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
+    let mut p = out.ir.expect("checks");
+    // The spec's grid, without the mesh refinement: the rows hold at the
+    // nodes, and the verification measures between them.
+    p.discretization.mesh_tolerance = None;
+    p
+}
+
+#[test]
+fn the_rows_are_the_lateral_distance_along_the_heading() {
+    let mut p = problem();
+    for ph in &mut p.gait.phases {
+        ph.nodes = 4;
+    }
+    let nlp = humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers");
+    let mut x = vec![0.0; nlp.num_variables()];
+    nlp.initial_point(&mut x);
+    let mut g = vec![0.0; nlp.num_rows()];
+    nlp.constraints(&x, &mut g);
+    let r = &nlp.robot;
+    let mut data = Data::<f64>::new(&r.model);
+    let (left, right) = (0, 1);
+    let mut row = 0;
+    let mut seen = 0;
+    for b in nlp.block_list() {
+        if let Some(rest) = b.name.strip_prefix("apart.lateral[left][") {
+            let (phase, k) = rest.split_once("][").expect("phase and node");
+            let pi = nlp
+                .phases
+                .iter()
+                .position(|ph| ph.name == phase)
+                .expect("phase");
+            let k: usize = k.trim_end_matches(']').parse().expect("node");
+            let s = nlp.node_start(pi, k);
+            let q = DVector::from_column_slice(&x[s..s + r.nq]);
+            r.kinematics(&mut data, &q);
+            let (pl, _) = r.foot_pose(&data, left);
+            let (pr, _) = r.foot_pose(&data, right);
+            let yaw = r.base_rpy(&q)[2];
+            let want = (pl[1] - pr[1]) * yaw.cos() - (pl[0] - pr[0]) * yaw.sin();
+            assert!(
+                (g[row] - want).abs() < 1e-12,
+                "{}: {} against {want}",
+                b.name,
+                g[row]
+            );
+            seen += 1;
+        }
+        row += b.rows();
+    }
+    // One row per node of both phases.
+    assert_eq!(seen, 8);
+}
+
+#[cfg(feature = "ipopt")]
+#[test]
+fn a_solved_gait_keeps_the_feet_apart() {
+    use humanoidc::ir::Backend;
+    use humanoidc::solve::GaitStatus;
+    use humanoidc::solve::run::{SolveOptions, solve_problem};
+    use humanoidc::verify::{DEFAULT_RATE_HZ, verify};
+    let mut p = problem();
+    p.solver.backend = Backend::Ipopt;
+    let solved = solve_problem(&p, None, &SolveOptions::default()).expect("solves");
+    assert_eq!(solved.gait.status, GaitStatus::Optimal);
+    let v = verify(
+        &solved.problem,
+        &solved.nlp,
+        &solved.solution.x,
+        None,
+        DEFAULT_RATE_HZ,
+    );
+    let apart = v
+        .constraints
+        .iter()
+        .find(|c| c.name == "apart")
+        .expect("the leg-distance check");
+    println!(
+        "leg distance: {} samples, worst {:.3e} m at t = {:.3} s ({})",
+        apart.samples, apart.worst.value, apart.worst.t, apart.worst.at
+    );
+    assert!(apart.samples > 900, "{} samples", apart.samples);
+    // At the nodes the rows hold to the solver's tolerance; between them
+    // the interpolated feet may come closer by a fraction of a millimetre.
+    assert!(
+        apart.worst.value < 1e-3,
+        "feet 12 cm minus {} m apart",
+        apart.worst.value
+    );
+}
