@@ -324,6 +324,187 @@ fn strip_ignorable(xml: &str, doc: &roxmltree::Document<'_>) -> (String, Vec<Str
     (out, dropped)
 }
 
+/// What part of a URDF a [`UrdfDefect`] is about.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum UrdfElement {
+    /// A `<link>`, by name.
+    Link(String),
+    /// A `<joint>`, by name.
+    Joint(String),
+}
+
+/// The class of a [`UrdfDefect`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UrdfDefectKind {
+    /// The links and joints do not form one tree: a joint names a link
+    /// that does not exist, a link has two parent joints, or there is not
+    /// exactly one root.
+    Tree,
+    /// A mass that is negative, infinite or not a number.
+    Mass,
+    /// A rotational inertia with a non-finite entry or that is not
+    /// positive semi-definite.
+    Inertia,
+    /// A position limit that is not a number, or a lower limit above the
+    /// upper one.
+    PositionLimit,
+    /// An effort or velocity limit that is negative, infinite or not a
+    /// number.
+    DriveLimit,
+}
+
+/// One reason a URDF cannot describe a physical robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UrdfDefect {
+    /// The link or joint.
+    pub element: UrdfElement,
+    /// The class.
+    pub kind: UrdfDefectKind,
+    /// What is wrong, in words (names the value).
+    pub message: String,
+}
+
+/// The defects of a URDF that reads but cannot describe a physical robot,
+/// in document order (links, then joints, then the tree). Massless links
+/// (mass 0, or no `<inertial>`) are frames and no defect.
+pub fn audit(r: &UrdfRobot) -> Vec<UrdfDefect> {
+    let mut out = Vec::new();
+    let link = |n: &str| UrdfElement::Link(n.to_string());
+    let joint = |n: &str| UrdfElement::Joint(n.to_string());
+    for l in &r.links {
+        let Some(i) = &l.inertial else { continue };
+        if !(i.mass.is_finite() && i.mass >= 0.0) {
+            out.push(UrdfDefect {
+                element: link(&l.name),
+                kind: UrdfDefectKind::Mass,
+                message: format!("link `{}` has mass {}", l.name, i.mass),
+            });
+        }
+        let [ixx, ixy, ixz, iyy, iyz, izz] = i.inertia;
+        if i.inertia.iter().any(|x| !x.is_finite()) {
+            out.push(UrdfDefect {
+                element: link(&l.name),
+                kind: UrdfDefectKind::Inertia,
+                message: format!(
+                    "link `{}` has a non-finite inertia entry {:?}",
+                    l.name, i.inertia
+                ),
+            });
+        } else {
+            let m = nalgebra::Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
+            let scale = i.inertia.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+            let least = m.symmetric_eigenvalues().min();
+            if least < -1e-9 * scale.max(1e-12) {
+                out.push(UrdfDefect {
+                    element: link(&l.name),
+                    kind: UrdfDefectKind::Inertia,
+                    message: format!(
+                        "link `{}` has an inertia that is not positive semi-definite (least eigenvalue {least:e} kg m²)",
+                        l.name
+                    ),
+                });
+            }
+        }
+    }
+    for j in &r.joints {
+        let Some(lim) = &j.limit else { continue };
+        let positional = matches!(j.kind, UrdfJointKind::Revolute | UrdfJointKind::Prismatic);
+        if positional && (lim.lower.is_nan() || lim.upper.is_nan()) {
+            out.push(UrdfDefect {
+                element: joint(&j.name),
+                kind: UrdfDefectKind::PositionLimit,
+                message: format!(
+                    "joint `{}` has position limits {} .. {}",
+                    j.name, lim.lower, lim.upper
+                ),
+            });
+        } else if positional && lim.lower > lim.upper {
+            out.push(UrdfDefect {
+                element: joint(&j.name),
+                kind: UrdfDefectKind::PositionLimit,
+                message: format!(
+                    "joint `{}` has its lower limit {} above its upper limit {}",
+                    j.name, lim.lower, lim.upper
+                ),
+            });
+        }
+        for (what, v) in [("effort", lim.effort), ("velocity", lim.velocity)] {
+            if !(v.is_finite() && v >= 0.0) {
+                out.push(UrdfDefect {
+                    element: joint(&j.name),
+                    kind: UrdfDefectKind::DriveLimit,
+                    message: format!("joint `{}` has {what} limit {v}", j.name),
+                });
+            }
+        }
+    }
+    // One tree: every joint joins two existing links, no link has two
+    // parents, exactly one link has none.
+    let known = |n: &str| r.links.iter().any(|l| l.name == n);
+    for j in &r.joints {
+        for (end, n) in [("parent", &j.parent), ("child", &j.child)] {
+            if !known(n) {
+                out.push(UrdfDefect {
+                    element: joint(&j.name),
+                    kind: UrdfDefectKind::Tree,
+                    message: format!(
+                        "joint `{}` names a {end} link `{n}` that the URDF does not have",
+                        j.name
+                    ),
+                });
+            }
+        }
+    }
+    for l in &r.links {
+        let parents: Vec<&str> = r
+            .joints
+            .iter()
+            .filter(|j| j.child == l.name)
+            .map(|j| j.name.as_str())
+            .collect();
+        if parents.len() > 1 {
+            out.push(UrdfDefect {
+                element: link(&l.name),
+                kind: UrdfDefectKind::Tree,
+                message: format!(
+                    "link `{}` is the child of several joints: {}",
+                    l.name,
+                    parents.join(", ")
+                ),
+            });
+        }
+    }
+    let roots: Vec<&str> = r
+        .links
+        .iter()
+        .filter(|l| !r.joints.iter().any(|j| j.child == l.name))
+        .map(|l| l.name.as_str())
+        .collect();
+    if roots.len() != 1 && !r.links.is_empty() {
+        let element = link(
+            roots
+                .get(1)
+                .or(roots.first())
+                .copied()
+                .unwrap_or(&r.links[0].name),
+        );
+        out.push(UrdfDefect {
+            element,
+            kind: UrdfDefectKind::Tree,
+            message: if roots.is_empty() {
+                "no link is the root: the joints form a cycle".to_string()
+            } else {
+                format!(
+                    "the URDF has {} roots ({}); a robot has one",
+                    roots.len(),
+                    roots.join(", ")
+                )
+            },
+        });
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -423,5 +604,95 @@ mod tests {
                 kind: "spherical".into()
             }
         );
+    }
+
+    fn defects(xml: &str) -> Vec<(UrdfDefectKind, String)> {
+        audit(&parse_urdf(xml).expect("reads"))
+            .into_iter()
+            .map(|d| (d.kind, d.message))
+            .collect()
+    }
+
+    const TWO: &str = r#"<robot name="r">
+      <link name="base"><inertial><mass value="MASS"/><inertia ixx="IXX" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+      <link name="leg"/>
+      <joint name="hip" type="revolute"><parent link="base"/><child link="CHILD"/>
+        <limit lower="LOWER" upper="1" effort="EFFORT" velocity="2"/></joint>
+    </robot>"#;
+
+    fn two(mass: &str, ixx: &str, child: &str, lower: &str, effort: &str) -> String {
+        TWO.replace("MASS", mass)
+            .replace("IXX", ixx)
+            .replace("CHILD", child)
+            .replace("LOWER", lower)
+            .replace("EFFORT", effort)
+    }
+
+    #[test]
+    fn audit_names_each_broken_value() {
+        assert!(defects(&two("1", "1", "leg", "-1", "5")).is_empty());
+        // A massless frame is no defect.
+        assert!(defects(&two("0", "0", "leg", "-1", "5")).is_empty());
+        let one = |xml: String, kind: UrdfDefectKind, needle: &str| {
+            let d = defects(&xml);
+            assert_eq!(d.len(), 1, "{d:?}");
+            assert_eq!(d[0].0, kind);
+            assert!(d[0].1.contains(needle), "{}", d[0].1);
+        };
+        one(
+            two("-1", "1", "leg", "-1", "5"),
+            UrdfDefectKind::Mass,
+            "mass -1",
+        );
+        one(
+            two("nan", "1", "leg", "-1", "5"),
+            UrdfDefectKind::Mass,
+            "mass NaN",
+        );
+        one(
+            two("1", "nan", "leg", "-1", "5"),
+            UrdfDefectKind::Inertia,
+            "non-finite",
+        );
+        one(
+            two("1", "-1", "leg", "-1", "5"),
+            UrdfDefectKind::Inertia,
+            "positive semi-definite",
+        );
+        one(
+            two("1", "1", "leg", "nan", "5"),
+            UrdfDefectKind::PositionLimit,
+            "NaN",
+        );
+        one(
+            two("1", "1", "leg", "2", "5"),
+            UrdfDefectKind::PositionLimit,
+            "above",
+        );
+        one(
+            two("1", "1", "leg", "-1", "-5"),
+            UrdfDefectKind::DriveLimit,
+            "effort limit -5",
+        );
+        // A dangling child: the joint names a link that is not there, and
+        // `leg` becomes a second root.
+        let d = defects(&two("1", "1", "foot", "-1", "5"));
+        assert!(
+            d.iter()
+                .any(|x| x.0 == UrdfDefectKind::Tree && x.1.contains("`foot`")),
+            "{d:?}"
+        );
+    }
+
+    #[test]
+    fn the_shipped_robots_have_no_defects() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/robots");
+        for e in std::fs::read_dir(&dir).expect("robots") {
+            let p = e.expect("entry").path();
+            if p.extension().is_some_and(|x| x == "urdf") {
+                let r = read_urdf(&p).expect("reads");
+                assert!(audit(&r).is_empty(), "{}: {:?}", p.display(), audit(&r));
+            }
+        }
     }
 }
