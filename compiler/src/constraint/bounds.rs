@@ -1,6 +1,6 @@
 //! `bounds [position] [velocity] [torque]`: the joints' magnitude bounds
 //! (paper item 1) as variable bounds at every node of the phases, the
-//! merged bounds of each [`ir::Joint`](crate::ir::Joint).
+//! merged bounds of each [`crate::ir::Joint`].
 
 use super::{Instant, Kind, Lower, Measure, NoKernel, Parse, Site};
 use crate::ir::{self, BoundSet};

@@ -8,7 +8,7 @@
 //! an `eval` generic over the scalar, [`PathKernelRule`]), its lowering
 //! ([`Kind::lower`]) and its verification measure ([`Kind::measure`]).
 //!
-//! A kind is registered by one line of the [`constraint_kinds!`] list
+//! A kind is registered by one line of the `constraint_kinds!` list
 //! below. The list generates [`ConstraintKind`] (the IR enum) and
 //! [`PathKernel`] (the kernels' enum) with exhaustive `match`es over the
 //! kinds, so a kind that misses a rule is a compile error. Enum dispatch,
