@@ -21,6 +21,16 @@
 //! `[lo_b, hi_b] = s [lo_a, hi_a]`.
 
 pub(crate) mod build;
+mod constraint;
+mod costs;
+mod discretization;
+mod feet;
+mod gait;
+mod mirror;
+mod periodic;
+mod robot;
+mod runtime;
+mod solver;
 pub(crate) mod suggest;
 pub mod units;
 pub(crate) mod values;

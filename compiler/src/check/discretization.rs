@@ -1,0 +1,66 @@
+//! The `discretization` block: the collocation scheme and mesh refinement.
+//!
+//! It reads the scheme (`hermite_simpson` by default, or `trapezoidal`),
+//! the number of refinement passes, a positive mesh tolerance and a node
+//! limit; every setting is optional.
+
+use super::Checker;
+use super::units::Dim;
+use crate::diagnostic::{Code, Diagnostic};
+use crate::ir::*;
+use crate::source::FileId;
+use humanoid_grammar::Block;
+
+pub(super) fn discretization(c: &mut Checker, f: FileId, b: &Block) -> Option<Discretization> {
+    let fl = c.fields(
+        f,
+        b,
+        &["scheme", "refine", "mesh_tolerance", "max_nodes"],
+        &[],
+    );
+    let mut d = Discretization {
+        scheme: Scheme::HermiteSimpson,
+        refine: 0,
+        mesh_tolerance: None,
+        max_nodes: None,
+    };
+    if let Some(e) = c.one(&fl, "scheme")
+        && c.arity(f, e, 1, "scheme hermite_simpson | trapezoidal")
+    {
+        match c.keyword(
+            f,
+            &e.terms[1],
+            &["hermite_simpson", "trapezoidal"],
+            "scheme",
+        )? {
+            0 => d.scheme = Scheme::HermiteSimpson,
+            _ => d.scheme = Scheme::Trapezoidal,
+        }
+    }
+    if let Some(e) = c.one(&fl, "refine")
+        && c.arity(f, e, 1, "refine N")
+    {
+        d.refine = c.count(f, &e.terms[1], "the number of refinement passes")?;
+    }
+    if let Some(e) = c.one(&fl, "mesh_tolerance")
+        && c.arity(f, e, 1, "mesh_tolerance VALUE")
+    {
+        let v = c.quantity(f, &e.terms[1], Dim::NONE, "the mesh tolerance")?;
+        if !(v > 0.0 && v.is_finite()) {
+            c.push(Diagnostic::error(
+                Code::NotPositive,
+                "the mesh tolerance must be positive",
+                c.sp(f, e.terms[1].span()),
+                "not positive",
+            ));
+            return None;
+        }
+        d.mesh_tolerance = Some(v);
+    }
+    if let Some(e) = c.one(&fl, "max_nodes")
+        && c.arity(f, e, 1, "max_nodes N")
+    {
+        d.max_nodes = Some(c.count(f, &e.terms[1], "the node limit")?);
+    }
+    Some(d)
+}

@@ -1,0 +1,432 @@
+//! The `robot` block: the URDF, the base and the joints.
+//!
+//! It reads the URDF (reporting an unreadable or invalid file and the
+//! warnings the reader tolerated) and records its links and joints for the
+//! later blocks, reads the base kind, and checks `hold JOINT = VALUE` lines
+//! (movable joints only, each held once, inside its URDF limits), `joint
+//! NAME|PATTERN { position …; velocity …; torque … }` overrides (in the
+//! joint's dimensions, warning when wider than the URDF) and `motor
+//! NAME|PATTERN { … }` data (resistance, gear ratio and torque constant
+//! required, every value positive).
+
+use super::Checker;
+use super::build::{Ctx, Fields, Urdf, args, block_name_text};
+use super::units::Dim;
+use crate::diagnostic::{Code, Diagnostic};
+use crate::ir::{self, *};
+use crate::source::{FileId, SrcSpan};
+use humanoid_grammar::{Block, BlockName, OpKind, Term};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+/// The settings of a `joint` block.
+const JOINT_KEYS: [&str; 3] = ["position", "velocity", "torque"];
+
+/// The settings of a `motor` block; the first three are required.
+const MOTOR_KEYS: [&str; 6] = [
+    "resistance",
+    "gear_ratio",
+    "torque_constant",
+    "voltage",
+    "current_limit",
+    "rotor_inertia",
+];
+
+/// Checks the `robot` block; the URDF's links and joints go to `ctx`.
+pub(super) fn robot(
+    c: &mut Checker,
+    ctx: &mut Ctx,
+    spans: &mut Spans,
+    f: FileId,
+    b: &Block,
+) -> Option<ir::Robot> {
+    let fl = c.fields(f, b, &["urdf", "base", "hold"], &["joint", "motor"]);
+    spans.robot = Some(c.sp(f, b.span));
+    let path = urdf(c, ctx, spans, f, b, &fl);
+    let base = base(c, f, &fl);
+    let mut joints = ctx.urdf.as_ref().map(|u| u.joints.clone());
+    let mut jspans: Vec<Vec<SrcSpan>> = vec![Vec::new(); joints.as_ref().map_or(0, Vec::len)];
+    holds(c, ctx, f, &fl, &mut joints, &mut jspans);
+    // Joint overrides: joint NAME|PATTERN { position lo .. hi; velocity …; torque … }
+    for jb in &fl.blocks {
+        let sub_keys: &[&str] = if jb.kind.name == "joint" {
+            &JOINT_KEYS
+        } else {
+            &MOTOR_KEYS
+        };
+        let sub = c.fields(f, jb, sub_keys, &[]);
+        let ids = match &jb.name {
+            Some(BlockName::Ident(i)) => c.joints_named(f, ctx, &i.name, i.span, false),
+            Some(BlockName::Pattern(i)) => c.joints_named(f, ctx, &i.name, i.span, true),
+            _ => {
+                c.push(Diagnostic::error(
+                    Code::NameExpected,
+                    format!("`{}` needs a joint name or pattern", jb.kind.name),
+                    c.sp(f, jb.kind.span),
+                    "expected a joint name after this",
+                ));
+                continue;
+            }
+        };
+        if jb.kind.name == "joint" {
+            joint_bounds(c, f, jb, &sub, &ids, &mut joints, &mut jspans);
+        } else {
+            motor(c, f, jb, &sub, &ids, &mut joints, &mut jspans);
+        }
+    }
+    spans.joints = jspans;
+    let joints = joints?;
+    Some(ir::Robot {
+        name: block_name_text(b),
+        urdf: path?,
+        base,
+        links: ctx
+            .urdf
+            .as_ref()
+            .map(|u| u.links.clone())
+            .unwrap_or_default(),
+        joints,
+    })
+}
+
+/// The `urdf` line: reads the URDF into `ctx.urdf` and returns its path
+/// (`None` when the line is missing or not a string).
+fn urdf(
+    c: &mut Checker,
+    ctx: &mut Ctx,
+    spans: &mut Spans,
+    f: FileId,
+    b: &Block,
+    fl: &Fields,
+) -> Option<PathBuf> {
+    let mut path = None;
+    if let Some(e) = c.required(fl, "urdf", b)
+        && c.arity(f, e, 1, "urdf \"path/to/robot.urdf\"")
+    {
+        match &e.terms[1] {
+            Term::Str(s) => {
+                let p = c.dir(f).join(&s.value);
+                spans.urdf = Some(c.sp(f, s.span));
+                match humanoid_dynamics::urdf::read_urdf(&p) {
+                    Ok(u) => {
+                        for w in &u.warnings {
+                            c.push(Diagnostic::warning(
+                                Code::UrdfTolerated,
+                                format!("URDF: {w}"),
+                                c.sp(f, s.span),
+                                "read with a warning",
+                            ));
+                        }
+                        let links: Vec<String> = u.links.iter().map(|l| l.name.clone()).collect();
+                        let joints = urdf_joints(&u, &links);
+                        ctx.urdf = Some(Urdf { links, joints });
+                    }
+                    Err(err) => {
+                        use humanoid_dynamics::urdf::UrdfError;
+                        let (code, what) = match &err {
+                            UrdfError::Io { .. } => (Code::UrdfUnreadable, "cannot read URDF"),
+                            _ => (Code::UrdfInvalid, "invalid URDF"),
+                        };
+                        c.push(
+                            Diagnostic::error(
+                                code,
+                                format!("{what} `{}`", p.display()),
+                                c.sp(f, s.span),
+                                err.to_string(),
+                            )
+                            .with_hint("the URDF path is relative to the spec file"),
+                        );
+                    }
+                }
+                path = Some(p);
+            }
+            t => {
+                c.push(Diagnostic::error(
+                    Code::StringExpected,
+                    "the URDF path must be a quoted string",
+                    c.sp(f, t.span()),
+                    "expected \"path\"",
+                ));
+            }
+        }
+    }
+    path
+}
+
+/// The URDF's joints as IR joints: unit axes, and the URDF limits as
+/// position, velocity and torque bounds (none for fixed joints, no
+/// position bounds for continuous ones).
+fn urdf_joints(u: &humanoid_dynamics::urdf::UrdfRobot, links: &[String]) -> Vec<ir::Joint> {
+    let link_id = |n: &str| LinkId(links.iter().position(|l| l == n).unwrap_or(0));
+    u.joints
+        .iter()
+        .map(|j| {
+            use humanoid_dynamics::urdf::UrdfJointKind as K;
+            let kind = match j.kind {
+                K::Revolute => JointKind::Revolute,
+                K::Continuous => JointKind::Continuous,
+                K::Prismatic => JointKind::Prismatic,
+                K::Fixed => JointKind::Fixed,
+                _ => JointKind::Other,
+            };
+            let n = j.axis.iter().map(|a| a * a).sum::<f64>().sqrt();
+            let axis = if n > 0.0 {
+                j.axis.map(|a| a / n)
+            } else {
+                [1.0, 0.0, 0.0]
+            };
+            let lim = j.limit.as_ref().filter(|_| kind != JointKind::Fixed);
+            ir::Joint {
+                name: j.name.clone(),
+                kind,
+                parent: link_id(&j.parent),
+                child: link_id(&j.child),
+                axis,
+                held: None,
+                position: lim
+                    .filter(|_| kind != JointKind::Continuous)
+                    .map(|l| Bounds {
+                        lower: l.lower,
+                        upper: l.upper,
+                    }),
+                velocity: lim.filter(|l| l.velocity > 0.0).map(|l| Bounds {
+                    lower: -l.velocity,
+                    upper: l.velocity,
+                }),
+                torque: lim.filter(|l| l.effort > 0.0).map(|l| Bounds {
+                    lower: -l.effort,
+                    upper: l.effort,
+                }),
+                motor: None,
+            }
+        })
+        .collect()
+}
+
+/// The `base` line (floating when there is none).
+fn base(c: &mut Checker, f: FileId, fl: &Fields) -> BaseKind {
+    let mut base = BaseKind::Floating;
+    if let Some(e) = c.one(fl, "base")
+        && c.arity(f, e, 1, "base floating | planar | fixed")
+    {
+        match c.keyword(
+            f,
+            &e.terms[1],
+            &["floating", "planar", "fixed"],
+            "base kind",
+        ) {
+            Some(0) => base = BaseKind::Floating,
+            Some(1) => base = BaseKind::Planar,
+            Some(_) => base = BaseKind::Fixed,
+            None => {}
+        }
+    }
+    base
+}
+
+/// The `hold JOINT = VALUE` lines: sets `held` of the joints they name.
+fn holds(
+    c: &mut Checker,
+    ctx: &Ctx,
+    f: FileId,
+    fl: &Fields,
+    joints: &mut Option<Vec<ir::Joint>>,
+    jspans: &mut [Vec<SrcSpan>],
+) {
+    let mut held_at: BTreeMap<usize, SrcSpan> = BTreeMap::new();
+    for e in fl.all("hold") {
+        // hold NAME = VALUE
+        let a = args(e);
+        if a.len() != 3 || !matches!(a[1], Term::Op(OpKind::Eq, _)) {
+            c.push(
+                Diagnostic::error(
+                    Code::MalformedHold,
+                    "expected `hold JOINT = VALUE`",
+                    c.sp(f, e.span),
+                    "malformed hold",
+                )
+                .with_hint("for example `hold waist_z = 0 deg`"),
+            );
+            continue;
+        }
+        let ids = c.joint_term(f, ctx, &a[0]);
+        let Some(js) = joints.as_mut() else { continue };
+        for id in ids {
+            let j = &js[id];
+            let want = if j.kind == JointKind::Prismatic {
+                Dim::LENGTH
+            } else {
+                Dim::ANGLE
+            };
+            if matches!(j.kind, JointKind::Fixed | JointKind::Other) {
+                c.push(Diagnostic::error(
+                    Code::HoldFixedJoint,
+                    format!(
+                        "joint `{}` is not a movable joint and cannot be held",
+                        j.name
+                    ),
+                    c.sp(f, a[0].span()),
+                    "fixed in the URDF",
+                ));
+                continue;
+            }
+            if let Some(prev) = held_at.get(&id) {
+                c.push(
+                    Diagnostic::error(
+                        Code::JointHeldTwice,
+                        format!("joint `{}` is held twice", j.name),
+                        c.sp(f, e.span),
+                        "held again here",
+                    )
+                    .with_label(*prev, "first held here"),
+                );
+                continue;
+            }
+            held_at.insert(id, c.sp(f, e.span));
+            let Some(v) = c.quantity(f, &a[2], want, "a held joint value") else {
+                continue;
+            };
+            if let Some(lim) = js[id].position
+                && (v < lim.lower - 1e-12 || v > lim.upper + 1e-12)
+            {
+                c.push(
+                    Diagnostic::error(
+                        Code::HeldOutsideLimits,
+                        format!("joint `{}` is held outside its URDF limits", js[id].name),
+                        c.sp(f, a[2].span()),
+                        format!("{v:.4} is outside [{}, {}]", lim.lower, lim.upper),
+                    )
+                    .with_hint("hold it at a value inside the URDF <limit>"),
+                );
+                continue;
+            }
+            js[id].held = Some(v);
+            jspans[id].push(c.sp(f, e.span));
+        }
+    }
+}
+
+/// A `joint NAME|PATTERN { … }` block (`sub`): overrides the position,
+/// velocity and torque bounds of the joints `ids`.
+fn joint_bounds(
+    c: &mut Checker,
+    f: FileId,
+    jb: &Block,
+    sub: &Fields,
+    ids: &[usize],
+    joints: &mut Option<Vec<ir::Joint>>,
+    jspans: &mut [Vec<SrcSpan>],
+) {
+    let mut vals: [Option<(f64, f64)>; 3] = [None; 3];
+    for (k, key) in JOINT_KEYS.iter().enumerate() {
+        if let Some(e) = c.one(sub, key)
+            && c.arity(f, e, 1, &format!("{key} LOWER .. UPPER"))
+        {
+            let prismatic = ids.first().is_some_and(|&i| {
+                joints
+                    .as_ref()
+                    .is_some_and(|j| j[i].kind == JointKind::Prismatic)
+            });
+            let dim = match (k, prismatic) {
+                (0, false) => Dim::ANGLE,
+                (0, true) => Dim::LENGTH,
+                (1, false) => Dim::ANGULAR_VELOCITY,
+                (1, true) => Dim::VELOCITY,
+                (_, false) => Dim::TORQUE,
+                (_, true) => Dim::FORCE,
+            };
+            vals[k] = c.range(f, &e.terms[1], dim, &format!("the {key} bounds"));
+        }
+    }
+    let Some(js) = joints.as_mut() else { return };
+    for &id in ids {
+        if let (Some((lo, hi)), Some(u)) = (vals[0], js[id].position)
+            && (lo < u.lower - 1e-9 || hi > u.upper + 1e-9)
+        {
+            let e = sub.all("position")[0];
+            c.push(
+                Diagnostic::warning(
+                    Code::BoundsWiderThanUrdf,
+                    format!(
+                        "position bounds of `{}` are wider than its URDF limits",
+                        js[id].name
+                    ),
+                    c.sp(f, e.span),
+                    format!("URDF: [{}, {}]", u.lower, u.upper),
+                )
+                .with_hint("the robot cannot reach beyond its URDF limits"),
+            );
+        }
+        let j = &mut js[id];
+        if let Some((lower, upper)) = vals[0] {
+            j.position = Some(Bounds { lower, upper });
+        }
+        if let Some((lower, upper)) = vals[1] {
+            j.velocity = Some(Bounds { lower, upper });
+        }
+        if let Some((lower, upper)) = vals[2] {
+            j.torque = Some(Bounds { lower, upper });
+        }
+        jspans[id].push(c.sp(f, jb.span));
+    }
+}
+
+/// A `motor NAME|PATTERN { … }` block (`sub`): sets the motor data of the
+/// joints `ids`.
+fn motor(
+    c: &mut Checker,
+    f: FileId,
+    jb: &Block,
+    sub: &Fields,
+    ids: &[usize],
+    joints: &mut Option<Vec<ir::Joint>>,
+    jspans: &mut [Vec<SrcSpan>],
+) {
+    let dims = [
+        Dim::RESISTANCE,
+        Dim::NONE,
+        Dim::TORQUE_CONSTANT,
+        Dim::VOLTAGE,
+        Dim::CURRENT,
+        Dim::INERTIA,
+    ];
+    let mut vals: [Option<f64>; 6] = [None; 6];
+    for (k, key) in MOTOR_KEYS.iter().enumerate() {
+        let e = if k < 3 {
+            c.required(sub, key, jb)
+        } else {
+            c.one(sub, key)
+        };
+        if let Some(e) = e
+            && c.arity(f, e, 1, &format!("{key} VALUE"))
+        {
+            vals[k] = c.quantity(f, &e.terms[1], dims[k], key);
+            if let Some(v) = vals[k]
+                && v <= 0.0
+            {
+                c.push(Diagnostic::error(
+                    Code::NotPositive,
+                    format!("{key} must be positive"),
+                    c.sp(f, e.terms[1].span()),
+                    "not positive",
+                ));
+                vals[k] = None;
+            }
+        }
+    }
+    let (Some(r), Some(g), Some(k)) = (vals[0], vals[1], vals[2]) else {
+        return;
+    };
+    let Some(js) = joints.as_mut() else { return };
+    for &id in ids {
+        js[id].motor = Some(Motor {
+            resistance: r,
+            gear_ratio: g,
+            torque_constant: k,
+            voltage: vals[3],
+            current_limit: vals[4],
+            rotor_inertia: vals[5],
+        });
+        jspans[id].push(c.sp(f, jb.span));
+    }
+}

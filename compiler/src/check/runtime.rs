@@ -1,0 +1,294 @@
+//! The `runtime` block: the controller that plays the gait back.
+//!
+//! It reads the control rate (required, positive) and the teach-in file,
+//! and checks its blocks: `pd JOINT|PATTERN { kp …; kd … }` gains (not
+//! negative; a later block overrides an earlier one for the same joint),
+//! `task NAME { … }` task-space points (a link point or the centre of mass)
+//! with their directions and a symmetric positive definite gain matrix, and
+//! `compensation NAME { keyframe TIME [..] … }` for a task declared before
+//! it, with keyframe times increasing.
+
+use super::Checker;
+use super::build::{Ctx, Fields, args, block_name_text, block_span};
+use super::suggest::similar;
+use super::units::Dim;
+use crate::diagnostic::{Code, Diagnostic};
+use crate::ir::*;
+use crate::source::FileId;
+use humanoid_grammar::{Block, BlockName, Expr as AExpr, Term};
+
+/// Checks the `runtime` block.
+pub(super) fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Option<Runtime> {
+    let fl = c.fields(f, b, &["rate", "teach_in"], &["pd", "task", "compensation"]);
+    let rate = c.required(&fl, "rate", b).and_then(|e| {
+        if !c.arity(f, e, 1, "rate FREQUENCY") {
+            return None;
+        }
+        let v = c.quantity(f, &e.terms[1], Dim::FREQUENCY, "the control rate")?;
+        if v <= 0.0 {
+            c.push(Diagnostic::error(
+                Code::NotPositive,
+                "the control rate must be positive",
+                c.sp(f, e.terms[1].span()),
+                "not positive",
+            ));
+            return None;
+        }
+        Some(v)
+    });
+    let teach_in = c.one(&fl, "teach_in").and_then(|e| match e.terms.get(1) {
+        Some(Term::Str(s)) if e.terms.len() == 2 => Some(c.dir(f).join(&s.value)),
+        _ => {
+            c.arity(f, e, 1, "teach_in \"file.csv\"");
+            None
+        }
+    });
+    let mut ok = true;
+    let mut pd = Vec::new();
+    let mut tasks: Vec<Task> = Vec::new();
+    let mut comps = Vec::new();
+    for sb in &fl.blocks {
+        match sb.kind.name.as_str() {
+            "pd" => {
+                let Some((ids, kp, kd)) = pd_gains(c, ctx, f, sb) else {
+                    ok = false;
+                    continue;
+                };
+                for id in ids {
+                    // A later block (e.g. one joint after `pd *`) overrides.
+                    pd.retain(|g: &PdGains| g.joint.0 != id);
+                    pd.push(PdGains {
+                        joint: JointId(id),
+                        kp,
+                        kd,
+                    });
+                }
+            }
+            "task" => match task(c, ctx, f, sb) {
+                Some(t) => tasks.push(t),
+                None => ok = false,
+            },
+            _ => match compensation(c, f, sb, &tasks) {
+                Some(comp) => comps.push(comp),
+                None => ok = false,
+            },
+        }
+    }
+    let rate = rate?;
+    ok.then_some(Runtime {
+        rate,
+        pd,
+        tasks,
+        compensation: comps,
+        teach_in,
+    })
+}
+
+/// A `pd JOINT|PATTERN { kp …; kd … }` block: the joints and their gains
+/// (not negative).
+fn pd_gains(c: &mut Checker, ctx: &Ctx, f: FileId, sb: &Block) -> Option<(Vec<usize>, f64, f64)> {
+    let sub = c.fields(f, sb, &["kp", "kd"], &[]);
+    let ids = match &sb.name {
+        Some(BlockName::Ident(i)) => c.joints_named(f, ctx, &i.name, i.span, false),
+        Some(BlockName::Pattern(i)) => c.joints_named(f, ctx, &i.name, i.span, true),
+        _ => {
+            c.push(Diagnostic::error(
+                Code::NameExpected,
+                "`pd` needs a joint name or pattern",
+                c.sp(f, sb.kind.span),
+                "expected a joint name",
+            ));
+            return None;
+        }
+    };
+    let kp = c.required(&sub, "kp", sb).and_then(|e| {
+        c.arity(f, e, 1, "kp VALUE")
+            .then(|| c.quantity(f, &e.terms[1], Dim::ROT_STIFFNESS, "kp"))
+            .flatten()
+    });
+    let kd = c.required(&sub, "kd", sb).and_then(|e| {
+        c.arity(f, e, 1, "kd VALUE")
+            .then(|| c.quantity(f, &e.terms[1], Dim::ROT_DAMPING, "kd"))
+            .flatten()
+    });
+    let (Some(kp), Some(kd)) = (kp, kd) else {
+        return None;
+    };
+    if kp < 0.0 || kd < 0.0 {
+        c.push(Diagnostic::error(
+            Code::NotPositive,
+            "PD gains must not be negative",
+            c.sp(f, block_span(sb)),
+            "negative gain",
+        ));
+        return None;
+    }
+    Some((ids, kp, kd))
+}
+
+/// A `task NAME { link …; point …  or  com; directions …; gain … }` block.
+fn task(c: &mut Checker, ctx: &Ctx, f: FileId, sb: &Block) -> Option<Task> {
+    let sub = c.fields(f, sb, &["link", "com", "point", "directions", "gain"], &[]);
+    let name = block_name_text(sb);
+    let point = if sub.has("com") {
+        Some(TaskPoint::Com)
+    } else {
+        let link = c.required(&sub, "link", sb).and_then(|e| {
+            c.arity(f, e, 1, "link LINK")
+                .then(|| c.link(f, ctx, &e.terms[1]))
+                .flatten()
+        });
+        let p = match c.one(&sub, "point") {
+            Some(e) if c.arity(f, e, 1, "point [x, y, z]") => {
+                c.vector(f, &e.terms[1], 3, Dim::LENGTH, "the task point")
+            }
+            Some(_) => None,
+            None => Some(vec![0.0; 3]),
+        };
+        match (link, p) {
+            (Some(l), Some(p)) => Some(TaskPoint::Link(l, [p[0], p[1], p[2]])),
+            _ => None,
+        }
+    };
+    let mut dirs = Vec::new();
+    if let Some(e) = c.required(&sub, "directions", sb) {
+        for t in args(e) {
+            if let Some(k) = c.keyword(f, t, &["x", "y", "z"], "direction") {
+                dirs.push(k);
+            }
+        }
+    }
+    let gain = gain(c, f, sb, &sub, dirs.len());
+    match (point, gain) {
+        (Some(point), Some(gain)) => Some(Task {
+            name,
+            point,
+            directions: dirs,
+            gain,
+        }),
+        _ => None,
+    }
+}
+
+/// A task's `gain` line for `n` directions: a diagonal or a full `n x n`
+/// matrix, symmetric positive definite, row-major.
+fn gain(c: &mut Checker, f: FileId, sb: &Block, sub: &Fields, n: usize) -> Option<Vec<f64>> {
+    c.required(sub, "gain", sb).and_then(|e| {
+        if !c.arity(f, e, 1, "gain [k1, k2, …]  or  gain [[…], […]]") {
+            return None;
+        }
+        let t = &e.terms[1];
+        let full = matches!(t, Term::Expr(AExpr::Vector(rows, _)) if rows.iter().all(|r| matches!(r, AExpr::Vector(..))) && !rows.is_empty());
+        let k: Vec<f64> = if full {
+            let Term::Expr(AExpr::Vector(rows, span)) = t else { return None };
+            if rows.len() != n {
+                c.push(Diagnostic::error(Code::BadGainMatrix, format!("the gain matrix needs {n} rows (one per direction), found {}", rows.len()), c.sp(f, *span), "wrong size"));
+                return None;
+            }
+            let mut k = Vec::new();
+            for r in rows {
+                k.extend(c.vector(f, &Term::Expr(r.clone()), n, Dim::FREQUENCY, "a gain row")?);
+            }
+            k
+        } else {
+            let d = c.vector(f, t, n, Dim::FREQUENCY, "the gain diagonal")?;
+            let mut k = vec![0.0; n * n];
+            for (i, v) in d.iter().enumerate() {
+                k[i * n + i] = *v;
+            }
+            k
+        };
+        if !positive_definite(&k, n) {
+            c.push(
+                Diagnostic::error(Code::BadGainMatrix, "the gain matrix K must be symmetric positive definite", c.sp(f, t.span()), "not positive definite")
+                    .with_hint("Jacobi compensation needs K > 0 (paper Sect. 5); use positive diagonal gains"),
+            );
+            return None;
+        }
+        Some(k)
+    })
+}
+
+/// A `compensation TASK { keyframe TIME [dx, dy, …] … }` block, for a task
+/// declared before it; keyframe times increase.
+fn compensation(c: &mut Checker, f: FileId, sb: &Block, tasks: &[Task]) -> Option<Compensation> {
+    let sub = c.fields(f, sb, &["keyframe"], &[]);
+    let name = block_name_text(sb);
+    let Some(ti) = tasks.iter().position(|t| t.name == name) else {
+        let s = similar(&name, tasks.iter().map(|t| t.name.as_str()));
+        c.push(
+            Diagnostic::error(
+                Code::UnknownTask,
+                format!("compensation for unknown task `{name}`"),
+                c.sp(f, block_span(sb)),
+                "no task of this name before it",
+            )
+            .with_suggestions(s)
+            .with_hint_if_none("declare `task NAME { … }` before its compensation"),
+        );
+        return None;
+    };
+    let n = tasks[ti].directions.len();
+    let mut ok = true;
+    let mut keys: Vec<(f64, Vec<f64>)> = Vec::new();
+    for e in sub.all("keyframe") {
+        if !c.arity(f, e, 2, "keyframe TIME [dx, dy, …]") {
+            ok = false;
+            continue;
+        }
+        let t = c.quantity(f, &e.terms[1], Dim::TIME, "the keyframe time");
+        let v = c.vector(f, &e.terms[2], n, Dim::LENGTH, "the keyframe offset");
+        let (Some(t), Some(v)) = (t, v) else {
+            ok = false;
+            continue;
+        };
+        if keys.last().is_some_and(|(t0, _)| *t0 >= t) {
+            c.push(
+                Diagnostic::error(
+                    Code::KeyframesOutOfOrder,
+                    "keyframe times must increase",
+                    c.sp(f, e.terms[1].span()),
+                    "not after the previous keyframe",
+                )
+                .with_hint("list keyframes in time order"),
+            );
+            ok = false;
+            continue;
+        }
+        keys.push((t, v));
+    }
+    ok.then_some(Compensation {
+        task: ti,
+        keyframes: keys,
+    })
+}
+
+/// Cholesky test of a row-major `n x n` matrix (and symmetry).
+fn positive_definite(k: &[f64], n: usize) -> bool {
+    if n == 0 {
+        return false;
+    }
+    for i in 0..n {
+        for j in 0..n {
+            if (k[i * n + j] - k[j * n + i]).abs() > 1e-12 {
+                return false;
+            }
+        }
+    }
+    let mut l = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..=i {
+            let s: f64 = (0..j).map(|m| l[i * n + m] * l[j * n + m]).sum();
+            if i == j {
+                let d = k[i * n + i] - s;
+                if d <= 0.0 {
+                    return false;
+                }
+                l[i * n + i] = d.sqrt();
+            } else {
+                l[i * n + j] = (k[i * n + j] - s) / l[j * n + j];
+            }
+        }
+    }
+    true
+}
