@@ -69,10 +69,15 @@ fn error_cases() {
         let (code, line, only) = expectation(&text);
         let out = check_case(path);
         assert_eq!(out.exit_code(), 1, "{}: exit class", path.display());
+        // At line N of the case: the primary label, or, for a diagnostic
+        // placed in another file (a URDF's line), a secondary label there.
+        let at_line = |l: &humanoidc::diagnostic::Label| {
+            l.span.file.0 == 0 && out.sources.line_col(l.span.file, l.span.start).0 == line
+        };
         let hit = out.diagnostics.iter().any(|d| {
             d.code.id() == code
                 && d.primary.as_ref().is_some_and(|p| {
-                    p.span.file.0 == 0 && out.sources.line_col(p.span.file, p.span.start).0 == line
+                    at_line(p) || (p.span.file.0 != 0 && d.secondary.iter().any(at_line))
                 })
         });
         // Paths the checker resolved are absolute: show them relative to the

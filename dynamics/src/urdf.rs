@@ -480,7 +480,9 @@ pub fn audit(r: &UrdfRobot) -> Vec<UrdfDefect> {
         .filter(|l| !r.joints.iter().any(|j| j.child == l.name))
         .map(|l| l.name.as_str())
         .collect();
-    if roots.len() != 1 && !r.links.is_empty() {
+    // A joint to a missing link already explains the extra root.
+    let dangling = out.iter().any(|d| d.kind == UrdfDefectKind::Tree);
+    if roots.len() != 1 && !r.links.is_empty() && !dangling {
         let element = link(
             roots
                 .get(1)

@@ -85,6 +85,34 @@ impl Kind for SwingHeight {
             p.c.push(d);
             return None;
         }
+        // A profile that is not a number somewhere in its phases (the
+        // square root of a negative, a division by zero) fails every solve.
+        if let Some(g) = p.gait {
+            let durations = g.nominal_durations();
+            for &ph in p.phases {
+                let d = durations.get(ph.0).copied().unwrap_or(f64::NAN);
+                if !d.is_finite() {
+                    continue;
+                }
+                let bad = (0..=100)
+                    .map(|i| d * f64::from(i) / 100.0)
+                    .find(|&t| !profile.eval(t, &durations).is_finite());
+                if let Some(t) = bad {
+                    let d = Diagnostic::error(
+                        Code::NotFinite,
+                        format!(
+                            "the swing-height profile is not a finite number at t = {t:.3} s of phase `{}`",
+                            p.ctx.phases[ph.0]
+                        ),
+                        p.c.sp(p.f, e.span()),
+                        format!("{} there", profile.eval(t, &durations)),
+                    )
+                    .with_hint("a profile is a height at every instant of its phases");
+                    p.c.push(d);
+                    return None;
+                }
+            }
+        }
         Some(SwingHeight { foot, profile })
     }
 

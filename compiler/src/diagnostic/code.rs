@@ -140,6 +140,22 @@ codes! {
     /// Runtime compensation keyframes for a task the `runtime` block does not
     /// declare.
     UnknownTask = "E0117" => "name a task of the `runtime` block's `jacobi` settings";
+    /// The URDF's links and joints do not form one tree: a joint names a
+    /// link the URDF does not have, a link has two parent joints, or there
+    /// is not exactly one root. Placed at the URDF's line.
+    UrdfNotATree = "E0118" => "fix the URDF so that every link but the root has one parent joint";
+    /// A URDF link whose mass is negative, infinite or not a number
+    /// (mass 0 is a massless frame and fine). Placed at the link's line.
+    UrdfBadMass = "E0119" => "give the link its real mass in kg";
+    /// A URDF link whose inertia has a non-finite entry or is not positive
+    /// semi-definite. Placed at the link's line.
+    UrdfBadInertia = "E0120" => "give the link a physical inertia tensor (kg m², about its centre of mass)";
+    /// A URDF joint whose position limit is not a number, or whose lower
+    /// limit is above its upper one. Placed at the joint's line.
+    UrdfBadPositionLimit = "E0121" => "give the joint finite limits with lower <= upper";
+    /// A URDF joint whose effort or velocity limit is negative, infinite or
+    /// not a number. Placed at the joint's line.
+    UrdfBadDriveLimit = "E0122" => "give the joint its drive's real effort and velocity limits";
     /// A quantity of the wrong dimension (units), or an expression mixing
     /// dimensions.
     WrongDimension = "E0200" => "give the quantity in units of its dimension";
