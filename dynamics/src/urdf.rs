@@ -369,40 +369,50 @@ pub struct UrdfDefect {
 /// (mass 0, or no `<inertial>`) are frames and no defect.
 pub fn audit(r: &UrdfRobot) -> Vec<UrdfDefect> {
     let mut out = Vec::new();
+    let put = |out: &mut Vec<UrdfDefect>, element, kind, message| {
+        out.push(UrdfDefect {
+            element,
+            kind,
+            message,
+        })
+    };
     let link = |n: &str| UrdfElement::Link(n.to_string());
     let joint = |n: &str| UrdfElement::Joint(n.to_string());
     for l in &r.links {
         let Some(i) = &l.inertial else { continue };
         if !(i.mass.is_finite() && i.mass >= 0.0) {
-            out.push(UrdfDefect {
-                element: link(&l.name),
-                kind: UrdfDefectKind::Mass,
-                message: format!("link `{}` has mass {}", l.name, i.mass),
-            });
+            put(
+                &mut out,
+                link(&l.name),
+                UrdfDefectKind::Mass,
+                format!("link `{}` has mass {}", l.name, i.mass),
+            );
         }
         let [ixx, ixy, ixz, iyy, iyz, izz] = i.inertia;
         if i.inertia.iter().any(|x| !x.is_finite()) {
-            out.push(UrdfDefect {
-                element: link(&l.name),
-                kind: UrdfDefectKind::Inertia,
-                message: format!(
+            put(
+                &mut out,
+                link(&l.name),
+                UrdfDefectKind::Inertia,
+                format!(
                     "link `{}` has a non-finite inertia entry {:?}",
                     l.name, i.inertia
                 ),
-            });
+            );
         } else {
             let m = nalgebra::Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
             let scale = i.inertia.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
             let least = m.symmetric_eigenvalues().min();
             if least < -1e-9 * scale.max(1e-12) {
-                out.push(UrdfDefect {
-                    element: link(&l.name),
-                    kind: UrdfDefectKind::Inertia,
-                    message: format!(
+                put(
+                    &mut out,
+                    link(&l.name),
+                    UrdfDefectKind::Inertia,
+                    format!(
                         "link `{}` has an inertia that is not positive semi-definite (least eigenvalue {least:e} kg m²)",
                         l.name
                     ),
-                });
+                );
             }
         }
     }
@@ -410,31 +420,34 @@ pub fn audit(r: &UrdfRobot) -> Vec<UrdfDefect> {
         let Some(lim) = &j.limit else { continue };
         let positional = matches!(j.kind, UrdfJointKind::Revolute | UrdfJointKind::Prismatic);
         if positional && (lim.lower.is_nan() || lim.upper.is_nan()) {
-            out.push(UrdfDefect {
-                element: joint(&j.name),
-                kind: UrdfDefectKind::PositionLimit,
-                message: format!(
+            put(
+                &mut out,
+                joint(&j.name),
+                UrdfDefectKind::PositionLimit,
+                format!(
                     "joint `{}` has position limits {} .. {}",
                     j.name, lim.lower, lim.upper
                 ),
-            });
+            );
         } else if positional && lim.lower > lim.upper {
-            out.push(UrdfDefect {
-                element: joint(&j.name),
-                kind: UrdfDefectKind::PositionLimit,
-                message: format!(
+            put(
+                &mut out,
+                joint(&j.name),
+                UrdfDefectKind::PositionLimit,
+                format!(
                     "joint `{}` has its lower limit {} above its upper limit {}",
                     j.name, lim.lower, lim.upper
                 ),
-            });
+            );
         }
         for (what, v) in [("effort", lim.effort), ("velocity", lim.velocity)] {
             if !(v.is_finite() && v >= 0.0) {
-                out.push(UrdfDefect {
-                    element: joint(&j.name),
-                    kind: UrdfDefectKind::DriveLimit,
-                    message: format!("joint `{}` has {what} limit {v}", j.name),
-                });
+                put(
+                    &mut out,
+                    joint(&j.name),
+                    UrdfDefectKind::DriveLimit,
+                    format!("joint `{}` has {what} limit {v}", j.name),
+                );
             }
         }
     }
@@ -444,14 +457,15 @@ pub fn audit(r: &UrdfRobot) -> Vec<UrdfDefect> {
     for j in &r.joints {
         for (end, n) in [("parent", &j.parent), ("child", &j.child)] {
             if !known(n) {
-                out.push(UrdfDefect {
-                    element: joint(&j.name),
-                    kind: UrdfDefectKind::Tree,
-                    message: format!(
+                put(
+                    &mut out,
+                    joint(&j.name),
+                    UrdfDefectKind::Tree,
+                    format!(
                         "joint `{}` names a {end} link `{n}` that the URDF does not have",
                         j.name
                     ),
-                });
+                );
             }
         }
     }
@@ -463,15 +477,16 @@ pub fn audit(r: &UrdfRobot) -> Vec<UrdfDefect> {
             .map(|j| j.name.as_str())
             .collect();
         if parents.len() > 1 {
-            out.push(UrdfDefect {
-                element: link(&l.name),
-                kind: UrdfDefectKind::Tree,
-                message: format!(
+            put(
+                &mut out,
+                link(&l.name),
+                UrdfDefectKind::Tree,
+                format!(
                     "link `{}` is the child of several joints: {}",
                     l.name,
                     parents.join(", ")
                 ),
-            });
+            );
         }
     }
     let roots: Vec<&str> = r

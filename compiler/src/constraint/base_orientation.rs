@@ -2,9 +2,8 @@
 //! roll, pitch and yaw in a cone of that half-angle, the base part of the
 //! paper's item 1 (planar base: `|pitch| ≤ U`). A fixed base has none.
 
-use humanoid_dynamics::Data;
 
-use super::{
+use super::{KernelInput, 
     Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only, orientation_cone,
 };
 use crate::diagnostic::{Code, Diagnostic};
@@ -80,15 +79,8 @@ impl PathKernelRule for BaseKernel {
         only(locals, 0..s.nq)
     }
 
-    fn eval<T: Real>(
-        &self,
-        r: &RobotModel,
-        s: &NodeShape,
-        _: &mut Data<T>,
-        x: &[T],
-        _: &[T],
-        out: &mut [T],
-    ) {
+    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
+        let KernelInput { r, s, x, .. } = k;
         let (q, _, _) = node(s, x, 0);
         orientation_cone(r, self.max, &r.base_rpy(&q), out);
     }

@@ -2,9 +2,8 @@
 //! cone, `‖F_t‖ ≤ μ_t F_z`, and for a sole with `mu_d` in 3-D also
 //! `|T_z| ≤ μ_d F_z` (paper item 3).
 
-use humanoid_dynamics::Data;
 
-use super::{
+use super::{KernelInput, 
     Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only, scaled_wrench,
 };
 use crate::lower::kernel::NodeShape;
@@ -129,15 +128,8 @@ impl PathKernelRule for ConeKernel {
         }
     }
 
-    fn eval<T: Real>(
-        &self,
-        r: &RobotModel,
-        _: &NodeShape,
-        _: &mut Data<T>,
-        _: &[T],
-        forces: &[T],
-        out: &mut [T],
-    ) {
+    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
+        let KernelInput { r, forces, .. } = k;
         match self {
             ConeKernel::Cone { contacts, slot } => {
                 let w = scaled_wrench(r, contacts, *slot, forces);

@@ -10,10 +10,9 @@
 //! their planes, so there the constraint holds by construction and writes
 //! no rows.
 
-use humanoid_dynamics::Data;
 use nalgebra::Vector3;
 
-use super::{Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only};
+use super::{KernelInput, Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only};
 use crate::check::units::Dim;
 use crate::diagnostic::Code;
 use crate::ir::FootId;
@@ -104,15 +103,8 @@ impl PathKernelRule for LateralKernel {
         only(locals, 0..s.nq)
     }
 
-    fn eval<T: Real>(
-        &self,
-        r: &RobotModel,
-        s: &NodeShape,
-        data: &mut Data<T>,
-        x: &[T],
-        _: &[T],
-        out: &mut [T],
-    ) {
+    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
+        let KernelInput { r, s, data, x, .. } = k;
         let (q, _, _) = node(s, x, 0);
         let right_link = r.feet[self.right].contact.link;
         r.foot_kinematics(data, &q, self.left, Some(right_link));

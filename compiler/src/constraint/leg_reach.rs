@@ -2,10 +2,10 @@
 //! hip, `‖p_hip − p_foot‖ ≤ l` (paper item 3; planar: in the x-z plane).
 //! Every foot in contact in the constraint's phases needs a `hip` link.
 
-use humanoid_dynamics::{Data, LinkId};
+use humanoid_dynamics::LinkId;
 use nalgebra::Vector3;
 
-use super::{Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only};
+use super::{KernelInput, Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only};
 use crate::check::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::lower::kernel::{NodeShape, node};
@@ -121,15 +121,8 @@ impl PathKernelRule for ReachKernel {
         only(locals, 0..s.nq)
     }
 
-    fn eval<T: Real>(
-        &self,
-        r: &RobotModel,
-        s: &NodeShape,
-        data: &mut Data<T>,
-        x: &[T],
-        _: &[T],
-        out: &mut [T],
-    ) {
+    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
+        let KernelInput { r, s, data, x, .. } = k;
         let (q, _, _) = node(s, x, 0);
         r.foot_kinematics(data, &q, self.foot, Some(self.hip));
         let (p, _) = r.foot_pose(data, self.foot);

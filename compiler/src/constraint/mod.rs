@@ -103,16 +103,8 @@ macro_rules! constraint_kinds {
             }
 
             /// Evaluates the rows (see [`PathKernelRule::eval`]).
-            pub fn eval<T: Real>(
-                &self,
-                r: &RobotModel,
-                s: &NodeShape,
-                data: &mut Data<T>,
-                x: &[T],
-                forces: &[T],
-                out: &mut [T],
-            ) {
-                match self { $( PathKernel::$name(k) => k.eval(r, s, data, x, forces, out), )+ }
+            pub fn eval<T: Real>(&self, input: KernelInput<'_, T>, out: &mut [T]) {
+                match self { $( PathKernel::$name(k) => k.eval(input, out), )+ }
             }
         }
     };
@@ -184,18 +176,25 @@ pub trait PathKernelRule {
         None
     }
 
-    /// Writes the rows at locals `x` (one node, then extra variables)
-    /// given the node's stacked contact forces `forces` (empty without
-    /// [`PathKernelRule::dyn_contacts`]); `data` is scratch space.
-    fn eval<T: Real>(
-        &self,
-        r: &RobotModel,
-        s: &NodeShape,
-        data: &mut Data<T>,
-        x: &[T],
-        forces: &[T],
-        out: &mut [T],
-    );
+    /// Writes the rows at the instance's input.
+    fn eval<T: Real>(&self, input: KernelInput<'_, T>, out: &mut [T]);
+}
+
+/// What a kernel reads: the robot, the node layout, scratch kinematics
+/// (`data`), the locals `x` (one node, then extra variables) and the node's
+/// stacked contact forces `forces` (empty without
+/// [`PathKernelRule::dyn_contacts`]).
+pub struct KernelInput<'a, T: Real> {
+    /// The robot.
+    pub r: &'a RobotModel,
+    /// The node layout.
+    pub s: &'a NodeShape,
+    /// Scratch space for kinematics.
+    pub data: &'a mut Data<T>,
+    /// The instance's locals.
+    pub x: &'a [T],
+    /// The node's contact forces.
+    pub forces: &'a [T],
 }
 
 /// Whether the spec bounds the CoP or the FRI in the soles (see
@@ -222,15 +221,7 @@ impl PathKernelRule for NoKernel {
     fn direct_locals(&self, _: &NodeShape, _: usize) -> Vec<bool> {
         match *self {}
     }
-    fn eval<T: Real>(
-        &self,
-        _: &RobotModel,
-        _: &NodeShape,
-        _: &mut Data<T>,
-        _: &[T],
-        _: &[T],
-        _: &mut [T],
-    ) {
+    fn eval<T: Real>(&self, _: KernelInput<'_, T>, _: &mut [T]) {
         match *self {}
     }
 }

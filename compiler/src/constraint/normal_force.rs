@@ -1,9 +1,8 @@
 //! `normal_force >= FORCE`: each loaded foot pushes on the ground with at
 //! least this normal force (paper item 3; unilateral contact at 0 N).
 
-use humanoid_dynamics::Data;
 
-use super::{
+use super::{KernelInput, 
     Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only, scaled_wrench,
 };
 use crate::check::units::Dim;
@@ -88,15 +87,8 @@ impl PathKernelRule for NormalForceKernel {
         Some(&self.contacts)
     }
 
-    fn eval<T: Real>(
-        &self,
-        r: &RobotModel,
-        _: &NodeShape,
-        _: &mut Data<T>,
-        _: &[T],
-        forces: &[T],
-        out: &mut [T],
-    ) {
+    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
+        let KernelInput { r, forces, .. } = k;
         out[0] = scaled_wrench(r, &self.contacts, self.slot, forces)[2];
     }
 }

@@ -5,10 +5,9 @@
 //! per sole edge. With a CoP or FRI constraint in the spec, a ZMP
 //! constraint adds nothing and is left out.
 
-use humanoid_dynamics::Data;
 use nalgebra::Vector3;
 
-use super::{
+use super::{KernelInput, 
     Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only, scaled_wrench,
 };
 use crate::diagnostic::{Code, Diagnostic};
@@ -172,15 +171,8 @@ impl PathKernelRule for CopKernel {
         Some(&self.contacts)
     }
 
-    fn eval<T: Real>(
-        &self,
-        r: &RobotModel,
-        s: &NodeShape,
-        data: &mut Data<T>,
-        x: &[T],
-        forces: &[T],
-        out: &mut [T],
-    ) {
+    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
+        let KernelInput { r, s, data, x, forces } = k;
         let w = scaled_wrench(r, &self.contacts, self.slot, forces);
         let (q, _, _) = node(s, x, 0);
         let f = self.contacts[self.slot];

@@ -4,9 +4,8 @@
 //! W0005 warns of a profile that rises where the foot leaves the ground at
 //! rest.
 
-use humanoid_dynamics::Data;
 
-use super::{
+use super::{KernelInput, 
     ConstraintKind, Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only,
 };
 use crate::check::Checker;
@@ -163,15 +162,8 @@ impl PathKernelRule for HeightKernel {
         m
     }
 
-    fn eval<T: Real>(
-        &self,
-        r: &RobotModel,
-        s: &NodeShape,
-        data: &mut Data<T>,
-        x: &[T],
-        _: &[T],
-        out: &mut [T],
-    ) {
+    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
+        let KernelInput { r, s, data, x, .. } = k;
         let (q, _, _) = node(s, x, 0);
         r.foot_kinematics(data, &q, self.foot, None);
         let (p, _) = r.foot_pose(data, self.foot);

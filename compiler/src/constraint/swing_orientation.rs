@@ -2,9 +2,8 @@
 //! stay in a cone of that half-angle, `‖FO‖ ≤ U_orient` (paper item 3;
 //! planar: `|pitch| ≤ U`).
 
-use humanoid_dynamics::Data;
 
-use super::{
+use super::{KernelInput, 
     Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only, orientation_cone,
 };
 use crate::ir::FootId;
@@ -84,15 +83,8 @@ impl PathKernelRule for OrientationKernel {
         only(locals, 0..s.nq)
     }
 
-    fn eval<T: Real>(
-        &self,
-        r: &RobotModel,
-        s: &NodeShape,
-        data: &mut Data<T>,
-        x: &[T],
-        _: &[T],
-        out: &mut [T],
-    ) {
+    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
+        let KernelInput { r, s, data, x, .. } = k;
         let (q, _, _) = node(s, x, 0);
         r.foot_kinematics(data, &q, self.foot, None);
         let (_, rot) = r.foot_pose(data, self.foot);

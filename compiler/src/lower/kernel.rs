@@ -645,7 +645,16 @@ impl Kernel {
                     Some(&(_, contacts)) => &ext[s.nv..s.nv + r.contact_rows(contacts)],
                     None => &ext[..0],
                 };
-                k.eval(r, s, data, x, forces, out);
+                k.eval(
+                    crate::constraint::KernelInput {
+                        r,
+                        s,
+                        data,
+                        x,
+                        forces,
+                    },
+                    out,
+                );
             }
             Kernel::ZeroForce { contacts, slot } => {
                 let w = wrench_at(0, contacts, *slot);
