@@ -345,3 +345,26 @@ fn a_swing_profile_rising_at_a_lift_off_from_rest_warns() {
         );
     }
 }
+
+/// `zmp_in_hull` on a point foot writes no rows: W0006 at its line, the
+/// spec still checks (the case is `cop_on_point_foot` with the ZMP
+/// constraint instead of the CoP one).
+#[test]
+fn zmp_on_point_feet_is_a_warning() {
+    let path = repo().join("tests/cases/errors/cop_on_point_foot.gait");
+    let text = std::fs::read_to_string(&path)
+        .expect("case")
+        .replace("cop_in_sole", "zmp_in_hull");
+    let line = text
+        .lines()
+        .position(|l| l.contains("zmp_in_hull"))
+        .expect("the constraint")
+        + 1;
+    let out = check_source(&path, text);
+    assert_eq!(out.exit_code(), 0, "{:?}", out.diagnostics);
+    assert_eq!(out.diagnostics.len(), 1, "{:?}", out.diagnostics);
+    let d = &out.diagnostics[0];
+    assert_eq!(d.code, Code::ZmpOnPointFeet);
+    let p = d.primary.as_ref().expect("placed");
+    assert_eq!(out.sources.line_col(p.span.file, p.span.start).0, line);
+}

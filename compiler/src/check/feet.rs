@@ -128,6 +128,22 @@ fn friction(
     if !c.arity(f, e, 1, &format!("{key} VALUE")) {
         return None;
     }
+    // A coefficient is a ratio of forces: `80%` reads as 0.8, but a
+    // friction coefficient written as a share is almost always a slip.
+    if let Term::Expr(humanoid_grammar::Expr::Quantity { unit: Some(u), .. }) = &e.terms[1]
+        && u.text == "%"
+    {
+        c.push(
+            Diagnostic::error(
+                Code::FrictionAsPercentage,
+                format!("friction coefficient `{key}` is written as a percentage"),
+                c.sp(f, e.terms[1].span()),
+                "a share, not a coefficient",
+            )
+            .with_hint("write the coefficient as a plain number, e.g. `mu_t 0.8`"),
+        );
+        return None;
+    }
     let v = c.quantity(f, &e.terms[1], Dim::NONE, "a friction coefficient")?;
     if v < 0.0 {
         c.push(

@@ -60,6 +60,27 @@ impl Kind for Sole {
             "cop_in_sole" => SolePoint::Cop,
             "fri_in_sole" => SolePoint::Fri,
             _ => {
+                // A point foot's CoP is its contact point: the ZMP of point
+                // feet lies in their hull whenever the normal forces are
+                // not negative, so the constraint adds no rows for them.
+                if let Some(fs) = p.feet
+                    && let Some((foot, ph)) = p
+                        .stance_feet()
+                        .into_iter()
+                        .find(|(f, _)| matches!(fs[f.0].shape, FootShape::Point { .. }))
+                {
+                    let d = Diagnostic::warning(
+                        Code::ZmpOnPointFeet,
+                        format!(
+                            "`zmp_in_hull` adds nothing for the point foot `{}` (in contact in phase `{}`)",
+                            fs[foot.0].name, p.ctx.phases[ph.0]
+                        ),
+                        p.line_span(),
+                        "no rows for point feet",
+                    )
+                    .with_hint("the ZMP of point contacts is in their hull whenever F_z >= 0; use `normal_force >= 0 N`");
+                    p.c.push(d);
+                }
                 return Some(Sole {
                     point: SolePoint::Zmp,
                 });

@@ -181,6 +181,8 @@ codes! {
     /// A value that is not a finite number: infinite, or not a number (the
     /// square root of a negative, a division by zero).
     NotFinite = "E0211" => "give a finite value";
+    /// A friction coefficient written as a percentage (`mu_t 80%`).
+    FrictionAsPercentage = "E0212" => "write the coefficient as a plain number, e.g. `mu_t 0.8`";
     /// A foot leaves contact between phases without a lift-off event.
     LeavesWithoutLiftoff = "E0300" => "add `event liftoff FOOT` between the phases";
     /// A touchdown of a foot that is already in contact.
@@ -247,6 +249,9 @@ codes! {
     /// A profile with zero slope there, such as `A * sin(pi * t / T)^2`, has no
     /// such corner.
     SwingProfileCorner = "W0005" => "use a profile with zero slope at the lift-off, e.g. `A * sin(pi * t / T)^2`";
+    /// Warning: `zmp_in_hull` on feet that are point contacts, for which
+    /// it writes no rows (a point foot's CoP is the point itself).
+    ZmpOnPointFeet = "W0006" => "constrain the normal forces instead: `normal_force >= 0 N`";
     /// `humanoidc compile`: the solve ended without a feasible point and this
     /// constraint group (at its spec span) takes part in the conflict. The
     /// diagnosis (`compiler/src/diagnose.rs`) first solves the kinematic
