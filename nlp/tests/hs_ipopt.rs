@@ -75,7 +75,7 @@ const LBFGS_MISSES: &[(&str, &str)] = &[
         "hs047",
         "with 10 L-BFGS pairs ends at another KKT point, x = (0.677, 0.726, 1.215, 1.751, \
          1.477), f = -0.0267142 below the documented f* = 0 (KKT primal 1e-16, dual 2e-10): \
-         the cubic term lets f fall below 0; 20 pairs reached f*",
+         the cubic term lets f fall below 0 (F_STAR_NOT_GLOBAL)",
     ),
     (
         "hs054",

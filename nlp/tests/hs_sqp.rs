@@ -22,7 +22,7 @@ use humanoid_nlp::{Options, sqp};
 /// minimum). HS054 needs the variable scaling (`sqp/scaling.rs`), and
 /// HS116 needs the active bounds kept in the augmented-Lagrangian
 /// convexification once they have joined it (its vertex solution needs
-/// them; `sqp.rs`, `MU_MAX_BOUNDS`).
+/// them; `sqp/model.rs`, `MU_MAX_BOUNDS`).
 const UNSOLVED: &[(&str, &str)] = &[
     (
         "hs002",
@@ -33,7 +33,7 @@ const UNSOLVED: &[(&str, &str)] = &[
         "hs013",
         "no constraint qualification holds at the cusp x* = (1, 0), the multipliers \
          grow without bound; ends at the iteration limit at f = 0.99978, primal 1e-12, \
-         dual 2.0 (since 78a3ca0 Optimal also needs the unscaled dual residual small)",
+         dual 2.0 (Optimal also needs the unscaled dual residual small)",
     ),
     (
         "hs016",
