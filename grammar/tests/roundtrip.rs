@@ -147,3 +147,33 @@ proptest! {
         }
     }
 }
+
+/// A line's key followed by a pattern with a leading `*` is a key and a
+/// pattern (`pair *_HAA <-> *_HAA`), while `x * y` and `x*2` stay products.
+#[test]
+fn leading_star_patterns_after_a_key() {
+    use humanoid_grammar::{BinOp, Expr, Item, Stmt, Term};
+    let src = "mirror {\n    pair *_HAA <-> *_HAA\n    k x * y\n}\n";
+    let p = parse(src);
+    assert!(p.errors.is_empty(), "{:?}", p.errors);
+    assert_eq!(print(&p.file), src);
+    let Item::Block(b) = &p.file.items[0] else {
+        panic!("a block")
+    };
+    let Stmt::Entry(pair) = &b.body[0] else {
+        panic!("an entry")
+    };
+    assert_eq!(pair.key().map(|k| k.name.as_str()), Some("pair"));
+    assert!(matches!(&pair.terms[1], Term::Expr(Expr::Pattern(i)) if i.name == "*_HAA"));
+    assert!(matches!(&pair.terms[3], Term::Expr(Expr::Pattern(i)) if i.name == "*_HAA"));
+    let Stmt::Entry(k) = &b.body[1] else {
+        panic!("an entry")
+    };
+    assert_eq!(k.key().map(|k| k.name.as_str()), Some("k"));
+    assert_eq!(k.terms.len(), 2, "{:?}", k.terms);
+    assert!(
+        matches!(&k.terms[1], Term::Expr(Expr::Binary { op: BinOp::Mul, .. })),
+        "{:?}",
+        k.terms
+    );
+}
