@@ -557,7 +557,6 @@ pub fn verify(
             let interior = t_phase > 1e-9 && t_phase < d - 1e-9;
             let at = crate::constraint::Instant {
                 robot: r,
-                phase: pi,
                 contacts: &contacts,
                 start: !interior && t_phase <= 1e-9,
                 end: !interior && t_phase > 1e-9,

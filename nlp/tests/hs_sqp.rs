@@ -76,10 +76,7 @@ fn hock_schittkowski_suite() {
             )
         })
         .collect();
-    let reached = runs
-        .iter()
-        .filter(|(p, s)| p.judge(s) == common::Outcome::Reached)
-        .count();
+    let reached = common::assert_suite("SQP", &runs, MIN_REACHED, UNSOLVED);
     let rate = reached as f64 / problems.len() as f64;
     println!(
         "SQP: {reached}/{} solved to 1e-6 ({:.1} %; issue #4's acceptance {:.0} % {})",
@@ -88,5 +85,4 @@ fn hock_schittkowski_suite() {
         100.0 * ACCEPTANCE,
         if rate >= ACCEPTANCE { "met" } else { "NOT met" }
     );
-    common::assert_suite("SQP", &runs, MIN_REACHED, UNSOLVED);
 }

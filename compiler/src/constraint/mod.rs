@@ -264,8 +264,6 @@ pub enum Site {
 pub struct Instant<'a> {
     /// The robot (feet: soles, hips, torsional friction).
     pub robot: &'a RobotModel,
-    /// Phase index.
-    pub phase: usize,
     /// Feet in contact.
     pub contacts: &'a [usize],
     /// At the phase's first node (or its start time).
@@ -295,10 +293,7 @@ impl Instant<'_> {
     pub fn loaded_feet(&self) -> Vec<Site> {
         self.contact_feet()
             .into_iter()
-            .filter(|s| match *s {
-                Site::Foot { foot, .. } => !(self.end && self.zero_at_end.contains(&foot)),
-                Site::Node => true,
-            })
+            .filter(|s| !matches!(*s, Site::Foot { foot, .. } if self.end && self.zero_at_end.contains(&foot)))
             .collect()
     }
 }

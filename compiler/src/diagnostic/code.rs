@@ -309,12 +309,6 @@ impl Code {
     pub fn is_warning(self) -> bool {
         self.id().starts_with('W')
     }
-
-    /// The catalogue section (`E01xx`, …) the code belongs to: the first
-    /// three characters of its id.
-    pub fn family(self) -> &'static str {
-        &self.id()[..3]
-    }
 }
 
 impl fmt::Display for Code {

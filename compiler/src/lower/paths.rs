@@ -74,24 +74,21 @@ impl Builder<'_> {
         // (`crate::constraint`).
         let has_cop = crate::constraint::has_cop(p);
         let mut bounds_spans: Vec<(usize, ir::BoundSet, Option<SrcSpan>)> = Vec::new();
+        let zero_at_end: Vec<Vec<usize>> = (0..phases.len())
+            .map(|pi| crate::constraint::liftoff_force::zero_force_feet(p, pi))
+            .collect();
         for (ci, con) in p.constraints.iter().enumerate() {
             let span = p.spans.constraints.get(ci).copied();
             for ph in &con.phases {
                 let pi = ph.0;
                 let phl = &phases[pi];
-                let zero_at_end: Vec<usize> = zero_sites
-                    .iter()
-                    .filter(|((zp, _), _)| *zp == pi)
-                    .map(|((_, f), _)| *f)
-                    .collect();
                 for k in 0..phl.nodes {
                     let at = crate::constraint::Instant {
                         robot,
-                        phase: pi,
                         contacts: &phl.contacts,
                         start: k == 0,
                         end: k + 1 == phl.nodes,
-                        zero_at_end: &zero_at_end,
+                        zero_at_end: &zero_at_end[pi],
                         has_cop,
                     };
                     let sites = con.kind.sites(&at);

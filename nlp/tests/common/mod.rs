@@ -324,7 +324,7 @@ impl TestProblem {
 
 /// Tallies a suite run: prints one line per problem and the counts, and
 /// checks that no `Optimal` answer is wrong and that at least `min_reached`
-/// problems reach the published optimum. The misses are printed, with
+/// problems reach the published optimum; gives how many do. The misses are printed, with
 /// their reasons where `known` (the reference machine's misses) has one,
 /// not asserted: they are one machine's.
 pub fn assert_suite(
@@ -332,19 +332,21 @@ pub fn assert_suite(
     runs: &[(&TestProblem, humanoid_nlp::Solution)],
     min_reached: usize,
     known: &[(&str, &str)],
-) {
-    let count = |o: Outcome| runs.iter().filter(|(p, s)| p.judge(s) == o).count();
+) -> usize {
+    // Each run judged once.
+    let judged: Vec<(&TestProblem, &humanoid_nlp::Solution, Outcome)> =
+        runs.iter().map(|(p, s)| (*p, s, p.judge(s))).collect();
+    let count = |o: Outcome| judged.iter().filter(|j| j.2 == o).count();
     let (reached, other, stopped, wrong) = (
         count(Outcome::Reached),
         count(Outcome::OtherKktPoint),
         count(Outcome::Stopped),
         count(Outcome::Wrong),
     );
-    let mut iterations = 0;
-    for (p, s) in runs {
-        iterations += s.iterations;
+    let iterations: usize = runs.iter().map(|(_, s)| s.iterations).sum();
+    for &(p, s, o) in &judged {
         println!(
-            "{label} {:8} {:>12} {:>4} it  f = {:>18.10e}  f* = {:>18.10e}  primal {:.1e} dual {:.1e}  {:?}",
+            "{label} {:8} {:>12} {:>4} it  f = {:>18.10e}  f* = {:>18.10e}  primal {:.1e} dual {:.1e}  {o:?}",
             p.name,
             s.status.to_string(),
             s.iterations,
@@ -352,11 +354,11 @@ pub fn assert_suite(
             p.f_star,
             s.kkt.primal,
             s.kkt.dual,
-            p.judge(s)
         );
     }
-    for (p, s) in runs {
-        if p.judge(s) != Outcome::Reached {
+    let mut misses = Vec::new();
+    for &(p, s, o) in &judged {
+        if o != Outcome::Reached {
             let why = known
                 .iter()
                 .find(|k| k.0 == p.name)
@@ -365,23 +367,19 @@ pub fn assert_suite(
                 "miss {}: {} f = {:.10e}: {why}",
                 p.name, s.status, s.objective
             );
+            misses.push(p.name);
         }
     }
-    let misses: Vec<&str> = runs
-        .iter()
-        .filter(|(p, s)| p.judge(s) != Outcome::Reached)
-        .map(|(p, _)| p.name)
-        .collect();
     println!(
         "{label}: {reached}/{} reach f* to 1e-6 (at least {min_reached} required), {other} end at \
          another KKT point, {stopped} stop without an optimum, {wrong} wrong; {iterations} \
          iterations; misses on this machine: {misses:?}",
         runs.len()
     );
-    let wrong: Vec<String> = runs
+    let wrong: Vec<String> = judged
         .iter()
-        .filter(|(p, s)| p.judge(s) == Outcome::Wrong)
-        .map(|(p, s)| format!("{} f = {} kkt {:?}", p.name, s.objective, s.kkt))
+        .filter(|j| j.2 == Outcome::Wrong)
+        .map(|(p, s, _)| format!("{} f = {} kkt {:?}", p.name, s.objective, s.kkt))
         .collect();
     assert!(
         wrong.is_empty(),
@@ -392,4 +390,5 @@ pub fn assert_suite(
         "{label}: {reached}/{} reach f*, fewer than {min_reached}",
         runs.len()
     );
+    reached
 }
