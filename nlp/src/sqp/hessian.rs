@@ -19,6 +19,8 @@
 use clarabel::algebra::CscMatrix;
 use clarabel::qdldl::{QDLDLFactorisation, QDLDLSettingsBuilder};
 
+use super::qp::csc_pattern;
+
 /// Upper-triangle pattern `(row ≤ col)` of the exact Hessian model: the
 /// declared lower-triangle entries transposed, then the full diagonal.
 /// Values are supplied in the same order.
@@ -95,26 +97,7 @@ impl Exact {
             trip.push((n + r, n + r));
         }
         let dim = n + m;
-        let mut order: Vec<usize> = (0..trip.len()).collect();
-        order.sort_by_key(|&t| (trip[t].1, trip[t].0));
-        let mut colptr = vec![0usize; dim + 1];
-        let mut rowval = Vec::new();
-        let mut nz_of = vec![0usize; trip.len()];
-        let mut last = None;
-        for &t in &order {
-            let (r, c) = trip[t];
-            if last != Some((r, c)) {
-                rowval.push(r);
-                colptr[c + 1] += 1;
-                last = Some((r, c));
-            }
-            nz_of[t] = rowval.len() - 1;
-        }
-        for c in 0..dim {
-            colptr[c + 1] += colptr[c];
-        }
-        let nnz = rowval.len();
-        let mat = CscMatrix::new(dim, dim, colptr, rowval, vec![0.0; nnz]);
+        let (mat, nz_of) = csc_pattern(dim, dim, &trip);
         Self {
             n,
             ndecl,

@@ -88,7 +88,11 @@ struct Source {
 
 /// Sorted, deduplicated CSC pattern from triplets; returns the matrix with
 /// zero values and, for every triplet, its nonzero index.
-fn csc_pattern(rows: usize, cols: usize, trip: &[(usize, usize)]) -> (CscMatrix<f64>, Vec<usize>) {
+pub(super) fn csc_pattern(
+    rows: usize,
+    cols: usize,
+    trip: &[(usize, usize)],
+) -> (CscMatrix<f64>, Vec<usize>) {
     let mut order: Vec<usize> = (0..trip.len()).collect();
     order.sort_by_key(|&t| (trip[t].1, trip[t].0));
     let mut colptr = vec![0usize; cols + 1];
