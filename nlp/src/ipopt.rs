@@ -869,6 +869,27 @@ unsafe fn slice_mut<'s, T>(p: *mut T, len: usize) -> &'s mut [T] {
     }
 }
 
+/// Writes a sparsity pattern into IPOPT's `iRow` and `jCol`, entry `t` of
+/// both from the `t`-th `(row, col)` pair.
+///
+/// # Safety
+///
+/// `i_row` and `j_col` are null or point to `nele` writable entries each.
+unsafe fn write_structure(
+    i_row: *mut Index,
+    j_col: *mut Index,
+    nele: usize,
+    entries: impl Iterator<Item = (usize, usize)>,
+) {
+    // SAFETY: guaranteed by the caller.
+    let (rows, cols) = unsafe { (slice_mut(i_row, nele), slice_mut(j_col, nele)) };
+    for (t, (r, c)) in entries.enumerate() {
+        // Sizes were checked to fit `Index` before the solve.
+        rows[t] = Index::try_from(r).unwrap_or(0);
+        cols[t] = Index::try_from(c).unwrap_or(0);
+    }
+}
+
 fn len(i: Index) -> usize {
     usize::try_from(i).unwrap_or(0)
 }
@@ -971,25 +992,14 @@ extern "C" fn eval_jac_g(
         let map = b.map;
         let nele = len(nele);
         if values.is_null() {
+            let direct = map.jac_direct.iter().map(|&(q, c, _)| (q, c));
+            let norms = map.cones.iter().flat_map(|cone| {
+                cone.norm_row
+                    .into_iter()
+                    .flat_map(|q| cone.cols.iter().map(move |&c| (q, c)))
+            });
             // SAFETY: structure call: iRow and jCol have nele entries.
-            let (rows, cols) = unsafe { (slice_mut(i_row, nele), slice_mut(j_col, nele)) };
-            let mut t = 0;
-            let mut put = |r: usize, c: usize| {
-                // Sizes were checked to fit `Index` before the solve.
-                rows[t] = Index::try_from(r).unwrap_or(0);
-                cols[t] = Index::try_from(c).unwrap_or(0);
-                t += 1;
-            };
-            for &(q, c, _) in &map.jac_direct {
-                put(q, c);
-            }
-            for cone in &map.cones {
-                if let Some(q) = cone.norm_row {
-                    for &c in &cone.cols {
-                        put(q, c);
-                    }
-                }
-            }
+            unsafe { write_structure(i_row, j_col, nele, direct.chain(norms)) };
             return true;
         }
         b.new_x(new_x);
@@ -1038,11 +1048,7 @@ extern "C" fn eval_h(
         let nele = len(nele);
         if values.is_null() {
             // SAFETY: structure call: iRow and jCol have nele entries.
-            let (rows, cols) = unsafe { (slice_mut(i_row, nele), slice_mut(j_col, nele)) };
-            for (t, &(r, c)) in map.hess.iter().enumerate().take(nele) {
-                rows[t] = Index::try_from(r).unwrap_or(0);
-                cols[t] = Index::try_from(c).unwrap_or(0);
-            }
+            unsafe { write_structure(i_row, j_col, nele, map.hess.iter().copied().take(nele)) };
             return true;
         }
         b.new_x(new_x);
