@@ -101,7 +101,7 @@ use std::time::Instant;
 
 use crate::problem::{
     BlockKind, HessianMode, KktResiduals, LogSink, Nlp, Options, ProblemError, Solution,
-    SolveStatus, Structure,
+    SolveStatus, Structure, worst_violation,
 };
 use crate::quasi_newton::PartitionedSr1;
 use ffi::{Bool, Index, Number, UserDataPtr};
@@ -1184,10 +1184,7 @@ fn finish(
         .map(|(a, b)| (a + b).abs())
         .fold(0.0, f64::max);
     let block_violations = s.block_violations(&g);
-    let primal = block_violations
-        .iter()
-        .map(|b| b.max_violation)
-        .fold(s.bound_violation(&x), f64::max);
+    let primal = worst_violation(&block_violations, s.bound_violation(&x));
     let mut complementarity: f64 = 0.0;
     for (k, b) in s.blocks.iter().enumerate() {
         let rows = s.block_offsets[k]..s.block_offsets[k + 1];

@@ -369,6 +369,21 @@ pub struct Solution {
     pub solve_time: f64,
 }
 
+impl Solution {
+    /// Largest violation over all blocks (0 without blocks).
+    pub fn max_block_violation(&self) -> f64 {
+        worst_violation(&self.block_violations, 0.0)
+    }
+}
+
+/// The largest of `floor` and the blocks' violations.
+pub(crate) fn worst_violation(violations: &[BlockViolation], floor: f64) -> f64 {
+    violations
+        .iter()
+        .map(|b| b.max_violation)
+        .fold(floor, f64::max)
+}
+
 /// Shared, thread-safe sink for the iteration log.
 pub type LogSink = Arc<Mutex<dyn Write + Send>>;
 
@@ -703,6 +718,12 @@ impl Structure {
                 }
             })
             .collect()
+    }
+
+    /// Largest violation of the bounds by `x` and of the blocks by the
+    /// constraint values `g` at `x`.
+    pub fn primal_violation(&self, x: &[f64], g: &[f64]) -> f64 {
+        worst_violation(&self.block_violations(g), self.bound_violation(x))
     }
 
     /// Largest violation of the variable bounds by `x` (length `n`).

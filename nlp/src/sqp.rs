@@ -50,6 +50,7 @@ use std::time::Instant;
 
 use crate::problem::{
     BlockKind, KktResiduals, Nlp, Options, ProblemError, Solution, SolveStatus, Structure,
+    worst_violation,
 };
 use line_search::History;
 use model::Model;
@@ -546,10 +547,7 @@ impl<'a> Sqp<'a> {
             }
         };
         let block_violations = self.st.block_violations(&g);
-        let primal = block_violations
-            .iter()
-            .map(|b| b.max_violation)
-            .fold(self.st.bound_violation(&p.x), f64::max);
+        let primal = worst_violation(&block_violations, self.st.bound_violation(&p.x));
         let solution = Solution {
             status,
             objective: p.f / self.sf,

@@ -148,11 +148,7 @@ fn second_order_cones_as_smooth_inequalities() {
                 s.objective,
                 p.f_star
             );
-            let worst = s
-                .block_violations
-                .iter()
-                .map(|b| b.max_violation)
-                .fold(0.0, f64::max);
+            let worst = s.max_block_violation();
             assert!(worst < 1e-7, "{}: violation {worst}", p.name);
             assert!(s.kkt.dual < 1e-6, "{}: {:?}", p.name, s.kkt);
             if let Some(x) = &p.x_star {

@@ -25,11 +25,7 @@ fn published_optima_are_consistent() {
         );
         let mut g = vec![0.0; s.m];
         p.constraints(x, &mut g);
-        let worst = s
-            .block_violations(&g)
-            .iter()
-            .map(|b| b.max_violation)
-            .fold(s.bound_violation(x), f64::max);
+        let worst = s.primal_violation(x, &g);
         assert!(
             worst < 1e-3,
             "{}: x* violates constraints by {worst}",

@@ -68,11 +68,7 @@ fn infeasible_problems_are_reported_infeasible() {
             p.name,
             sol.iterations
         );
-        let worst = sol
-            .block_violations
-            .iter()
-            .map(|b| b.max_violation)
-            .fold(0.0, f64::max);
+        let worst = sol.max_block_violation();
         assert!(worst > 0.1, "{}: violation {worst}", p.name);
     }
 }

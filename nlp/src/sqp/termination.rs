@@ -238,10 +238,6 @@ impl Sqp<'_> {
                 .zip(&self.row_scale)
                 .map(|(g, s)| g / s)
                 .collect();
-        self.st
-            .block_violations(&g)
-            .iter()
-            .map(|b| b.max_violation)
-            .fold(self.st.bound_violation(&p.x), f64::max)
+        self.st.primal_violation(&p.x, &g)
     }
 }
