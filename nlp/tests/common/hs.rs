@@ -12,6 +12,11 @@ fn rosen(x: &[S]) -> S {
     (x[1] - x[0].powi(2)).powi(2) * 100.0 + (k(1.0) - x[0]).powi(2)
 }
 
+/// The objective of HS46 and of HS49 (the two differ in their rows).
+fn hs046_objective(x: &[S]) -> S {
+    (x[0] - x[1]).powi(2) + (x[2] - 1.0).powi(2) + (x[3] - 1.0).powi(4) + (x[4] - 1.0).powi(6)
+}
+
 /// Every Hock-Schittkowski problem of the suite, in numerical order.
 pub fn all() -> Vec<TestProblem> {
     let s2 = 2f64.sqrt();
@@ -516,12 +521,7 @@ pub fn all() -> Vec<TestProblem> {
         TestProblem::new(
             "hs046",
             vec![0.5 * s2, 1.75, 0.5, 2.0, 2.0],
-            |x| {
-                (x[0] - x[1]).powi(2)
-                    + (x[2] - 1.0).powi(2)
-                    + (x[3] - 1.0).powi(4)
-                    + (x[4] - 1.0).powi(6)
-            },
+            hs046_objective,
             0.0,
         )
         .cons(
@@ -578,12 +578,7 @@ pub fn all() -> Vec<TestProblem> {
         TestProblem::new(
             "hs049",
             vec![10.0, 7.0, 2.0, -3.0, 0.8],
-            |x| {
-                (x[0] - x[1]).powi(2)
-                    + (x[2] - 1.0).powi(2)
-                    + (x[3] - 1.0).powi(4)
-                    + (x[4] - 1.0).powi(6)
-            },
+            hs046_objective,
             0.0,
         )
         .cons(
