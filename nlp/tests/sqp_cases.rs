@@ -129,10 +129,7 @@ fn quasi_newton_mode_solves_smooth_problems() {
 #[test]
 fn iteration_log_goes_to_the_writer() {
     let buffer = Arc::new(Mutex::new(Vec::<u8>::new()));
-    let p = common::hs::all()
-        .into_iter()
-        .find(|p| p.name == "hs071")
-        .expect("hs071");
+    let p = common::hs::named("hs071");
     let options = Options {
         log: Some(buffer.clone()),
         ..Options::default()
@@ -150,10 +147,7 @@ fn iteration_log_goes_to_the_writer() {
 
 #[test]
 fn iteration_limit_is_a_status() {
-    let p = common::hs::all()
-        .into_iter()
-        .find(|p| p.name == "hs071")
-        .expect("hs071");
+    let p = common::hs::named("hs071");
     let options = Options {
         max_iterations: 2,
         ..Options::default()
@@ -228,10 +222,7 @@ fn cusp_without_constraint_qualification_is_not_reported_optimal() {
     // no constraint qualification holds and the multipliers diverge. The
     // multiplier-scaled dual test alone would pass a non-stationary point
     // near the cusp as "optimal" (figures: docs/decisions.md).
-    let p = common::hs::all()
-        .into_iter()
-        .find(|p| p.name == "hs013")
-        .expect("hs013");
+    let p = common::hs::named("hs013");
     let sol = sqp::solve(&p, &Options::default()).expect("well-formed");
     assert_ne!(sol.status, SolveStatus::Optimal, "{sol:?}");
     // Whatever it reports, it stays (nearly) feasible near the cusp.
@@ -249,10 +240,7 @@ fn badly_scaled_variables_are_solved_and_reported_in_original_units() {
     // scale 1. Unscaled, ∂²f/∂x6² ≈ 4e-18 is below Clarabel's
     // regularisation and the solve stops short of x6* (figures:
     // docs/decisions.md).
-    let p = common::hs::all()
-        .into_iter()
-        .find(|p| p.name == "hs054")
-        .expect("hs054");
+    let p = common::hs::named("hs054");
     let sol = sqp::solve(&p, &Options::default()).expect("well-formed");
     assert_eq!(sol.status, SolveStatus::Optimal, "{sol:?}");
     let x_star = p.x_star.as_ref().expect("hs054 gives x*");
@@ -324,10 +312,7 @@ fn vertex_solution_with_active_bounds_is_reached_with_moderate_multipliers() {
     // term on the iteration after they joined it gives Clarabel nonconvex
     // QPs every other iteration, and the diagonal shifts that rescue them
     // inflate the multipliers (figures: docs/decisions.md).
-    let p = common::hs::all()
-        .into_iter()
-        .find(|p| p.name == "hs116")
-        .expect("hs116");
+    let p = common::hs::named("hs116");
     let sol = sqp::solve(&p, &Options::default()).expect("well-formed");
     assert_eq!(sol.status, SolveStatus::Optimal, "{sol:?}");
     assert!(

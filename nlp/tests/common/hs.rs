@@ -663,6 +663,14 @@ pub fn all() -> Vec<TestProblem> {
     v
 }
 
+/// The problem of the suite called `name` (`"hs071"`).
+pub fn named(name: &str) -> TestProblem {
+    all()
+        .into_iter()
+        .find(|p| p.name == name)
+        .unwrap_or_else(|| panic!("{name} is in the suite"))
+}
+
 fn hs051_f(x: &[S]) -> S {
     (x[0] - x[1]).powi(2)
         + (x[1] + x[2] - 2.0).powi(2)
