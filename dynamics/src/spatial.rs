@@ -76,29 +76,6 @@ pub struct Force<T: RealField + Copy> {
 }
 
 impl<T: RealField + Copy> Motion<T> {
-    /// Zero motion.
-    #[inline]
-    pub fn zero() -> Self {
-        Self {
-            lin: Vector3::zeros(),
-            ang: Vector3::zeros(),
-        }
-    }
-    /// From a `[linear; angular]` 6-vector.
-    #[inline]
-    pub fn from_vector(x: &Vector6<T>) -> Self {
-        Self {
-            lin: x.fixed_rows::<3>(0).into_owned(),
-            ang: x.fixed_rows::<3>(3).into_owned(),
-        }
-    }
-    /// As a `[linear; angular]` 6-vector.
-    #[inline]
-    pub fn to_vector(&self) -> Vector6<T> {
-        Vector6::new(
-            self.lin.x, self.lin.y, self.lin.z, self.ang.x, self.ang.y, self.ang.z,
-        )
-    }
     /// `self × m` (spatial cross product of motions, `crm`).
     #[inline]
     pub fn cross_motion(&self, m: &Motion<T>) -> Motion<T> {
@@ -122,34 +99,36 @@ impl<T: RealField + Copy> Motion<T> {
     }
 }
 
-impl<T: RealField + Copy> Force<T> {
-    /// Zero force.
-    #[inline]
-    pub fn zero() -> Self {
-        Self {
-            lin: Vector3::zeros(),
-            ang: Vector3::zeros(),
+/// The zero, the 6-vector conversions and the linear operations of a
+/// `{ lin, ang }` pair (`$zero` names the zero, `$order` the 6-vector's
+/// halves in their documentation).
+macro_rules! impl_spatial_vector {
+    ($t:ident, $zero:literal, $order:literal) => {
+        impl<T: RealField + Copy> $t<T> {
+            #[doc = $zero]
+            #[inline]
+            pub fn zero() -> Self {
+                Self {
+                    lin: Vector3::zeros(),
+                    ang: Vector3::zeros(),
+                }
+            }
+            #[doc = concat!("From a `", $order, "` 6-vector.")]
+            #[inline]
+            pub fn from_vector(x: &Vector6<T>) -> Self {
+                Self {
+                    lin: x.fixed_rows::<3>(0).into_owned(),
+                    ang: x.fixed_rows::<3>(3).into_owned(),
+                }
+            }
+            #[doc = concat!("As a `", $order, "` 6-vector.")]
+            #[inline]
+            pub fn to_vector(&self) -> Vector6<T> {
+                Vector6::new(
+                    self.lin.x, self.lin.y, self.lin.z, self.ang.x, self.ang.y, self.ang.z,
+                )
+            }
         }
-    }
-    /// From a `[force; torque]` 6-vector.
-    #[inline]
-    pub fn from_vector(x: &Vector6<T>) -> Self {
-        Self {
-            lin: x.fixed_rows::<3>(0).into_owned(),
-            ang: x.fixed_rows::<3>(3).into_owned(),
-        }
-    }
-    /// As a `[force; torque]` 6-vector.
-    #[inline]
-    pub fn to_vector(&self) -> Vector6<T> {
-        Vector6::new(
-            self.lin.x, self.lin.y, self.lin.z, self.ang.x, self.ang.y, self.ang.z,
-        )
-    }
-}
-
-macro_rules! impl_linear_ops {
-    ($t:ident) => {
         impl<T: RealField + Copy> std::ops::Add for $t<T> {
             type Output = Self;
             #[inline]
@@ -206,8 +185,8 @@ macro_rules! impl_linear_ops {
         }
     };
 }
-impl_linear_ops!(Motion);
-impl_linear_ops!(Force);
+impl_spatial_vector!(Motion, "Zero motion.", "[linear; angular]");
+impl_spatial_vector!(Force, "Zero force.", "[force; torque]");
 
 /// A rigid transform `X_AB` (pose of frame B in frame A).
 #[derive(Debug, Clone, Copy, PartialEq)]
