@@ -650,47 +650,34 @@ mod tests {
         assert!(defects(&two("1", "1", "leg", "-1", "5")).is_empty());
         // A massless frame is no defect.
         assert!(defects(&two("0", "0", "leg", "-1", "5")).is_empty());
-        let one = |xml: String, kind: UrdfDefectKind, needle: &str| {
-            let d = defects(&xml);
+        // One broken value each: `(mass, ixx, lower, effort)`, the one
+        // defect it gives and a part of its message.
+        for ((mass, ixx, lower, effort), kind, needle) in [
+            (("-1", "1", "-1", "5"), UrdfDefectKind::Mass, "mass -1"),
+            (("nan", "1", "-1", "5"), UrdfDefectKind::Mass, "mass NaN"),
+            (
+                ("1", "nan", "-1", "5"),
+                UrdfDefectKind::Inertia,
+                "non-finite",
+            ),
+            (
+                ("1", "-1", "-1", "5"),
+                UrdfDefectKind::Inertia,
+                "positive semi-definite",
+            ),
+            (("1", "1", "nan", "5"), UrdfDefectKind::PositionLimit, "NaN"),
+            (("1", "1", "2", "5"), UrdfDefectKind::PositionLimit, "above"),
+            (
+                ("1", "1", "-1", "-5"),
+                UrdfDefectKind::DriveLimit,
+                "effort limit -5",
+            ),
+        ] {
+            let d = defects(&two(mass, ixx, "leg", lower, effort));
             assert_eq!(d.len(), 1, "{d:?}");
             assert_eq!(d[0].0, kind);
             assert!(d[0].1.contains(needle), "{}", d[0].1);
-        };
-        one(
-            two("-1", "1", "leg", "-1", "5"),
-            UrdfDefectKind::Mass,
-            "mass -1",
-        );
-        one(
-            two("nan", "1", "leg", "-1", "5"),
-            UrdfDefectKind::Mass,
-            "mass NaN",
-        );
-        one(
-            two("1", "nan", "leg", "-1", "5"),
-            UrdfDefectKind::Inertia,
-            "non-finite",
-        );
-        one(
-            two("1", "-1", "leg", "-1", "5"),
-            UrdfDefectKind::Inertia,
-            "positive semi-definite",
-        );
-        one(
-            two("1", "1", "leg", "nan", "5"),
-            UrdfDefectKind::PositionLimit,
-            "NaN",
-        );
-        one(
-            two("1", "1", "leg", "2", "5"),
-            UrdfDefectKind::PositionLimit,
-            "above",
-        );
-        one(
-            two("1", "1", "leg", "-1", "-5"),
-            UrdfDefectKind::DriveLimit,
-            "effort limit -5",
-        );
+        }
         // A dangling child: the joint names a link that is not there, and
         // `leg` becomes a second root.
         let d = defects(&two("1", "1", "foot", "-1", "5"));
