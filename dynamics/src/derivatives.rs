@@ -192,6 +192,79 @@ fn infallible<X>(r: Result<X, Infallible>) -> X {
     }
 }
 
+/// [`chunked`] over the `3 nv` directions of `(q ⊕ δ_q, v + δ_v, u + δ_u)`
+/// (`u` of length nv): `f` runs on its own dual data at the perturbed
+/// point.
+fn chunked_qvu<E>(
+    model: &Model,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    u: &DVector<f64>,
+    mut f: impl FnMut(
+        &mut Data<Dual>,
+        &DVector<Dual>,
+        &DVector<Dual>,
+        &DVector<Dual>,
+    ) -> Result<DVector<Dual>, E>,
+) -> Result<(DVector<f64>, DMatrix<f64>), E> {
+    let nv = model.nv;
+    let mut data = Data::<Dual>::new(model);
+    let (qd, vd, ud) = (lift(q), lift(v), lift(u));
+    chunked(3 * nv, |delta| {
+        let qp = perturb_q(model, &qd, delta);
+        let vp = &vd + delta.rows(nv, nv);
+        let up = &ud + delta.rows(2 * nv, nv);
+        f(&mut data, &qp, &vp, &up)
+    })
+}
+
+/// `f(q, v, u)` (nv, from an algorithm that cannot fail) and its Jacobians
+/// with respect to `q` (tangent), `v` and `u` (nv).
+fn qvu_derivatives(
+    model: &Model,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    u: &DVector<f64>,
+    mut f: impl FnMut(&mut Data<Dual>, &DVector<Dual>, &DVector<Dual>, &DVector<Dual>) -> DVector<Dual>,
+) -> Derivatives {
+    let res: Result<_, Infallible> =
+        chunked_qvu(model, q, v, u, |data, q, v, u| Ok(f(data, q, v, u)));
+    let (value, jac) = infallible(res);
+    derivatives3(value, &jac, model.nv, model.nv)
+}
+
+/// `[a; b]` at dual scalar.
+fn stack(a: &DVector<Dual>, b: &DVector<Dual>) -> DVector<Dual> {
+    let mut out = DVector::from_element(a.len() + b.len(), Dual::from_re(0.0));
+    out.rows_mut(0, a.len()).copy_from(a);
+    out.rows_mut(a.len(), b.len()).copy_from(b);
+    out
+}
+
+/// The first `nv` rows of a stacked value and its Jacobian (`q`, `v` and
+/// `nu` columns of `u`), and the rest.
+fn split_rows(
+    value: &DVector<f64>,
+    jac: &DMatrix<f64>,
+    nv: usize,
+    nu: usize,
+) -> (Derivatives, Derivatives) {
+    let nc = value.len() - nv;
+    let head = derivatives3(
+        value.rows(0, nv).into_owned(),
+        &jac.rows(0, nv).into_owned(),
+        nv,
+        nu,
+    );
+    let tail = derivatives3(
+        value.rows(nv, nc).into_owned(),
+        &jac.rows(nv, nc).into_owned(),
+        nv,
+        nu,
+    );
+    (head, tail)
+}
+
 /// Inverse dynamics `tau = RNEA(q, v, a)` (nv) and its Jacobians with
 /// respect to `q` (tangent), `v` and `a` (`d_du`, the mass matrix).
 pub fn rnea_derivatives(
@@ -200,17 +273,9 @@ pub fn rnea_derivatives(
     v: &DVector<f64>,
     a: &DVector<f64>,
 ) -> Derivatives {
-    let nv = model.nv;
-    let mut data = Data::<Dual>::new(model);
-    let (qd, vd, ad) = (lift(q), lift(v), lift(a));
-    let res: Result<_, Infallible> = chunked(3 * nv, |delta| {
-        let qp = perturb_q(model, &qd, delta);
-        let vp = &vd + delta.rows(nv, nv);
-        let ap = &ad + delta.rows(2 * nv, nv);
-        Ok(crate::rnea::rnea(model, &mut data, &qp, &vp, &ap).clone())
-    });
-    let (value, jac) = infallible(res);
-    derivatives3(value, &jac, nv, nv)
+    qvu_derivatives(model, q, v, a, |data, q, v, a| {
+        crate::rnea::rnea(model, data, q, v, a).clone()
+    })
 }
 
 /// Forward dynamics `qdd = ABA(q, v, tau)` (nv) and its Jacobians with
@@ -221,17 +286,9 @@ pub fn aba_derivatives(
     v: &DVector<f64>,
     tau: &DVector<f64>,
 ) -> Derivatives {
-    let nv = model.nv;
-    let mut data = Data::<Dual>::new(model);
-    let (qd, vd, td) = (lift(q), lift(v), lift(tau));
-    let res: Result<_, Infallible> = chunked(3 * nv, |delta| {
-        let qp = perturb_q(model, &qd, delta);
-        let vp = &vd + delta.rows(nv, nv);
-        let tp = &td + delta.rows(2 * nv, nv);
-        Ok(crate::aba::aba(model, &mut data, &qp, &vp, &tp).clone())
-    });
-    let (value, jac) = infallible(res);
-    derivatives3(value, &jac, nv, nv)
+    qvu_derivatives(model, q, v, tau, |data, q, v, tau| {
+        crate::aba::aba(model, data, q, v, tau).clone()
+    })
 }
 
 /// Forward dynamics under given contact forces, `qdd = ABA(q, v, tau +
@@ -275,33 +332,11 @@ pub fn contact_dynamics_derivatives(
     tau: &DVector<f64>,
     contacts: &[Contact],
 ) -> Result<(Derivatives, Derivatives), ContactError> {
-    let nv = model.nv;
-    let mut data = Data::<Dual>::new(model);
-    let (qd, vd, td) = (lift(q), lift(v), lift(tau));
-    let (value, jac) = chunked(3 * nv, |delta| {
-        let qp = perturb_q(model, &qd, delta);
-        let vp = &vd + delta.rows(nv, nv);
-        let tp = &td + delta.rows(2 * nv, nv);
-        let r = constrained_dynamics(model, &mut data, &qp, &vp, &tp, contacts)?;
-        let mut out = DVector::from_element(nv + r.forces.len(), Dual::from_re(0.0));
-        out.rows_mut(0, nv).copy_from(&r.qdd);
-        out.rows_mut(nv, r.forces.len()).copy_from(&r.forces);
-        Ok(out)
+    let (value, jac) = chunked_qvu(model, q, v, tau, |data, q, v, tau| {
+        let r = constrained_dynamics(model, data, q, v, tau, contacts)?;
+        Ok(stack(&r.qdd, &r.forces))
     })?;
-    let nc = value.len() - nv;
-    let acc = derivatives3(
-        value.rows(0, nv).into_owned(),
-        &jac.rows(0, nv).into_owned(),
-        nv,
-        nv,
-    );
-    let frc = derivatives3(
-        value.rows(nv, nc).into_owned(),
-        &jac.rows(nv, nc).into_owned(),
-        nv,
-        nv,
-    );
-    Ok((acc, frc))
+    Ok(split_rows(&value, &jac, model.nv, model.nv))
 }
 
 /// Impact map ([`impact`]) and its Jacobians: `(v+, impulses)`, each with
@@ -319,23 +354,7 @@ pub fn impact_derivatives(
         let qp = perturb_q(model, &qd, delta);
         let vp = &vd + delta.rows(nv, nv);
         let r = impact(model, &mut data, &qp, &vp, contacts)?;
-        let mut out = DVector::from_element(nv + r.impulses.len(), Dual::from_re(0.0));
-        out.rows_mut(0, nv).copy_from(&r.v_plus);
-        out.rows_mut(nv, r.impulses.len()).copy_from(&r.impulses);
-        Ok(out)
+        Ok(stack(&r.v_plus, &r.impulses))
     })?;
-    let nc = value.len() - nv;
-    let vel = derivatives3(
-        value.rows(0, nv).into_owned(),
-        &jac.rows(0, nv).into_owned(),
-        nv,
-        0,
-    );
-    let imp = derivatives3(
-        value.rows(nv, nc).into_owned(),
-        &jac.rows(nv, nc).into_owned(),
-        nv,
-        0,
-    );
-    Ok((vel, imp))
+    Ok(split_rows(&value, &jac, nv, 0))
 }
