@@ -1,8 +1,6 @@
 //! Core algorithms against automatic differentiation and against each
 //! other, at `f64` and at `num-dual` scalars, on the shipped robots.
 
-use std::path::Path;
-
 use humanoid_dynamics::jacobian::{
     bias_kinematics, frame_jacobian, frame_jacobian_dot_v, point_position,
 };
@@ -11,19 +9,8 @@ use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Vector3};
 use num_dual::{Dual64, DualSVec64};
 use rand::{Rng, SeedableRng};
 
-fn robot(file: &str, root: RootJoint) -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/robots")
-        .join(file);
-    let opts = ModelOptions {
-        root,
-        ..ModelOptions::default()
-    };
-    match Model::from_urdf_file(&path, &opts) {
-        Ok(m) => m,
-        Err(e) => panic!("{file}: {e}"),
-    }
-}
+mod robots;
+use robots::robot;
 
 fn random_state(model: &Model, seed: u64) -> (DVector<f64>, DVector<f64>, DVector<f64>) {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
@@ -292,15 +279,14 @@ fn planar_root_restricts_the_floating_model() {
 
 #[test]
 fn held_joint_equals_free_joint_at_that_value() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/robots/human.urdf");
-    let free = Model::from_urdf_file(&path, &ModelOptions::default()).expect("human loads");
+    let free = robots::load("human.urdf", &ModelOptions::default());
     let names = free.moving_joint_names();
     let held_names: Vec<String> = names.iter().take(3).map(|s| s.to_string()).collect();
     let held = ModelOptions {
         held: held_names.iter().map(|n| (n.clone(), 0.4)).collect(),
         ..ModelOptions::default()
     };
-    let hm = Model::from_urdf_file(&path, &held).expect("held loads");
+    let hm = robots::load("human.urdf", &held);
     assert_eq!(hm.nv, free.nv - 3);
     let (qh, _, _) = random_state(&hm, 13);
     let mut qf = free.neutral::<f64>();

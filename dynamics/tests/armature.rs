@@ -6,19 +6,15 @@ use humanoid_dynamics::aba::aba;
 use humanoid_dynamics::crba::crba;
 use humanoid_dynamics::energy::kinetic_energy;
 use humanoid_dynamics::rnea::{nonlinear_effects, rnea};
-use humanoid_dynamics::{Data, Model, ModelOptions, RootJoint};
+use humanoid_dynamics::{Data, Model, RootJoint};
 use nalgebra::DVector;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod robots;
+
 fn alexander() -> Model {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/robots/alexander_v1.lowerBodyOnly.urdf");
-    let opts = ModelOptions {
-        root: RootJoint::Floating,
-        ..ModelOptions::default()
-    };
-    Model::from_urdf_file(&path, &opts).expect("robot loads")
+    robots::robot("alexander_v1.lowerBodyOnly.urdf", RootJoint::Floating)
 }
 
 /// The model with armature `0.02 + 0.01 i` on its `i`-th revolute joint,

@@ -12,23 +12,15 @@ use humanoid_dynamics::stability::{
     Wrench, foot_cop, fri, fri_margin, fri_of_wrench, pressure_point_on_plane, zmp,
     zmp_from_momentum_rate,
 };
-use humanoid_dynamics::{Data, Model, ModelOptions, RootJoint};
+use humanoid_dynamics::{Data, Model, RootJoint};
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-const G: f64 = 9.81;
+mod robots;
+use robots::robot;
 
-fn robot(name: &str, root: RootJoint) -> Model {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/robots")
-        .join(name);
-    let opts = ModelOptions {
-        root,
-        ..ModelOptions::default()
-    };
-    Model::from_urdf_file(&path, &opts).expect("robot loads")
-}
+const G: f64 = 9.81;
 
 struct Case {
     name: &'static str,

@@ -11,39 +11,16 @@ use humanoid_dynamics::derivatives::{
 use humanoid_dynamics::impact::impact;
 use humanoid_dynamics::jacobian::point_position;
 use humanoid_dynamics::kinematics::{forward_kinematics, link_poses};
-use humanoid_dynamics::{Data, LinkId, Model, ModelOptions, RootJoint};
+use humanoid_dynamics::{Data, LinkId, Model, RootJoint};
 use humanoid_dynamics::{aba::aba, contact::contact_jacobian, rnea::rnea};
 use nalgebra::{DMatrix, DVector, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 mod random_tree;
-use random_tree::random_urdf;
-
-fn random_model(seed: u64, n: usize, root: RootJoint) -> (Model, ChaCha8Rng) {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let xml = random_urdf(&mut rng, n);
-    let robot = humanoid_dynamics::urdf::parse_urdf(&xml).expect("generated URDF parses");
-    let opts = ModelOptions {
-        root,
-        ..ModelOptions::default()
-    };
-    (
-        Model::from_urdf(&robot, &opts).expect("generated tree is valid"),
-        rng,
-    )
-}
-
-fn robot(name: &str, root: RootJoint) -> Model {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/robots")
-        .join(name);
-    let opts = ModelOptions {
-        root,
-        ..ModelOptions::default()
-    };
-    Model::from_urdf_file(&path, &opts).expect("robot loads")
-}
+mod robots;
+use random_tree::random_model;
+use robots::robot;
 
 fn random_state(
     model: &Model,
@@ -125,7 +102,7 @@ fn fk_point_derivatives_match_fd() {
             RootJoint::Planar,
             RootJoint::Floating,
         ][seed as usize - 1];
-        let (model, mut rng) = random_model(seed, 8, root);
+        let (model, mut rng) = random_model(seed, 8, root, [0.0, 0.0, -9.81]);
         let (q, _, _) = random_state(&model, &mut rng, 1.0);
         let link = LinkId(model.links.len() - 1);
         let off = Vector3::new(0.1, -0.05, 0.2);
@@ -152,7 +129,7 @@ fn rnea_and_aba_derivatives_match_fd_on_random_trees() {
     let (mut w_rnea, mut w_aba, mut w_inv) = (0.0f64, 0.0f64, 0.0f64);
     for seed in 1..=6u64 {
         let root = [RootJoint::Floating, RootJoint::Fixed, RootJoint::Planar][(seed % 3) as usize];
-        let (model, mut rng) = random_model(seed, 5 + seed as usize, root);
+        let (model, mut rng) = random_model(seed, 5 + seed as usize, root, [0.0, 0.0, -9.81]);
         let (q, v, u) = random_state(&model, &mut rng, 1.0);
         let mut data = Data::<f64>::new(&model);
         let d = rnea_derivatives(&model, &q, &v, &u);

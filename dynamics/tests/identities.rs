@@ -7,15 +7,15 @@ use humanoid_dynamics::contact::{Contact, ContactKind, contact_jacobian, contact
 use humanoid_dynamics::derivatives::rnea_derivatives;
 use humanoid_dynamics::impact::impact;
 use humanoid_dynamics::kinematics::forward_kinematics;
-use humanoid_dynamics::{Data, LinkId, Model, ModelOptions, RootJoint};
+use humanoid_dynamics::{Data, LinkId, Model, RootJoint};
 use humanoid_dynamics::{aba::aba, crba::crba, energy::kinetic_energy, rnea::rnea};
 use nalgebra::{DMatrix, DVector, RealField, Vector3};
 use num_dual::Dual64;
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 mod random_tree;
-use random_tree::random_urdf;
+use random_tree::random_model;
 
 /// Values whose every part (real and derivative) is compared.
 trait Parts: RealField + Copy {
@@ -45,19 +45,6 @@ fn max_abs<T: Parts>(x: impl IntoIterator<Item = T>) -> f64 {
     x.into_iter()
         .flat_map(|v| v.parts())
         .fold(0.0, |m, p| m.max(p.abs()))
-}
-
-fn random_model(seed: u64, n: usize, root: RootJoint, gravity: [f64; 3]) -> (Model, ChaCha8Rng) {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let xml = random_urdf(&mut rng, n);
-    let robot = humanoid_dynamics::urdf::parse_urdf(&xml).expect("generated URDF parses");
-    let opts = ModelOptions {
-        root,
-        held: Vec::new(),
-        gravity,
-    };
-    let model = Model::from_urdf(&robot, &opts).expect("generated tree is valid");
-    (model, rng)
 }
 
 /// A random configuration (unit quaternion for a floating root) and a

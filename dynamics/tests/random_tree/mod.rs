@@ -1,8 +1,29 @@
 //! Seeded random URDF trees shared by the identity and derivative tests.
 
+use humanoid_dynamics::{Model, ModelOptions, RootJoint};
 use nalgebra::Vector3;
-use rand::Rng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+/// The model of a random tree of `n` links (seeded by `seed`) on `root`
+/// under `gravity`, and the generator, for drawing states after it.
+pub fn random_model(
+    seed: u64,
+    n: usize,
+    root: RootJoint,
+    gravity: [f64; 3],
+) -> (Model, ChaCha8Rng) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let xml = random_urdf(&mut rng, n);
+    let robot = humanoid_dynamics::urdf::parse_urdf(&xml).expect("generated URDF parses");
+    let opts = ModelOptions {
+        root,
+        held: Vec::new(),
+        gravity,
+    };
+    let model = Model::from_urdf(&robot, &opts).expect("generated tree is valid");
+    (model, rng)
+}
 
 /// A random URDF tree of `n` links: random parents, joint kinds
 /// (revolute, continuous, prismatic, some fixed), origins, axes and
