@@ -7,6 +7,8 @@ use num_dual::Dual64;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod robots;
+
 /// A leg like the paper's prototype (80 cm tall robot): offsets in metres,
 /// with small lateral and fore-aft offsets so that no term vanishes.
 fn paper_like_leg(rng: &mut ChaCha8Rng) -> LegGeometry<f64> {
@@ -183,6 +185,22 @@ fn analytic_ik_derivatives_match_fd() {
     assert!(max_fd < 1e-6, "{max_fd}");
 }
 
+/// `q + s q̇`: the joint values a time `s` along the rates `qd`.
+fn along(q: &[f64; 6], qd: &[f64; 6], s: f64) -> [f64; 6] {
+    core::array::from_fn(|i| q[i] + s * qd[i])
+}
+
+/// Central differences (step 1e-6) of a pose path `pose(s)` at `s = 0`:
+/// the velocity of its origin and its angular velocity (rotation vector of
+/// `R(h) R(−h)ᵀ` over `2h`).
+fn central_twist(mut pose: impl FnMut(f64) -> Isometry3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let h = 1e-6;
+    let (p, m) = (pose(h), pose(-h));
+    let v = (p.translation.vector - m.translation.vector) / (2.0 * h);
+    let w = (p.rotation * m.rotation.inverse()).scaled_axis() / (2.0 * h);
+    (v, w)
+}
+
 /// Velocity IK: the joint rates it returns reproduce the requested foot
 /// twist through central differences of FK.
 #[test]
@@ -193,25 +211,26 @@ fn analytic_leg_velocity_ik_matches_fk_rates() {
     let v = Vector3::new(0.1, -0.05, 0.2);
     let w = Vector3::new(-0.3, 0.2, 0.1);
     let qd = leg.velocity_ik(&q, &v, &w).expect("regular posture");
-    let h = 1e-6;
-    let step = |s: f64| -> Isometry3<f64> {
-        let qs: [f64; 6] = core::array::from_fn(|i| q[i] + s * qd[i]);
-        leg.fk(&qs)
-    };
-    let (p, m) = (step(h), step(-h));
-    let v_fd = (p.translation.vector - m.translation.vector) / (2.0 * h);
-    let w_fd = (p.rotation * m.rotation.inverse()).scaled_axis() / (2.0 * h);
+    let (v_fd, w_fd) = central_twist(|s| leg.fk(&along(&q, &qd, s)));
     let err = (v_fd - v).norm().max((w_fd - w).norm());
     println!("velocity IK twist error {err:e}");
     assert!(err < 1e-7, "{err}");
 }
 
 fn robot(name: &str) -> humanoid_dynamics::Model {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/robots")
-        .join(name);
-    humanoid_dynamics::Model::from_urdf_file(&path, &humanoid_dynamics::ModelOptions::default())
-        .expect("robot loads")
+    robots::load(name, &humanoid_dynamics::ModelOptions::default())
+}
+
+/// human.urdf and the ends of its left leg: the pelvis and the left foot.
+fn human_left_leg() -> (
+    humanoid_dynamics::Model,
+    humanoid_dynamics::LinkId,
+    humanoid_dynamics::LinkId,
+) {
+    let human = robot("human.urdf");
+    let base = human.link_id("middle_pelvis").expect("pelvis");
+    let foot = human.link_id("left_foot").expect("foot");
+    (human, base, foot)
 }
 
 fn to_iso(x: &humanoid_dynamics::spatial::Transform<f64>) -> Isometry3<f64> {
@@ -273,9 +292,7 @@ fn analytic_ik_on_alexander_legs_matches_model_fk() {
 #[test]
 fn model_leg_rejects_other_structures() {
     use humanoid_dynamics::ik::{IkError, ModelLeg};
-    let model = robot("human.urdf");
-    let base = model.link_id("middle_pelvis").expect("pelvis");
-    let foot = model.link_id("left_foot").expect("foot");
+    let (model, base, foot) = human_left_leg();
     match ModelLeg::new(&model, base, foot) {
         // The frame is built from the first and third axes, so the knee
         // (about z) is the first joint found out of place.
@@ -291,10 +308,8 @@ fn model_leg_rejects_other_structures() {
 fn newton_ik_reaches_fk_targets() {
     use humanoid_dynamics::ik::{ModelLeg, NewtonOptions, newton_ik, relative_pose};
     use humanoid_dynamics::kinematics::{forward_kinematics, link_poses};
-    let human = robot("human.urdf");
+    let (human, base, foot) = human_left_leg();
     let mut data = humanoid_dynamics::Data::<f64>::new(&human);
-    let base = human.link_id("middle_pelvis").expect("pelvis");
-    let foot = human.link_id("left_foot").expect("foot");
     let mut rng = ChaCha8Rng::seed_from_u64(41);
     let chain = humanoid_dynamics::ik::leg_chain(&human, base, foot).expect("chain");
     let mut worst_it = 0;
@@ -384,18 +399,14 @@ fn stance_rates_keep_the_foot_still() {
     let w_b = Vector3::new(0.1, -0.2, 0.3);
     let qd = leg.stance_rates(&q, &v_b, &w_b).expect("regular");
     // World pose of the foot: X_WB(t) X_BF(q(t)) with X_WB(t) = exp(t [v_b; w_b]) (body twist).
-    let h = 1e-6;
-    let foot_world = |s: f64| {
+    let (v, w) = central_twist(|s| {
         let base = Isometry3::from_parts(
             Translation3::from(v_b * s),
             UnitQuaternion::from_scaled_axis(w_b * s),
         );
-        let qs: [f64; 6] = core::array::from_fn(|i| q[i] + s * qd[i]);
-        base * leg.fk(&qs)
-    };
-    let (p, m) = (foot_world(h), foot_world(-h));
-    let v = (p.translation.vector - m.translation.vector).norm() / (2.0 * h);
-    let w = (p.rotation * m.rotation.inverse()).angle() / (2.0 * h);
+        base * leg.fk(&along(&q, &qd, s))
+    });
+    let (v, w) = (v.norm(), w.norm());
     println!("stance rates: foot world velocity {v:e} m/s, angular {w:e} rad/s");
     assert!(v < 1e-7 && w < 1e-7, "{v} {w}");
 
@@ -423,10 +434,8 @@ fn stance_rates_keep_the_foot_still() {
 fn chain_velocity_ik_matches_relative_fk_rates() {
     use humanoid_dynamics::ik::{chain_velocity_ik, leg_chain, relative_pose};
     use humanoid_dynamics::kinematics::{forward_kinematics, link_poses};
-    let human = robot("human.urdf");
+    let (human, base, foot) = human_left_leg();
     let mut data = humanoid_dynamics::Data::<f64>::new(&human);
-    let base = human.link_id("middle_pelvis").expect("pelvis");
-    let foot = human.link_id("left_foot").expect("foot");
     let mut rng = ChaCha8Rng::seed_from_u64(71);
     let mut q = human.neutral::<f64>();
     for i in 7..human.nq {
@@ -445,17 +454,13 @@ fn chain_velocity_ik_matches_relative_fk_rates() {
             assert_eq!(qd[k], 0.0);
         }
     }
-    let h = 1e-6;
-    let mut pose = |s: f64| {
+    let (v, w) = central_twist(|s| {
         let mut qs = q.clone();
         human.integrate(&q, &qd, s, &mut qs);
         forward_kinematics(&human, &mut data, &qs);
         link_poses(&human, &mut data);
         to_iso(&relative_pose(&data, base, foot))
-    };
-    let (p, m) = (pose(h), pose(-h));
-    let v = (p.translation.vector - m.translation.vector) / (2.0 * h);
-    let w = (p.rotation * m.rotation.inverse()).scaled_axis() / (2.0 * h);
+    });
     let err = (v - v_rel).norm().max((w - w_rel).norm());
     println!("chain velocity IK (human.urdf left leg): twist error {err:e}");
     assert!(err < 1e-7, "{err}");
