@@ -232,6 +232,18 @@ pub struct MotorData {
     pub current_limit: f64,
 }
 
+impl MotorData {
+    /// The tud17 motor (docs/robots.md): R 4 ohm, K 0.0385 Nm/A, G 150,
+    /// 42 V, 3 A.
+    pub const TUD17: Self = Self {
+        resistance: 4.0,
+        torque_constant: 0.0385,
+        gear_ratio: 150.0,
+        supply_voltage: 42.0,
+        current_limit: 3.0,
+    };
+}
+
 /// One actuated joint of the program.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct JointProgram {

@@ -121,16 +121,7 @@ impl SimOptions {
             pgs_iterations: 40,
             slop: 2e-5,
             margin: 5e-3,
-            default_drive: (
-                PdGains { kp: 30.0, kd: 0.5 },
-                MotorData {
-                    resistance: 4.0,
-                    torque_constant: 0.0385,
-                    gear_ratio: 150.0,
-                    supply_voltage: 42.0,
-                    current_limit: 3.0,
-                },
-            ),
+            default_drive: (PdGains { kp: 30.0, kd: 0.5 }, MotorData::TUD17),
             perturbation: Perturbation::default(),
         }
     }

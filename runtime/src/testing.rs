@@ -296,16 +296,9 @@ impl TaskKinematics for ConstantJacobian {
     }
 }
 
-/// The tud17 motor (docs/robots.md): R 4 ohm, K 0.0385 Nm/A, G 150,
-/// 42 V, 3 A.
+/// The tud17 motor, [`MotorData::TUD17`].
 pub fn tud17_motor() -> MotorData {
-    MotorData {
-        resistance: 4.0,
-        torque_constant: 0.0385,
-        gear_ratio: 150.0,
-        supply_voltage: 42.0,
-        current_limit: 3.0,
-    }
+    MotorData::TUD17
 }
 
 /// A program holding every joint of `posture` (name, rad) constant over a
