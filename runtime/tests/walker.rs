@@ -15,10 +15,20 @@ fn hw_names() -> Vec<String> {
     NAMES.iter().map(|s| s.to_string()).collect()
 }
 
-/// Activates at t = 0 with the hardware at `q0` and runs until the program
-/// starts; returns the walker, hardware and time of the running start.
-fn started(program: Program, q0: &[f64]) -> (Walker, ScriptedHardware, f64) {
-    let mut hw = ScriptedHardware::new(&NAMES, q0);
+/// The program's references at the start of the stride (rad).
+fn start_posture(program: &Program) -> Vec<f64> {
+    program
+        .joints
+        .iter()
+        .map(|j| j.reference.eval(0.0).0)
+        .collect()
+}
+
+/// Activates at t = 0 with the hardware at the program's start posture and
+/// runs until the program starts; returns the walker, hardware and time of
+/// the running start.
+fn started(program: Program) -> (Walker, ScriptedHardware, f64) {
+    let mut hw = ScriptedHardware::new(&NAMES, &start_posture(&program));
     let mut w =
         Walker::configure(program, &hw_names(), SafetyConfig::default()).expect("configure");
     w.activate(&mut hw, 0.0);
@@ -31,6 +41,17 @@ fn started(program: Program, q0: &[f64]) -> (Walker, ScriptedHardware, f64) {
         }
     }
     panic!("never started running");
+}
+
+/// Runs `ticks` ticks after `t` without task kinematics; returns the time
+/// of the last.
+fn run(w: &mut Walker, hw: &mut ScriptedHardware, mut t: f64, ticks: usize) -> f64 {
+    for _ in 0..ticks {
+        t += DT;
+        hw.step(t);
+        w.update(hw, &mut NoKinematics, t);
+    }
+    t
 }
 
 #[test]
@@ -52,7 +73,7 @@ fn configure_checks_joints_against_the_hardware() {
 #[test]
 fn activation_ramps_slowly_to_the_start_posture() {
     let p = sine_program(&NAMES);
-    let start: Vec<f64> = p.joints.iter().map(|j| j.reference.eval(0.0).0).collect();
+    let start = start_posture(&p);
     let q0 = [0.5, -0.4, 0.3];
     let mut hw = ScriptedHardware::new(&NAMES, &q0);
     let mut w = Walker::configure(p, &hw_names(), SafetyConfig::default()).expect("configure");
@@ -101,8 +122,7 @@ fn activation_ramps_slowly_to_the_start_posture() {
 fn running_writes_the_spline_reference() {
     let p = sine_program(&NAMES);
     let refs = p.clone();
-    let start: Vec<f64> = p.joints.iter().map(|j| j.reference.eval(0.0).0).collect();
-    let (mut w, mut hw, t0) = started(p, &start);
+    let (mut w, mut hw, t0) = started(p);
     let mut t = t0;
     for _ in 0..600 {
         t += DT;
@@ -123,8 +143,7 @@ fn running_writes_the_spline_reference() {
 fn setpoints_are_clamped_to_the_joint_limits() {
     let mut p = sine_program(&NAMES);
     p.joints[1].limits.q_max = 0.1;
-    let start: Vec<f64> = p.joints.iter().map(|j| j.reference.eval(0.0).0).collect();
-    let (mut w, mut hw, t0) = started(p, &start);
+    let (mut w, mut hw, t0) = started(p);
     let mut t = t0;
     let mut top: f64 = f64::NEG_INFINITY;
     for _ in 0..250 {
@@ -172,8 +191,7 @@ fn jacobi_program() -> (Program, ConstantJacobian) {
 #[test]
 fn jacobi_compensation_converges_to_the_minimum_norm_offset() {
     let (p, mut kin) = jacobi_program();
-    let start: Vec<f64> = p.joints.iter().map(|j| j.reference.eval(0.0).0).collect();
-    let (mut w, mut hw, t0) = started(p, &start);
+    let (mut w, mut hw, t0) = started(p);
     let mut t = t0;
     let mut trace = Vec::new();
     for _ in 0..500 {
@@ -208,8 +226,7 @@ fn teach_in_offsets_interpolate_linearly() {
             JointKeyframe { t: 0.6, dq: 0.04 },
         ],
     });
-    let start: Vec<f64> = p.joints.iter().map(|j| j.reference.eval(0.0).0).collect();
-    let (mut w, mut hw, t0) = started(p, &start);
+    let (mut w, mut hw, t0) = started(p);
     let mut t = t0;
     for _ in 0..250 {
         t += DT;
@@ -239,14 +256,8 @@ fn fault_case(
     is_expected: impl Fn(&EventKind) -> bool,
 ) {
     let p = sine_program(&NAMES);
-    let start: Vec<f64> = p.joints.iter().map(|j| j.reference.eval(0.0).0).collect();
-    let (mut w, mut hw, t0) = started(p, &start);
-    let mut t = t0;
-    for _ in 0..50 {
-        t += DT;
-        hw.step(t);
-        w.update(&mut hw, &mut NoKinematics, t);
-    }
+    let (mut w, mut hw, t0) = started(p);
+    let mut t = run(&mut w, &mut hw, t0, 50);
     let safe = hw.setpoints.clone();
     let t_inject = t + DT;
     inject(&mut hw);
@@ -346,14 +357,8 @@ fn tracking_error_goes_to_safe_hold() {
 #[test]
 fn deactivate_holds_and_stops() {
     let p = sine_program(&NAMES);
-    let start: Vec<f64> = p.joints.iter().map(|j| j.reference.eval(0.0).0).collect();
-    let (mut w, mut hw, t0) = started(p, &start);
-    let mut t = t0;
-    for _ in 0..30 {
-        t += DT;
-        hw.step(t);
-        w.update(&mut hw, &mut NoKinematics, t);
-    }
+    let (mut w, mut hw, t0) = started(p);
+    let mut t = run(&mut w, &mut hw, t0, 30);
     let last = hw.setpoints.clone();
     w.deactivate(&mut hw, t);
     assert_eq!(hw.setpoints, last);
