@@ -2,9 +2,9 @@
 //! roll, pitch and yaw in a cone of that half-angle, the base part of the
 //! paper's item 1 (planar base: `|pitch| ≤ U`). A fixed base has none.
 
-
-use super::{KernelInput, 
-    Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only, orientation_cone,
+use super::{
+    Instant, KernelInput, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only,
+    orientation_cone,
 };
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir;

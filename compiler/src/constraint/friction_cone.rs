@@ -2,9 +2,9 @@
 //! cone, `‖F_t‖ ≤ μ_t F_z`, and for a sole with `mu_d` in 3-D also
 //! `|T_z| ≤ μ_d F_z` (paper item 3).
 
-
-use super::{KernelInput, 
-    Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only, scaled_wrench,
+use super::{
+    Instant, KernelInput, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only,
+    scaled_wrench,
 };
 use crate::lower::kernel::NodeShape;
 use crate::lower::robot::{Real, RobotModel, c};

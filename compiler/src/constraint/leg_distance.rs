@@ -12,7 +12,9 @@
 
 use nalgebra::Vector3;
 
-use super::{KernelInput, Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only};
+use super::{
+    Instant, KernelInput, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only,
+};
 use crate::check::units::Dim;
 use crate::diagnostic::Code;
 use crate::ir::FootId;
@@ -50,12 +52,22 @@ impl Kind for LegDistance {
         let left = p.foot(0)?;
         let right = p.foot(1)?;
         if left == right {
-            p.error_at(1, Code::FootTwice, "`leg_distance` needs two different feet", "the same foot again");
+            p.error_at(
+                1,
+                Code::FootTwice,
+                "`leg_distance` needs two different feet",
+                "the same foot again",
+            );
             return None;
         }
         let min = p.quantity(v, Dim::LENGTH, "the leg distance")?;
         if min < 0.0 {
-            p.error_at(v, Code::NotPositive, "the leg distance must not be negative", "negative");
+            p.error_at(
+                v,
+                Code::NotPositive,
+                "the leg distance must not be negative",
+                "negative",
+            );
             return None;
         }
         Some(LegDistance { left, right, min })
@@ -75,7 +87,12 @@ impl Kind for LegDistance {
             right: self.right.0,
         });
         let label = l.label("lateral", self.left.0);
-        l.push_ge("lateral leg distance (p_L - p_R) . y >= d", label, k, self.min);
+        l.push_ge(
+            "lateral leg distance (p_L - p_R) . y >= d",
+            label,
+            k,
+            self.min,
+        );
     }
 
     fn measure(&self, m: &mut Measure<'_>, _: Site) {
@@ -83,7 +100,12 @@ impl Kind for LegDistance {
         let (pr, _) = m.robot.foot_pose(m.data, self.right.0);
         let lateral = lateral(&m.robot.base_rpy(m.q), &pl, &pr);
         let at = m.foot_name(self.left.0);
-        m.offer("lateral leg distance d − (p_L − p_R) · y", "m", self.min - lateral, at);
+        m.offer(
+            "lateral leg distance d − (p_L − p_R) · y",
+            "m",
+            self.min - lateral,
+            at,
+        );
     }
 }
 

@@ -5,7 +5,9 @@
 use humanoid_dynamics::LinkId;
 use nalgebra::Vector3;
 
-use super::{KernelInput, Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only};
+use super::{
+    Instant, KernelInput, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only,
+};
 use crate::check::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::lower::kernel::{NodeShape, node};

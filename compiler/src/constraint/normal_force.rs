@@ -1,9 +1,9 @@
 //! `normal_force >= FORCE`: each loaded foot pushes on the ground with at
 //! least this normal force (paper item 3; unilateral contact at 0 N).
 
-
-use super::{KernelInput, 
-    Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only, scaled_wrench,
+use super::{
+    Instant, KernelInput, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only,
+    scaled_wrench,
 };
 use crate::check::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};

@@ -7,8 +7,9 @@
 
 use nalgebra::Vector3;
 
-use super::{KernelInput, 
-    Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only, scaled_wrench,
+use super::{
+    Instant, KernelInput, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only,
+    scaled_wrench,
 };
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::FootShape;
@@ -193,7 +194,13 @@ impl PathKernelRule for CopKernel {
     }
 
     fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
-        let KernelInput { r, s, data, x, forces } = k;
+        let KernelInput {
+            r,
+            s,
+            data,
+            x,
+            forces,
+        } = k;
         let w = scaled_wrench(r, &self.contacts, self.slot, forces);
         let (q, _, _) = node(s, x, 0);
         let f = self.contacts[self.slot];

@@ -4,9 +4,9 @@
 //! W0005 warns of a profile that rises where the foot leaves the ground at
 //! rest.
 
-
-use super::{KernelInput, 
-    ConstraintKind, Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only,
+use super::{
+    ConstraintKind, Instant, KernelInput, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule,
+    Site, only,
 };
 use crate::check::Checker;
 use crate::check::units::Dim;

@@ -2,9 +2,9 @@
 //! stay in a cone of that half-angle, `‖FO‖ ≤ U_orient` (paper item 3;
 //! planar: `|pitch| ≤ U`).
 
-
-use super::{KernelInput, 
-    Instant, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only, orientation_cone,
+use super::{
+    Instant, KernelInput, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only,
+    orientation_cone,
 };
 use crate::ir::FootId;
 use crate::lower::kernel::{NodeShape, node};
