@@ -486,18 +486,7 @@ pub struct Constraint {
     pub kind: ConstraintKind,
 }
 
-/// Named cost terms (paper Sect. 4.2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CostKind {
-    /// J_s1, eq. (4): integral of sum_i (N_x^2 + N_y^2) / F_z^2.
-    FriDeviation,
-    /// J_e1, eq. (5): integral of sum_i R_i (u_i / (G_i K_i))^2.
-    JouleLoss,
-    /// J_e2, eq. (6): integral of sum_i |u_i qd_i| / (m g v).
-    SpecificResistance,
-    /// Integral of sum_i u_i^2.
-    TorqueSquared,
-}
+pub use crate::cost::CostKind;
 
 /// One weighted term of the cost.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -10,6 +10,7 @@
 pub mod check;
 pub mod cli;
 pub mod constraint;
+pub mod cost;
 pub mod diagnose;
 pub mod diagnostic;
 pub mod emit;

@@ -40,6 +40,7 @@
 //! fixed order, which numbers the groups, blocks and variables.
 
 mod costs;
+pub use costs::CostLower;
 mod dynamics;
 mod events;
 mod jacobian;

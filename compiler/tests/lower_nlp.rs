@@ -493,7 +493,7 @@ fn specific_resistance_takes_its_speed_at_the_middle_of_a_ranged_period() {
         let mut p = base.clone();
         p.gait.period = period;
         p.costs = vec![CostTerm {
-            kind: CostKind::SpecificResistance,
+            kind: CostKind::SpecificResistance(Default::default()),
             weight: 1.0,
             per_step: false,
         }];

@@ -2,23 +2,17 @@
 //!
 //! Each line is `WEIGHT * TERM` or `TERM` (weight 1), optionally followed
 //! by `per step`. The term must be a known cost term given once, the weight
-//! must not be negative, and `joule_loss` needs motor data for every free
-//! joint.
+//! must not be negative, and the term's own checks
+//! ([`crate::cost::Term::check`]) must hold.
 
 use super::Checker;
 use super::suggest::similar;
 use super::units::Dim;
+use crate::cost::CostCheck;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::{self, *};
 use crate::source::{FileId, SrcSpan};
 use humanoid_grammar::{Block, Expr as AExpr, Ident, Stmt, Term};
-
-const COST_TERMS: [&str; 4] = [
-    "fri_deviation",
-    "joule_loss",
-    "specific_resistance",
-    "torque_squared",
-];
 
 pub(super) fn costs(
     c: &mut Checker,
@@ -87,25 +81,20 @@ pub(super) fn costs(
                 continue;
             }
         };
-        let kind = match term.name.as_str() {
-            "fri_deviation" => CostKind::FriDeviation,
-            "joule_loss" => CostKind::JouleLoss,
-            "specific_resistance" => CostKind::SpecificResistance,
-            "torque_squared" => CostKind::TorqueSquared,
-            _ => {
-                let s = similar(&term.name, COST_TERMS);
-                c.push(
-                    Diagnostic::error(
-                        Code::UnknownCostTerm,
-                        format!("unknown cost term `{}`", term.name),
-                        c.sp(f, term.span),
-                        "not a cost term",
-                    )
-                    .with_suggestions(s)
-                    .with_hint_if_none(&format!("cost terms: {}", COST_TERMS.join(", "))),
-                );
-                continue;
-            }
+        let Some(kind) = CostKind::from_name(&term.name) else {
+            let names = CostKind::names();
+            let s = similar(&term.name, names.iter().copied());
+            c.push(
+                Diagnostic::error(
+                    Code::UnknownCostTerm,
+                    format!("unknown cost term `{}`", term.name),
+                    c.sp(f, term.span),
+                    "not a cost term",
+                )
+                .with_suggestions(s)
+                .with_hint_if_none(&format!("cost terms: {}", names.join(", "))),
+            );
+            continue;
         };
         let weight = match weight_expr {
             None => Some(1.0),
@@ -137,26 +126,9 @@ pub(super) fn costs(
             );
             continue;
         }
-        if kind == CostKind::JouleLoss
-            && let Some(r) = robot
-        {
-            let missing: Vec<&str> = r
-                .free_joints()
-                .filter(|(_, j)| j.motor.is_none())
-                .map(|(_, j)| j.name.as_str())
-                .collect();
-            if !missing.is_empty() {
-                c.push(
-                        Diagnostic::error(
-                            Code::JouleLossWithoutMotors,
-                            format!("`joule_loss` needs motor data for every free joint; missing for {}", missing.join(", ")),
-                            c.sp(f, term.span),
-                            "needs R, G and K per joint",
-                        )
-                        .with_hint("add `motor PATTERN { resistance …; gear_ratio …; torque_constant … }` to the robot"),
-                    );
-                continue;
-            }
+        let span = c.sp(f, term.span);
+        if !kind.check(&mut CostCheck { c, span, robot }) {
+            continue;
         }
         seen.push((kind, c.sp(f, term.span)));
         spans.costs.push(c.sp(f, e.span));

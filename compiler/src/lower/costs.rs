@@ -1,21 +1,19 @@
-//! The costs (paper Sect. 4.2, eqs. 4–6, and torque squared): each term
-//! integrated over the half stride by the collocation's quadrature.
+//! The costs (paper Sect. 4.2): each term of [`crate::cost`] integrated
+//! over the half stride by the collocation's quadrature.
 //!
-//! A torque or power term is one instance per interval over its two knots
-//! (and the duration when it is a variable), the FRI deviation one
-//! instance per node of a phase with contacts, at the node's trapezoidal
-//! weight: each instance lies within one interval's element of the
-//! Lagrangian ([`partition`](super::structure::partition)). A term is
-//! normalised before its weight applies: by the step with `per_step`
-//! (eq. 5's `1/s`), and the specific resistance by `m g v` at the nominal
-//! speed (the step over the sum of the nominal durations). The Joule loss
-//! weighs each joint's torque squared by its motor's `R / (G K)²`, and
-//! needs the motor data of every actuated joint.
+//! A term's instances each lie within one interval's element of the
+//! Lagrangian ([`partition`](super::structure::partition)): one per
+//! interval over its two knots (and the duration when it is a variable),
+//! or one per node at the node's trapezoidal weight. Every term is
+//! normalised the same way before its weight applies: by the step with
+//! `per step` (eq. 5's `1/s`), and by the term's own
+//! [`normalisation`](crate::cost::Term::normalisation).
 
-use super::kernel::Kernel;
+use super::kernel::{Dur, Kernel, NodeShape};
 use super::layout::Layout;
 use super::{CostInfo, CostInstance, LowerError, RobotModel};
-use crate::ir::{self, CostKind};
+use crate::cost::CostKernel;
+use crate::ir;
 
 /// The cost terms and their instances.
 pub(super) fn costs(
@@ -23,96 +21,103 @@ pub(super) fn costs(
     robot: &RobotModel,
     l: &Layout,
 ) -> Result<(Vec<CostInfo>, Vec<CostInstance>), LowerError> {
-    let shape = &l.shape;
     let mut cost_terms = Vec::new();
     let mut costs = Vec::new();
-    let total_nominal: f64 = p.gait.nominal_durations().iter().sum();
     for (ti, term) in p.costs.iter().enumerate() {
-        let span = p.spans.costs.get(ti).copied();
         let mut factor = if term.per_step && p.gait.step > 0.0 {
             1.0 / p.gait.step
         } else {
             1.0
         };
-        let name = match term.kind {
-            CostKind::FriDeviation => "fri_deviation",
-            CostKind::JouleLoss => "joule_loss",
-            CostKind::SpecificResistance => "specific_resistance",
-            CostKind::TorqueSquared => "torque_squared",
-        };
-        if term.kind == CostKind::SpecificResistance {
-            let v = p.gait.step / total_nominal.max(1e-9);
-            factor /= robot.model.total_mass * 9.81 * v.max(1e-9);
-        }
-        let mut w = vec![1.0; shape.nu];
-        if term.kind == CostKind::JouleLoss {
-            for (a, id) in robot.act_ir.iter().enumerate() {
-                let j = &p.robot.joints[id.0];
-                let m = j
-                    .motor
-                    .ok_or_else(|| LowerError::MissingMotor(j.name.clone()))?;
-                w[a] = m.resistance / (m.gear_ratio * m.torque_constant).powi(2);
-            }
-        }
+        factor /= term.kind.normalisation(p, robot);
         cost_terms.push(CostInfo {
-            name: name.to_string(),
+            name: term.kind.name().to_string(),
             weight: term.weight,
             factor,
-            span,
+            span: p.spans.costs.get(ti).copied(),
         });
-        let scale = term.weight * factor;
-        for (pi, ph) in l.phases.iter().enumerate() {
-            let intervals = ph.nodes - 1;
-            let frac = |k: usize| ph.frac(k);
-            match term.kind {
-                CostKind::TorqueSquared | CostKind::JouleLoss | CostKind::SpecificResistance => {
-                    for k in 0..intervals {
-                        let mut vars: Vec<usize> =
-                            l.node_vars(pi, k).chain(l.node_vars(pi, k + 1)).collect();
-                        let dur = l.dur_of(pi, &mut vars);
-                        let kernel = if term.kind == CostKind::SpecificResistance {
-                            Kernel::PowerCost {
-                                dur,
-                                frac: frac(k),
-                                act_v: robot.act_v.clone(),
-                            }
-                        } else {
-                            Kernel::TorqueCost {
-                                w: w.clone(),
-                                dur,
-                                frac: frac(k),
-                            }
-                        };
-                        costs.push(CostInstance {
-                            kernel,
-                            vars,
-                            term: ti,
-                            scale,
-                        });
-                    }
-                }
-                CostKind::FriDeviation => {
-                    for k in 0..ph.nodes {
-                        let mut vars: Vec<usize> = l.node_vars(pi, k).collect();
-                        let dur = l.dur_of(pi, &mut vars);
-                        let weight = ph.node_weight(k);
-                        if ph.contacts.is_empty() {
-                            continue;
-                        }
-                        costs.push(CostInstance {
-                            kernel: Kernel::FriCost {
-                                contacts: ph.contacts.clone(),
-                                weight,
-                                dur,
-                            },
-                            vars,
-                            term: ti,
-                            scale,
-                        });
-                    }
+        let mut lower = CostLower {
+            p,
+            robot,
+            l,
+            term: ti,
+            scale: term.weight * factor,
+            out: &mut costs,
+        };
+        term.kind.lower(&mut lower)?;
+    }
+    Ok((cost_terms, costs))
+}
+
+/// What a cost term's lowering reads and where it pushes its instances.
+pub struct CostLower<'a> {
+    p: &'a ir::Problem,
+    robot: &'a RobotModel,
+    l: &'a Layout,
+    term: usize,
+    scale: f64,
+    out: &'a mut Vec<CostInstance>,
+}
+
+impl CostLower<'_> {
+    /// The problem.
+    pub(crate) fn problem(&self) -> &ir::Problem {
+        self.p
+    }
+
+    /// The robot.
+    pub(crate) fn robot(&self) -> &RobotModel {
+        self.robot
+    }
+
+    /// The node layout.
+    pub(crate) fn shape(&self) -> &NodeShape {
+        &self.l.shape
+    }
+
+    /// Pushes one instance per interval of every phase, with the phase's
+    /// duration and the interval's share of it; its locals are the
+    /// interval's two knots, then the duration when it is variable.
+    pub(crate) fn per_interval(&mut self, mut kernel: impl FnMut(Dur, f64) -> CostKernel) {
+        for (pi, ph) in self.l.phases.iter().enumerate() {
+            for k in 0..ph.nodes - 1 {
+                let mut vars: Vec<usize> = self
+                    .l
+                    .node_vars(pi, k)
+                    .chain(self.l.node_vars(pi, k + 1))
+                    .collect();
+                let dur = self.l.dur_of(pi, &mut vars);
+                self.out.push(CostInstance {
+                    kernel: Kernel::Cost(kernel(dur, ph.frac(k))),
+                    vars,
+                    term: self.term,
+                    scale: self.scale,
+                });
+            }
+        }
+    }
+
+    /// Pushes at most one instance per node of every phase, given the
+    /// node's contacts, the phase's duration and the node's trapezoidal
+    /// weight as a share of it; its locals are the node, then the duration
+    /// when it is variable.
+    pub(crate) fn per_node(
+        &mut self,
+        mut kernel: impl FnMut(&[usize], Dur, f64) -> Option<CostKernel>,
+    ) {
+        for (pi, ph) in self.l.phases.iter().enumerate() {
+            for k in 0..ph.nodes {
+                let mut vars: Vec<usize> = self.l.node_vars(pi, k).collect();
+                let dur = self.l.dur_of(pi, &mut vars);
+                if let Some(kernel) = kernel(&ph.contacts, dur, ph.node_weight(k)) {
+                    self.out.push(CostInstance {
+                        kernel: Kernel::Cost(kernel),
+                        vars,
+                        term: self.term,
+                        scale: self.scale,
+                    });
                 }
             }
         }
     }
-    Ok((cost_terms, costs))
 }

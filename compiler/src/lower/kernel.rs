@@ -14,6 +14,7 @@ use nalgebra::DVector;
 
 use super::robot::{Real, RobotModel, c};
 use crate::constraint::PathKernel;
+use crate::cost::CostKernel;
 use crate::ir::Expr;
 
 /// How the local variables of an instance are laid out: `[node a][node b]
@@ -162,38 +163,9 @@ pub enum Kernel {
         /// Coefficient per local variable.
         coef: Vec<f64>,
     },
-    /// Cost of one interval by Simpson's rule on the torques (exact for
-    /// quadratics in linear torques): `h/6 (L_k + 4 L_m + L_{k+1})`, with
-    /// `L = Σ w_i τ_i²`. Locals: node k, node k+1, duration if variable.
-    TorqueCost {
-        /// Weight per actuated joint (1 for torque², `R/(G K)²` for Joule).
-        w: Vec<f64>,
-        /// Phase duration.
-        dur: Dur,
-        /// The interval's share of the phase duration.
-        frac: f64,
-    },
-    /// Specific-resistance integrand `Σ |τ_i q̇_i|` by the trapezoidal rule,
-    /// `|x|` smoothed as `sqrt(x² + ε²)`.
-    PowerCost {
-        /// Phase duration.
-        dur: Dur,
-        /// The interval's share of the phase duration.
-        frac: f64,
-        /// Velocity index of each actuated joint.
-        act_v: Vec<usize>,
-    },
-    /// FRI deviation integrand `Σ (N_x² + N_y²)/F_z²` at one node, times
-    /// its trapezoidal weight `w T`.
-    FriCost {
-        /// Contacts at the node.
-        contacts: Vec<usize>,
-        /// Trapezoid weight as a share of the phase duration: half the
-        /// shares of the intervals on either side of the node.
-        weight: f64,
-        /// Phase duration.
-        dur: Dur,
-    },
+    /// A cost instance: one term's share of the integral
+    /// ([`crate::cost`]).
+    Cost(CostKernel),
 }
 
 /// Splits a node's locals at offset `o` into `(q, v, tau)`.
@@ -386,7 +358,7 @@ impl Kernel {
             Kernel::Linear { .. } | Kernel::UnitQuaternion => 1,
             Kernel::Path(k) => k.rows(r),
             Kernel::ZeroForce { contacts, slot, .. } => r.feet[contacts[*slot]].rows.len(),
-            Kernel::TorqueCost { .. } | Kernel::PowerCost { .. } | Kernel::FriCost { .. } => 1,
+            Kernel::Cost(k) => k.rows(r),
         }
     }
 
@@ -419,7 +391,7 @@ impl Kernel {
                 m[n..(n + s.nq).min(locals)].fill(true);
             }
             Kernel::UnitQuaternion => only(&mut m, 3..7),
-            Kernel::FriCost { .. } => only(&mut m, s.per_node()..locals),
+            Kernel::Cost(k) => m = k.direct_locals(s, locals),
             _ => {}
         }
         m
@@ -440,10 +412,9 @@ impl Kernel {
                 contacts_b,
                 ..
             } => vec![(0, contacts_a.as_slice()), (1, contacts_b.as_slice())],
-            Kernel::ZeroForce { contacts, .. } | Kernel::FriCost { contacts, .. } => {
-                vec![(0, contacts.as_slice())]
-            }
+            Kernel::ZeroForce { contacts, .. } => vec![(0, contacts.as_slice())],
             Kernel::Path(k) => k.dyn_contacts().map(|c| vec![(0, c)]).unwrap_or_default(),
+            Kernel::Cost(k) => k.dyn_contacts().map(|c| vec![(0, c)]).unwrap_or_default(),
             _ => Vec::new(),
         }
     }
@@ -640,22 +611,8 @@ impl Kernel {
                     *o = pb[a] - pa[a];
                 }
             }
-            Kernel::Path(k) => {
-                let forces = match nodes.first() {
-                    Some(&(_, contacts)) => &ext[s.nv..s.nv + r.contact_rows(contacts)],
-                    None => &ext[..0],
-                };
-                k.eval(
-                    crate::constraint::KernelInput {
-                        r,
-                        s,
-                        data,
-                        x,
-                        forces,
-                    },
-                    out,
-                );
-            }
+            Kernel::Path(k) => k.eval(path_input(r, s, data, x, ext, &nodes), out),
+            Kernel::Cost(k) => k.eval(path_input(r, s, data, x, ext, &nodes), out),
             Kernel::ZeroForce { contacts, slot } => {
                 let w = wrench_at(0, contacts, *slot);
                 for (k, &i) in r.feet[contacts[*slot]].rows.iter().enumerate() {
@@ -671,45 +628,29 @@ impl Kernel {
                     .zip(x)
                     .fold(T::zero(), |acc, (a, b)| acc + c::<T>(*a) * *b);
             }
-            Kernel::TorqueCost { w, dur, frac } => {
-                let h = dur.get(x) * c(*frac);
-                let u0 = &x[s.nq + s.nv..n];
-                let u1 = &x[n + s.nq + s.nv..2 * n];
-                let mut acc = T::zero();
-                for i in 0..s.nu {
-                    let um = (u0[i] + u1[i]) * half;
-                    acc += c::<T>(w[i]) * (u0[i] * u0[i] + c::<T>(4.0) * um * um + u1[i] * u1[i]);
-                }
-                out[0] = acc * h / c(6.0);
-            }
-            Kernel::PowerCost { dur, frac, act_v } => {
-                let h = dur.get(x) * c(*frac);
-                let eps: T = c(1e-3);
-                let mut acc = T::zero();
-                for o in [0, n] {
-                    let v = &x[o + s.nq..o + s.nq + s.nv];
-                    let u = &x[o + s.nq + s.nv..o + n];
-                    for (i, &iv) in act_v.iter().enumerate() {
-                        let p = u[i] * v[iv];
-                        acc += (p * p + eps * eps).sqrt();
-                    }
-                }
-                out[0] = acc * h * half;
-            }
-            Kernel::FriCost {
-                contacts,
-                weight,
-                dur,
-            } => {
-                let h = dur.get(x);
-                let (_, f) = dyn_at(0);
-                let mut acc = T::zero();
-                for w in r.wrenches(contacts, &f) {
-                    let fz = w[2];
-                    acc += (w[3] * w[3] + w[4] * w[4]) / (fz * fz);
-                }
-                out[0] = acc * h * c(*weight);
-            }
         }
+    }
+}
+
+/// The input of a path or cost kernel: its locals and the contact forces
+/// of its one node dynamics, if it reads them.
+fn path_input<'a, T: Real>(
+    r: &'a RobotModel,
+    s: &'a NodeShape,
+    data: &'a mut Data<T>,
+    x: &'a [T],
+    ext: &'a [T],
+    nodes: &[(usize, &[usize])],
+) -> crate::constraint::KernelInput<'a, T> {
+    let forces = match nodes.first() {
+        Some(&(_, contacts)) => &ext[s.nv..s.nv + r.contact_rows(contacts)],
+        None => &ext[..0],
+    };
+    crate::constraint::KernelInput {
+        r,
+        s,
+        data,
+        x,
+        forces,
     }
 }

@@ -1,0 +1,68 @@
+//! `torque_squared`: the integral of Σ u_i² over the half stride, and the
+//! kernel it shares with `joule_loss` (a weighted sum of squared torques).
+
+use super::{CostKernel, Term};
+use crate::constraint::{KernelInput, PathKernelRule};
+use crate::lower::kernel::{Dur, NodeShape};
+use crate::lower::robot::{Real, RobotModel, c};
+use crate::lower::{CostLower, LowerError};
+
+/// The integral of the squared torques.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct TorqueSquared;
+
+/// One interval's `∫ Σ w_i u_i²` by Simpson's rule on the torques, which
+/// is exact for linear torques: `h/6 (L_k + 4 L_m + L_{k+1})` with
+/// `L = Σ w_i u_i²` and the midpoint torques the knots' mean. Locals: node
+/// k, node k+1, the duration when it is variable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TorqueKernel {
+    /// Weight per actuated joint.
+    pub w: Vec<f64>,
+    /// Phase duration.
+    pub dur: Dur,
+    /// The interval's share of the phase duration.
+    pub frac: f64,
+}
+
+impl Term for TorqueSquared {
+    type Kernel = TorqueKernel;
+    const NAME: &'static str = "torque_squared";
+
+    fn lower(&self, l: &mut CostLower<'_>) -> Result<(), LowerError> {
+        let w = vec![1.0; l.shape().nu];
+        l.per_interval(|dur, frac| {
+            CostKernel::TorqueSquared(TorqueKernel {
+                w: w.clone(),
+                dur,
+                frac,
+            })
+        });
+        Ok(())
+    }
+}
+
+impl PathKernelRule for TorqueKernel {
+    fn rows(&self, _: &RobotModel) -> usize {
+        1
+    }
+
+    fn direct_locals(&self, _: &NodeShape, locals: usize) -> Vec<bool> {
+        vec![true; locals]
+    }
+
+    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
+        let KernelInput { s, x, .. } = k;
+        let n = s.per_node();
+        let half: T = c(0.5);
+        let h = self.dur.get(x) * c(self.frac);
+        let u0 = &x[s.nq + s.nv..n];
+        let u1 = &x[n + s.nq + s.nv..2 * n];
+        let mut acc = T::zero();
+        for i in 0..s.nu {
+            let um = (u0[i] + u1[i]) * half;
+            acc += c::<T>(self.w[i]) * (u0[i] * u0[i] + c::<T>(4.0) * um * um + u1[i] * u1[i]);
+        }
+        out[0] = acc * h / c(6.0);
+    }
+}
