@@ -13,7 +13,7 @@
 //! Each series carries its name as a legend entry (SVG `<text>`), so a
 //! reader, and a test, finds e.g. `l_knee` or `FRI right` in the file.
 
-use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::EmitError;
@@ -48,6 +48,77 @@ fn range(xs: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+type Frame = (f64, f64, f64, f64);
+
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// How a plot lays out its frame: the width of the y labels \[px\] and the
+/// legend's corner.
+struct Style {
+    y_labels: u32,
+    legend: SeriesLabelPosition,
+}
+
+/// The time series and line plots.
+const LINES: Style = Style {
+    y_labels: 60,
+    legend: SeriesLabelPosition::UpperRight,
+};
+
+/// The ground plane.
+const GROUND: Style = Style {
+    y_labels: 50,
+    legend: SeriesLabelPosition::UpperLeft,
+};
+
+/// The SVG of one plot in the frame every plot shares: a white page, the
+/// `title`, the axes `(x_desc, y_desc)` over `(x0, x1, y0, y1)` with their
+/// mesh, the series `draw` adds, and their legend. Errors name `file`.
+fn plot_svg(
+    file: &str,
+    title: &str,
+    (x_desc, y_desc): (&str, &str),
+    (x0, x1, y0, y1): Frame,
+    style: Style,
+    draw: impl FnOnce(&mut Chart<'_, '_>) -> Result<(), EmitError>,
+) -> Result<String, EmitError> {
+    let e = err(file);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(style.y_labels)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|x| e(x.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc(x_desc)
+            .y_desc(y_desc)
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+        draw(&mut chart)?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(style.legend)
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+        root.present().map_err(|x| e(x.to_string()))?;
+    }
+    svg.push('\n');
+    Ok(svg)
+}
+
+/// A line series' legend key: a 20 px stroke in `color`.
+fn line_key<C: Color + Copy + 'static>(color: C) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color)
+}
+
 /// One time-series plot: a line per actuated joint of `value(sample, j)`.
 fn series_svg(
     solved: &SolvedGait,
@@ -68,53 +139,33 @@ fn series_svg(
             .chain(&nodes)
             .flat_map(|s| (0..n).filter_map(|j| value(s, j)).collect::<Vec<_>>()),
     );
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(t0..t1, y0..y1)
-            .map_err(|x| e(x.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc("t [s]")
-            .y_desc(y_desc)
-            .draw()
-            .map_err(|x| e(x.to_string()))?;
-        for (j, name) in solved.robot.tau_names.iter().enumerate() {
-            let color = Palette99::pick(j).to_rgba();
-            let line: Vec<(f64, f64)> = samples
-                .iter()
-                .filter_map(|s| value(s, j).map(|y| (s.t, y)))
-                .collect();
-            chart
-                .draw_series(LineSeries::new(line, color.stroke_width(2)))
-                .map_err(|x| e(x.to_string()))?
-                .label(name.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-            chart
-                .draw_series(
-                    nodes.iter().filter_map(|s| {
+    plot_svg(
+        file,
+        title,
+        ("t [s]", y_desc),
+        (t0, t1, y0, y1),
+        LINES,
+        |chart| {
+            for (j, name) in solved.robot.tau_names.iter().enumerate() {
+                let color = Palette99::pick(j).to_rgba();
+                let line: Vec<(f64, f64)> = samples
+                    .iter()
+                    .filter_map(|s| value(s, j).map(|y| (s.t, y)))
+                    .collect();
+                chart
+                    .draw_series(LineSeries::new(line, color.stroke_width(2)))
+                    .map_err(|x| e(x.to_string()))?
+                    .label(name.as_str())
+                    .legend(line_key(color));
+                chart
+                    .draw_series(nodes.iter().filter_map(|s| {
                         value(s, j).map(|y| Circle::new((s.t, y), 2, color.filled()))
-                    }),
-                )
-                .map_err(|x| e(x.to_string()))?;
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|x| e(x.to_string()))?;
-        root.present().map_err(|x| e(x.to_string()))?;
-    }
-    svg.push('\n');
-    Ok(svg)
+                    }))
+                    .map_err(|x| e(x.to_string()))?;
+            }
+            Ok(())
+        },
+    )
 }
 
 /// `joint_angles.svg` (see the module docs).
@@ -211,20 +262,19 @@ pub fn ground_svg(solved: &SolvedGait, rate: f64) -> Result<String, EmitError> {
         let c = 0.5 * (x0 + x1);
         (x0, x1) = (c - 0.5 * sy * w, c + 0.5 * sy * w);
     }
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        draw_ground(&root, (x0, x1, y0, y1), &soles, &gcom, &zmp, &fri, solved).map_err(e)?;
-    }
-    svg.push('\n');
-    Ok(svg)
+    plot_svg(
+        file,
+        "Ground plane: GCoM, ZMP and FRI paths, sole outlines",
+        ("x [m]", "y [m]"),
+        (x0, x1, y0, y1),
+        GROUND,
+        |chart| draw_ground(chart, &soles, &gcom, &zmp, &fri, solved).map_err(e),
+    )
 }
 
-type Frame = (f64, f64, f64, f64);
-
+/// The ground plane's series (see the module docs).
 fn draw_ground(
-    root: &DrawingArea<SVGBackend<'_>, Shift>,
-    (x0, x1, y0, y1): Frame,
+    chart: &mut Chart<'_, '_>,
     soles: &[(usize, Vec<(f64, f64)>)],
     gcom: &[(f64, f64)],
     zmp: &[(f64, f64)],
@@ -232,23 +282,6 @@ fn draw_ground(
     solved: &SolvedGait,
 ) -> Result<(), String> {
     let s = |x: &dyn std::fmt::Display| x.to_string();
-    root.fill(&WHITE).map_err(|x| s(&x))?;
-    let mut chart = ChartBuilder::on(root)
-        .caption(
-            "Ground plane: GCoM, ZMP and FRI paths, sole outlines",
-            ("sans-serif", 20),
-        )
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(50)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|x| s(&x))?;
-    chart
-        .configure_mesh()
-        .x_desc("x [m]")
-        .y_desc("y [m]")
-        .draw()
-        .map_err(|x| s(&x))?;
     let grey = RGBColor(110, 110, 110);
     for (k, (_, o)) in soles.iter().enumerate() {
         let series = chart
@@ -258,16 +291,14 @@ fn draw_ground(
             )))
             .map_err(|x| s(&x))?;
         if k == 0 {
-            series
-                .label("sole outlines")
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
+            series.label("sole outlines").legend(line_key(grey));
         }
     }
     chart
         .draw_series(LineSeries::new(gcom.to_vec(), BLACK.stroke_width(2)))
         .map_err(|x| s(&x))?
         .label("GCoM")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+        .legend(line_key(BLACK));
     let zc = RGBColor(200, 120, 0);
     chart
         .draw_series(zmp.iter().map(|p| Circle::new(*p, 1, zc.filled())))
@@ -283,14 +314,6 @@ fn draw_ground(
             .label(format!("FRI {name}"))
             .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(|x| s(&x))?;
-    root.present().map_err(|x| s(&x))?;
     Ok(())
 }
 
@@ -305,40 +328,22 @@ pub fn lines_svg(
     let e = err(file);
     let (x0, x1) = range(series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0)));
     let (y0, y1) = range(series.iter().flat_map(|(_, p)| p.iter().map(|q| q.1)));
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|x| e(x.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc(x_desc)
-            .y_desc(y_desc)
-            .draw()
-            .map_err(|x| e(x.to_string()))?;
-        for (i, (name, pts)) in series.iter().enumerate() {
-            let color = Palette99::pick(i).to_rgba();
-            chart
-                .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
-                .map_err(|x| e(x.to_string()))?
-                .label(name.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|x| e(x.to_string()))?;
-        root.present().map_err(|x| e(x.to_string()))?;
-    }
-    svg.push('\n');
-    Ok(svg)
+    plot_svg(
+        file,
+        title,
+        (x_desc, y_desc),
+        (x0, x1, y0, y1),
+        LINES,
+        |chart| {
+            for (i, (name, pts)) in series.iter().enumerate() {
+                let color = Palette99::pick(i).to_rgba();
+                chart
+                    .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
+                    .map_err(|x| e(x.to_string()))?
+                    .label(name.as_str())
+                    .legend(line_key(color));
+            }
+            Ok(())
+        },
+    )
 }
