@@ -5,11 +5,12 @@
 //! [`CostKind`]), its normalisation ([`Term::normalisation`]), where its
 //! instances lie in the quadrature ([`Term::lower`]: one per interval or
 //! one per node) and its kernel (an `eval` generic over the scalar,
-//! [`PathKernelRule`], as the constraint kernels have). The `cost` block's
-//! line syntax, `WEIGHT * TERM per step`, is shared by every term and is
-//! read by the checker (`check/costs.rs`); the normalisation by the step
-//! (`per step`) and the weight apply to every term alike in the lowering
-//! (`lower/costs.rs`).
+//! [`PathKernelRule`], as the constraint kernels have; a kernel per
+//! interval gives its share of the integral, [`IntervalKernel`]). The
+//! `cost` block's line syntax, `WEIGHT * TERM per step`, is shared by
+//! every term and is read by the checker (`check/costs.rs`); the
+//! normalisation by the step (`per step`) and the weight apply to every
+//! term alike in the lowering (`lower/costs.rs`).
 //!
 //! A term is registered by one line of the `cost_terms!` list below, which
 //! generates [`CostKind`] (the IR enum) and [`CostKernel`] (the kernels'
@@ -19,8 +20,8 @@
 use crate::check::Checker;
 use crate::constraint::{KernelInput, PathKernelRule};
 use crate::ir;
-use crate::lower::kernel::NodeShape;
-use crate::lower::robot::{Real, RobotModel};
+use crate::lower::kernel::{Dur, NodeShape};
+use crate::lower::robot::{Real, RobotModel, c};
 use crate::lower::{CostLower, LowerError};
 use crate::source::SrcSpan;
 
@@ -143,6 +144,45 @@ pub trait Term: Sized + Default + Copy {
     /// Pushes its instances over the half stride, through
     /// `CostLower::per_interval` or `CostLower::per_node`.
     fn lower(&self, l: &mut CostLower<'_>) -> Result<(), LowerError>;
+}
+
+/// The kernel of a term with one instance per interval
+/// (`CostLower::per_interval`): the instance's locals are node k, node k+1
+/// and the phase duration when it is variable, it reads each of them, and
+/// its one row is [`IntervalKernel::integral`].
+pub trait IntervalKernel {
+    /// The phase duration and the interval's share of it.
+    fn interval(&self) -> (Dur, f64);
+
+    /// The interval's share of the integral, of the locals `x` and the
+    /// interval's length `h`.
+    fn integral<T: Real>(&self, s: &NodeShape, x: &[T], h: T) -> T;
+}
+
+impl<K: IntervalKernel> PathKernelRule for K {
+    fn rows(&self, _: &RobotModel) -> usize {
+        1
+    }
+
+    fn direct_locals(&self, _: &NodeShape, locals: usize) -> Vec<bool> {
+        vec![true; locals]
+    }
+
+    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
+        let (dur, frac) = self.interval();
+        let h = dur.get(k.x) * c(frac);
+        out[0] = self.integral(k.s, k.x, h);
+    }
+}
+
+/// Knot `k` of a per-interval instance's locals `x` (0: node k, 1: node
+/// k+1): its velocities and its torques.
+pub(crate) fn knot<'a, T>(s: &NodeShape, x: &'a [T], k: usize) -> (&'a [T], &'a [T]) {
+    let o = k * s.per_node();
+    (
+        &x[o + s.nq..o + s.nq + s.nv],
+        &x[o + s.nq + s.nv..o + s.per_node()],
+    )
 }
 
 /// What a term's check reads: the checker, the term's span and the robot.

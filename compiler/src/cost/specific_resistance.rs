@@ -2,8 +2,7 @@
 //! power `∫ Σ |u_i q̇_i| dt` over `m g v`, with `v` the nominal speed: the
 //! step over the sum of the phases' nominal durations.
 
-use super::{CostKernel, Term};
-use crate::constraint::{KernelInput, PathKernelRule};
+use super::{CostKernel, IntervalKernel, Term, knot};
 use crate::ir;
 use crate::lower::kernel::{Dur, NodeShape};
 use crate::lower::robot::{Real, RobotModel, c};
@@ -50,30 +49,22 @@ impl Term for SpecificResistance {
     }
 }
 
-impl PathKernelRule for PowerKernel {
-    fn rows(&self, _: &RobotModel) -> usize {
-        1
+impl IntervalKernel for PowerKernel {
+    fn interval(&self) -> (Dur, f64) {
+        (self.dur, self.frac)
     }
 
-    fn direct_locals(&self, _: &NodeShape, locals: usize) -> Vec<bool> {
-        vec![true; locals]
-    }
-
-    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
-        let KernelInput { s, x, .. } = k;
-        let n = s.per_node();
+    fn integral<T: Real>(&self, s: &NodeShape, x: &[T], h: T) -> T {
         let half: T = c(0.5);
-        let h = self.dur.get(x) * c(self.frac);
         let eps: T = c(1e-3);
         let mut acc = T::zero();
-        for o in [0, n] {
-            let v = &x[o + s.nq..o + s.nq + s.nv];
-            let u = &x[o + s.nq + s.nv..o + n];
+        for kn in 0..2 {
+            let (v, u) = knot(s, x, kn);
             for (i, &iv) in self.act_v.iter().enumerate() {
                 let p = u[i] * v[iv];
                 acc += (p * p + eps * eps).sqrt();
             }
         }
-        out[0] = acc * h * half;
+        acc * h * half
     }
 }

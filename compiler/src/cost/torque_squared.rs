@@ -1,10 +1,9 @@
 //! `torque_squared`: the integral of Σ u_i² over the half stride, and the
 //! kernel it shares with `joule_loss` (a weighted sum of squared torques).
 
-use super::{CostKernel, Term};
-use crate::constraint::{KernelInput, PathKernelRule};
+use super::{CostKernel, IntervalKernel, Term, knot};
 use crate::lower::kernel::{Dur, NodeShape};
-use crate::lower::robot::{Real, RobotModel, c};
+use crate::lower::robot::{Real, c};
 use crate::lower::{CostLower, LowerError};
 
 /// The integral of the squared torques.
@@ -42,27 +41,19 @@ impl Term for TorqueSquared {
     }
 }
 
-impl PathKernelRule for TorqueKernel {
-    fn rows(&self, _: &RobotModel) -> usize {
-        1
+impl IntervalKernel for TorqueKernel {
+    fn interval(&self) -> (Dur, f64) {
+        (self.dur, self.frac)
     }
 
-    fn direct_locals(&self, _: &NodeShape, locals: usize) -> Vec<bool> {
-        vec![true; locals]
-    }
-
-    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
-        let KernelInput { s, x, .. } = k;
-        let n = s.per_node();
+    fn integral<T: Real>(&self, s: &NodeShape, x: &[T], h: T) -> T {
         let half: T = c(0.5);
-        let h = self.dur.get(x) * c(self.frac);
-        let u0 = &x[s.nq + s.nv..n];
-        let u1 = &x[n + s.nq + s.nv..2 * n];
+        let ((_, u0), (_, u1)) = (knot(s, x, 0), knot(s, x, 1));
         let mut acc = T::zero();
         for i in 0..s.nu {
             let um = (u0[i] + u1[i]) * half;
             acc += c::<T>(self.w[i]) * (u0[i] * u0[i] + c::<T>(4.0) * um * um + u1[i] * u1[i]);
         }
-        out[0] = acc * h / c(6.0);
+        acc * h / c(6.0)
     }
 }
