@@ -97,31 +97,24 @@ fn gait(shape: FootShape) -> SolvedGait {
         shape: shape.clone(),
         mu_t: 0.8,
     };
+    // The planar base's coordinates, then the joints': one velocity per
+    // position.
+    let coords: Vec<String> = [
+        "base_x",
+        "base_z",
+        "base_pitch",
+        "l_hip",
+        "l_knee",
+        "r_hip",
+        "r_knee",
+    ]
+    .map(String::from)
+    .to_vec();
     SolvedGait {
         robot: RobotInfo {
             name: "five_link_walker".into(),
-            q_names: [
-                "base_x",
-                "base_z",
-                "base_pitch",
-                "l_hip",
-                "l_knee",
-                "r_hip",
-                "r_knee",
-            ]
-            .map(String::from)
-            .to_vec(),
-            v_names: [
-                "base_x",
-                "base_z",
-                "base_pitch",
-                "l_hip",
-                "l_knee",
-                "r_hip",
-                "r_knee",
-            ]
-            .map(String::from)
-            .to_vec(),
+            q_names: coords.clone(),
+            v_names: coords,
             tau_names: ["l_hip", "l_knee", "r_hip", "r_knee"]
                 .map(String::from)
                 .to_vec(),
