@@ -7,7 +7,7 @@
 //! verification leave those feet out at that node.
 
 use super::{Instant, Kind, Lower, Measure, NoKernel, Parse, Site};
-use crate::diagnostic::{Code, Diagnostic};
+use crate::diagnostic::Code;
 use crate::ir::{self, EventKind, FootId};
 use crate::source::SrcSpan;
 
@@ -34,18 +34,19 @@ impl Kind for LiftoffForce {
                             && matches!(ev.kind, EventKind::Liftoff { foot: x, .. } if x == foot)
                     });
                     if !lifts {
-                        let d = Diagnostic::error(
-                            Code::LiftoffForceWithoutLiftoff,
-                            format!(
-                                "`liftoff_force` on foot `{}`, which does not lift off after phase `{}`",
-                                p.ctx.feet[foot.0].0, p.ctx.phases[ph.0]
-                            ),
-                            p.span(&p.entry.terms[1 + i]),
-                            "no lift-off event for this foot",
-                        )
-                        .with_hint(
-                            "the zero-force condition belongs to the phase that ends with the foot's lift-off",
-                        );
+                        let d = p
+                            .arg_error(
+                                i,
+                                Code::LiftoffForceWithoutLiftoff,
+                                format!(
+                                    "`liftoff_force` on foot `{}`, which does not lift off after phase `{}`",
+                                    p.ctx.feet[foot.0].0, p.ctx.phases[ph.0]
+                                ),
+                                "no lift-off event for this foot",
+                            )
+                            .with_hint(
+                                "the zero-force condition belongs to the phase that ends with the foot's lift-off",
+                            );
                         p.c.push(d);
                         return None;
                     }

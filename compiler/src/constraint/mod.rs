@@ -392,10 +392,21 @@ impl Parse<'_, '_> {
         self.c.quantity(self.f, t, want, what)
     }
 
+    /// An error at argument `i`.
+    pub fn arg_error(
+        &self,
+        i: usize,
+        code: Code,
+        message: impl Into<String>,
+        label: &str,
+    ) -> Diagnostic {
+        Diagnostic::error(code, message, self.span(&self.entry.terms[1 + i]), label)
+    }
+
     /// Reports `message` at argument `i`.
     pub fn error_at(&mut self, i: usize, code: Code, message: impl Into<String>, label: &str) {
-        let span = self.span(&self.entry.terms[1 + i]);
-        self.c.push(Diagnostic::error(code, message, span, label));
+        let d = self.arg_error(i, code, message, label);
+        self.c.push(d);
     }
 
     /// Whether `foot` is in contact in phase `p`.
@@ -411,19 +422,20 @@ impl Parse<'_, '_> {
         let kw = self.keyword().to_string();
         for &p in self.phases {
             if self.in_contact(foot, p) {
-                let d = Diagnostic::error(
-                    Code::SwingConstraintOnStanceFoot,
-                    format!(
-                        "`{kw}` applies to a swing foot, but `{}` is in contact in phase `{}`",
-                        self.ctx.feet[foot.0].0, self.ctx.phases[p.0]
-                    ),
-                    self.span(&self.entry.terms[1 + i]),
-                    "in contact",
-                )
-                .with_label(
-                    self.c.sp(self.f, self.phases_entry.span),
-                    "during these phases",
-                );
+                let d = self
+                    .arg_error(
+                        i,
+                        Code::SwingConstraintOnStanceFoot,
+                        format!(
+                            "`{kw}` applies to a swing foot, but `{}` is in contact in phase `{}`",
+                            self.ctx.feet[foot.0].0, self.ctx.phases[p.0]
+                        ),
+                        "in contact",
+                    )
+                    .with_label(
+                        self.c.sp(self.f, self.phases_entry.span),
+                        "during these phases",
+                    );
                 self.c.push(d);
             }
         }
