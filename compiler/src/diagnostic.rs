@@ -68,16 +68,11 @@ impl Diagnostic {
         label: impl Into<String>,
     ) -> Self {
         Diagnostic {
-            severity: Severity::Error,
-            code,
-            message: message.into(),
             primary: Some(Label {
                 span,
                 text: label.into(),
             }),
-            secondary: Vec::new(),
-            hint: None,
-            suggestions: Vec::new(),
+            ..Diagnostic::bare(code, message)
         }
     }
     /// A warning at `span`.
