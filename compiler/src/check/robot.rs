@@ -68,10 +68,18 @@ pub(super) fn robot(
                 continue;
             }
         };
+        let block = JointBlock {
+            f,
+            jb,
+            sub: &sub,
+            ids: &ids,
+            joints: &mut joints,
+            jspans: &mut jspans,
+        };
         if jb.kind.name == "joint" {
-            joint_bounds(c, f, jb, &sub, &ids, &mut joints, &mut jspans);
+            joint_bounds(c, block);
         } else {
-            motor(c, f, jb, &sub, &ids, &mut joints, &mut jspans);
+            motor(c, block);
         }
     }
     spans.joints = jspans;
@@ -353,24 +361,47 @@ fn holds(
     }
 }
 
-/// A `joint NAME|PATTERN { … }` block (`sub`): overrides the position,
-/// velocity and torque bounds of the joints `ids`.
-fn joint_bounds(
-    c: &mut Checker,
+/// A `joint` or `motor` block of the robot and the joints it sets.
+struct JointBlock<'a> {
+    /// The spec file.
     f: FileId,
-    jb: &Block,
-    sub: &Fields,
-    ids: &[usize],
-    joints: &mut Option<Vec<ir::Joint>>,
-    jspans: &mut [Vec<SrcSpan>],
-) {
+    /// The block.
+    jb: &'a Block,
+    /// Its fields.
+    sub: &'a Fields<'a>,
+    /// The joints its name or pattern names.
+    ids: &'a [usize],
+    /// The robot's joints (`None` without a URDF).
+    joints: &'a mut Option<Vec<ir::Joint>>,
+    /// The spec lines of each joint.
+    jspans: &'a mut [Vec<SrcSpan>],
+}
+
+impl JointBlock<'_> {
+    /// Calls `set` on each joint the block names and adds the block to the
+    /// joint's spec lines (nothing without the URDF's joints).
+    fn set_each(self, c: &mut Checker, mut set: impl FnMut(&mut Checker, &mut ir::Joint)) {
+        let Some(js) = self.joints.as_mut() else {
+            return;
+        };
+        for &id in self.ids {
+            set(c, &mut js[id]);
+            self.jspans[id].push(c.sp(self.f, self.jb.span));
+        }
+    }
+}
+
+/// A `joint NAME|PATTERN { … }` block: overrides the position, velocity
+/// and torque bounds of the joints it names.
+fn joint_bounds(c: &mut Checker, b: JointBlock<'_>) {
+    let (f, sub) = (b.f, b.sub);
     let mut vals: [Option<(f64, f64)>; 3] = [None; 3];
     for (k, key) in JOINT_KEYS.iter().enumerate() {
         if let Some(e) = c.one(sub, key)
             && c.arity(f, e, 1, &format!("{key} LOWER .. UPPER"))
         {
-            let prismatic = ids.first().is_some_and(|&i| {
-                joints
+            let prismatic = b.ids.first().is_some_and(|&i| {
+                b.joints
                     .as_ref()
                     .is_some_and(|j| j[i].kind == JointKind::Prismatic)
             });
@@ -385,9 +416,8 @@ fn joint_bounds(
             vals[k] = c.range(f, &e.terms[1], dim, &format!("the {key} bounds"));
         }
     }
-    let Some(js) = joints.as_mut() else { return };
-    for &id in ids {
-        if let (Some((lo, hi)), Some(u)) = (vals[0], js[id].position)
+    b.set_each(c, |c, j| {
+        if let (Some((lo, hi)), Some(u)) = (vals[0], j.position)
             && (lo < u.lower - 1e-9 || hi > u.upper + 1e-9)
         {
             let e = sub.all("position")[0];
@@ -396,7 +426,7 @@ fn joint_bounds(
                     Code::BoundsWiderThanUrdf,
                     format!(
                         "position bounds of `{}` are wider than its URDF limits",
-                        js[id].name
+                        j.name
                     ),
                     c.sp(f, e.span),
                     format!("URDF: [{}, {}]", u.lower, u.upper),
@@ -404,7 +434,6 @@ fn joint_bounds(
                 .with_hint("the robot cannot reach beyond its URDF limits"),
             );
         }
-        let j = &mut js[id];
         if let Some((lower, upper)) = vals[0] {
             j.position = Some(Bounds { lower, upper });
         }
@@ -414,21 +443,13 @@ fn joint_bounds(
         if let Some((lower, upper)) = vals[2] {
             j.torque = Some(Bounds { lower, upper });
         }
-        jspans[id].push(c.sp(f, jb.span));
-    }
+    });
 }
 
-/// A `motor NAME|PATTERN { … }` block (`sub`): sets the motor data of the
-/// joints `ids`.
-fn motor(
-    c: &mut Checker,
-    f: FileId,
-    jb: &Block,
-    sub: &Fields,
-    ids: &[usize],
-    joints: &mut Option<Vec<ir::Joint>>,
-    jspans: &mut [Vec<SrcSpan>],
-) {
+/// A `motor NAME|PATTERN { … }` block: sets the motor data of the joints
+/// it names.
+fn motor(c: &mut Checker, b: JointBlock<'_>) {
+    let (f, jb, sub) = (b.f, b.jb, b.sub);
     let dims = [
         Dim::RESISTANCE,
         Dim::NONE,
@@ -464,9 +485,8 @@ fn motor(
     let (Some(r), Some(g), Some(k)) = (vals[0], vals[1], vals[2]) else {
         return;
     };
-    let Some(js) = joints.as_mut() else { return };
-    for &id in ids {
-        js[id].motor = Some(Motor {
+    b.set_each(c, |_, j| {
+        j.motor = Some(Motor {
             resistance: r,
             gear_ratio: g,
             torque_constant: k,
@@ -474,6 +494,5 @@ fn motor(
             current_limit: vals[4],
             rotor_inertia: vals[5],
         });
-        jspans[id].push(c.sp(f, jb.span));
-    }
+    });
 }
