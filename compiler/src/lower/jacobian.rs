@@ -26,7 +26,7 @@ use humanoid_dynamics::Data;
 use nalgebra::{Const, DMatrix, U1};
 use num_dual::DualSVec64;
 
-use super::kernel::{self, Dur, Kernel, NodeShape, defect_mid, defect_rows};
+use super::kernel::{self, Kernel, NodeShape, defect_mid, defect_rows};
 use super::robot::{DerivativeBuffers, RobotModel};
 use super::{GaitNlp, Instance};
 
@@ -44,23 +44,32 @@ struct Scratch {
     derivatives: DerivativeBuffers,
 }
 
-/// The two dual passes of a Hermite–Simpson defect with `nl` locals and
-/// `ne` node-dynamics values: the midpoint `[q_m; v_m; τ_m]` of `[locals;
-/// node dynamics]`, and the defect rows of `[locals; node dynamics;
-/// midpoint acceleration]`.
+/// The two dual passes of `kernel` when it is a Hermite–Simpson defect
+/// (`None` for any other kernel), with `nl` locals and `ne` node-dynamics
+/// values: the defect's contacts, the midpoint `[q_m; v_m; τ_m]` of
+/// `[locals; node dynamics]`, and the defect rows of `[locals; node
+/// dynamics; midpoint acceleration]`.
 #[allow(clippy::type_complexity)] // two unnameable closure types
 fn defect_passes<'a>(
     r: &'a RobotModel,
     s: &'a NodeShape,
-    dur: Dur,
-    frac: f64,
-    contacts: &'a [usize],
+    kernel: &'a Kernel,
     nl: usize,
     ne: usize,
-) -> (
+) -> Option<(
+    &'a [usize],
     impl Fn(&[Dual], &mut [Dual]) + 'a,
     impl Fn(&[Dual], &mut [Dual]) + 'a,
-) {
+)> {
+    let Kernel::Defect {
+        contacts,
+        dur,
+        frac,
+    } = kernel
+    else {
+        return None;
+    };
+    let (dur, frac) = (*dur, *frac);
     let mid = move |inp: &[Dual], out: &mut [Dual]| {
         out.copy_from_slice(&defect_mid(
             r,
@@ -85,7 +94,7 @@ fn defect_passes<'a>(
             out,
         )
     };
-    (mid, rows)
+    Some((contacts, mid, rows))
 }
 
 /// The seeded inputs of the (first) dual pass of an instance that reads
@@ -354,11 +363,7 @@ impl GaitNlp {
                     .collect::<Option<Vec<usize>>>()?;
                 let ne: usize = lens.iter().sum();
                 let mut seed = chained_seed(&inst.kernel, s, nl, &lens);
-                let Kernel::Defect {
-                    contacts,
-                    dur,
-                    frac,
-                } = &inst.kernel
+                let Some((_, mid_pass, rows_pass)) = defect_passes(r, s, &inst.kernel, nl, ne)
                 else {
                     let rows = inst.kernel.rows(r);
                     return Some(vec![Compression::of(nl + ne, &seed, rows, |inp, out| {
@@ -366,7 +371,6 @@ impl GaitNlp {
                             .eval_ext(r, s, &mut data, &inp[..nl], &inp[nl..], out)
                     })]);
                 };
-                let (mid_pass, rows_pass) = defect_passes(r, s, *dur, *frac, contacts, nl, ne);
                 let mid = Compression::of(nl + ne, &seed, s.per_node(), mid_pass);
                 seed.resize(nl + ne + s.nv, true);
                 let rows = Compression::of(nl + ne + s.nv, &seed, inst.kernel.rows(r), rows_pass);
@@ -412,11 +416,7 @@ impl GaitNlp {
         };
         let lens: Vec<usize> = spans.iter().map(|(_, jd)| jd.nrows()).collect();
         let mut seed = chained_seed(&inst.kernel, s, nl, &lens);
-        let Kernel::Defect {
-            contacts,
-            dur,
-            frac,
-        } = &inst.kernel
+        let Some((contacts, mid_pass, rows_pass)) = defect_passes(r, s, &inst.kernel, nl, ne)
         else {
             let data = &mut scratch.dual;
             let (_, full) = dual_jac(&input, &seed, comp.first(), rows, |inp, out| {
@@ -427,7 +427,6 @@ impl GaitNlp {
         };
         // The torques enter the midpoint linearly (set below).
         let per = s.per_node();
-        let (mid_pass, rows_pass) = defect_passes(r, s, *dur, *frac, contacts, nl, ne);
         let (mid, mut jmid_full) = dual_jac(&input, &seed, comp.first(), per, mid_pass);
         // τ_m = (τ_k + τ_{k+1}) / 2.
         for i in s.nq + s.nv..per {
