@@ -32,40 +32,21 @@ impl Builder<'_> {
         if !var_durs.is_empty() {
             let vars: Vec<usize> = var_durs.iter().map(|x| x.1).collect();
             let ones = vec![1.0; vars.len()];
-            match p.gait.period {
-                Period::Fixed(t) => {
-                    let tag = self.group(
-                        "period",
-                        "sum of durations = period",
-                        GroupKind::Inequality,
-                        p.spans.gait,
-                    );
-                    self.push(
-                        tag,
-                        "period".into(),
-                        Kernel::Linear { coef: ones },
-                        vars.clone(),
-                        t - fixed_sum,
-                        t - fixed_sum,
-                    );
-                }
-                Period::Between(lo, hi) => {
-                    let tag = self.group(
-                        "period",
-                        "period bounds",
-                        GroupKind::Inequality,
-                        p.spans.gait,
-                    );
-                    self.push(
-                        tag,
-                        "period".into(),
-                        Kernel::Linear { coef: ones },
-                        vars.clone(),
-                        lo - fixed_sum,
-                        hi - fixed_sum,
-                    );
-                }
-                Period::Free => {}
+            let row = match p.gait.period {
+                Period::Fixed(t) => Some(("sum of durations = period", t, t)),
+                Period::Between(lo, hi) => Some(("period bounds", lo, hi)),
+                Period::Free => None,
+            };
+            if let Some((what, lo, hi)) = row {
+                let tag = self.group("period", what, GroupKind::Inequality, p.spans.gait);
+                self.push(
+                    tag,
+                    "period".into(),
+                    Kernel::Linear { coef: ones },
+                    vars.clone(),
+                    lo - fixed_sum,
+                    hi - fixed_sum,
+                );
             }
             if fixed_period.is_none() {
                 for (i, ph) in p.gait.phases.iter().enumerate() {
