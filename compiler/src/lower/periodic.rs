@@ -27,6 +27,12 @@ use super::{Builder, GroupKind, PeriodicMap};
 use crate::ir;
 
 impl Builder<'_> {
+    /// A group of periodicity rows: each an equality, all at the
+    /// `periodic` block.
+    fn periodic_group(&mut self, what: &str) -> u32 {
+        self.group("periodic", what, GroupKind::Equality, self.p.spans.periodic)
+    }
+
     /// The periodicity rows, and the q/v row maps with the feet of the
     /// impact at the end (`None` without periodicity).
     pub(super) fn periodicity(&mut self, l: &Layout) -> Option<PeriodicMap> {
@@ -36,13 +42,7 @@ impl Builder<'_> {
         let step_label = step_label(p);
         let mut periodic_map = None;
         if let Some(per) = &p.periodic {
-            let span = p.spans.periodic;
-            let tag = self.group(
-                "periodic",
-                "mirrored start = end (+ step)",
-                GroupKind::Equality,
-                span,
-            );
+            let tag = self.periodic_group("mirrored start = end (+ step)");
             if let Some(sl) = &step_label
                 && per.offset.iter().any(|&o| o != 0.0)
             {
@@ -112,12 +112,7 @@ impl Builder<'_> {
                 );
             }
             if per.apply.torques {
-                let utag = self.group(
-                    "periodic",
-                    "mirrored joint torques",
-                    GroupKind::Equality,
-                    span,
-                );
+                let utag = self.periodic_group("mirrored joint torques");
                 let tau0 = shape.nq + shape.nv;
                 let end = phases[lp].first_var + last * stride + tau0;
                 let start = phases[0].first_var + tau0;
@@ -135,12 +130,7 @@ impl Builder<'_> {
                 }
             }
             if per.apply.forces {
-                let ftag = self.group(
-                    "periodic",
-                    "mirrored contact wrenches",
-                    GroupKind::Equality,
-                    span,
-                );
+                let ftag = self.periodic_group("mirrored contact wrenches");
                 for &fb in &phases[0].contacts {
                     let fa = mirror.map_or(fb, |m| m.foot(ir::FootId(fb)).0);
                     if !phases[lp].contacts.contains(&fa) || (touch && lp == 0) {
