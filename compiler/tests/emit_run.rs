@@ -1,8 +1,9 @@
 //! `humanoidc run` outputs: the printed summary and the files written for a
 //! closed-loop run report, and the refusal of a program for another robot.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+use humanoid_runtime::Program;
 use humanoid_runtime::sim::RunReport;
 use humanoid_runtime::sim::run::{Fall, JointStats, Series};
 use humanoidc::emit::run::{RunArgs, run_command, summary, write_run};
@@ -78,23 +79,35 @@ fn run_files_carry_the_series() {
     assert!(has(&cur, "current [A]") && has(&cur, "PWM ratio"));
 }
 
-#[test]
-fn a_program_for_another_robot_is_refused() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("emit_run_refused");
+/// The repository's root.
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// `humanoidc run` of `program`, saved in the test directory `name`, on
+/// tud17 for `steps` steps, with its outputs in `name/out` when `out`:
+/// the exit code and the directory.
+fn run_on_tud17(name: &str, program: &Program, steps: usize, out: bool) -> (i32, PathBuf) {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     std::fs::create_dir_all(&dir).expect("dir");
-    let program = humanoid_runtime::testing::sine_program(&["l_knee"]);
     let path = dir.join("program.bin");
     program.save(&path).expect("saved");
     let code = run_command(&RunArgs {
         program: path,
-        urdf: root.join("specs/robots/tud17.urdf"),
-        steps: 1,
+        urdf: root().join("specs/robots/tud17.urdf"),
+        steps,
         perturb: None,
-        out: None,
+        out: out.then(|| dir.join("out")),
         teach: None,
         moving_start: false,
     });
+    (code, dir)
+}
+
+#[test]
+fn a_program_for_another_robot_is_refused() {
+    let program = humanoid_runtime::testing::sine_program(&["l_knee"]);
+    let (code, _) = run_on_tud17("emit_run_refused", &program, 1, false);
     assert_eq!(code, 2);
 }
 
@@ -102,23 +115,10 @@ fn a_program_for_another_robot_is_refused() {
 /// walked, exit 0, the report's figures in run.json.
 #[test]
 fn the_synthetic_tud17_walk_runs_two_steps() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let urdf = std::fs::read_to_string(root.join("specs/robots/tud17.urdf")).expect("urdf");
+    let urdf = std::fs::read_to_string(root().join("specs/robots/tud17.urdf")).expect("urdf");
     let program = humanoid_runtime::testing::gait::tud17_walk(&urdf, &Default::default())
         .expect("synthetic walk");
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("emit_run_walk");
-    std::fs::create_dir_all(&dir).expect("dir");
-    let path = dir.join("program.bin");
-    program.save(&path).expect("saved");
-    let code = run_command(&RunArgs {
-        program: path,
-        urdf: root.join("specs/robots/tud17.urdf"),
-        steps: 2,
-        perturb: None,
-        out: Some(dir.join("out")),
-        teach: None,
-        moving_start: false,
-    });
+    let (code, dir) = run_on_tud17("emit_run_walk", &program, 2, true);
     assert_eq!(code, 0);
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("out/run.json")).expect("run.json"))
