@@ -43,6 +43,7 @@ mod costs;
 pub use costs::CostLower;
 mod dynamics;
 mod events;
+pub(crate) use events::impact_set;
 mod jacobian;
 pub mod kernel;
 mod layout;

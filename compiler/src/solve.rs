@@ -336,6 +336,38 @@ pub struct SolvedGait {
     /// succeed): the grid of each solve and its worst interval.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub mesh_rounds: Vec<mesh::MeshRound>,
+    /// Each inelastic impact with the ground's impulses (empty without
+    /// one).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub impacts: Vec<ImpactReport>,
+}
+
+/// One inelastic impact: the ground's impulse on each foot of the
+/// post-impact contact set, at the pre-impact state (the last node of the
+/// phase the impact ends).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ImpactReport {
+    /// The phase the impact ends.
+    pub after_phase: String,
+    /// Time from the half stride's start \[s\].
+    pub t: f64,
+    /// One entry per foot of the post-impact contact set.
+    pub feet: Vec<FootImpulse>,
+}
+
+/// The ground's impulse on one foot at an impact.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FootImpulse {
+    /// Foot name.
+    pub foot: String,
+    /// Impulse \[N s\], world axes (`[2]` is the normal one, `Λ_n`).
+    pub impulse: [f64; 3],
+    /// Angular impulse about the foot's contact point \[N m s\], world
+    /// axes.
+    pub moment: [f64; 3],
+    /// `‖Λ_t‖ / Λ_n`, to hold against the foot's `mu_t` (infinite when
+    /// `Λ_n ≤ 0`).
+    pub friction_ratio: f64,
 }
 
 /// A sample of the trajectory at an arbitrary time.
@@ -614,6 +646,7 @@ mod tests {
             dims: NlpDims::default(),
             periodicity_error: 0.0,
             mesh_rounds: Vec::new(),
+            impacts: Vec::new(),
         }
     }
 

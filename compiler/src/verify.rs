@@ -343,7 +343,26 @@ pub struct Verification {
     /// Periodicity error recomputed from the solution; `None` without a
     /// `periodic` block.
     pub periodicity: Option<f64>,
+    /// The lowest point of the robot over the samples
+    /// ([`crate::lower::RobotModel::lowest_point`]).
+    pub lowest: Lowest,
 }
+
+/// The lowest point of the robot over the verification's samples.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lowest {
+    /// Height above the ground \[m\] (negative: below it).
+    pub z: f64,
+    /// What is lowest: a link's origin or a sole corner.
+    pub what: String,
+    /// Time of the sample \[s\].
+    pub t: f64,
+}
+
+/// How far below the ground (m) a point may lie and the motion still count
+/// as above it: the stance soles lie on the ground to the solver's
+/// tolerance, and the interpolation between nodes adds its error.
+pub const GROUND_TOLERANCE: f64 = 1e-3;
 
 impl Verification {
     /// Largest `d_q` over the phases.
@@ -417,6 +436,11 @@ impl Verification {
         if let Some(p) = self.periodicity {
             let _ = write!(o, "; periodicity {p:.1e}");
         }
+        let _ = write!(
+            o,
+            "; lowest point {:.4} m ({} at {:.3} s)",
+            self.lowest.z, self.lowest.what, self.lowest.t
+        );
         o
     }
 }
@@ -490,6 +514,11 @@ pub fn verify(
     let has_cop = crate::constraint::has_cop(p);
     let durations: Vec<f64> = (0..nlp.phases.len()).map(|i| nlp.duration(i, x)).collect();
     let mut phases = Vec::new();
+    let mut lowest = Lowest {
+        z: f64::INFINITY,
+        what: String::new(),
+        t: 0.0,
+    };
     let mut t0 = 0.0;
     for (pi, ph) in nlp.phases.iter().enumerate() {
         let d = durations[pi];
@@ -510,6 +539,7 @@ pub fn verify(
         }
         let contacts = ph.contacts.clone();
         let zero = zero_force_feet(p, pi);
+        let impact = crate::lower::impact_set(p, &nlp.phases, pi);
         // Constraints of this phase, with their spec spans.
         let cons: Vec<(usize, &ir::Constraint, Option<SpecSpan>)> = p
             .constraints
@@ -562,6 +592,7 @@ pub fn verify(
                 end: !interior && t_phase > 1e-9,
                 zero_at_end: &zero,
                 has_cop,
+                impact: &impact,
             };
             for &(_, con, ref span) in &cons {
                 let sites = con.kind.sites(&at);
@@ -582,6 +613,7 @@ pub fn verify(
                     durations: &durations,
                     mg,
                     start_feet: &start_feet,
+                    impact: &impact,
                     checks: &mut checks,
                     name: &con.name,
                     span: span.clone(),
@@ -589,6 +621,10 @@ pub fn verify(
                 for site in sites {
                     con.kind.measure(&mut m, site);
                 }
+            }
+            let (z, what) = r.lowest_point(&data);
+            if z < lowest.z || lowest.what.is_empty() {
+                lowest = Lowest { z, what, t: smp.t };
             }
             if let Some(w) = path_worst.get_mut(smp.interval)
                 && (checks.current > *w || checks.current.is_nan())
@@ -697,5 +733,6 @@ pub fn verify(
         phases,
         constraints: checks.list,
         periodicity,
+        lowest,
     }
 }

@@ -368,3 +368,55 @@ fn zmp_on_point_feet_is_a_warning() {
     let p = d.primary.as_ref().expect("placed");
     assert_eq!(out.sources.line_col(p.span.file, p.span.start).0, line);
 }
+
+/// `impact_impulse off` leaves the impulses free: W0007 at its line, the
+/// spec still checks and lowers no impulse rows; without the line the
+/// checker adds the constraint at the touchdown's line.
+#[test]
+fn impact_impulse_is_on_by_default_and_off_is_a_warning() {
+    use humanoidc::constraint::ConstraintKind;
+    let path = repo().join("specs/five_link_walker.gait");
+    let text = std::fs::read_to_string(&path).expect("spec");
+    let on = check_source(&path, text.clone());
+    let p = on.ir.as_ref().expect("the spec checks");
+    let i = p
+        .constraints
+        .iter()
+        .position(|c| matches!(c.kind, ConstraintKind::ImpactImpulse(k) if k.on))
+        .expect("a default impact_impulse");
+    let touchdown = text
+        .lines()
+        .position(|l| l.trim_start().starts_with("event touchdown"))
+        .expect("a touchdown")
+        + 1;
+    let span = p.spans.constraints[i];
+    assert_eq!(on.sources.line_col(span.file, span.start).0, touchdown);
+
+    let off = text.replace(
+        "constraint limits {",
+        "constraint free_impact {\n    phases all\n    impact_impulse off\n}\n\nconstraint limits {",
+    );
+    assert_ne!(off, text, "the spec has a `constraint limits` block");
+    let line = off
+        .lines()
+        .position(|l| l.contains("impact_impulse off"))
+        .expect("the line")
+        + 1;
+    let out = check_source(&path, off);
+    assert_eq!(out.exit_code(), 0, "{:?}", out.diagnostics);
+    assert_eq!(out.diagnostics.len(), 1, "{:?}", out.diagnostics);
+    let d = &out.diagnostics[0];
+    assert_eq!(d.code, Code::ImpactImpulseOff);
+    let pd = d.primary.as_ref().expect("placed");
+    assert_eq!(out.sources.line_col(pd.span.file, pd.span.start).0, line);
+    let p = out.ir.expect("checks");
+    let kinds: Vec<_> = p
+        .constraints
+        .iter()
+        .filter_map(|c| match c.kind {
+            ConstraintKind::ImpactImpulse(k) => Some(k.on),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(kinds, [false]);
+}

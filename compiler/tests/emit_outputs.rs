@@ -179,6 +179,7 @@ fn gait(shape: FootShape) -> SolvedGait {
         },
         periodicity_error: 2e-10,
         mesh_rounds: Vec::new(),
+        impacts: Vec::new(),
     }
 }
 
@@ -582,6 +583,11 @@ fn report_has_the_verification_section() {
             },
         ],
         periodicity: Some(1.5e-11),
+        lowest: humanoidc::verify::Lowest {
+            z: 0.0,
+            what: "the contact point of `right`".into(),
+            t: 0.0,
+        },
     };
     let report = emit::report::report_md(
         &gait(FootShape::Point),

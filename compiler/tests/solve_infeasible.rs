@@ -145,3 +145,35 @@ fn a_diagnosis_out_of_time_blames_nothing() {
     assert!(untested >= 3, "{stderr}");
     assert!(stderr.contains("constraint `reach`"), "{stderr}");
 }
+
+/// A spec whose bounds suit another URDF (hips turned by pi, thighs up)
+/// solves to an optimum with the robot hanging below the ground from its
+/// feet: `compile` exits 1 with E0904, names the torso, and writes no
+/// program.
+#[cfg(feature = "ipopt")]
+#[test]
+fn a_motion_below_the_ground_is_an_error_and_writes_nothing() {
+    let dir = std::env::temp_dir().join(format!("humanoidc-below-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.to_str().expect("utf-8 path");
+    let (stdout, stderr) = compile_fails(
+        "tests/cases/solve/below_ground.gait",
+        &["--backend", "ipopt", "-o", out],
+    );
+    assert!(stdout.contains(": optimal after"), "{stdout}");
+    let e = stderr
+        .lines()
+        .find(|l| l.starts_with("error[E0904]: the solved motion goes below the ground"))
+        .unwrap_or_else(|| panic!("no E0904:\n{stderr}"));
+    assert!(e.contains("link `torso`"), "{e}");
+    // Hanging from its feet: the torso (hip height 0.8 m) far below.
+    let depth: f64 = e
+        .split(" is ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .expect("a depth");
+    assert!(depth > 0.5, "{e}");
+    assert!(!dir.join("program.json").exists() && !dir.join("program.bin").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -552,7 +552,7 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
     let periodic = get("periodic")
         .first()
         .and_then(|(f, b)| periodic(c, &mut spans, *f, b, mirror.as_ref(), gait.as_ref()));
-    let constraints = constraints(
+    let mut constraints = constraints(
         c,
         &ctx,
         &mut spans,
@@ -561,6 +561,9 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
         gait.as_ref(),
         robot.as_ref(),
     );
+    if let Some(g) = &gait {
+        crate::constraint::impact_impulse::by_default(g, &mut constraints, &mut spans);
+    }
     let costs = get("cost")
         .first()
         .map(|(f, b)| costs(c, &mut spans, *f, b, robot.as_ref()))

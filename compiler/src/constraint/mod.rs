@@ -133,6 +133,8 @@ constraint_kinds! {
     NormalForce(normal_force::NormalForce),
     /// The legs never cross: one foot stays left of the other.
     LegDistance(leg_distance::LegDistance),
+    /// Impact impulses the ground can give: pushes, in the cone and sole.
+    ImpactImpulse(impact_impulse::ImpactImpulse),
 }
 
 /// One constraint kind's rules (see the module docs).
@@ -276,6 +278,10 @@ pub struct Instant<'a> {
     /// Whether the spec bounds the CoP or the FRI in the soles (then a ZMP
     /// constraint adds nothing: the ZMP is inside the hull of the CoPs).
     pub has_cop: bool,
+    /// The post-impact contact set of the events that end the phase, when
+    /// one of them is an inelastic touchdown (else empty;
+    /// `lower::events::post_contacts`).
+    pub impact: &'a [usize],
 }
 
 impl Instant<'_> {
@@ -490,6 +496,8 @@ pub struct Lower<'b, 'p> {
     pub(crate) durations: &'b [f64],
     /// The node's contacts.
     pub(crate) contacts: &'b [usize],
+    /// The post-impact contact set after the phase (see [`Instant::impact`]).
+    pub(crate) impact: &'b [usize],
     /// The node's variables.
     pub(crate) vars: Vec<usize>,
     /// Variable bounds: `(phase, set, span)` per `bounds` constraint.
@@ -582,6 +590,8 @@ pub struct Measure<'a> {
     pub(crate) mg: f64,
     /// Foot positions at the phase start.
     pub(crate) start_feet: &'a [Vector3<f64>],
+    /// The post-impact contact set after the phase (see [`Instant::impact`]).
+    pub(crate) impact: &'a [usize],
     /// The checks.
     pub(crate) checks: &'a mut Checks,
     /// The constraint's name and spec span.

@@ -203,19 +203,33 @@ impl PathKernelRule for CopKernel {
         } = k;
         let w = scaled_wrench(r, &self.contacts, self.slot, forces);
         let (q, _, _) = node(s, x, 0);
-        let f = self.contacts[self.slot];
-        r.foot_kinematics(data, &q, f, None);
-        let (_, rot) = r.foot_pose(data, f);
-        let t_sole = rot.transpose() * Vector3::new(w[3], w[4], w[5]);
-        let (lx, ly, pr) = r.feet[f].sole.unwrap_or((0.0, 0.0, [0.0, 0.0]));
-        // Sole spans [-l/2, l/2] about the sole origin; the torque is
-        // about p_r, so CoP − p_r = (−T_y, T_x)/F_z ∈ sole − p_r.
-        let fz = w[2];
-        out[0] = c::<T>(0.5 * lx - pr[0]) * fz + t_sole[1];
-        out[1] = c::<T>(0.5 * lx + pr[0]) * fz - t_sole[1];
-        if !r.planar {
-            out[2] = c::<T>(0.5 * ly - pr[1]) * fz - t_sole[0];
-            out[3] = c::<T>(0.5 * ly + pr[1]) * fz + t_sole[0];
-        }
+        cop_rows(r, data, &q, self.contacts[self.slot], &w, out);
+    }
+}
+
+/// Rows `(l_x/2 ∓ p_r,x) F_z ± T_y`, then `(l_y/2 ∓ p_r,y) F_z ∓ T_x` (≥ 0;
+/// planar: the first two) of the wrench `w` of foot `f` at `q`: its centre
+/// of pressure in the sole. The torque is about `p_r` in world axes,
+/// turned into the sole frame here.
+pub(crate) fn cop_rows<T: Real>(
+    r: &RobotModel,
+    data: &mut humanoid_dynamics::Data<T>,
+    q: &nalgebra::DVector<T>,
+    f: usize,
+    w: &[T; 6],
+    out: &mut [T],
+) {
+    r.foot_kinematics(data, q, f, None);
+    let (_, rot) = r.foot_pose(data, f);
+    let t_sole = rot.transpose() * Vector3::new(w[3], w[4], w[5]);
+    let (lx, ly, pr) = r.feet[f].sole.unwrap_or((0.0, 0.0, [0.0, 0.0]));
+    // Sole spans [-l/2, l/2] about the sole origin; the torque is about
+    // p_r, so CoP − p_r = (−T_y, T_x)/F_z ∈ sole − p_r.
+    let fz = w[2];
+    out[0] = c::<T>(0.5 * lx - pr[0]) * fz + t_sole[1];
+    out[1] = c::<T>(0.5 * lx + pr[0]) * fz - t_sole[1];
+    if !r.planar {
+        out[2] = c::<T>(0.5 * ly - pr[1]) * fz - t_sole[0];
+        out[3] = c::<T>(0.5 * ly + pr[1]) * fz + t_sole[0];
     }
 }

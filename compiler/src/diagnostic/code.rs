@@ -252,6 +252,10 @@ codes! {
     /// Warning: `zmp_in_hull` on feet that are point contacts, for which
     /// it writes no rows (a point foot's CoP is the point itself).
     ZmpOnPointFeet = "W0006" => "constrain the normal forces instead: `normal_force >= 0 N`";
+    /// Warning: `impact_impulse off` leaves the impact impulses free, so the
+    /// gait may need the ground to pull on a foot at a touchdown, which no
+    /// ground does.
+    ImpactImpulseOff = "W0007" => "keep `impact_impulse` on; a foot that would need a pull can leave at the impact (a `liftoff` event after the same phase)";
     /// `humanoidc compile`: the solve ended without a feasible point and this
     /// constraint group (at its spec span) takes part in the conflict. The
     /// diagnosis (`compiler/src/diagnose.rs`) first solves the kinematic
@@ -288,6 +292,13 @@ codes! {
     /// constraint through which the step length enters (foot placement, the
     /// periodicity's offset) also labels the gait's `step` entry.
     Infeasible = "E0903" => "relax one of the constraints the E0901s name";
+    /// `humanoidc compile`: the solved motion puts a point of the robot
+    /// below the ground (a link's origin, a sole corner or a point foot,
+    /// lower than the verification's 1 mm tolerance at a 1 kHz sample),
+    /// whatever the solver's status; no program is written. The bounds
+    /// usually allow a pose the robot cannot take on the ground, such as
+    /// the base below the feet.
+    BelowGround = "E0904" => "bound the base height or the joints so that the robot stands on its feet; check the bounds against this URDF's zero pose";
     /// `humanoidc compile`: a group that may take part in the conflict but was
     /// not shown to: the solve without it ended neither feasible nor with the
     /// verdict Infeasible (iteration limit, numerical error), so the deletion

@@ -92,6 +92,31 @@ pub fn report_md(
     let total: f64 = solved.cost_terms.iter().map(|c| c.weight * c.value).sum();
     let _ = writeln!(o, "| total | | | {} | |", sci(total));
 
+    if !solved.impacts.is_empty() {
+        let _ = writeln!(o, "\n## Impacts\n");
+        let _ = writeln!(
+            o,
+            "The ground's impulse on each foot at each inelastic touchdown (pre-impact state). Admissible: Λ_n ≥ 0 and ‖Λ_t‖/Λ_n ≤ μ_t.\n"
+        );
+        let _ = writeln!(o, "| after phase | t | foot | Λ_n | ‖Λ_t‖/Λ_n | μ_t |");
+        let _ = writeln!(o, "|---|---|---|---|---|---|");
+        for i in &solved.impacts {
+            for f in &i.feet {
+                let mu = solved
+                    .robot
+                    .feet
+                    .iter()
+                    .find(|x| x.name == f.foot)
+                    .map_or(f64::NAN, |x| x.mu_t);
+                let _ = writeln!(
+                    o,
+                    "| {} | {:.4} s | {} | {:.4} N s | {:.3} | {} |",
+                    i.after_phase, i.t, f.foot, f.impulse[2], f.friction_ratio, mu
+                );
+            }
+        }
+    }
+
     let _ = writeln!(o, "\n## Constraint blocks\n");
     let worst = solved
         .violations

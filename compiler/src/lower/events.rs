@@ -55,6 +55,15 @@ pub(super) fn post_contacts(
     (set.into_iter().collect(), touch, span)
 }
 
+/// The feet the impact after phase `pi` closes (and keeps closed): the
+/// post-impact contact set when one of the events is an inelastic
+/// touchdown, else empty. The lowering's impact maps and the
+/// `impact_impulse` sites (nodes and samples) all take it from here.
+pub(crate) fn impact_set(p: &ir::Problem, phases: &[PhaseLayout], pi: usize) -> Vec<usize> {
+    let (post, touch, _) = post_contacts(p, phases, pi);
+    if touch { post } else { Vec::new() }
+}
+
 impl Builder<'_> {
     /// One continuity (or impact) block between each pair of consecutive
     /// phases.

@@ -77,6 +77,9 @@ impl Builder<'_> {
         let zero_at_end: Vec<Vec<usize>> = (0..phases.len())
             .map(|pi| crate::constraint::liftoff_force::zero_force_feet(p, pi))
             .collect();
+        let impact: Vec<Vec<usize>> = (0..phases.len())
+            .map(|pi| super::events::impact_set(p, phases, pi))
+            .collect();
         for (ci, con) in p.constraints.iter().enumerate() {
             let span = p.spans.constraints.get(ci).copied();
             for ph in &con.phases {
@@ -90,6 +93,7 @@ impl Builder<'_> {
                         end: k + 1 == phl.nodes,
                         zero_at_end: &zero_at_end[pi],
                         has_cop,
+                        impact: &impact[pi],
                     };
                     let sites = con.kind.sites(&at);
                     if sites.is_empty() {
@@ -106,6 +110,7 @@ impl Builder<'_> {
                         dur: phl.dur,
                         durations,
                         contacts: &phl.contacts,
+                        impact: &impact[pi],
                         vars: l.node_vars(pi, k).collect(),
                         bounds: &mut bounds_spans,
                     };

@@ -400,6 +400,22 @@ impl RobotModel {
         impact(&self.model, data, q, v, &cs).ok().map(|i| i.v_plus)
     }
 
+    /// The ground's impulses (N s) at the inelastic impact of
+    /// [`RobotModel::impact`], stacked as [`RobotModel::wrenches`] reads
+    /// them.
+    pub fn impulses<T: Real>(
+        &self,
+        data: &mut Data<T>,
+        q: &DVector<T>,
+        v: &DVector<T>,
+        contacts: &[usize],
+    ) -> Option<DVector<T>> {
+        let cs = self.contact_set(contacts);
+        impact(&self.model, data, q, v, &cs)
+            .ok()
+            .map(|i| i.impulses)
+    }
+
     /// Runs forward kinematics (body and link poses) at `q`.
     pub fn kinematics<T: Real>(&self, data: &mut Data<T>, q: &DVector<T>) {
         forward_kinematics(&self.model, data, q);
@@ -432,6 +448,35 @@ impl RobotModel {
         let x = &data.link_pose[foot.contact.link.0];
         let off: Vector3<T> = foot.contact.placement.trans.map(c);
         (x.rot * off + x.trans, x.rot)
+    }
+
+    /// The lowest point of the robot after [`RobotModel::kinematics`]: the
+    /// lowest of every link's origin, every sole's four corners and every
+    /// point foot's contact point, as `(height, what)`. The model keeps no
+    /// collision geometry, so a link's origin stands for the link.
+    pub fn lowest_point(&self, data: &Data<f64>) -> (f64, String) {
+        let mut low = (f64::INFINITY, String::new());
+        for (i, x) in data.link_pose.iter().enumerate() {
+            if x.trans.z < low.0 {
+                low = (x.trans.z, format!("link `{}`", self.model.links[i].name));
+            }
+        }
+        for (f, foot) in self.feet.iter().enumerate() {
+            let (p, rot) = self.foot_pose(data, f);
+            let (lx, ly) = foot.sole.map_or((0.0, 0.0), |(lx, ly, _)| (lx, ly));
+            for (sx, sy) in [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)] {
+                let z = (p + rot * Vector3::new(0.5 * sx * lx, 0.5 * sy * ly, 0.0)).z;
+                if z < low.0 {
+                    let what = if foot.sole.is_some() {
+                        format!("a sole corner of `{}`", foot.name)
+                    } else {
+                        format!("the contact point of `{}`", foot.name)
+                    };
+                    low = (z, what);
+                }
+            }
+        }
+        low
     }
 
     /// `(roll, pitch, yaw)` of the base (the model's root body) at `q`, as

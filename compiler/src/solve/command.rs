@@ -214,6 +214,19 @@ pub fn compile_command(
             diagnosis_seconds,
         );
     }
+    let low = &verification.lowest;
+    if low.z < -crate::verify::GROUND_TOLERANCE {
+        let d = Diagnostic::bare(
+            Code::BelowGround,
+            format!(
+                "the solved motion goes below the ground: {} is {:.4} m below it at t = {:.3} s",
+                low.what, -low.z, low.t
+            ),
+        )
+        .with_hint("bound the base height or the joints so that the robot stands on its feet; no program was written");
+        eprintln!("{}", render_all(&out.sources, &[d]));
+        return 1;
+    }
     if let Some(dir) = out_dir {
         let source = out
             .sources

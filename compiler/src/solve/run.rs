@@ -495,7 +495,55 @@ pub fn build_gait(
         dims,
         periodicity_error,
         mesh_rounds: Vec::new(),
+        impacts: impacts(p, nlp, x, &mut data),
     }
+}
+
+/// The impulses of each inelastic impact at the solution `x`, at the
+/// pre-impact state: the last node of the phase the impact ends.
+fn impacts(
+    p: &ir::Problem,
+    nlp: &GaitNlp,
+    x: &[f64],
+    data: &mut Data<f64>,
+) -> Vec<crate::solve::ImpactReport> {
+    let r = &nlp.robot;
+    let (nq, nv) = (r.nq, r.nv);
+    let mut out = Vec::new();
+    let mut t = 0.0;
+    for (pi, ph) in nlp.phases.iter().enumerate() {
+        t += nlp.duration(pi, x);
+        let set = crate::lower::impact_set(p, &nlp.phases, pi);
+        if set.is_empty() {
+            continue;
+        }
+        let s0 = nlp.node_start(pi, ph.nodes - 1);
+        let q = DVector::from_column_slice(&x[s0..s0 + nq]);
+        let v = DVector::from_column_slice(&x[s0 + nq..s0 + nq + nv]);
+        let Some(imp) = r.impulses(data, &q, &v, &set) else {
+            continue;
+        };
+        let feet = set
+            .iter()
+            .zip(r.wrenches(&set, &imp))
+            .map(|(&f, w)| crate::solve::FootImpulse {
+                foot: r.feet[f].name.clone(),
+                impulse: [w[0], w[1], w[2]],
+                moment: [w[3], w[4], w[5]],
+                friction_ratio: if w[2] > 0.0 {
+                    w[0].hypot(w[1]) / w[2]
+                } else {
+                    f64::INFINITY
+                },
+            })
+            .collect();
+        out.push(crate::solve::ImpactReport {
+            after_phase: ph.name.clone(),
+            t,
+            feet,
+        });
+    }
+    out
 }
 
 /// NLP dimensions of `nlp`.
