@@ -11,6 +11,9 @@ use humanoidc::check::check_source;
 use humanoidc::ir::Problem;
 use nalgebra::DVector;
 
+#[cfg(feature = "ipopt")]
+mod common;
+
 const APART: &str = "
 constraint apart {
     phases all
@@ -82,18 +85,11 @@ fn a_solved_gait_keeps_the_feet_apart() {
     use humanoidc::ir::Backend;
     use humanoidc::solve::GaitStatus;
     use humanoidc::solve::run::{SolveOptions, solve_problem};
-    use humanoidc::verify::{DEFAULT_RATE_HZ, verify};
     let mut p = problem();
     p.solver.backend = Backend::Ipopt;
     let solved = solve_problem(&p, None, &SolveOptions::default()).expect("solves");
     assert_eq!(solved.gait.status, GaitStatus::Optimal);
-    let v = verify(
-        &solved.problem,
-        &solved.nlp,
-        &solved.solution.x,
-        None,
-        DEFAULT_RATE_HZ,
-    );
+    let v = common::verify_solved(&solved);
     let apart = v
         .constraints
         .iter()

@@ -12,7 +12,8 @@ use humanoidc::check::check_file;
 use humanoidc::ir::Backend;
 use humanoidc::solve::GaitStatus;
 use humanoidc::solve::run::{SolveOptions, solve_problem};
-use humanoidc::verify::{DEFAULT_RATE_HZ, verify};
+
+mod common;
 
 #[test]
 fn five_link_refines_until_every_interval_holds_1e_4() {
@@ -69,13 +70,7 @@ fn five_link_refines_until_every_interval_holds_1e_4() {
 
     // Verified again from the solution vector: defects and every path
     // constraint within the tolerance at 1 kHz.
-    let v = verify(
-        &solved.problem,
-        &solved.nlp,
-        &solved.solution.x,
-        None,
-        DEFAULT_RATE_HZ,
-    );
+    let v = common::verify_solved(&solved);
     assert!(v.max_qdot_defect() <= tol, "{}", v.summary());
     assert!(v.max_vdot_defect() <= tol, "{}", v.summary());
     let worst = v.worst_constraint().map_or(0.0, |c| c.worst.value);
