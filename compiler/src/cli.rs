@@ -78,6 +78,15 @@ pub enum Command {
         /// solve (its relaxed re-solves).
         #[arg(long, value_name = "SECONDS", default_value_t = crate::diagnose::DIAGNOSIS_SECONDS)]
         diagnosis_seconds: f64,
+        /// Start from this `solution.json` (of an earlier compile, also a
+        /// stopped one), overriding the spec's `initial_guess`.
+        #[arg(long, value_name = "FILE")]
+        initial_guess: Option<PathBuf>,
+        /// Wall-time budget (s) of the solves: a compile still solving at
+        /// its end stops with exit code 3 and leaves solution.json and
+        /// report.md of its last solved grid (or its final iterate).
+        #[arg(long, value_name = "SECONDS")]
+        time_limit: Option<f64>,
         /// No iteration log.
         #[arg(long, short)]
         quiet: bool,
@@ -231,6 +240,8 @@ pub fn run(cmd: Command) -> i32 {
             backend,
             max_iterations,
             diagnosis_seconds,
+            initial_guess,
+            time_limit,
             quiet,
         } => {
             let backend = backend.map(|b| match b {
@@ -240,8 +251,12 @@ pub fn run(cmd: Command) -> i32 {
             crate::solve::command::compile_command(
                 &spec,
                 out.as_ref(),
-                backend,
-                max_iterations,
+                crate::solve::command::Overrides {
+                    backend,
+                    max_iterations,
+                    initial_guess,
+                    time_limit,
+                },
                 diagnosis_seconds,
                 quiet,
             )

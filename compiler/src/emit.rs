@@ -180,6 +180,44 @@ pub fn write_all(
     Ok(out)
 }
 
+/// Writes what a compile that has not finished leaves: `solution.json`
+/// (an `initial_guess` for the next compile) and `report.md`, headed by
+/// `why` (what happened; no program is written).
+pub fn write_partial(
+    dir: &Path,
+    solved: &SolvedGait,
+    ir: &Problem,
+    spec: &Path,
+    verification: Option<&Verification>,
+    why: &str,
+) -> Result<Emitted, EmitError> {
+    std::fs::create_dir_all(dir).map_err(|source| EmitError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let rate = program::control_rate(ir);
+    let report = report::report_md(solved, spec, rate, verification);
+    let report = match report.split_once('\n') {
+        Some((title, rest)) => {
+            format!("{title}\n\n**Partial result.** {why} No program was written.\n{rest}")
+        }
+        None => report,
+    };
+    let mut out = Emitted { files: Vec::new() };
+    for (name, text) in [
+        (files::SOLUTION, solution_json(solved)?),
+        (files::REPORT, report),
+    ] {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|source| EmitError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        out.files.push(path);
+    }
+    Ok(out)
+}
+
 /// `solution.json`: the solved gait, pretty-printed, newline-terminated.
 pub fn solution_json(solved: &SolvedGait) -> Result<String, EmitError> {
     let mut s = serde_json::to_string_pretty(solved).map_err(|e| EmitError::Json {

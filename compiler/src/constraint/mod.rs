@@ -135,6 +135,8 @@ constraint_kinds! {
     LegDistance(leg_distance::LegDistance),
     /// Impact impulses the ground can give: pushes, in the cone and sole.
     ImpactImpulse(impact_impulse::ImpactImpulse),
+    /// Motor current and voltage within their limits, with a margin.
+    MotorEnvelope(motor_envelope::MotorEnvelope),
 }
 
 /// One constraint kind's rules (see the module docs).

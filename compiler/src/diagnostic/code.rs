@@ -226,6 +226,11 @@ codes! {
     KeyframesOutOfOrder = "E0505" => "list the keyframes in increasing time";
     /// A vector with the wrong number of components.
     WrongVectorLength = "E0506" => "give as many components as the message says";
+    /// `motor_envelope` on a robot with no motor `voltage` or
+    /// `current_limit` on any free joint.
+    MotorEnvelopeWithoutLimits = "E0507" => "add `voltage …` and `current_limit …` to the robot's `motor` block";
+    /// A margin outside [0, 100 %).
+    MarginOutOfRange = "E0508" => "give a share of the limit to keep back, e.g. `margin 20%`";
     /// Warning: a foot that is never in contact and named by no event.
     FootNeverInContact = "W0001" => "put the foot in a phase's contacts, or drop it";
     /// Warning: position bounds wider than the URDF limits.
@@ -299,6 +304,11 @@ codes! {
     /// usually allow a pose the robot cannot take on the ground, such as
     /// the base below the feet.
     BelowGround = "E0904" => "bound the base height or the joints so that the robot stands on its feet; check the bounds against this URDF's zero pose";
+    /// `humanoidc compile --time-limit`: the budget ran out before the
+    /// compile finished. It leaves `solution.json` and `report.md` of the
+    /// last grid that solved (or of the stopped solve's final iterate) and
+    /// no program, and exits 3.
+    TimeLimit = "E0905" => "start the next compile from the solution.json it wrote, or raise `--time-limit`";
     /// `humanoidc compile`: a group that may take part in the conflict but was
     /// not shown to: the solve without it ended neither feasible nor with the
     /// verdict Infeasible (iteration limit, numerical error), so the deletion

@@ -70,17 +70,40 @@ impl Write for BarWriter {
     }
 }
 
+/// What `compile`'s options override of the spec.
+#[derive(Debug, Clone, Default)]
+pub struct Overrides {
+    /// The solver backend.
+    pub backend: Option<ir::Backend>,
+    /// The iteration limit of each solve.
+    pub max_iterations: Option<usize>,
+    /// A `solution.json` to start from.
+    pub initial_guess: Option<PathBuf>,
+    /// The wall-time budget of the solves (s).
+    pub time_limit: Option<f64>,
+}
+
+/// The exit code of a compile stopped by its time limit.
+pub const EXIT_STOPPED: i32 = 3;
+
 /// `humanoidc compile SPEC [-o DIR] [--backend B] [--max-iterations N]
-/// [--diagnosis-seconds S]`: check, lower, solve, emit (or diagnose a
-/// failed solve within `diagnosis_seconds`).
+/// [--initial-guess FILE] [--time-limit S] [--diagnosis-seconds S]`:
+/// check, lower, solve, emit (or diagnose a failed solve within
+/// `diagnosis_seconds`). Exit codes: 0 written, 1 the spec or the solve
+/// failed, 2 an error running it, [`EXIT_STOPPED`] the time limit.
 pub fn compile_command(
     spec: &Path,
     out_dir: Option<&PathBuf>,
-    backend: Option<ir::Backend>,
-    max_iterations: Option<usize>,
+    overrides: Overrides,
     diagnosis_seconds: f64,
     quiet: bool,
 ) -> i32 {
+    let Overrides {
+        backend,
+        max_iterations,
+        initial_guess,
+        time_limit,
+    } = overrides;
     let out = match checked(spec) {
         Ok(o) => o,
         Err(c) => return c,
@@ -90,6 +113,9 @@ pub fn compile_command(
     };
     if let Some(n) = max_iterations {
         problem.solver.max_iterations = n;
+    }
+    if let Some(path) = initial_guess {
+        problem.solver.initial_guess = ir::InitialGuess::File(path);
     }
     let p = &problem;
     let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
@@ -108,9 +134,28 @@ pub fn compile_command(
     } else {
         Some(Arc::new(Mutex::new(std::io::stderr())))
     };
+    // Each grid that solves leaves solution.json and report.md, so that a
+    // compile stopped later (time limit, Ctrl-C) or failing has its last
+    // solved grid on disk.
+    let checkpoint = out_dir.map(|dir| {
+        let (dir, spec) = (dir.clone(), spec.to_path_buf());
+        let f: super::run::Checkpoint = Arc::new(move |p: &ir::Problem, g: &super::SolvedGait| {
+            let why = format!(
+                "The compile is still running: this is the solve on {} nodes ({}).",
+                p.gait.nodes(),
+                g.status
+            );
+            if let Err(e) = crate::emit::write_partial(&dir, g, p, &spec, None, &why) {
+                eprintln!("warning: writing the partial result: {e}");
+            }
+        });
+        f
+    });
     let opts = SolveOptions {
         backend,
         log,
+        time_limit,
+        checkpoint,
         ..SolveOptions::default()
     };
     let solved = solve_problem(p, Some(&out.sources), &opts);
@@ -122,6 +167,7 @@ pub fn compile_command(
         problem: refined,
         nlp,
         solution,
+        stopped,
     } = match solved {
         Ok(s) => s,
         Err(e) => {
@@ -203,7 +249,44 @@ pub fn compile_command(
         crate::verify::DEFAULT_RATE_HZ,
     );
     println!("  {}", verification.summary());
+    let partial = |why: &str| {
+        if let Some(dir) = out_dir {
+            match crate::emit::write_partial(dir, &gait, p, spec, Some(&verification), why) {
+                Ok(em) => {
+                    for f in em.files {
+                        println!("  wrote {}", f.display());
+                    }
+                }
+                Err(e) => eprintln!("error: writing {}: {e}", dir.display()),
+            }
+        }
+    };
+    if stopped {
+        let why = format!(
+            "The time limit ({} s) stopped the compile: this is {}.",
+            time_limit.unwrap_or(f64::NAN),
+            if gait.status.is_success() {
+                format!(
+                    "the last grid that solved ({} nodes, {}), before the mesh refinement finished",
+                    nlp.phases.iter().map(|ph| ph.nodes).sum::<usize>(),
+                    gait.status
+                )
+            } else {
+                format!("the stopped solve's final iterate ({})", gait.status)
+            }
+        );
+        let d = Diagnostic::bare(Code::TimeLimit, why.clone()).with_hint(
+            "start the next compile from the solution.json it wrote (`initial_guess \"…/solution.json\"`), or raise `--time-limit`",
+        );
+        eprintln!("{}", render_all(&out.sources, &[d]));
+        partial(&why);
+        return EXIT_STOPPED;
+    }
     if !gait.status.is_success() {
+        partial(&format!(
+            "The solve ended {}: this is its final iterate.",
+            gait.status
+        ));
         let backend = backend.unwrap_or(p.solver.backend);
         return diagnose_failure(
             p,
@@ -225,6 +308,10 @@ pub fn compile_command(
         )
         .with_hint("bound the base height or the joints so that the robot stands on its feet; no program was written");
         eprintln!("{}", render_all(&out.sources, &[d]));
+        partial(&format!(
+            "The motion goes below the ground ({} at {:.3} s).",
+            low.what, low.t
+        ));
         return 1;
     }
     if let Some(dir) = out_dir {

@@ -30,7 +30,16 @@ pub struct SolveOptions {
     pub refine: Option<usize>,
     /// A previous solution to start from, overriding the spec's guess.
     pub guess: Option<SolvedGait>,
+    /// Wall-clock budget (s) of all the solves together; a solve still
+    /// running at its end stops with [`GaitStatus::TimeLimit`].
+    pub time_limit: Option<f64>,
+    /// Called with each grid's problem and result as its solve succeeds
+    /// (the spec's grid, then every refined one).
+    pub checkpoint: Option<Checkpoint>,
 }
+
+/// See [`SolveOptions::checkpoint`].
+pub type Checkpoint = std::sync::Arc<dyn Fn(&ir::Problem, &SolvedGait) + Send + Sync>;
 
 /// Why a solve could not run (how it ended is a status, not an error).
 #[derive(Debug, thiserror::Error)]
@@ -65,6 +74,9 @@ pub struct Solved {
     pub nlp: GaitNlp,
     /// The raw solver result.
     pub solution: Solution,
+    /// The time limit stopped a solve: the result is the last grid that
+    /// solved, or the stopped solve's final iterate when none did.
+    pub stopped: bool,
 }
 
 /// Lowers `p` and builds its initial guess (without solving).
@@ -135,6 +147,22 @@ pub fn solve_problem(
     let start = Instant::now();
     let backend = opts.backend.unwrap_or(p.solver.backend);
     let nlp_opts = nlp_options(p, opts.log.clone());
+    // The solver options with the time left of the budget.
+    let left = |o: &Options| Options {
+        time_limit: opts
+            .time_limit
+            .map(|t| (t - start.elapsed().as_secs_f64()).max(0.0)),
+        ..o.clone()
+    };
+    let out_of_time = || {
+        opts.time_limit
+            .is_some_and(|t| start.elapsed().as_secs_f64() >= t)
+    };
+    let checkpoint = |p: &ir::Problem, g: &SolvedGait| {
+        if let Some(c) = &opts.checkpoint {
+            c(p, g);
+        }
+    };
     let refine = opts.refine.unwrap_or(p.discretization.refine);
     let mut guess = opts.guess.clone();
     // Coarse passes: each halves the nodes of every phase of the next.
@@ -148,13 +176,17 @@ pub fn solve_problem(
             ph.nodes = n;
         }
         let nlp = lower_with_guess(&coarse, guess.as_ref())?;
-        let sol = run_backend(backend, &nlp, &nlp_opts)?;
+        let sol = run_backend(backend, &nlp, &left(&nlp_opts))?;
         guess = Some(build_gait(&coarse, sources, &nlp, &sol, backend, 0.0));
     }
     let mut nlp = lower_with_guess(p, guess.as_ref())?;
-    let mut solution = run_backend(backend, &nlp, &nlp_opts)?;
+    let mut solution = run_backend(backend, &nlp, &left(&nlp_opts))?;
     let mut problem = p.clone();
     let mut gait = build_gait(&problem, sources, &nlp, &solution, backend, 0.0);
+    let mut stopped = gait.status == GaitStatus::TimeLimit;
+    if gait.status.is_success() {
+        checkpoint(&problem, &gait);
+    }
     // Refine only a solved grid; a refined solve that fails ends the loop
     // with the last one that solved.
     if let Some(tol) = p.discretization.mesh_tolerance
@@ -211,6 +243,10 @@ pub fn solve_problem(
                 ph.nodes = m.len();
                 ph.mesh = Some(m);
             }
+            if out_of_time() {
+                stopped = true;
+                break;
+            }
             let finer_nlp = lower_with_guess(&finer, Some(&gait))?;
             // The refined grid starts from this grid's solution and
             // multipliers: IPOPT then takes a few iterations where only a
@@ -221,10 +257,11 @@ pub fn solve_problem(
                     &solution.constraint_multipliers,
                     &solution.bound_multipliers,
                 )),
-                ..nlp_opts.clone()
+                ..left(&nlp_opts)
             };
             let finer_sol = run_backend(backend, &finer_nlp, &warm_opts)?;
             let status = GaitStatus::from(finer_sol.status);
+            stopped |= status == GaitStatus::TimeLimit;
             if !status.is_success() {
                 // Nothing lost: the last grid that solved stays the result.
                 let nodes: Vec<usize> = finer_nlp.phases.iter().map(|ph| ph.nodes).collect();
@@ -252,6 +289,8 @@ pub fn solve_problem(
             nlp = finer_nlp;
             solution = finer_sol;
             gait = build_gait(&problem, sources, &nlp, &solution, backend, 0.0);
+            gait.mesh_rounds = rounds.clone();
+            checkpoint(&problem, &gait);
         }
         gait.mesh_rounds = rounds;
     }
@@ -261,6 +300,7 @@ pub fn solve_problem(
         problem,
         nlp,
         solution,
+        stopped,
     })
 }
 
