@@ -686,7 +686,7 @@ pub fn verify(
                 );
                 if w[2] > 1e-6 * mg {
                     let (_, rot) = r.foot_pose(&data, fi);
-                    if let Some(dist) = crate::constraint::sole::outside(r, fi, w, &rot) {
+                    if let Some(dist) = crate::constraint::sole::outside(r, fi, w, &rot, 1.0) {
                         nc.fri_nodes += 1;
                         if dist > FRI_NODE_TOLERANCE {
                             nc.fri_inside = false;

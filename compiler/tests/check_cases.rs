@@ -420,3 +420,55 @@ fn impact_impulse_is_on_by_default_and_off_is_a_warning() {
         .collect();
     assert_eq!(kinds, [false]);
 }
+
+/// Bolt's URDF limits are placeholders (effort and velocity 1000, position
+/// +-10 rad): the shipped spec replaces them and checks clean; without its
+/// `joint` blocks each kind of limit is one W0008 at the `urdf` line.
+#[test]
+fn placeholder_urdf_limits_are_a_warning_until_the_spec_replaces_them() {
+    let path = repo().join("specs/bolt_half_stride.gait");
+    let text = std::fs::read_to_string(&path).expect("spec");
+    let clean = check_source(&path, text.clone());
+    assert!(clean.diagnostics.is_empty(), "{:?}", clean.diagnostics);
+    let mut kept = String::new();
+    let mut skip = false;
+    for l in text.lines() {
+        let t = l.trim_start();
+        if t.starts_with("joint *") {
+            skip = !t.ends_with('}');
+            continue;
+        }
+        if skip {
+            skip = t != "}";
+            continue;
+        }
+        kept.push_str(l);
+        kept.push('\n');
+    }
+    let urdf_line = kept
+        .lines()
+        .position(|l| l.trim_start().starts_with("urdf "))
+        .expect("the urdf line")
+        + 1;
+    let out = check_source(&path, kept);
+    assert_eq!(out.exit_code(), 0, "{:?}", out.diagnostics);
+    let kinds: Vec<&str> = out
+        .diagnostics
+        .iter()
+        .map(|d| {
+            assert_eq!(d.code, Code::PlaceholderLimit, "{d:?}");
+            let p = d.primary.as_ref().expect("placed");
+            assert_eq!(out.sources.line_col(p.span.file, p.span.start).0, urdf_line);
+            assert!(
+                d.message.contains("FL_HAA") && d.message.contains("FR_KFE"),
+                "{}",
+                d.message
+            );
+            ["effort", "velocity", "position"]
+                .into_iter()
+                .find(|k| d.message.contains(&format!("URDF's {k} limits")))
+                .expect("a kind")
+        })
+        .collect();
+    assert_eq!(kinds, ["effort", "velocity", "position"]);
+}

@@ -83,6 +83,9 @@ pub(super) fn robot(
         }
     }
     spans.joints = jspans;
+    if let (Some(js), Some(u), Some(at)) = (&joints, &ctx.urdf, spans.urdf) {
+        placeholder_limits(c, js, &u.joints, at);
+    }
     let joints = joints?;
     Some(ir::Robot {
         name: block_name_text(b),
@@ -95,6 +98,71 @@ pub(super) fn robot(
             .unwrap_or_default(),
         joints,
     })
+}
+
+/// W0008, once per kind of limit, for the URDF limits of free joints that
+/// the spec keeps and that look like placeholders: an effort or a velocity
+/// of 1000 or more, or a position range of 20 rad or more. Exporters write
+/// such values where the real ones are unknown, and an optimum that leans
+/// on them does not run on the hardware.
+fn placeholder_limits(c: &mut Checker, joints: &[ir::Joint], urdf: &[ir::Joint], at: SrcSpan) {
+    type Limit = fn(&ir::Joint) -> Option<Bounds>;
+    let kinds: [(&str, &str, Limit, f64, &str); 3] = [
+        (
+            "effort",
+            "N m",
+            |j| j.torque,
+            1000.0,
+            "torque -T Nm .. T Nm",
+        ),
+        (
+            "velocity",
+            "rad/s",
+            |j| j.velocity,
+            1000.0,
+            "velocity -V rad/s .. V rad/s",
+        ),
+        (
+            "position",
+            "rad",
+            |j| j.position,
+            20.0,
+            "position LO rad .. HI rad",
+        ),
+    ];
+    for (what, unit, limit, big, form) in kinds {
+        let hits: Vec<String> = joints
+            .iter()
+            .zip(urdf)
+            .filter(|(j, _)| j.is_free())
+            .filter_map(|(j, u)| {
+                let b = limit(j)?;
+                let range = if what == "position" {
+                    b.upper - b.lower
+                } else {
+                    b.upper
+                };
+                (limit(u) == Some(b) && range >= big).then(|| format!("{} ({range})", j.name))
+            })
+            .collect();
+        if hits.is_empty() {
+            continue;
+        }
+        c.push(
+            Diagnostic::warning(
+                Code::PlaceholderLimit,
+                format!(
+                    "the URDF's {what} limits of {} look like placeholders ({big} {unit} or more), and the spec keeps them",
+                    hits.join(", ")
+                ),
+                at,
+                "URDF read here",
+            )
+            .with_hint(format!(
+                "give the real limits, e.g. `joint NAME {{ {form} }}`, and cite where they come from"
+            )),
+        );
+    }
 }
 
 /// The `urdf` line: reads the URDF into `ctx.urdf` and returns its path

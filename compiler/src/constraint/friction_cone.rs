@@ -1,6 +1,8 @@
-//! `friction_cone`: each loaded foot's contact force lies in its friction
-//! cone, `‖F_t‖ ≤ μ_t F_z`, and for a sole with `mu_d` in 3-D also
-//! `|T_z| ≤ μ_d F_z` (paper item 3).
+//! `friction_cone [margin SHARE]`: each loaded foot's contact force lies
+//! in its friction cone, `‖F_t‖ ≤ μ_t F_z`, and for a sole with `mu_d` in
+//! 3-D also `|T_z| ≤ μ_d F_z` (paper item 3). A margin `m` narrows both
+//! coefficients to `(1 − m) μ`, keeping friction in reserve for the
+//! walker's feedback on hardware.
 
 use super::{
     Instant, KernelInput, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only,
@@ -11,7 +13,10 @@ use crate::lower::robot::{Real, RobotModel, c};
 
 /// The friction cones of the loaded feet.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FrictionCone;
+pub struct FrictionCone {
+    /// Share of the coefficients kept back (0 ≤ m < 1).
+    pub margin: f64,
+}
 
 /// Its kernels.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,6 +27,8 @@ pub enum ConeKernel {
         contacts: Vec<usize>,
         /// Position of the foot in `contacts`.
         slot: usize,
+        /// `1 − m`.
+        keep: f64,
     },
     /// Rows `[μ_d F_z − T_z, μ_d F_z + T_z]` (≥ 0).
     Torsion {
@@ -29,15 +36,19 @@ pub enum ConeKernel {
         contacts: Vec<usize>,
         /// Position of the foot in `contacts`.
         slot: usize,
+        /// `1 − m`.
+        keep: f64,
     },
 }
 
 impl Kind for FrictionCone {
     type Kernel = ConeKernel;
-    const SYNTAX: &'static [(&'static str, &'static str)] = &[("friction_cone", "friction_cone")];
+    const SYNTAX: &'static [(&'static str, &'static str)] =
+        &[("friction_cone", "friction_cone [margin SHARE]")];
 
     fn parse(_: &str, p: &mut Parse<'_, '_>) -> Option<Self> {
-        p.no_args().then_some(FrictionCone)
+        let margin = p.margin("friction_cone [margin SHARE]")?;
+        Some(FrictionCone { margin })
     }
 
     fn sites(&self, at: &Instant<'_>) -> Vec<Site> {
@@ -49,9 +60,11 @@ impl Kind for FrictionCone {
             return;
         };
         let contacts = l.contacts.to_vec();
+        let keep = 1.0 - self.margin;
         let cone = ConeKernel::Cone {
             contacts: contacts.clone(),
             slot,
+            keep,
         };
         l.push_cone(
             "friction cone",
@@ -60,7 +73,11 @@ impl Kind for FrictionCone {
         );
         let f = &l.robot.feet[foot];
         if f.sole.is_some() && !l.robot.planar && f.mu_d.is_some() {
-            let k = PathKernel::FrictionCone(ConeKernel::Torsion { contacts, slot });
+            let k = PathKernel::FrictionCone(ConeKernel::Torsion {
+                contacts,
+                slot,
+                keep,
+            });
             l.push_ge(
                 "torsional friction |T_z| <= mu_d F_z",
                 l.label("torsion", foot),
@@ -76,10 +93,11 @@ impl Kind for FrictionCone {
         };
         let w = ws[slot];
         let r = m.robot;
+        let keep = 1.0 - self.margin;
         m.offer(
             "friction cone ‖F_t‖ − μ_t F_z",
             "N",
-            violation(r, foot, &w),
+            outside_cone(r, foot, &w, keep),
             m.foot_name(foot),
         );
         if let Some(mu_d) = r.feet[foot].mu_d
@@ -90,7 +108,7 @@ impl Kind for FrictionCone {
             m.offer(
                 "torsion |T_z| − μ_d F_z",
                 "N m",
-                w[5].abs() - mu_d * w[2],
+                w[5].abs() - keep * mu_d * w[2],
                 at,
             );
         }
@@ -99,12 +117,18 @@ impl Kind for FrictionCone {
 
 /// How far (N) the wrench `w` of foot `f` lies outside its friction cone.
 pub fn violation(r: &RobotModel, f: usize, w: &[f64; 6]) -> f64 {
+    outside_cone(r, f, w, 1.0)
+}
+
+/// How far (N) the wrench `w` of foot `f` lies outside the cone of
+/// coefficient `keep μ_t`.
+fn outside_cone(r: &RobotModel, f: usize, w: &[f64; 6], keep: f64) -> f64 {
     let ft = if r.planar {
         w[0].abs()
     } else {
         w[0].hypot(w[1])
     };
-    (ft - r.feet[f].mu_t * w[2]).max(0.0)
+    (ft - keep * r.feet[f].mu_t * w[2]).max(0.0)
 }
 
 impl PathKernelRule for ConeKernel {
@@ -131,18 +155,26 @@ impl PathKernelRule for ConeKernel {
     fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
         let KernelInput { r, forces, .. } = k;
         match self {
-            ConeKernel::Cone { contacts, slot } => {
+            ConeKernel::Cone {
+                contacts,
+                slot,
+                keep,
+            } => {
                 let w = scaled_wrench(r, contacts, *slot, forces);
-                let mu = r.feet[contacts[*slot]].mu_t;
+                let mu = keep * r.feet[contacts[*slot]].mu_t;
                 out[0] = c::<T>(mu) * w[2];
                 out[1] = w[0];
                 if !r.planar {
                     out[2] = w[1];
                 }
             }
-            ConeKernel::Torsion { contacts, slot } => {
+            ConeKernel::Torsion {
+                contacts,
+                slot,
+                keep,
+            } => {
                 let w = scaled_wrench(r, contacts, *slot, forces);
-                let mu = r.feet[contacts[*slot]].mu_d.unwrap_or(0.0);
+                let mu = keep * r.feet[contacts[*slot]].mu_d.unwrap_or(0.0);
                 out[0] = c::<T>(mu) * w[2] - w[5];
                 out[1] = c::<T>(mu) * w[2] + w[5];
             }

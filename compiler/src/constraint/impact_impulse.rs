@@ -163,7 +163,7 @@ impl Kind for ImpactImpulse {
         if w[2] > 1e-9 {
             r.kinematics(&mut data, m.q);
             let (_, rot) = r.foot_pose(&data, foot);
-            if let Some(d) = super::sole::outside(r, foot, &w, &rot) {
+            if let Some(d) = super::sole::outside(r, foot, &w, &rot, 1.0) {
                 m.offer(
                     "impact impulse's CoP outside the sole",
                     "m",
@@ -220,7 +220,7 @@ impl PathKernelRule for ImpulseKernel {
                     out[2] = w[1];
                 }
             }
-            ImpulseKernel::Sole { .. } => super::sole::cop_rows(r, data, &q, f, &w, out),
+            ImpulseKernel::Sole { .. } => super::sole::cop_rows(r, data, &q, f, &w, 1.0, out),
         }
     }
 }

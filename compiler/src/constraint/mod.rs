@@ -208,7 +208,8 @@ pub fn has_cop(p: &ir::Problem) -> bool {
         matches!(
             c.kind,
             ConstraintKind::Sole(sole::Sole {
-                point: sole::SolePoint::Cop | sole::SolePoint::Fri
+                point: sole::SolePoint::Cop | sole::SolePoint::Fri,
+                ..
             })
         )
     })
@@ -351,6 +352,38 @@ impl Parse<'_, '_> {
     /// The span of the whole line.
     pub fn line_span(&self) -> SrcSpan {
         self.c.sp(self.f, self.entry.span)
+    }
+
+    /// The line's optional `margin SHARE` (its only arguments): the share
+    /// of a limit kept back for feedback on hardware, 0 without it; `None`
+    /// after reporting a malformed line or a share outside [0, 100 %).
+    pub fn margin(&mut self, form: &str) -> Option<f64> {
+        match self.args() {
+            [] => Some(0.0),
+            [Term::Expr(humanoid_grammar::Expr::Ident(i)), _] if i.name == "margin" => {
+                let m = self.quantity(1, crate::check::units::Dim::NONE, "the margin")?;
+                if !(0.0..1.0).contains(&m) {
+                    self.error_at(
+                        1,
+                        Code::MarginOutOfRange,
+                        format!("the margin must be at least 0 and below 100 %, not {m}"),
+                        "out of range",
+                    );
+                    return None;
+                }
+                Some(m)
+            }
+            _ => {
+                let d = Diagnostic::error(
+                    Code::MalformedConstraint,
+                    format!("expected `{form}`"),
+                    self.line_span(),
+                    "malformed constraint",
+                );
+                self.c.push(d);
+                None
+            }
+        }
     }
 
     /// Checks the line has no arguments.

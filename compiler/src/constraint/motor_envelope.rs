@@ -16,12 +16,10 @@
 use super::{
     Instant, KernelInput, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only,
 };
-use crate::check::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::JointId;
 use crate::lower::kernel::NodeShape;
 use crate::lower::robot::{Real, RobotModel, c};
-use humanoid_grammar::{Expr, Term};
 
 /// The envelope of every joint with motor limits, and the margin.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,32 +61,7 @@ impl Kind for MotorEnvelope {
         &[("motor_envelope", "motor_envelope [margin SHARE]")];
 
     fn parse(_: &str, p: &mut Parse<'_, '_>) -> Option<Self> {
-        let margin = match p.args() {
-            [] => 0.0,
-            [Term::Expr(Expr::Ident(i)), _] if i.name == "margin" => {
-                let m = p.quantity(1, Dim::NONE, "the margin")?;
-                if !(0.0..1.0).contains(&m) {
-                    p.error_at(
-                        1,
-                        Code::MarginOutOfRange,
-                        format!("the margin must be at least 0 and below 100 %, not {m}"),
-                        "out of range",
-                    );
-                    return None;
-                }
-                m
-            }
-            _ => {
-                let d = Diagnostic::error(
-                    Code::MalformedConstraint,
-                    "expected `motor_envelope` or `motor_envelope margin SHARE`",
-                    p.line_span(),
-                    "malformed constraint",
-                );
-                p.c.push(d);
-                return None;
-            }
-        };
+        let margin = p.margin("motor_envelope [margin SHARE]")?;
         let robot = p.robot?;
         let joints: Vec<JointEnvelope> = robot
             .free_joints()

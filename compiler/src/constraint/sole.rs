@@ -3,7 +3,9 @@
 //! point of a foot in contact is its CoP (eq. 3), and the ZMP lies in the
 //! hull of the CoPs, so all three are the same rows: `(l/2 ∓ p_r) F_z ± T`
 //! per sole edge. With a CoP or FRI constraint in the spec, a ZMP
-//! constraint adds nothing and is left out.
+//! constraint adds nothing and is left out. A margin `m` shrinks the sole
+//! about its centre to `(1 − m)` of its length and width, keeping the
+//! centre of pressure away from the edges, where the foot would tip.
 
 use nalgebra::Vector3;
 
@@ -32,6 +34,8 @@ pub enum SolePoint {
 pub struct Sole {
     /// Which point.
     pub point: SolePoint,
+    /// Share of the sole's length and width kept back (0 ≤ m < 1).
+    pub margin: f64,
 }
 
 /// CoP inside the sole of one foot: rows `(l_x/2 ∓ p_r,x) F_z ± T_y`, then
@@ -43,20 +47,20 @@ pub struct CopKernel {
     pub contacts: Vec<usize>,
     /// Position of the foot in `contacts`.
     pub slot: usize,
+    /// `1 − m`.
+    pub keep: f64,
 }
 
 impl Kind for Sole {
     type Kernel = CopKernel;
     const SYNTAX: &'static [(&'static str, &'static str)] = &[
-        ("cop_in_sole", "cop_in_sole"),
-        ("zmp_in_hull", "zmp_in_hull"),
-        ("fri_in_sole", "fri_in_sole"),
+        ("cop_in_sole", "cop_in_sole [margin SHARE]"),
+        ("zmp_in_hull", "zmp_in_hull [margin SHARE]"),
+        ("fri_in_sole", "fri_in_sole [margin SHARE]"),
     ];
 
     fn parse(keyword: &str, p: &mut Parse<'_, '_>) -> Option<Self> {
-        if !p.no_args() {
-            return None;
-        }
+        let margin = p.margin(&format!("{keyword} [margin SHARE]"))?;
         let point = match keyword {
             "cop_in_sole" => SolePoint::Cop,
             "fri_in_sole" => SolePoint::Fri,
@@ -84,6 +88,7 @@ impl Kind for Sole {
                 }
                 return Some(Sole {
                     point: SolePoint::Zmp,
+                    margin,
                 });
             }
         };
@@ -108,7 +113,7 @@ impl Kind for Sole {
                 }
             }
         }
-        Some(Sole { point })
+        Some(Sole { point, margin })
     }
 
     fn sites(&self, at: &Instant<'_>) -> Vec<Site> {
@@ -133,6 +138,7 @@ impl Kind for Sole {
         let k = PathKernel::Sole(CopKernel {
             contacts: l.contacts.to_vec(),
             slot,
+            keep: 1.0 - self.margin,
         });
         l.push_ge(what, l.label("sole", foot), k, 0.0);
     }
@@ -147,7 +153,7 @@ impl Kind for Sole {
             return;
         }
         let (_, rot) = m.robot.foot_pose(m.data, foot);
-        if let Some(dist) = outside(m.robot, foot, &w, &rot) {
+        if let Some(dist) = outside(m.robot, foot, &w, &rot, 1.0 - self.margin) {
             m.offer(
                 "CoP distance outside the sole",
                 "m",
@@ -159,14 +165,17 @@ impl Kind for Sole {
 }
 
 /// How far (m) the CoP of wrench `w` lies outside the sole of foot `f`
-/// with orientation `rot`; `None` for a point foot.
+/// with orientation `rot`, shrunk about its centre to `keep` of its size;
+/// `None` for a point foot.
 pub fn outside(
     r: &RobotModel,
     f: usize,
     w: &[f64; 6],
     rot: &nalgebra::Matrix3<f64>,
+    keep: f64,
 ) -> Option<f64> {
     let (lx, ly, pr) = r.feet[f].sole?;
+    let (lx, ly) = (keep * lx, keep * ly);
     let t = rot.transpose() * Vector3::new(w[3], w[4], w[5]);
     let fz = w[2];
     // CoP − p_r in the sole frame; the sole spans [−l/2, l/2] − p_r.
@@ -203,26 +212,29 @@ impl PathKernelRule for CopKernel {
         } = k;
         let w = scaled_wrench(r, &self.contacts, self.slot, forces);
         let (q, _, _) = node(s, x, 0);
-        cop_rows(r, data, &q, self.contacts[self.slot], &w, out);
+        cop_rows(r, data, &q, self.contacts[self.slot], &w, self.keep, out);
     }
 }
 
 /// Rows `(l_x/2 ∓ p_r,x) F_z ± T_y`, then `(l_y/2 ∓ p_r,y) F_z ∓ T_x` (≥ 0;
 /// planar: the first two) of the wrench `w` of foot `f` at `q`: its centre
-/// of pressure in the sole. The torque is about `p_r` in world axes,
-/// turned into the sole frame here.
+/// of pressure in the sole shrunk about its centre to `keep` of its length
+/// and width. The torque is about `p_r` in world axes, turned into the
+/// sole frame here.
 pub(crate) fn cop_rows<T: Real>(
     r: &RobotModel,
     data: &mut humanoid_dynamics::Data<T>,
     q: &nalgebra::DVector<T>,
     f: usize,
     w: &[T; 6],
+    keep: f64,
     out: &mut [T],
 ) {
     r.foot_kinematics(data, q, f, None);
     let (_, rot) = r.foot_pose(data, f);
     let t_sole = rot.transpose() * Vector3::new(w[3], w[4], w[5]);
     let (lx, ly, pr) = r.feet[f].sole.unwrap_or((0.0, 0.0, [0.0, 0.0]));
+    let (lx, ly) = (keep * lx, keep * ly);
     // Sole spans [-l/2, l/2] about the sole origin; the torque is about
     // p_r, so CoP − p_r = (−T_y, T_x)/F_z ∈ sole − p_r.
     let fz = w[2];

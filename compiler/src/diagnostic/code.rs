@@ -261,6 +261,10 @@ codes! {
     /// gait may need the ground to pull on a foot at a touchdown, which no
     /// ground does.
     ImpactImpulseOff = "W0007" => "keep `impact_impulse` on; a foot that would need a pull can leave at the impact (a `liftoff` event after the same phase)";
+    /// Warning: URDF limits of free joints that the spec keeps and that
+    /// look like placeholders (an effort or velocity of 1000 or more, a
+    /// position range of 20 rad or more).
+    PlaceholderLimit = "W0008" => "give the real limits in a `joint` block and cite where they come from";
     /// `humanoidc compile`: the solve ended without a feasible point and this
     /// constraint group (at its spec span) takes part in the conflict. The
     /// diagnosis (`compiler/src/diagnose.rs`) first solves the kinematic

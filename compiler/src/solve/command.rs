@@ -118,6 +118,11 @@ pub fn compile_command(
         problem.solver.initial_guess = ir::InitialGuess::File(path);
     }
     let p = &problem;
+    // The mesh refinement's node budget (all phases).
+    let budget = p
+        .discretization
+        .max_nodes
+        .unwrap_or(super::run::DEFAULT_MAX_NODES_FACTOR * p.gait.nodes());
     let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new_spinner();
         b.set_message(format!("solving {}", spec.display()));
@@ -228,6 +233,18 @@ pub fn compile_command(
                 format!("{} intervals above the", last.above)
             }
         );
+        if last.above > 0 && gait.mesh_rounds.last().is_some_and(|r| r.failed.is_none()) {
+            if gait.mesh_rounds.len() > super::run::MAX_MESH_ROUNDS {
+                println!(
+                    "  mesh refinement stopped after its {} rounds with the tolerance missed",
+                    super::run::MAX_MESH_ROUNDS
+                );
+            } else {
+                println!(
+                    "  mesh refinement stopped: the node budget of {budget} nodes is spent (`max_nodes` in `discretization`)"
+                );
+            }
+        }
         if let Some(r) = gait.mesh_rounds.last()
             && let Some(status) = &r.failed
         {
