@@ -1,7 +1,8 @@
-//! `leg_distance LEFT RIGHT >= LENGTH` on tud17: the rows are the lateral
-//! distance of the feet along the base's heading, and a solve with 12 cm
-//! (the 9 cm soles plus a margin; the shipped gait keeps them 5.2 cm
-//! apart) keeps the feet apart by that much at every 1 kHz sample.
+//! `leg_distance LEFT RIGHT >= LENGTH` on tud17, whose spec keeps the
+//! soles 12 cm apart (the 9 cm soles plus a 3 cm gap; without it the
+//! optimum puts them 5.2 cm apart, overlapping): the rows are the lateral
+//! distance of the feet along the base's heading, and a solve keeps the
+//! feet apart by that much at every 1 kHz sample.
 
 use std::path::Path;
 
@@ -14,16 +15,13 @@ use nalgebra::DVector;
 #[cfg(feature = "ipopt")]
 mod common;
 
-const APART: &str = "
-constraint apart {
-    phases all
-    leg_distance left right >= 12 cm
-}
-";
-
 fn problem() -> Problem {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/tud17_half_stride.gait");
-    let text = std::fs::read_to_string(&path).expect("spec") + APART;
+    let text = std::fs::read_to_string(&path).expect("spec");
+    assert!(
+        text.contains("leg_distance left right >= 12 cm"),
+        "the spec's constraint"
+    );
     let out = check_source(&path, text);
     assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
     let mut p = out.ir.expect("checks");
@@ -107,4 +105,24 @@ fn a_solved_gait_keeps_the_feet_apart() {
         "feet 12 cm minus {} m apart",
         apart.worst.value
     );
+    // The touchdown's impulses are admissible (the default
+    // `impact_impulse`): both feet of the double support pushed, inside
+    // the cone of mu_t 0.6, with the impulse CoP in the sole.
+    let impacts = &solved.gait.impacts;
+    assert_eq!(impacts.len(), 1, "{impacts:?}");
+    let feet: Vec<&str> = impacts[0].feet.iter().map(|f| f.foot.as_str()).collect();
+    assert_eq!(feet, ["left", "right"]);
+    for f in &impacts[0].feet {
+        println!(
+            "impulse on {}: {:.4} N s normal, friction ratio {:.3}",
+            f.foot, f.impulse[2], f.friction_ratio
+        );
+        // To the solver's tolerance on rows scaled by the mass (12 kg).
+        let tangential = f.impulse[0].hypot(f.impulse[1]);
+        assert!(f.impulse[2] >= -1e-4, "{f:?}");
+        assert!(tangential <= 0.6 * f.impulse[2] + 1e-4, "{f:?}");
+    }
+    for c in v.constraints.iter().filter(|c| c.name == "impact_impulse") {
+        assert!(c.worst.value <= 1e-6, "{}: {:?}", c.what, c.worst);
+    }
 }

@@ -59,7 +59,10 @@ fn five_link_walker_dimensions() {
     assert_eq!(humanoid_nlp::Nlp::num_variables(&nlp), 25 * 18);
     let dims = humanoidc::solve::run::dims_of(&nlp);
     assert_eq!(dims.equalities, 24 * 14 + 2 + 2 + 12);
-    // A planar friction cone per node, and the landing foot's impulse cone
-    // at the touchdown (the default `impact_impulse`).
-    assert_eq!(dims.cone_rows, 25 * 2 + 2);
+    // A planar friction cone per node.
+    assert_eq!(dims.cone_rows, 25 * 2);
+    // Normal force at the nodes, swing height inside the phase, and the
+    // landing foot's two impulse rows at the touchdown (the default
+    // `impact_impulse`).
+    assert_eq!(dims.inequalities, 25 + 23 + 2);
 }

@@ -33,15 +33,9 @@ pub struct ImpactImpulse {
 /// `impact`, in units of the robot's mass (a velocity change, m/s).
 #[derive(Debug, Clone, PartialEq)]
 pub enum ImpulseKernel {
-    /// `Λ_n` (≥ 0).
-    Normal {
-        /// Post-impact contact set.
-        impact: Vec<usize>,
-        /// Position of the foot in `impact`.
-        slot: usize,
-    },
-    /// Cone rows `[μ_t Λ_n, Λ_x, Λ_y]` (planar: `[μ_t Λ_n, Λ_x]`).
-    Cone {
+    /// `μ Λ_n ∓ Λ_x`, then `μ Λ_n ∓ Λ_y` (≥ 0) with `μ = μ_t/√2`
+    /// (planar: the first two, `μ = μ_t`).
+    Friction {
         /// Post-impact contact set.
         impact: Vec<usize>,
         /// Position of the foot in `impact`.
@@ -107,24 +101,15 @@ impl Kind for ImpactImpulse {
             return;
         };
         let impact = l.impact.to_vec();
-        let k = PathKernel::ImpactImpulse(ImpulseKernel::Normal {
+        let k = PathKernel::ImpactImpulse(ImpulseKernel::Friction {
             impact: impact.clone(),
             slot,
         });
         l.push_ge(
-            "impact impulse pushes, Λ_n >= 0",
-            l.label("impulse_n", foot),
+            "impact impulse pushes, inside the friction pyramid",
+            l.label("impulse", foot),
             k,
             0.0,
-        );
-        let k = PathKernel::ImpactImpulse(ImpulseKernel::Cone {
-            impact: impact.clone(),
-            slot,
-        });
-        l.push_cone(
-            "impact impulse in the friction cone",
-            l.label("impulse_cone", foot),
-            k,
         );
         if l.robot.feet[foot].sole.is_some() {
             let k = PathKernel::ImpactImpulse(ImpulseKernel::Sole { impact, slot });
@@ -178,9 +163,9 @@ impl Kind for ImpactImpulse {
 impl ImpulseKernel {
     fn at(&self) -> (&[usize], usize) {
         match self {
-            ImpulseKernel::Normal { impact, slot }
-            | ImpulseKernel::Cone { impact, slot }
-            | ImpulseKernel::Sole { impact, slot } => (impact, *slot),
+            ImpulseKernel::Friction { impact, slot } | ImpulseKernel::Sole { impact, slot } => {
+                (impact, *slot)
+            }
         }
     }
 }
@@ -188,11 +173,8 @@ impl ImpulseKernel {
 impl PathKernelRule for ImpulseKernel {
     fn rows(&self, r: &RobotModel) -> usize {
         match self {
-            ImpulseKernel::Normal { .. } => 1,
-            ImpulseKernel::Cone { .. } if r.planar => 2,
-            ImpulseKernel::Cone { .. } => 3,
-            ImpulseKernel::Sole { .. } if r.planar => 2,
-            ImpulseKernel::Sole { .. } => 4,
+            ImpulseKernel::Friction { .. } | ImpulseKernel::Sole { .. } if r.planar => 2,
+            ImpulseKernel::Friction { .. } | ImpulseKernel::Sole { .. } => 4,
         }
     }
 
@@ -212,12 +194,18 @@ impl PathKernelRule for ImpulseKernel {
         let w = r.wrenches(impact, &imp)[slot].map(|w| w * scale);
         let f = impact[slot];
         match self {
-            ImpulseKernel::Normal { .. } => out[0] = w[2],
-            ImpulseKernel::Cone { .. } => {
-                out[0] = c::<T>(r.feet[f].mu_t) * w[2];
-                out[1] = w[0];
+            ImpulseKernel::Friction { .. } => {
+                let mu = if r.planar {
+                    r.feet[f].mu_t
+                } else {
+                    r.feet[f].mu_t / std::f64::consts::SQRT_2
+                };
+                let n = c::<T>(mu) * w[2];
+                out[0] = n - w[0];
+                out[1] = n + w[0];
                 if !r.planar {
-                    out[2] = w[1];
+                    out[2] = n - w[1];
+                    out[3] = n + w[1];
                 }
             }
             ImpulseKernel::Sole { .. } => super::sole::cop_rows(r, data, &q, f, &w, 1.0, out),

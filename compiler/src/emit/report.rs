@@ -110,8 +110,13 @@ pub fn report_md(
                     .map_or(f64::NAN, |x| x.mu_t);
                 let _ = writeln!(
                     o,
-                    "| {} | {:.4} s | {} | {:.4} N s | {:.3} | {} |",
-                    i.after_phase, i.t, f.foot, f.impulse[2], f.friction_ratio, mu
+                    "| {} | {:.4} s | {} | {} N s | {:.3} | {} |",
+                    i.after_phase,
+                    i.t,
+                    f.foot,
+                    sci(f.impulse[2]),
+                    f.friction_ratio,
+                    mu
                 );
             }
         }
