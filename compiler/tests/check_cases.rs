@@ -472,3 +472,29 @@ fn placeholder_urdf_limits_are_a_warning_until_the_spec_replaces_them() {
         .collect();
     assert_eq!(kinds, ["effort", "velocity", "position"]);
 }
+
+/// A joint pattern with two `*` (`*_hip_*`) names every hip joint of
+/// tud17 and nothing else.
+#[test]
+fn a_pattern_with_two_stars_names_the_joints_it_matches() {
+    let path = repo().join("specs/tud17_half_stride.gait");
+    let text = std::fs::read_to_string(&path).expect("spec").replacen(
+        "    joint l_knee {",
+        "    joint *_hip_* { velocity -5 rad/s .. 5 rad/s }\n    joint l_knee {",
+        1,
+    );
+    let out = check_source(&path, text);
+    assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
+    let p = out.ir.expect("checks");
+    let mut hips = Vec::new();
+    for (_, j) in p.robot.free_joints() {
+        let v = j.velocity.expect("velocity bounds").upper;
+        if j.name.contains("_hip_") {
+            assert_eq!(v, 5.0, "{}", j.name);
+            hips.push(j.name.as_str());
+        } else {
+            assert_eq!(v, 6.5, "{}", j.name);
+        }
+    }
+    assert_eq!(hips.len(), 6, "{hips:?}");
+}

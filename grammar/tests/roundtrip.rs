@@ -177,3 +177,34 @@ fn leading_star_patterns_after_a_key() {
         k.terms
     );
 }
+
+/// A pattern may hold several `*` when it starts or ends with one
+/// (`pd *_hip_* { … }`, `pair l_*_* <-> r_*_*`); `x * 2` stays a product.
+#[test]
+fn patterns_with_several_stars() {
+    use humanoid_grammar::{BinOp, BlockName, Expr, Item, Stmt, Term};
+    let src = "runtime {\n    pd *_hip_* {\n        kp 1\n    }\n    pair l_*_* <-> r_*_*\n    k x * 2\n}\n";
+    let p = parse(src);
+    assert!(p.errors.is_empty(), "{:?}", p.errors);
+    assert_eq!(print(&p.file), src);
+    let Item::Block(b) = &p.file.items[0] else {
+        panic!("a block")
+    };
+    let Stmt::Block(pd) = &b.body[0] else {
+        panic!("a nested block")
+    };
+    assert!(matches!(&pd.name, Some(BlockName::Pattern(i)) if i.name == "*_hip_*"));
+    let Stmt::Entry(pair) = &b.body[1] else {
+        panic!("an entry")
+    };
+    assert!(matches!(&pair.terms[1], Term::Expr(Expr::Pattern(i)) if i.name == "l_*_*"));
+    assert!(matches!(&pair.terms[3], Term::Expr(Expr::Pattern(i)) if i.name == "r_*_*"));
+    let Stmt::Entry(k) = &b.body[2] else {
+        panic!("an entry")
+    };
+    assert!(
+        matches!(&k.terms[1], Term::Expr(Expr::Binary { op: BinOp::Mul, .. })),
+        "{:?}",
+        k.terms
+    );
+}

@@ -77,14 +77,54 @@ pub(super) fn args(e: &Entry) -> &[Term] {
     &e.terms[1..]
 }
 
-/// The part of `name` that the `*` of `pattern` matches, if it matches.
-pub(super) fn glob(pattern: &str, name: &str) -> Option<String> {
-    let (pre, post) = pattern.split_once('*')?;
-    if name.len() >= pre.len() + post.len() && name.starts_with(pre) && name.ends_with(post) {
-        Some(name[pre.len()..name.len() - post.len()].to_string())
-    } else {
-        None
+/// The parts of `name` that the `*`s of `pattern` match, in order, if it
+/// matches; each `*` takes the shortest part that lets the rest match.
+pub(super) fn glob(pattern: &str, name: &str) -> Option<Vec<String>> {
+    let mut parts = pattern.split('*');
+    let first = parts.next()?;
+    let rest: Vec<&str> = parts.collect();
+    if rest.is_empty() {
+        return (pattern == name).then(Vec::new);
     }
+    let mut caps = Vec::new();
+    glob_from(name.strip_prefix(first)?, &rest, &mut caps).then_some(caps)
+}
+
+/// Matches `name` against `* rest[0] * rest[1] …`, pushing the captures.
+fn glob_from(name: &str, rest: &[&str], caps: &mut Vec<String>) -> bool {
+    let Some((lit, more)) = rest.split_first() else {
+        return name.is_empty();
+    };
+    if more.is_empty() {
+        return match name.strip_suffix(lit) {
+            Some(cap) => {
+                caps.push(cap.to_string());
+                true
+            }
+            None => false,
+        };
+    }
+    for (i, _) in name.match_indices(lit) {
+        caps.push(name[..i].to_string());
+        if glob_from(&name[i + lit.len()..], more, caps) {
+            return true;
+        }
+        caps.pop();
+    }
+    false
+}
+
+/// `pattern` with its `*`s replaced by `caps`, in order (a `*` without a
+/// capture stays).
+pub(super) fn unglob(pattern: &str, caps: &[String]) -> String {
+    let mut out = String::new();
+    for (i, part) in pattern.split('*').enumerate() {
+        if i > 0 {
+            out.push_str(caps.get(i - 1).map_or("*", String::as_str));
+        }
+        out.push_str(part);
+    }
+    out
 }
 
 /// The span of a block's kind and name (its head).
@@ -670,5 +710,29 @@ fn unused_feet(c: &mut Checker, ctx: &Ctx, g: &Gait) {
                 .with_hint("no phase lists it in `contact` and no event names it"),
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{glob, unglob};
+
+    /// Patterns with one or several `*`, leading, trailing or inside, and
+    /// the counterpart a mirror pair builds from the captures.
+    #[test]
+    fn glob_captures_each_star() {
+        let caps = |p, n| glob(p, n).map(|c| c.join("|"));
+        assert_eq!(caps("l_*", "l_knee").as_deref(), Some("knee"));
+        assert_eq!(caps("*_knee", "l_knee").as_deref(), Some("l"));
+        assert_eq!(caps("*", "waist_z").as_deref(), Some("waist_z"));
+        assert_eq!(caps("*_hip_*", "l_hip_y").as_deref(), Some("l|y"));
+        assert_eq!(caps("*_hip_*", "r_hip_x_link").as_deref(), Some("r|x_link"));
+        assert_eq!(caps("FL_*_*", "FL_H_FE").as_deref(), Some("H|FE"));
+        assert_eq!(caps("*_hip_*", "l_knee"), None);
+        assert_eq!(caps("l_*", "r_knee"), None);
+        assert_eq!(caps("knee", "knee").as_deref(), Some(""));
+        let c = glob("*_left_*", "hip_left_y").expect("matches");
+        assert_eq!(unglob("*_right_*", &c), "hip_right_y");
+        assert_eq!(unglob("r_*", &["knee".to_string()]), "r_knee");
     }
 }

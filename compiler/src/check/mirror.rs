@@ -9,7 +9,7 @@
 //! image (see the sign rule in [`super`]).
 
 use super::Checker;
-use super::build::{Ctx, Fields, Urdf, args, block_span, glob};
+use super::build::{Ctx, Fields, Urdf, args, block_span, glob, unglob};
 use super::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::{self, *};
@@ -176,8 +176,8 @@ fn maps(c: &mut Checker, ctx: &Ctx, f: FileId, fl: &Fields) -> (Map, Map) {
                     let ids = c.joints_named(f, ctx, &p.name, p.span, true);
                     let Some(u) = &ctx.urdf else { continue };
                     for id in ids {
-                        let cap = glob(&p.name, &u.joints[id].name).unwrap_or_default();
-                        let target = q.name.replacen('*', &cap, 1);
+                        let caps = glob(&p.name, &u.joints[id].name).unwrap_or_default();
+                        let target = unglob(&q.name, &caps);
                         match u.joints.iter().position(|j| j.name == target) {
                             Some(t) => {
                                 add(c, &mut jmap, id, t, span, "joint", &jn);
