@@ -498,3 +498,30 @@ fn a_pattern_with_two_stars_names_the_joints_it_matches() {
     }
     assert_eq!(hips.len(), 6, "{hips:?}");
 }
+
+/// A radian is a plain number: `pi - 1.5 rad` is an angle, and bounds the
+/// knee at pi - 1.5 rad.
+#[test]
+fn a_plain_number_and_an_angle_add_up_to_an_angle() {
+    let path = repo().join("specs/tud17_half_stride.gait");
+    let text = std::fs::read_to_string(&path).expect("spec").replacen(
+        "joint l_knee { position 0 deg .. 120 deg }",
+        "joint l_knee { position 0 deg .. pi - 1.5 rad }",
+        1,
+    );
+    assert!(text.contains("pi - 1.5 rad"), "the spec's knee line");
+    let out = check_source(&path, text);
+    assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
+    let p = out.ir.expect("checks");
+    let knee = p
+        .robot
+        .joints
+        .iter()
+        .find(|j| j.name == "l_knee")
+        .expect("knee");
+    let upper = knee.position.expect("bounds").upper;
+    assert!(
+        (upper - (std::f64::consts::PI - 1.5)).abs() < 1e-12,
+        "{upper}"
+    );
+}

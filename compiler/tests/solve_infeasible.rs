@@ -55,10 +55,18 @@ fn unreachable_step_is_infeasible_and_names_reach_and_step() {
         .lines()
         .find(|l| l.starts_with("error[E0903]: the problem is infeasible"))
         .unwrap_or_else(|| panic!("no E0903:\n{stderr}"));
-    assert!(
-        e0903.ends_with(
-            "the constraints `reach`, `foot_placement`, `contact` cannot hold together; without any one of them they can"
-        ),
+    // The conflict, in whatever order the diagnosis lists it.
+    let mut names: Vec<&str> = e0903
+        .split("the constraints ")
+        .nth(1)
+        .and_then(|s| s.strip_suffix(" cannot hold together; without any one of them they can"))
+        .unwrap_or_else(|| panic!("{e0903}"))
+        .split(", ")
+        .collect();
+    names.sort_unstable();
+    assert_eq!(
+        names,
+        ["`contact`", "`foot_placement`", "`reach`"],
         "{e0903}"
     );
     assert!(

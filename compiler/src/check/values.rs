@@ -4,7 +4,8 @@
 //! Expressions are lowered to [`ir::Expr`] with their dimension inferred
 //! bottom-up: `+`/`-` need equal dimensions, `*`/`/` combine them, `^` needs
 //! a plain-number exponent, `sin`/`cos` need an angle or a plain number.
-//! A literal `0` fits every dimension and a plain number fits an angle.
+//! A literal `0` fits every dimension and a plain number fits an angle,
+//! also as a term of a sum with one (`pi - 1.5 rad`).
 
 use super::Checker;
 use super::units::{self, Dim};
@@ -79,7 +80,11 @@ impl Checker {
                 match op {
                     BinOp::Add | BinOp::Sub => {
                         let zero = |x: &X| matches!(x, X::Const(c) if *c == 0.0);
-                        if ld != rd && !zero(&bl) && !zero(&br) {
+                        // A radian is a plain number: `pi - 1.5 rad` is
+                        // an angle.
+                        let angle = (ld == Dim::NONE && rd == Dim::ANGLE)
+                            || (ld == Dim::ANGLE && rd == Dim::NONE);
+                        if ld != rd && !zero(&bl) && !zero(&br) && !angle {
                             self.push(
                                 Diagnostic::error(
                                     Code::WrongDimension,
@@ -97,7 +102,13 @@ impl Checker {
                             );
                             return None;
                         }
-                        let d = if zero(&bl) { rd } else { ld };
+                        let d = if angle {
+                            Dim::ANGLE
+                        } else if zero(&bl) {
+                            rd
+                        } else {
+                            ld
+                        };
                         if *op == BinOp::Add {
                             (X::Add(bl, br), d)
                         } else {
