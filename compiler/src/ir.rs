@@ -137,9 +137,20 @@ pub struct Joint {
     pub torque: Option<Bounds>,
     /// Motor data, if given.
     pub motor: Option<Motor>,
+    /// The `joint` block's `armature` (kg m², reflected at the joint), if
+    /// given.
+    pub armature: Option<f64>,
 }
 
 impl Joint {
+    /// The inertia the drive adds on the joint (kg m²): the `joint`
+    /// block's `armature` if given, else the motor's `G² J_rotor`, else 0.
+    pub fn armature(&self) -> f64 {
+        self.armature
+            .or(self.motor.map(|m| m.armature()))
+            .unwrap_or(0.0)
+    }
+
     /// True for a joint that is a state of the problem (moves, not held).
     pub fn is_free(&self) -> bool {
         matches!(

@@ -507,3 +507,51 @@ fn specific_resistance_takes_its_speed_at_the_middle_of_a_ranged_period() {
     assert!(b > 1e-3, "cost {b}");
     assert!((a - b).abs() <= 1e-12 * b, "ranged {a} against fixed {b}");
 }
+
+/// A `joint` block's `armature` puts a reflected inertia on the joint
+/// without any motor data (the five-link walker has none): M grows by
+/// exactly that much on the joints it names, and nowhere else.
+#[test]
+fn a_joint_armature_needs_no_motor_data() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/five_link_walker.gait");
+    let text = std::fs::read_to_string(&path).expect("spec").replacen(
+        "    joint *_knee {",
+        "    joint *_hip { armature 0.83 kg*m^2 }\n    joint *_knee {",
+        1,
+    );
+    let out = humanoidc::check::check_source(&path, text);
+    assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
+    let with =
+        humanoidc::solve::run::lower_with_guess(&out.ir.expect("checks"), None).expect("lowers");
+    let without = lower("five_link_walker.gait", None);
+    let mass = |nlp: &GaitNlp| {
+        let r = &nlp.robot;
+        let mut data = humanoid_dynamics::Data::<f64>::new(&r.model);
+        let q = r.model.neutral::<f64>();
+        humanoid_dynamics::crba::crba(&r.model, &mut data, &q).clone()
+    };
+    let d = mass(&with) - mass(&without);
+    let hips: Vec<usize> = with
+        .robot
+        .v_names
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| n.ends_with("_hip"))
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(hips.len(), 2, "{:?}", with.robot.v_names);
+    for i in 0..d.nrows() {
+        for j in 0..d.ncols() {
+            let want = if i == j && hips.contains(&i) {
+                0.83
+            } else {
+                0.0
+            };
+            assert!(
+                (d[(i, j)] - want).abs() < 1e-12,
+                "M[{i}, {j}] grew by {}",
+                d[(i, j)]
+            );
+        }
+    }
+}

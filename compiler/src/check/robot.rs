@@ -20,7 +20,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 /// The settings of a `joint` block.
-const JOINT_KEYS: [&str; 3] = ["position", "velocity", "torque"];
+const JOINT_KEYS: [&str; 4] = ["position", "velocity", "torque", "armature"];
 
 /// The settings of a `motor` block; the first three are required.
 const MOTOR_KEYS: [&str; 6] = [
@@ -321,6 +321,7 @@ fn urdf_joints(u: &humanoid_dynamics::urdf::UrdfRobot, links: &[String]) -> Vec<
                     upper: l.effort,
                 }),
                 motor: None,
+                armature: None,
             }
         })
         .collect()
@@ -463,8 +464,23 @@ impl JointBlock<'_> {
 /// and torque bounds of the joints it names.
 fn joint_bounds(c: &mut Checker, b: JointBlock<'_>) {
     let (f, sub) = (b.f, b.sub);
+    let mut armature = None;
+    if let Some(e) = c.one(sub, "armature")
+        && c.arity(f, e, 1, "armature INERTIA")
+    {
+        armature = c.quantity(f, &e.terms[1], Dim::INERTIA, "the armature");
+        if armature.is_some_and(|a| a < 0.0) {
+            c.push(Diagnostic::error(
+                Code::NotPositive,
+                "the armature must not be negative",
+                c.sp(f, e.terms[1].span()),
+                "negative",
+            ));
+            armature = None;
+        }
+    }
     let mut vals: [Option<(f64, f64)>; 3] = [None; 3];
-    for (k, key) in JOINT_KEYS.iter().enumerate() {
+    for (k, key) in JOINT_KEYS[..3].iter().enumerate() {
         if let Some(e) = c.one(sub, key)
             && c.arity(f, e, 1, &format!("{key} LOWER .. UPPER"))
         {
@@ -510,6 +526,9 @@ fn joint_bounds(c: &mut Checker, b: JointBlock<'_>) {
         }
         if let Some((lower, upper)) = vals[2] {
             j.torque = Some(Bounds { lower, upper });
+        }
+        if armature.is_some() {
+            j.armature = armature;
         }
     });
 }

@@ -135,10 +135,7 @@ impl RobotModel {
         let mut model = Model::from_urdf_file(&p.robot.urdf, &opts)?;
         // Geared drives: the reflected rotor inertia on each driven joint.
         for (_, j) in p.robot.free_joints() {
-            if let Some(m) = &j.motor
-                && m.armature() > 0.0
-                && !model.set_armature(&j.name, m.armature())
-            {
+            if j.armature() > 0.0 && !model.set_armature(&j.name, j.armature()) {
                 return Err(RobotError::Missing(j.name.clone()));
             }
         }
