@@ -61,8 +61,9 @@ fn five_link_walker_dimensions() {
     assert_eq!(dims.equalities, 24 * 14 + 2 + 2 + 12);
     // A planar friction cone per node.
     assert_eq!(dims.cone_rows, 25 * 2);
-    // Normal force at the nodes, swing height inside the phase, and the
+    // Normal force at the nodes, swing height inside the phase, the
     // landing foot's two impulse rows at the touchdown (the default
-    // `impact_impulse`).
-    assert_eq!(dims.inequalities, 25 + 23 + 2);
+    // `impact_impulse`) and the swing foot's point above the ground at
+    // the interior nodes (the default `ground_clearance`).
+    assert_eq!(dims.inequalities, 25 + 23 + 2 + 23);
 }

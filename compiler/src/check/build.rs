@@ -603,6 +603,7 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
     );
     if let Some(g) = &gait {
         crate::constraint::impact_impulse::by_default(g, &mut constraints, &mut spans);
+        crate::constraint::ground_clearance::by_default(g, &mut constraints, &mut spans);
     }
     let costs = get("cost")
         .first()

@@ -137,6 +137,8 @@ constraint_kinds! {
     ImpactImpulse(impact_impulse::ImpactImpulse),
     /// Motor current and voltage within their limits, with a margin.
     MotorEnvelope(motor_envelope::MotorEnvelope),
+    /// The swing feet's soles at or above the ground.
+    GroundClearance(ground_clearance::GroundClearance),
 }
 
 /// One constraint kind's rules (see the module docs).
