@@ -136,9 +136,10 @@ pub enum Command {
         /// Keys file: one line of keys per pause, instead of the terminal.
         #[arg(long)]
         keys: Option<PathBuf>,
-        /// Program time between pauses (s).
-        #[arg(long, default_value_t = 2.0)]
-        pause_every: f64,
+        /// Program time between pauses (s) [default: 9/8 of the stride
+        /// period, so that the pauses cover eight stride times].
+        #[arg(long, value_name = "SECONDS")]
+        pause_every: Option<f64>,
         /// Half strides to walk.
         #[arg(long, default_value_t = 20)]
         steps: usize,

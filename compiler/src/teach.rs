@@ -1,10 +1,14 @@
 //! `humanoidc teach PROGRAM --sim --urdf URDF -o teach.toml [--keys FILE]
-//! [--pause-every 2.0] [--steps N] [--perturb FILE]`: teach-in (paper
+//! [--pause-every S] [--steps N] [--perturb FILE]`: teach-in (paper
 //! Sect. 6.3) on the simulated robot.
 //!
 //! The program walks in closed loop (as `humanoidc run`); every
 //! `--pause-every` seconds of program time the simulation stops and the
-//! operator nudges the offsets at that stride time with keys:
+//! operator nudges the offsets at that stride time with keys. The default
+//! is 9/8 of the stride period, so that successive pauses fall an eighth of
+//! the stride later each time and cover eight stride times; a value that
+//! brings pauses back to stride times already paused at is warned about,
+//! since the edits of such pauses merge into one keyframe.
 //!
 //! | key | effect |
 //! |---|---|
@@ -314,8 +318,35 @@ pub struct TeachArgs {
     pub out: PathBuf,
     /// Keys file (instead of the terminal).
     pub keys: Option<PathBuf>,
-    /// Program time between pauses (s).
-    pub pause_every: f64,
+    /// Program time between pauses (s); `None`: [`default_pause_every`].
+    pub pause_every: Option<f64>,
+}
+
+/// The default time between pauses: 9/8 of the stride period.
+pub fn default_pause_every(stride_period: f64) -> f64 {
+    stride_period * 9.0 / 8.0
+}
+
+/// The stride times (s, to the millisecond) of the pauses every `every`
+/// seconds over `duration`, and how many of the pauses fall at a stride
+/// time an earlier pause had.
+pub fn pause_phases(stride_period: f64, duration: f64, every: f64) -> (Vec<f64>, usize) {
+    let mut seen: Vec<i64> = Vec::new();
+    let mut repeats = 0;
+    let mut t = every;
+    while t <= duration + 1e-9 {
+        let ms = (t.rem_euclid(stride_period) * 1000.0).round() as i64
+            % (stride_period * 1000.0).round().max(1.0) as i64;
+        if seen.contains(&ms) {
+            repeats += 1;
+        } else {
+            seen.push(ms);
+        }
+        t += every;
+    }
+    let mut phases: Vec<f64> = seen.iter().map(|&ms| ms as f64 / 1000.0).collect();
+    phases.sort_by(f64::total_cmp);
+    (phases, repeats)
 }
 
 /// The keys of each pause from the keys file `keys`, or `None` for the
@@ -341,15 +372,31 @@ pub fn key_source(keys: Option<&Path>, terminal: bool) -> Result<Option<Vec<Vec<
 /// Runs the session; returns the recording, the run report and the
 /// pause log.
 pub fn teach(args: &TeachArgs) -> Result<(TeachIn, RunReport, Vec<String>), String> {
-    if !(args.pause_every.is_finite() && args.pause_every > 0.0) {
-        return Err(format!(
-            "--pause-every {} is not a positive time",
-            args.pause_every
-        ));
+    if let Some(every) = args.pause_every
+        && !(every.is_finite() && every > 0.0)
+    {
+        return Err(format!("--pause-every {every} is not a positive time"));
     }
     let terminal = std::io::stdin().is_terminal() && std::io::stdout().is_terminal();
     let keys = key_source(args.keys.as_deref(), terminal)?;
     let mut inputs = load_inputs(&args.run)?;
+    let stride = inputs.program.stride_period;
+    let every = args
+        .pause_every
+        .unwrap_or_else(|| default_pause_every(stride));
+    let duration = args.run.steps as f64 * stride / 2.0;
+    let (phases, repeats) = pause_phases(stride, duration, every);
+    if repeats > 0 {
+        eprintln!(
+            "warning: pauses every {every} s fall at only {} stride time(s) of the {stride} s stride ({}); {repeats} pause(s) come back to a stride time already paused at, and edits there merge into one keyframe (the default, 9/8 of the stride, spreads them)",
+            phases.len(),
+            phases
+                .iter()
+                .map(|t| format!("{t:.3} s"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     prepare_hip_tasks(&mut inputs.program, Some(&inputs.model), [true, true])
         .map_err(|e| e.to_string())?;
     let mut session = Session::new(inputs.program.clone(), keys);
@@ -357,7 +404,7 @@ pub fn teach(args: &TeachArgs) -> Result<(TeachIn, RunReport, Vec<String>), Stri
         &inputs.program,
         inputs.model,
         &inputs.options,
-        Some((args.pause_every, &mut session)),
+        Some((every, &mut session)),
     )
     .map_err(|e| e.to_string())?;
     if let Some(e) = session.error {
@@ -391,5 +438,25 @@ pub fn teach_command(args: &TeachArgs) -> i32 {
         1
     } else {
         0
+    }
+}
+
+#[cfg(test)]
+mod pause_tests {
+    use super::{default_pause_every, pause_phases};
+
+    /// Pausing every stride period comes back to one stride time; the
+    /// default spreads ten pauses over eight stride times (9/8 stride).
+    #[test]
+    fn pauses_every_stride_repeat_and_the_default_spreads_them() {
+        let (phases, repeats) = pause_phases(2.0, 20.0, 2.0);
+        assert_eq!((phases, repeats), (vec![0.0], 9));
+        let every = default_pause_every(2.0);
+        assert_eq!(every, 2.25);
+        let (phases, repeats) = pause_phases(2.0, 20.0, every);
+        assert_eq!(phases.len(), 8, "{phases:?}");
+        assert_eq!(repeats, 0);
+        assert_eq!(phases[0], 0.0);
+        assert_eq!(phases[1], 0.25);
     }
 }

@@ -71,7 +71,7 @@ fn keys_file_gives_the_expected_recording() {
         run: run_args(&program, 3, None),
         out: out.clone(),
         keys: Some(keys),
-        pause_every: 1.0,
+        pause_every: Some(1.0),
     })
     .expect("session");
     assert_eq!(log.len(), 4, "{log:#?}");
