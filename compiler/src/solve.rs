@@ -83,6 +83,8 @@ pub enum GaitStatus {
     NumericalError,
     /// Wall-clock limit reached.
     TimeLimit,
+    /// Stopped by the user (Ctrl-C).
+    Interrupted,
 }
 
 impl GaitStatus {
@@ -104,6 +106,7 @@ impl From<humanoid_nlp::SolveStatus> for GaitStatus {
             S::LineSearchFailed => GaitStatus::LineSearchFailed,
             S::NumericalError => GaitStatus::NumericalError,
             S::TimeLimit => GaitStatus::TimeLimit,
+            S::Interrupted => GaitStatus::Interrupted,
         }
     }
 }
@@ -119,6 +122,7 @@ impl std::fmt::Display for GaitStatus {
             GaitStatus::LineSearchFailed => "line search failed",
             GaitStatus::NumericalError => "numerical error",
             GaitStatus::TimeLimit => "time limit",
+            GaitStatus::Interrupted => "interrupted",
         };
         f.write_str(s)
     }

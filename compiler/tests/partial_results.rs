@@ -75,3 +75,42 @@ fn a_stopped_compile_leaves_a_solution_to_restart_from() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// Ctrl-C (SIGINT) stops a compile at the solver's next iteration: exit
+/// 130, E0906, solution.json and report.md saying so, no program.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_a_compile_and_leaves_its_iterate() {
+    let out = dir("interrupted");
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/tud17_half_stride.gait");
+    let child = Command::new(env!("CARGO_BIN_EXE_humanoidc"))
+        .args(["compile", "-q", "-o"])
+        .arg(&out)
+        .arg(&spec)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("humanoidc runs");
+    // Well inside the solve (the compile takes minutes), after the check.
+    std::thread::sleep(std::time::Duration::from_secs(5));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(killed.success());
+    let o = child.wait_with_output().expect("humanoidc ends");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{stderr}");
+    assert!(
+        stderr.contains("error[E0906]: Ctrl-C stopped the compile"),
+        "{stderr}"
+    );
+    let report = std::fs::read_to_string(out.join("report.md")).expect("report.md");
+    assert!(
+        report.contains("**Partial result.** Ctrl-C stopped the compile"),
+        "{report}"
+    );
+    assert!(out.join("solution.json").exists());
+    assert!(!out.join("program.json").exists());
+    let _ = std::fs::remove_dir_all(out);
+}

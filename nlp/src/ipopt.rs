@@ -320,6 +320,7 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
         ffi::status::SEARCH_DIRECTION_BECOMES_TOO_SMALL => SolveStatus::LineSearchFailed,
         ffi::status::MAXIMUM_CPUTIME_EXCEEDED => SolveStatus::TimeLimit,
         ffi::status::USER_REQUESTED_STOP if bridge.timed_out => SolveStatus::TimeLimit,
+        ffi::status::USER_REQUESTED_STOP if bridge.interrupted => SolveStatus::Interrupted,
         ffi::status::USER_REQUESTED_STOP
         | ffi::status::RESTORATION_FAILED
         | ffi::status::ERROR_IN_STEP_COMPUTATION
@@ -653,6 +654,8 @@ struct Bridge<'a> {
     start: Instant,
     time_limit: Option<f64>,
     timed_out: bool,
+    interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    interrupted: bool,
     iterations: usize,
     panic: Option<Box<dyn Any + Send>>,
 }
@@ -785,6 +788,8 @@ impl<'a> Bridge<'a> {
             start,
             time_limit: options.time_limit,
             timed_out: false,
+            interrupt: options.interrupt.clone(),
+            interrupted: false,
             iterations: 0,
             panic: None,
         }
@@ -1135,6 +1140,13 @@ extern "C" fn intermediate(
         }
         if b.time_limit.is_some_and(|t| elapsed > t) {
             b.timed_out = true;
+            return false;
+        }
+        if b.interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+        {
+            b.interrupted = true;
             return false;
         }
         true

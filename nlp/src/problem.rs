@@ -291,6 +291,8 @@ pub enum SolveStatus {
     NumericalError,
     /// `Options::time_limit` reached.
     TimeLimit,
+    /// `Options::interrupt` was set (the user stopped the solve).
+    Interrupted,
 }
 
 impl SolveStatus {
@@ -311,6 +313,7 @@ impl fmt::Display for SolveStatus {
             SolveStatus::LineSearchFailed => "line search failed",
             SolveStatus::NumericalError => "numerical error",
             SolveStatus::TimeLimit => "time limit",
+            SolveStatus::Interrupted => "interrupted",
         };
         f.write_str(s)
     }
@@ -428,6 +431,10 @@ pub struct Options {
     pub hessian: HessianMode,
     /// Iteration log destination; `None` (the default) is silent.
     pub log: Option<LogSink>,
+    /// A flag that stops the solve at its next iteration when set, with
+    /// [`SolveStatus::Interrupted`] (e.g. from a Ctrl-C handler; default:
+    /// none).
+    pub interrupt: Option<Arc<std::sync::atomic::AtomicBool>>,
     /// Multipliers to start from along with [`Nlp::initial_point`], for a
     /// solve that continues an earlier one (default: none). Only the IPOPT
     /// backend uses them; see [`WarmStart`].
@@ -457,8 +464,18 @@ impl Default for Options {
             time_limit: None,
             hessian: HessianMode::Auto,
             log: None,
+            interrupt: None,
             warm_start: None,
         }
+    }
+}
+
+impl Options {
+    /// Whether [`Options::interrupt`] is set.
+    pub fn interrupted(&self) -> bool {
+        self.interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
     }
 }
 
@@ -482,6 +499,7 @@ impl fmt::Debug for Options {
             .field("time_limit", &self.time_limit)
             .field("hessian", &self.hessian)
             .field("log", &self.log.as_ref().map(|_| "<writer>"))
+            .field("interrupt", &self.interrupt.as_ref().map(|_| "<flag>"))
             .field(
                 "warm_start",
                 &self.warm_start.as_ref().map(|_| "<multipliers>"),

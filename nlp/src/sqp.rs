@@ -410,6 +410,10 @@ impl<'a> Sqp<'a> {
                 status = SolveStatus::TimeLimit;
                 break;
             }
+            if self.opt.interrupted() {
+                status = SolveStatus::Interrupted;
+                break;
+            }
             // Hessian model, then the QP step with the penalty steered on it.
             let Some(mut delta) = model.values(&self, &it) else {
                 status = SolveStatus::NumericalError;

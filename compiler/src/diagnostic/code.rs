@@ -313,6 +313,10 @@ codes! {
     /// last grid that solved (or of the stopped solve's final iterate) and
     /// no program, and exits 3.
     TimeLimit = "E0905" => "start the next compile from the solution.json it wrote, or raise `--time-limit`";
+    /// `humanoidc compile`: Ctrl-C stopped the compile. It leaves
+    /// `solution.json` and `report.md` as for E0905 and exits 130 (a second
+    /// Ctrl-C ends it at once).
+    Interrupted = "E0906" => "start the next compile from the solution.json it wrote";
     /// `humanoidc compile`: a group that may take part in the conflict but was
     /// not shown to: the solve without it ended neither feasible nor with the
     /// verdict Infeasible (iteration limit, numerical error), so the deletion

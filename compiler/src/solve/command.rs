@@ -86,11 +86,16 @@ pub struct Overrides {
 /// The exit code of a compile stopped by its time limit.
 pub const EXIT_STOPPED: i32 = 3;
 
+/// The exit code of a compile stopped by Ctrl-C (128 + SIGINT, the shell's
+/// convention).
+pub const EXIT_INTERRUPTED: i32 = 130;
+
 /// `humanoidc compile SPEC [-o DIR] [--backend B] [--max-iterations N]
 /// [--initial-guess FILE] [--time-limit S] [--diagnosis-seconds S]`:
 /// check, lower, solve, emit (or diagnose a failed solve within
 /// `diagnosis_seconds`). Exit codes: 0 written, 1 the spec or the solve
-/// failed, 2 an error running it, [`EXIT_STOPPED`] the time limit.
+/// failed, 2 an error running it, [`EXIT_STOPPED`] the time limit,
+/// [`EXIT_INTERRUPTED`] Ctrl-C.
 pub fn compile_command(
     spec: &Path,
     out_dir: Option<&PathBuf>,
@@ -156,11 +161,23 @@ pub fn compile_command(
         });
         f
     });
+    // Ctrl-C stops the solves at their next iteration, and the compile
+    // writes what it has; a second Ctrl-C ends the process at once.
+    let interrupt = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        let _ = ctrlc::set_handler(move || {
+            if flag.swap(true, std::sync::atomic::Ordering::Relaxed) {
+                std::process::exit(EXIT_INTERRUPTED);
+            }
+        });
+    }
     let opts = SolveOptions {
         backend,
         log,
         time_limit,
         checkpoint,
+        interrupt: Some(interrupt.clone()),
         ..SolveOptions::default()
     };
     let solved = solve_problem(p, Some(&out.sources), &opts);
@@ -279,9 +296,14 @@ pub fn compile_command(
         }
     };
     if stopped {
+        let interrupted = interrupt.load(std::sync::atomic::Ordering::Relaxed);
+        let by = if interrupted {
+            "Ctrl-C".to_string()
+        } else {
+            format!("The time limit ({} s)", time_limit.unwrap_or(f64::NAN))
+        };
         let why = format!(
-            "The time limit ({} s) stopped the compile: this is {}.",
-            time_limit.unwrap_or(f64::NAN),
+            "{by} stopped the compile: this is {}.",
             if gait.status.is_success() {
                 format!(
                     "the last grid that solved ({} nodes, {}), before the mesh refinement finished",
@@ -292,12 +314,20 @@ pub fn compile_command(
                 format!("the stopped solve's final iterate ({})", gait.status)
             }
         );
-        let d = Diagnostic::bare(Code::TimeLimit, why.clone()).with_hint(
-            "start the next compile from the solution.json it wrote (`initial_guess \"…/solution.json\"`), or raise `--time-limit`",
-        );
+        let (code, exit) = if interrupted {
+            (Code::Interrupted, EXIT_INTERRUPTED)
+        } else {
+            (Code::TimeLimit, EXIT_STOPPED)
+        };
+        let hint = if interrupted {
+            "start the next compile from the solution.json it wrote (`--initial-guess …/solution.json`)"
+        } else {
+            "start the next compile from the solution.json it wrote (`--initial-guess …/solution.json`), or raise `--time-limit`"
+        };
+        let d = Diagnostic::bare(code, why.clone()).with_hint(hint);
         eprintln!("{}", render_all(&out.sources, &[d]));
         partial(&why);
-        return EXIT_STOPPED;
+        return exit;
     }
     if !gait.status.is_success() {
         partial(&format!(

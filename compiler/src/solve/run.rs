@@ -36,6 +36,9 @@ pub struct SolveOptions {
     /// Called with each grid's problem and result as its solve succeeds
     /// (the spec's grid, then every refined one).
     pub checkpoint: Option<Checkpoint>,
+    /// A flag that stops the solves when set ([`GaitStatus::Interrupted`];
+    /// `compile` sets it on Ctrl-C).
+    pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// See [`SolveOptions::checkpoint`].
@@ -74,8 +77,9 @@ pub struct Solved {
     pub nlp: GaitNlp,
     /// The raw solver result.
     pub solution: Solution,
-    /// The time limit stopped a solve: the result is the last grid that
-    /// solved, or the stopped solve's final iterate when none did.
+    /// The time limit or the interrupt stopped a solve: the result is the
+    /// last grid that solved, or the stopped solve's final iterate when
+    /// none did.
     pub stopped: bool,
 }
 
@@ -146,7 +150,10 @@ pub fn solve_problem(
 ) -> Result<Solved, SolveError> {
     let start = Instant::now();
     let backend = opts.backend.unwrap_or(p.solver.backend);
-    let nlp_opts = nlp_options(p, opts.log.clone());
+    let nlp_opts = Options {
+        interrupt: opts.interrupt.clone(),
+        ..nlp_options(p, opts.log.clone())
+    };
     // The solver options with the time left of the budget.
     let left = |o: &Options| Options {
         time_limit: opts
@@ -155,9 +162,12 @@ pub fn solve_problem(
         ..o.clone()
     };
     let out_of_time = || {
-        opts.time_limit
-            .is_some_and(|t| start.elapsed().as_secs_f64() >= t)
+        nlp_opts.interrupted()
+            || opts
+                .time_limit
+                .is_some_and(|t| start.elapsed().as_secs_f64() >= t)
     };
+    let stops = |s: GaitStatus| matches!(s, GaitStatus::TimeLimit | GaitStatus::Interrupted);
     let checkpoint = |p: &ir::Problem, g: &SolvedGait| {
         if let Some(c) = &opts.checkpoint {
             c(p, g);
@@ -183,7 +193,7 @@ pub fn solve_problem(
     let mut solution = run_backend(backend, &nlp, &left(&nlp_opts))?;
     let mut problem = p.clone();
     let mut gait = build_gait(&problem, sources, &nlp, &solution, backend, 0.0);
-    let mut stopped = gait.status == GaitStatus::TimeLimit;
+    let mut stopped = stops(gait.status);
     if gait.status.is_success() {
         checkpoint(&problem, &gait);
     }
@@ -261,7 +271,7 @@ pub fn solve_problem(
             };
             let finer_sol = run_backend(backend, &finer_nlp, &warm_opts)?;
             let status = GaitStatus::from(finer_sol.status);
-            stopped |= status == GaitStatus::TimeLimit;
+            stopped |= stops(status);
             if !status.is_success() {
                 // Nothing lost: the last grid that solved stays the result.
                 let nodes: Vec<usize> = finer_nlp.phases.iter().map(|ph| ph.nodes).collect();
