@@ -715,7 +715,7 @@ pub fn verify(
         let vp = if impact.is_empty() {
             Some(va)
         } else {
-            r.impact(&mut data, &qa, &va, impact)
+            r.impact(&mut data, &qa, &va, impact).map(|i| i.v_plus)
         };
         let Some(vp) = vp else { return f64::INFINITY };
         let mut err: f64 = 0.0;

@@ -133,10 +133,6 @@ pub(crate) fn by_default(
     if named || g.phases.is_empty() {
         return;
     }
-    constraints.push(ir::Constraint {
-        name: "ground_clearance".into(),
-        phases: (0..g.phases.len()).map(ir::PhaseId).collect(),
-        kind: super::ConstraintKind::GroundClearance(GroundClearance),
-    });
-    spans.constraints.push(span);
+    let kind = super::ConstraintKind::GroundClearance(GroundClearance);
+    super::add_default(g, constraints, spans, "ground_clearance", kind, span);
 }

@@ -129,7 +129,7 @@ impl Kind for ImpactImpulse {
         let r = m.robot;
         let mut data = Data::<f64>::new(&r.model);
         let v = DVector::from_column_slice(m.v);
-        let Some(imp) = r.impulses(&mut data, m.q, &v, m.impact) else {
+        let Some(imp) = r.impact(&mut data, m.q, &v, m.impact).map(|i| i.impulses) else {
             m.offer("impact impulse", "N s", f64::INFINITY, || {
                 "singular impact".into()
             });
@@ -186,7 +186,7 @@ impl PathKernelRule for ImpulseKernel {
         let KernelInput { r, s, data, x, .. } = k;
         let (impact, slot) = self.at();
         let (q, v, _) = node(s, x, 0);
-        let Some(imp) = r.impulses(data, &q, &v, impact) else {
+        let Some(imp) = r.impact(data, &q, &v, impact).map(|i| i.impulses) else {
             out.fill(c(f64::NAN));
             return;
         };
@@ -239,10 +239,6 @@ pub(crate) fn by_default(
     let Some(&span) = spans.events.get(ei) else {
         return;
     };
-    constraints.push(ir::Constraint {
-        name: "impact_impulse".into(),
-        phases: (0..g.phases.len()).map(ir::PhaseId).collect(),
-        kind: super::ConstraintKind::ImpactImpulse(ImpactImpulse { on: true }),
-    });
-    spans.constraints.push(span);
+    let kind = super::ConstraintKind::ImpactImpulse(ImpactImpulse { on: true });
+    super::add_default(g, constraints, spans, "impact_impulse", kind, span);
 }

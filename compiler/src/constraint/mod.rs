@@ -203,6 +203,25 @@ pub struct KernelInput<'a, T: Real> {
     pub forces: &'a [T],
 }
 
+/// Adds the constraint `kind`, named `name`, over all phases of `g` with
+/// the spec span `span`: a physical-validity kind the checker puts into
+/// every spec that does not name it.
+pub(crate) fn add_default(
+    g: &ir::Gait,
+    constraints: &mut Vec<ir::Constraint>,
+    spans: &mut ir::Spans,
+    name: &str,
+    kind: ConstraintKind,
+    span: SrcSpan,
+) {
+    constraints.push(ir::Constraint {
+        name: name.into(),
+        phases: (0..g.phases.len()).map(PhaseId).collect(),
+        kind,
+    });
+    spans.constraints.push(span);
+}
+
 /// Whether the spec bounds the CoP or the FRI in the soles (see
 /// [`Instant::has_cop`]).
 pub fn has_cop(p: &ir::Problem) -> bool {

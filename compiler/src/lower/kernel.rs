@@ -516,7 +516,7 @@ impl Kernel {
                 let vp = if impact.is_empty() {
                     va
                 } else {
-                    match r.impact(data, &qa, &va, impact) {
+                    match r.impact(data, &qa, &va, impact).map(|i| i.v_plus) {
                         Some(v) => v,
                         None => return fill_nan(out),
                     }
@@ -538,7 +538,7 @@ impl Kernel {
                 let vp = if impact.is_empty() {
                     va
                 } else {
-                    match r.impact(data, &qa, &va, impact) {
+                    match r.impact(data, &qa, &va, impact).map(|i| i.v_plus) {
                         Some(v) => v,
                         None => return fill_nan(out),
                     }

@@ -12,7 +12,7 @@ use humanoid_dynamics::contact::{Contact, ContactKind, constrained_dynamics};
 use humanoid_dynamics::contact_derivatives::{
     ConstrainedDerivativeData, constrained_dynamics_derivatives,
 };
-use humanoid_dynamics::impact::impact;
+use humanoid_dynamics::impact::{Impact, impact};
 use humanoid_dynamics::kinematics::{forward_kinematics, link_poses, link_poses_of};
 use humanoid_dynamics::{Data, Model, ModelOptions, RootJoint};
 use nalgebra::{DMatrix, DVector, Matrix3, RealField, Vector3};
@@ -384,33 +384,19 @@ impl RobotModel {
         Some((value, jac))
     }
 
-    /// Post-impact velocity of the feet `contacts` closing (and staying
-    /// closed) at `q`, pre-impact velocity `v`.
+    /// The inelastic impact of the feet `contacts` closing (and staying
+    /// closed) at `q`, pre-impact velocity `v`: the post-impact velocity
+    /// and the ground's impulses (N s, stacked as [`RobotModel::wrenches`]
+    /// reads them).
     pub fn impact<T: Real>(
         &self,
         data: &mut Data<T>,
         q: &DVector<T>,
         v: &DVector<T>,
         contacts: &[usize],
-    ) -> Option<DVector<T>> {
+    ) -> Option<Impact<T>> {
         let cs = self.contact_set(contacts);
-        impact(&self.model, data, q, v, &cs).ok().map(|i| i.v_plus)
-    }
-
-    /// The ground's impulses (N s) at the inelastic impact of
-    /// [`RobotModel::impact`], stacked as [`RobotModel::wrenches`] reads
-    /// them.
-    pub fn impulses<T: Real>(
-        &self,
-        data: &mut Data<T>,
-        q: &DVector<T>,
-        v: &DVector<T>,
-        contacts: &[usize],
-    ) -> Option<DVector<T>> {
-        let cs = self.contact_set(contacts);
-        impact(&self.model, data, q, v, &cs)
-            .ok()
-            .map(|i| i.impulses)
+        impact(&self.model, data, q, v, &cs).ok()
     }
 
     /// Runs forward kinematics (body and link poses) at `q`.

@@ -570,7 +570,7 @@ fn impacts(
         let s0 = nlp.node_start(pi, ph.nodes - 1);
         let q = DVector::from_column_slice(&x[s0..s0 + nq]);
         let v = DVector::from_column_slice(&x[s0 + nq..s0 + nq + nv]);
-        let Some(imp) = r.impulses(data, &q, &v, &set) else {
+        let Some(imp) = r.impact(data, &q, &v, &set).map(|i| i.impulses) else {
             continue;
         };
         let feet = set
