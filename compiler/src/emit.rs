@@ -140,21 +140,9 @@ pub fn write_all(
     spec: SpecInput<'_>,
     verification: Option<&Verification>,
 ) -> Result<Emitted, EmitError> {
-    std::fs::create_dir_all(dir).map_err(|source| EmitError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    let mut out = Emitted::open(dir)?;
     let rate = program::control_rate(ir);
-    let mut out = Emitted { files: Vec::new() };
-    let mut put = |name: &str, bytes: &[u8]| -> Result<(), EmitError> {
-        let path = dir.join(name);
-        std::fs::write(&path, bytes).map_err(|source| EmitError::Io {
-            path: path.clone(),
-            source,
-        })?;
-        out.files.push(path);
-        Ok(())
-    };
+    let mut put = |name: &str, bytes: &[u8]| out.put(dir, name, bytes);
     put(files::SOLUTION, solution_json(solved)?.as_bytes())?;
     put(
         files::TRAJECTORY,
@@ -191,10 +179,7 @@ pub fn write_partial(
     verification: Option<&Verification>,
     why: &str,
 ) -> Result<Emitted, EmitError> {
-    std::fs::create_dir_all(dir).map_err(|source| EmitError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    let mut out = Emitted::open(dir)?;
     let rate = program::control_rate(ir);
     let report = report::report_md(solved, spec, rate, verification);
     let report = match report.split_once('\n') {
@@ -203,19 +188,31 @@ pub fn write_partial(
         }
         None => report,
     };
-    let mut out = Emitted { files: Vec::new() };
-    for (name, text) in [
-        (files::SOLUTION, solution_json(solved)?),
-        (files::REPORT, report),
-    ] {
+    out.put(dir, files::SOLUTION, solution_json(solved)?.as_bytes())?;
+    out.put(dir, files::REPORT, report.as_bytes())?;
+    Ok(out)
+}
+
+impl Emitted {
+    /// Creates `dir` (and its parents) for the files to come.
+    fn open(dir: &Path) -> Result<Self, EmitError> {
+        std::fs::create_dir_all(dir).map_err(|source| EmitError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        Ok(Emitted { files: Vec::new() })
+    }
+
+    /// Writes `bytes` to `dir/name` and records the path.
+    fn put(&mut self, dir: &Path, name: &str, bytes: &[u8]) -> Result<(), EmitError> {
         let path = dir.join(name);
-        std::fs::write(&path, text).map_err(|source| EmitError::Io {
+        std::fs::write(&path, bytes).map_err(|source| EmitError::Io {
             path: path.clone(),
             source,
         })?;
-        out.files.push(path);
+        self.files.push(path);
+        Ok(())
     }
-    Ok(out)
 }
 
 /// `solution.json`: the solved gait, pretty-printed, newline-terminated.

@@ -3,7 +3,7 @@
 //! frame) are rows of their height above the ground, and a stance foot
 //! has none.
 
-use std::path::Path;
+mod common;
 
 use humanoid_dynamics::Data;
 use humanoid_nlp::Nlp;
@@ -11,13 +11,7 @@ use nalgebra::{DVector, Vector3};
 
 #[test]
 fn the_rows_are_the_swing_sole_corners_heights() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/tud17_half_stride.gait");
-    let out = humanoidc::check::check_file(&path);
-    assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
-    let mut p = out.ir.expect("checks");
-    for ph in &mut p.gait.phases {
-        ph.nodes = 4;
-    }
+    let p = common::tud17(Some(4));
     let nlp = humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers");
     let mut x = vec![0.0; nlp.num_variables()];
     nlp.initial_point(&mut x);
@@ -25,35 +19,31 @@ fn the_rows_are_the_swing_sole_corners_heights() {
     nlp.constraints(&x, &mut g);
     let r = &nlp.robot;
     let mut data = Data::<f64>::new(&r.model);
-    let (mut row, mut seen) = (0, 0);
-    for b in nlp.block_list() {
-        if let Some(rest) = b.name.strip_prefix("ground_clearance.ground[") {
-            let (foot, rest) = rest.split_once("][").expect("foot");
-            let (phase, k) = rest.split_once("][").expect("phase and node");
-            assert_eq!((foot, phase), ("left", "sls"), "{}", b.name);
-            let k: usize = k.trim_end_matches(']').parse().expect("node");
-            let s = nlp.node_start(0, k);
-            r.kinematics(&mut data, &DVector::from_column_slice(&x[s..s + r.nq]));
-            let (pos, rot) = r.foot_pose(&data, 0);
-            assert_eq!(b.rows(), 4);
-            for (i, (cx, cy)) in [
-                (-0.08, -0.045),
-                (-0.08, 0.045),
-                (0.08, -0.045),
-                (0.08, 0.045),
-            ]
-            .into_iter()
-            .enumerate()
-            {
-                let want = (pos + rot * Vector3::new(cx, cy, 0.0)).z;
-                assert!((g[row + i] - want).abs() < 1e-12, "{} corner {i}", b.name);
-            }
-            seen += 1;
+    let blocks = common::node_blocks(&nlp, "ground_clearance.ground[");
+    for b in &blocks {
+        assert_eq!(
+            b.name,
+            format!("ground_clearance.ground[left][sls][{}]", b.k)
+        );
+        let s = nlp.node_start(b.phase, b.k);
+        r.kinematics(&mut data, &DVector::from_column_slice(&x[s..s + r.nq]));
+        let (pos, rot) = r.foot_pose(&data, 0);
+        assert_eq!(b.rows, 4);
+        for (i, (cx, cy)) in [
+            (-0.08, -0.045),
+            (-0.08, 0.045),
+            (0.08, -0.045),
+            (0.08, 0.045),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let want = (pos + rot * Vector3::new(cx, cy, 0.0)).z;
+            assert!((g[b.row + i] - want).abs() < 1e-12, "{} corner {i}", b.name);
         }
-        row += b.rows();
     }
     // The single support's two interior nodes (at its ends the foot is on
     // the ground by the placement rows); the double support has no swing
     // foot.
-    assert_eq!(seen, 2);
+    assert_eq!(blocks.len(), 2);
 }

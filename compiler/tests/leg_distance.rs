@@ -8,35 +8,25 @@ use std::path::Path;
 
 use humanoid_dynamics::Data;
 use humanoid_nlp::Nlp;
-use humanoidc::check::check_source;
 use humanoidc::ir::Problem;
 use nalgebra::DVector;
 
-#[cfg(feature = "ipopt")]
 mod common;
 
-fn problem() -> Problem {
+/// tud17 (see `common::tud17`), whose spec keeps the feet apart.
+fn problem(nodes: Option<usize>) -> Problem {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/tud17_half_stride.gait");
     let text = std::fs::read_to_string(&path).expect("spec");
     assert!(
         text.contains("leg_distance left right >= 12 cm"),
         "the spec's constraint"
     );
-    let out = check_source(&path, text);
-    assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
-    let mut p = out.ir.expect("checks");
-    // The spec's grid, without the mesh refinement: the rows hold at the
-    // nodes, and the verification measures between them.
-    p.discretization.mesh_tolerance = None;
-    p
+    common::tud17(nodes)
 }
 
 #[test]
 fn the_rows_are_the_lateral_distance_along_the_heading() {
-    let mut p = problem();
-    for ph in &mut p.gait.phases {
-        ph.nodes = 4;
-    }
+    let p = problem(Some(4));
     let nlp = humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers");
     let mut x = vec![0.0; nlp.num_variables()];
     nlp.initial_point(&mut x);
@@ -45,36 +35,24 @@ fn the_rows_are_the_lateral_distance_along_the_heading() {
     let r = &nlp.robot;
     let mut data = Data::<f64>::new(&r.model);
     let (left, right) = (0, 1);
-    let mut row = 0;
-    let mut seen = 0;
-    for b in nlp.block_list() {
-        if let Some(rest) = b.name.strip_prefix("apart.lateral[left][") {
-            let (phase, k) = rest.split_once("][").expect("phase and node");
-            let pi = nlp
-                .phases
-                .iter()
-                .position(|ph| ph.name == phase)
-                .expect("phase");
-            let k: usize = k.trim_end_matches(']').parse().expect("node");
-            let s = nlp.node_start(pi, k);
-            let q = DVector::from_column_slice(&x[s..s + r.nq]);
-            r.kinematics(&mut data, &q);
-            let (pl, _) = r.foot_pose(&data, left);
-            let (pr, _) = r.foot_pose(&data, right);
-            let yaw = r.base_rpy(&q)[2];
-            let want = (pl[1] - pr[1]) * yaw.cos() - (pl[0] - pr[0]) * yaw.sin();
-            assert!(
-                (g[row] - want).abs() < 1e-12,
-                "{}: {} against {want}",
-                b.name,
-                g[row]
-            );
-            seen += 1;
-        }
-        row += b.rows();
+    let blocks = common::node_blocks(&nlp, "apart.lateral[left][");
+    for b in &blocks {
+        let s = nlp.node_start(b.phase, b.k);
+        let q = DVector::from_column_slice(&x[s..s + r.nq]);
+        r.kinematics(&mut data, &q);
+        let (pl, _) = r.foot_pose(&data, left);
+        let (pr, _) = r.foot_pose(&data, right);
+        let yaw = r.base_rpy(&q)[2];
+        let want = (pl[1] - pr[1]) * yaw.cos() - (pl[0] - pr[0]) * yaw.sin();
+        assert!(
+            (g[b.row] - want).abs() < 1e-12,
+            "{}: {} against {want}",
+            b.name,
+            g[b.row]
+        );
     }
     // One row per node of both phases.
-    assert_eq!(seen, 8);
+    assert_eq!(blocks.len(), 8);
 }
 
 #[cfg(feature = "ipopt")]
@@ -83,7 +61,7 @@ fn a_solved_gait_keeps_the_feet_apart() {
     use humanoidc::ir::Backend;
     use humanoidc::solve::GaitStatus;
     use humanoidc::solve::run::{SolveOptions, solve_problem};
-    let mut p = problem();
+    let mut p = problem(None);
     p.solver.backend = Backend::Ipopt;
     let solved = solve_problem(&p, None, &SolveOptions::default()).expect("solves");
     assert_eq!(solved.gait.status, GaitStatus::Optimal);

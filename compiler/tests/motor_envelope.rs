@@ -4,8 +4,6 @@
 //! here from the node's torques and rates, and the verification measures
 //! the same quantities at 1 kHz.
 
-use std::path::Path;
-
 use humanoid_nlp::Nlp;
 
 const R: f64 = 4.0;
@@ -14,21 +12,11 @@ const U: f64 = 42.0;
 const I_MAX: f64 = 3.0;
 const KEEP: f64 = 0.8;
 
-fn problem() -> humanoidc::ir::Problem {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/tud17_half_stride.gait");
-    let out = humanoidc::check::check_file(&path);
-    assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
-    let mut p = out.ir.expect("checks");
-    p.discretization.mesh_tolerance = None;
-    for ph in &mut p.gait.phases {
-        ph.nodes = 4;
-    }
-    p
-}
+mod common;
 
 #[test]
 fn the_rows_are_current_and_voltage_against_the_kept_limits() {
-    let p = problem();
+    let p = common::tud17(Some(4));
     let nlp = humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers");
     let mut x = vec![0.0; nlp.num_variables()];
     nlp.initial_point(&mut x);
@@ -47,51 +35,41 @@ fn the_rows_are_current_and_voltage_against_the_kept_limits() {
     }
     let mut g = vec![0.0; nlp.num_rows()];
     nlp.constraints(&x, &mut g);
-    let (mut row, mut seen, mut outside) = (0, 0, 0);
-    for b in nlp.block_list() {
-        if let Some(rest) = b.name.strip_prefix("motors.envelope[") {
-            let (phase, k) = rest.split_once("][").expect("phase and node");
-            let pi = nlp
-                .phases
-                .iter()
-                .position(|ph| ph.name == phase)
-                .expect("phase");
-            let k: usize = k.trim_end_matches(']').parse().expect("node");
-            let s = nlp.node_start(pi, k);
-            assert_eq!(b.rows(), 4 * nu, "{}", b.name);
-            for a in 0..nu {
-                let i = x[s + nq + nv + a] / KG;
-                let v = R * i + KG * x[s + nq + r.act_v[a]];
-                let want = [
-                    KEEP - i / I_MAX,
-                    KEEP + i / I_MAX,
-                    KEEP - v / U,
-                    KEEP + v / U,
-                ];
-                for (j, w) in want.iter().enumerate() {
-                    let got = g[row + 4 * a + j];
-                    assert!(
-                        (got - w).abs() < 1e-12,
-                        "{} row {}: {got} against {w}",
-                        b.name,
-                        4 * a + j
-                    );
-                    outside += usize::from(*w < 0.0);
-                }
+    let blocks = common::node_blocks(&nlp, "motors.envelope[");
+    let mut outside = 0;
+    for b in &blocks {
+        let s = nlp.node_start(b.phase, b.k);
+        assert_eq!(b.rows, 4 * nu, "{}", b.name);
+        for a in 0..nu {
+            let i = x[s + nq + nv + a] / KG;
+            let v = R * i + KG * x[s + nq + r.act_v[a]];
+            let want = [
+                KEEP - i / I_MAX,
+                KEEP + i / I_MAX,
+                KEEP - v / U,
+                KEEP + v / U,
+            ];
+            for (j, w) in want.iter().enumerate() {
+                let got = g[b.row + 4 * a + j];
+                assert!(
+                    (got - w).abs() < 1e-12,
+                    "{} row {}: {got} against {w}",
+                    b.name,
+                    4 * a + j
+                );
+                outside += usize::from(*w < 0.0);
             }
-            seen += 1;
         }
-        row += b.rows();
     }
     // One block per node of both phases, and the torques above leave the
     // envelope at some of them.
-    assert_eq!(seen, 8);
+    assert_eq!(blocks.len(), 8);
     assert!(outside > 0);
 }
 
 #[test]
 fn the_verification_measures_the_envelope() {
-    let p = problem();
+    let p = common::tud17(Some(4));
     let nlp = humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers");
     let mut x = vec![0.0; nlp.num_variables()];
     nlp.initial_point(&mut x);

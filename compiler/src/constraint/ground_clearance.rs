@@ -67,7 +67,8 @@ impl Kind for GroundClearance {
             return;
         };
         let (p, rot) = m.robot.foot_pose(m.data, foot);
-        let lowest = corners(m.robot, foot)
+        let (ks, n) = corners(m.robot, foot);
+        let lowest = ks[..n]
             .iter()
             .map(|k| (p + rot * k).z)
             .fold(f64::INFINITY, f64::min);
@@ -81,25 +82,23 @@ impl Kind for GroundClearance {
 }
 
 /// The sole's corners in the foot frame (planar: its two ends), or the
-/// point of a point foot.
-fn corners(r: &RobotModel, f: usize) -> Vec<Vector3<f64>> {
+/// point of a point foot: the first `n` of the array.
+fn corners(r: &RobotModel, f: usize) -> ([Vector3<f64>; 4], usize) {
     let Some((lx, ly, _)) = r.feet[f].sole else {
-        return vec![Vector3::zeros()];
+        return ([Vector3::zeros(); 4], 1);
     };
     let (hx, hy) = (0.5 * lx, 0.5 * ly);
+    let c = |x, y| Vector3::new(x, y, 0.0);
     if r.planar {
-        vec![Vector3::new(-hx, 0.0, 0.0), Vector3::new(hx, 0.0, 0.0)]
+        ([c(-hx, 0.0), c(hx, 0.0), c(0.0, 0.0), c(0.0, 0.0)], 2)
     } else {
-        [(-hx, -hy), (-hx, hy), (hx, -hy), (hx, hy)]
-            .iter()
-            .map(|&(x, y)| Vector3::new(x, y, 0.0))
-            .collect()
+        ([c(-hx, -hy), c(-hx, hy), c(hx, -hy), c(hx, hy)], 4)
     }
 }
 
 impl PathKernelRule for ClearanceKernel {
     fn rows(&self, r: &RobotModel) -> usize {
-        corners(r, self.foot).len()
+        corners(r, self.foot).1
     }
 
     fn direct_locals(&self, s: &NodeShape, locals: usize) -> Vec<bool> {
@@ -111,28 +110,24 @@ impl PathKernelRule for ClearanceKernel {
         let (q, _, _) = node(s, x, 0);
         r.foot_kinematics(data, &q, self.foot, None);
         let (p, rot) = r.foot_pose(data, self.foot);
-        for (o, k) in out.iter_mut().zip(corners(r, self.foot)) {
+        let (ks, n) = corners(r, self.foot);
+        for (o, k) in out.iter_mut().zip(&ks[..n]) {
             *o = (p + rot * k.map(c::<T>)).z;
         }
     }
 }
 
-/// Adds `ground_clearance` over all phases when no constraint of the spec
-/// is of this kind; its span is the first phase's.
+/// Adds `ground_clearance` over all phases (unless a constraint of the
+/// spec is of this kind, [`super::add_default`]); its span is the first
+/// phase's.
 pub(crate) fn by_default(
     g: &ir::Gait,
     constraints: &mut Vec<ir::Constraint>,
     spans: &mut ir::Spans,
 ) {
-    let named = constraints
-        .iter()
-        .any(|c| matches!(c.kind, super::ConstraintKind::GroundClearance(_)));
     let Some(&span) = spans.phases.first() else {
         return;
     };
-    if named || g.phases.is_empty() {
-        return;
-    }
     let kind = super::ConstraintKind::GroundClearance(GroundClearance);
     super::add_default(g, constraints, spans, "ground_clearance", kind, span);
 }

@@ -214,16 +214,13 @@ impl PathKernelRule for ImpulseKernel {
 }
 
 /// Adds `impact_impulse` over all phases when the gait has an inelastic
-/// touchdown and no constraint of the spec is of this kind; its span is
-/// the first such touchdown's.
+/// touchdown (and no constraint of the spec is of this kind,
+/// [`super::add_default`]); its span is the first such touchdown's.
 pub(crate) fn by_default(
     g: &ir::Gait,
     constraints: &mut Vec<ir::Constraint>,
     spans: &mut ir::Spans,
 ) {
-    let named = constraints
-        .iter()
-        .any(|c| matches!(c.kind, super::ConstraintKind::ImpactImpulse(_)));
     let touchdown = g.events.iter().position(|e| {
         matches!(
             e.kind,
@@ -233,7 +230,7 @@ pub(crate) fn by_default(
             }
         )
     });
-    let Some(ei) = touchdown.filter(|_| !named) else {
+    let Some(ei) = touchdown else {
         return;
     };
     let Some(&span) = spans.events.get(ei) else {

@@ -204,8 +204,9 @@ pub struct KernelInput<'a, T: Real> {
 }
 
 /// Adds the constraint `kind`, named `name`, over all phases of `g` with
-/// the spec span `span`: a physical-validity kind the checker puts into
-/// every spec that does not name it.
+/// the spec span `span`, unless a constraint of the spec is of that kind:
+/// a physical-validity kind the checker puts into every spec that does not
+/// name it.
 pub(crate) fn add_default(
     g: &ir::Gait,
     constraints: &mut Vec<ir::Constraint>,
@@ -214,6 +215,12 @@ pub(crate) fn add_default(
     kind: ConstraintKind,
     span: SrcSpan,
 ) {
+    let named = constraints
+        .iter()
+        .any(|c| std::mem::discriminant(&c.kind) == std::mem::discriminant(&kind));
+    if named || g.phases.is_empty() {
+        return;
+    }
     constraints.push(ir::Constraint {
         name: name.into(),
         phases: (0..g.phases.len()).map(PhaseId).collect(),

@@ -123,11 +123,7 @@ pub fn compile_command(
         problem.solver.initial_guess = ir::InitialGuess::File(path);
     }
     let p = &problem;
-    // The mesh refinement's node budget (all phases).
-    let budget = p
-        .discretization
-        .max_nodes
-        .unwrap_or(super::run::DEFAULT_MAX_NODES_FACTOR * p.gait.nodes());
+    let budget = super::run::node_budget(p);
     let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new_spinner();
         b.set_message(format!("solving {}", spec.display()));

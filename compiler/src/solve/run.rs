@@ -202,10 +202,7 @@ pub fn solve_problem(
     if let Some(tol) = p.discretization.mesh_tolerance
         && GaitStatus::from(solution.status).is_success()
     {
-        let max_nodes = p
-            .discretization
-            .max_nodes
-            .unwrap_or(DEFAULT_MAX_NODES_FACTOR * p.gait.nodes());
+        let max_nodes = node_budget(p);
         let mut rounds = Vec::new();
         loop {
             let ver = crate::verify::verify(
@@ -320,6 +317,14 @@ pub const MAX_MESH_ROUNDS: usize = 6;
 /// Without `max_nodes`, the refinement may grow the grid to this many
 /// times the spec's nodes.
 pub const DEFAULT_MAX_NODES_FACTOR: usize = 8;
+
+/// The mesh refinement's node budget (all phases): the spec's `max_nodes`,
+/// or [`DEFAULT_MAX_NODES_FACTOR`] times its nodes.
+pub fn node_budget(p: &ir::Problem) -> usize {
+    p.discretization
+        .max_nodes
+        .unwrap_or(DEFAULT_MAX_NODES_FACTOR * p.gait.nodes())
+}
 
 fn join_counts(n: &[usize]) -> String {
     n.iter().map(usize::to_string).collect::<Vec<_>>().join("+")
