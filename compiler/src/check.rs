@@ -33,6 +33,7 @@ mod runtime;
 mod solver;
 pub(crate) mod suggest;
 pub mod units;
+mod urdf;
 pub(crate) mod values;
 
 use crate::diagnostic::{Code, Diagnostic};

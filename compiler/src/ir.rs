@@ -140,14 +140,22 @@ pub struct Joint {
     /// The `joint` block's `armature` (kg m², reflected at the joint), if
     /// given.
     pub armature: Option<f64>,
+    /// The armature `G² J_rotor` (kg m²) of the URDF's transmission of this
+    /// joint, where it gives a rotor inertia.
+    pub urdf_armature: Option<f64>,
 }
 
 impl Joint {
     /// The inertia the drive adds on the joint (kg m²): the `joint`
-    /// block's `armature` if given, else the motor's `G² J_rotor`, else 0.
+    /// block's `armature` if given, else the motor's `G² J_rotor` if it
+    /// gives a rotor inertia, else the URDF transmission's, else 0.
     pub fn armature(&self) -> f64 {
         self.armature
-            .or(self.motor.map(|m| m.armature()))
+            .or(self
+                .motor
+                .filter(|m| m.rotor_inertia.is_some())
+                .map(|m| m.armature()))
+            .or(self.urdf_armature)
             .unwrap_or(0.0)
     }
 

@@ -5,6 +5,8 @@
 //!   N; the rendered diagnostics are snapshotted together with the source.
 //!   A header ending in `only` asks for exactly that one diagnostic: one
 //!   root cause, no cascade.
+//! - `tests/cases/warnings/*.gait`: the same for warnings: each exits 0
+//!   with the warning its header names.
 //! - `tests/cases/ok/*.gait` and `specs/*.gait` check clean (exit 0).
 //! - Misspelling any joint name in `specs/tud17_half_stride.gait` gives
 //!   E0102 at that line with the right did-you-mean.
@@ -59,53 +61,81 @@ fn expectation(text: &str) -> (String, usize, bool) {
     )
 }
 
+/// Checks one case of `tests/cases/errors` or `tests/cases/warnings`: its
+/// exit code, the code its header names at its line (for a diagnostic
+/// placed in another file, a URDF's line, a secondary label there), and
+/// with `only` that it is the one diagnostic. Returns the snapshot text
+/// and whether the case has `only`.
+fn run_case(path: &Path, exit: i32) -> (String, bool) {
+    let text = std::fs::read_to_string(path).expect("read case");
+    let (code, line, only) = expectation(&text);
+    let out = check_case(path);
+    // Paths the checker resolved are absolute: show them relative to the
+    // workspace so that the snapshots hold on every checkout.
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../");
+    let root = std::path::Path::new(root)
+        .canonicalize()
+        .expect("workspace root");
+    let rendered = render_all(&out.sources, &out.diagnostics)
+        .replace(&format!("{}/", root.display()), "<workspace>/");
+    assert_eq!(
+        out.exit_code(),
+        exit,
+        "{}: exit class\n{rendered}",
+        path.display()
+    );
+    let at_line = |l: &humanoidc::diagnostic::Label| {
+        l.span.file.0 == 0 && out.sources.line_col(l.span.file, l.span.start).0 == line
+    };
+    let hit = out.diagnostics.iter().any(|d| {
+        d.code.id() == code
+            && d.primary.as_ref().is_some_and(|p| {
+                at_line(p) || (p.span.file.0 != 0 && d.secondary.iter().any(at_line))
+            })
+    });
+    assert!(
+        hit,
+        "{}: expected {code} at line {line}, got:\n{rendered}",
+        path.display()
+    );
+    if only {
+        assert_eq!(
+            out.diagnostics.len(),
+            1,
+            "{}: exactly one diagnostic expected, got:\n{rendered}",
+            path.display()
+        );
+    }
+    (
+        format!("{text}\n---- humanoidc check ----\n{rendered}"),
+        only,
+    )
+}
+
 #[test]
 fn error_cases() {
     let mut count = 0;
     let mut only_cases = 0;
     insta::glob!("../../tests/cases/errors", "*.gait", |path| {
         count += 1;
-        let text = std::fs::read_to_string(path).expect("read case");
-        let (code, line, only) = expectation(&text);
-        let out = check_case(path);
-        assert_eq!(out.exit_code(), 1, "{}: exit class", path.display());
-        // At line N of the case: the primary label, or, for a diagnostic
-        // placed in another file (a URDF's line), a secondary label there.
-        let at_line = |l: &humanoidc::diagnostic::Label| {
-            l.span.file.0 == 0 && out.sources.line_col(l.span.file, l.span.start).0 == line
-        };
-        let hit = out.diagnostics.iter().any(|d| {
-            d.code.id() == code
-                && d.primary.as_ref().is_some_and(|p| {
-                    at_line(p) || (p.span.file.0 != 0 && d.secondary.iter().any(at_line))
-                })
-        });
-        // Paths the checker resolved are absolute: show them relative to the
-        // workspace so that the snapshots hold on every checkout.
-        let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../");
-        let root = std::path::Path::new(root)
-            .canonicalize()
-            .expect("workspace root");
-        let rendered = render_all(&out.sources, &out.diagnostics)
-            .replace(&format!("{}/", root.display()), "<workspace>/");
-        assert!(
-            hit,
-            "{}: expected {code} at line {line}, got:\n{rendered}",
-            path.display()
-        );
-        if only {
-            assert_eq!(
-                out.diagnostics.len(),
-                1,
-                "{}: exactly one diagnostic expected, got:\n{rendered}",
-                path.display()
-            );
-            only_cases += 1;
-        }
-        insta::assert_snapshot!(format!("{text}\n---- humanoidc check ----\n{rendered}"));
+        let (snapshot, only) = run_case(path, 1);
+        only_cases += usize::from(only);
+        insta::assert_snapshot!(snapshot);
     });
     assert!(count >= 40, "only {count} error cases");
     assert!(only_cases >= 4, "{only_cases} no-cascade cases");
+}
+
+/// `tests/cases/warnings/*.gait`: each checks (exit 0) with the warning its
+/// header names at its line.
+#[test]
+fn warning_cases() {
+    let mut count = 0;
+    insta::glob!("../../tests/cases/warnings", "*.gait", |path| {
+        count += 1;
+        insta::assert_snapshot!(run_case(path, 0).0);
+    });
+    assert!(count >= 4, "only {count} warning cases");
 }
 
 #[test]
@@ -524,4 +554,71 @@ fn a_plain_number_and_an_angle_add_up_to_an_angle() {
         (upper - (std::f64::consts::PI - 1.5)).abs() < 1e-12,
         "{upper}"
     );
+}
+
+/// The five-link URDF's four transmissions (one per reduction convention)
+/// each give W0101 at the transmission's line, naming the joint, the
+/// armature 50² × 3.32e-4 = 0.83 kg m² and where G came from; the IR
+/// carries it on the joint. A spec `armature` on a joint silences its
+/// warning and takes its place.
+#[test]
+fn urdf_transmissions_are_imported_and_said() {
+    let path = repo().join("tests/cases/warnings/five_link_transmissions.gait");
+    let text = std::fs::read_to_string(&path).expect("case");
+    let out = check_source(&path, text.clone());
+    assert_eq!(out.exit_code(), 0);
+    let w: Vec<_> = out
+        .diagnostics
+        .iter()
+        .filter(|d| d.code == Code::UrdfArmature)
+        .collect();
+    assert_eq!(w.len(), 4, "{:?}", out.diagnostics);
+    for (d, (joint, from)) in w.iter().zip([
+        ("l_hip", "drake:gear_ratio under <actuator>"),
+        ("r_hip", "mechanicalReduction under <actuator>"),
+        ("l_knee", "mechanicalReduction under <joint>"),
+        ("r_knee", "mechanicalReduction under <transmission>"),
+    ]) {
+        let want = format!(
+            "joint `{joint}` gets the armature 0.8300 kg m² from the URDF's transmission `{joint}_trans`: G² J_rotor with G = 50 ({from}) and J_rotor = 0.000332 kg m²"
+        );
+        assert_eq!(d.message, want);
+        let p = d.primary.as_ref().expect("placed").span;
+        let file = out.sources.get(p.file).expect("the URDF");
+        assert!(
+            file.text[p.start..].starts_with(&format!("<transmission name=\"{joint}_trans\"")),
+            "{}",
+            &file.text[p.start..p.end]
+        );
+    }
+    let p = out.ir.expect("ir");
+    for j in p.robot.free_joints().map(|(_, j)| j) {
+        assert!(
+            (j.armature() - 0.83).abs() < 1e-12,
+            "{}: {}",
+            j.name,
+            j.armature()
+        );
+    }
+    let spec = text.replacen(
+        "    joint *_knee {",
+        "    joint l_hip { armature 0.1 kg*m^2 }\n    joint *_knee {",
+        1,
+    );
+    let out = check_source(&path, spec);
+    let named: Vec<&str> = out
+        .diagnostics
+        .iter()
+        .filter(|d| d.code == Code::UrdfArmature)
+        .map(|d| d.message.split('`').nth(1).unwrap_or_default())
+        .collect();
+    assert_eq!(named, ["r_hip", "l_knee", "r_knee"]);
+    let p = out.ir.expect("ir");
+    let hip = p
+        .robot
+        .joints
+        .iter()
+        .find(|j| j.name == "l_hip")
+        .expect("l_hip");
+    assert_eq!(hip.armature(), 0.1);
 }

@@ -555,3 +555,56 @@ fn a_joint_armature_needs_no_motor_data() {
         }
     }
 }
+
+/// The URDF's transmissions carry the drives' reflected inertia: the
+/// five-link walker from `tests/cases/robots/five_link_transmissions.urdf`
+/// (each joint G = 50, J_rotor = 3.32e-4 kg m², in four conventions) gets
+/// `G² J_rotor = 0.83 kg m²` on the diagonal of M at each of its four
+/// joints. At the neutral pose (legs straight below the hip) the hand
+/// computation from the RABBIT parameters is, about the pitch axis,
+/// `M_knee = I_tibia + m_tibia 0.272² + 0.83` and `M_hip = I_femur +
+/// m_femur 0.237² + I_tibia + m_tibia (0.4 + 0.272)² + 0.83`. A spec's
+/// `joint … { armature … }` takes the transmission's place on that joint.
+#[test]
+fn urdf_transmissions_enter_the_mass_matrix() {
+    let case = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/cases/warnings/five_link_transmissions.gait");
+    let text = std::fs::read_to_string(&case).expect("case");
+    let mass = |text: String| {
+        let out = humanoidc::check::check_source(&case, text);
+        let p = out.ir.expect("checks");
+        let nlp = humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers");
+        let r = &nlp.robot;
+        let mut data = humanoid_dynamics::Data::<f64>::new(&r.model);
+        let q = r.model.neutral::<f64>();
+        let m = humanoid_dynamics::crba::crba(&r.model, &mut data, &q).clone();
+        let at = |name: &str| {
+            let i = r.v_names.iter().position(|n| n == name).expect(name);
+            m[(i, i)]
+        };
+        [at("l_hip"), at("r_hip"), at("l_knee"), at("r_knee")]
+    };
+    let (i_femur, m_femur, i_tibia, m_tibia) = (1.08, 6.8, 0.93, 3.2);
+    let armature = 50.0_f64.powi(2) * 3.32e-4;
+    assert!((armature - 0.83).abs() < 1e-12);
+    let knee = i_tibia + m_tibia * 0.272_f64.powi(2) + armature;
+    let hip = i_femur
+        + m_femur * 0.237_f64.powi(2)
+        + i_tibia
+        + m_tibia * (0.4_f64 + 0.272).powi(2)
+        + armature;
+    let got = mass(text.clone());
+    for (g, want) in got.iter().zip([hip, hip, knee, knee]) {
+        assert!((g - want).abs() < 1e-12, "{got:?} against {hip}, {knee}");
+    }
+    // The spec's armature on the left hip replaces the imported 0.83.
+    let spec = text.replacen(
+        "    joint *_knee {",
+        "    joint l_hip { armature 0.1 kg*m^2 }\n    joint *_knee {",
+        1,
+    );
+    assert_ne!(spec, text, "the case's joint blocks moved");
+    let got = mass(spec);
+    assert!((got[0] - (hip - armature + 0.1)).abs() < 1e-12, "{got:?}");
+    assert!((got[1] - hip).abs() < 1e-12, "{got:?}");
+}

@@ -115,21 +115,24 @@ fn code_scanner_finds_literals_only() {
 
 #[test]
 fn the_case_examples_are_the_case_snapshots() {
-    // Each `Example (`tests/cases/errors/CASE`):` block is part of CASE's
+    // Each `Example (`tests/cases/{errors,warnings}/CASE`):` block is part of CASE's
     // rendered snapshot, so a changed message cannot leave the doc behind
     // (regenerate with `python3 tests/cases/tools/make_diagnostics_doc.py`).
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let doc = std::fs::read_to_string(root.join("../docs/diagnostics.md")).expect("doc readable");
     let mut checked = 0;
     let mut rest = doc.as_str();
-    while let Some(i) = rest.find("Example (`tests/cases/errors/") {
-        rest = &rest[i + "Example (`tests/cases/errors/".len()..];
-        let case = &rest[..rest.find('`').expect("closing backtick")];
+    while let Some(i) = rest.find("Example (`tests/cases/") {
+        rest = &rest[i + "Example (`tests/cases/".len()..];
+        let (kind, case) = rest[..rest.find('`').expect("closing backtick")]
+            .split_once('/')
+            .expect("`KIND/CASE`");
+        let kind = kind.strip_suffix('s').expect("errors or warnings");
         let open = rest.find("```text\n").expect("example block") + "```text\n".len();
         let close = open + rest[open..].find("```").expect("block end");
         let block = &rest[open..close];
         let snap = root.join(format!(
-            "tests/snapshots/check_cases__error_cases@{case}.snap"
+            "tests/snapshots/check_cases__{kind}_cases@{case}.snap"
         ));
         let snap =
             std::fs::read_to_string(&snap).unwrap_or_else(|e| panic!("{}: {e}", snap.display()));

@@ -3,7 +3,8 @@
 //! The reader turns a URDF document into a plain description ([`UrdfRobot`])
 //! that keeps exactly what dynamics and name checking need: links with their
 //! inertial parameters, joints with kind, parent, child, origin, axis, limits
-//! and mimic tag. It does not check the kinematic tree (that is
+//! and mimic tag, and the `<transmission>` elements' reductions and rotor
+//! inertias ([`UrdfTransmission`]). It does not check the kinematic tree (that is
 //! [`crate::model::Model`]'s job) so that a name checker can still work on a
 //! broken robot.
 //!
@@ -32,6 +33,8 @@ pub struct UrdfRobot {
     pub links: Vec<UrdfLink>,
     /// Joints in document order.
     pub joints: Vec<UrdfJoint>,
+    /// `<transmission>` elements in document order.
+    pub transmissions: Vec<UrdfTransmission>,
     /// Things the reader dropped or tolerated (e.g. stripped geometry).
     pub warnings: Vec<String>,
 }
@@ -111,6 +114,110 @@ pub struct UrdfLimit {
     pub effort: f64,
     /// Velocity limit.
     pub velocity: f64,
+}
+
+/// A `<transmission>`: which joints and actuators it couples, with the
+/// reduction and the rotor inertia where the URDF gives them.
+///
+/// Three conventions are read. ROS `transmission_interface` writes
+/// `<mechanicalReduction>` under `<actuator>` (and, for coupled
+/// transmissions, under `<joint>`); the older `pr2_mechanism_model` form
+/// writes it directly under `<transmission>`; Drake writes
+/// `<drake:gear_ratio value=…/>` and `<drake:rotor_inertia value=…/>` under
+/// `<actuator>`. ROS has no rotor inertia, so only a URDF with Drake's
+/// element gives one. `mechanical_reduction` (the `ros2_control` spelling)
+/// is read as `mechanicalReduction`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UrdfTransmission {
+    /// `<transmission name=…>`.
+    pub name: String,
+    /// The `<joint name=…>` children, in document order.
+    pub joints: Vec<String>,
+    /// The number of `<actuator>` children.
+    pub actuators: usize,
+    /// The reduction G (joint speed × G = motor speed) and where it was
+    /// written, the first of: `drake:gear_ratio` under `<actuator>`,
+    /// `mechanicalReduction` under `<actuator>`, under `<joint>`, under
+    /// `<transmission>`. `None` when none is given (G = 1 then).
+    pub reduction: Option<(f64, &'static str)>,
+    /// `drake:rotor_inertia` under `<actuator>` (kg m², at the motor side).
+    pub rotor_inertia: Option<f64>,
+}
+
+impl UrdfTransmission {
+    /// The reduction G, 1 where the URDF gives none.
+    pub fn gear_ratio(&self) -> f64 {
+        self.reduction.map_or(1.0, |(g, _)| g)
+    }
+
+    /// The rotor inertia reflected at the joint, `G² J_rotor` (kg m²), for
+    /// a transmission of one joint and one actuator that gives a rotor
+    /// inertia; `None` otherwise (a coupled transmission's reflected
+    /// inertia is not diagonal in the joints).
+    pub fn armature(&self) -> Option<f64> {
+        let j = self.rotor_inertia?;
+        (self.joints.len() == 1 && self.actuators == 1).then(|| self.gear_ratio().powi(2) * j)
+    }
+}
+
+/// The element children of `n` named `tag` (local name: `drake:gear_ratio`
+/// is `gear_ratio`).
+fn named<'a, 'i>(
+    n: roxmltree::Node<'a, 'i>,
+    tag: &'static str,
+) -> impl Iterator<Item = roxmltree::Node<'a, 'i>> {
+    n.children()
+        .filter(move |c| c.is_element() && c.tag_name().name() == tag)
+}
+
+/// A number given as `value=…` or as the element's text.
+fn number(n: roxmltree::Node<'_, '_>) -> Option<f64> {
+    n.attribute("value")
+        .or(n.text())
+        .and_then(|t| t.trim().parse::<f64>().ok())
+}
+
+/// The number of the first child of `n` named one of `tags`.
+fn first(n: roxmltree::Node<'_, '_>, tags: &[&'static str]) -> Option<f64> {
+    tags.iter()
+        .find_map(|t| named(n, t).next().and_then(number))
+}
+
+/// Reads the `<transmission>` children of the robot element.
+fn transmissions(root: roxmltree::Node<'_, '_>) -> Vec<UrdfTransmission> {
+    const REDUCTION: [&str; 2] = ["mechanicalReduction", "mechanical_reduction"];
+    named(root, "transmission")
+        .map(|t| {
+            let actuators: Vec<_> = named(t, "actuator").collect();
+            let joints: Vec<_> = named(t, "joint").collect();
+            let in_actuators =
+                |tags: &[&'static str]| actuators.iter().find_map(|a| first(*a, tags));
+            let reduction = in_actuators(&["gear_ratio"])
+                .map(|g| (g, "drake:gear_ratio under <actuator>"))
+                .or_else(|| {
+                    in_actuators(&REDUCTION).map(|g| (g, "mechanicalReduction under <actuator>"))
+                })
+                .or_else(|| {
+                    joints
+                        .iter()
+                        .find_map(|j| first(*j, &REDUCTION))
+                        .map(|g| (g, "mechanicalReduction under <joint>"))
+                })
+                .or_else(|| {
+                    first(t, &REDUCTION).map(|g| (g, "mechanicalReduction under <transmission>"))
+                });
+            UrdfTransmission {
+                name: t.attribute("name").unwrap_or_default().to_string(),
+                joints: joints
+                    .iter()
+                    .filter_map(|j| j.attribute("name").map(str::to_string))
+                    .collect(),
+                actuators: actuators.len(),
+                reduction,
+                rotor_inertia: in_actuators(&["rotor_inertia"]),
+            }
+        })
+        .collect()
 }
 
 /// Why a URDF could not be read. `path` is the file path, or `<string>` for
@@ -286,6 +393,7 @@ fn parse_with_path(xml: &str, path: &str) -> Result<UrdfRobot, UrdfError> {
         name: robot.name,
         links,
         joints,
+        transmissions: transmissions(root),
         warnings,
     })
 }
@@ -348,8 +456,7 @@ pub enum UrdfDefectKind {
     /// A position limit that is not a number, or a lower limit above the
     /// upper one.
     PositionLimit,
-    /// An effort or velocity limit that is negative, infinite or not a
-    /// number.
+    /// An effort or velocity limit that is infinite or not a number.
     DriveLimit,
 }
 
@@ -419,7 +526,7 @@ pub fn audit(r: &UrdfRobot) -> Vec<UrdfDefect> {
     for j in &r.joints {
         let Some(lim) = &j.limit else { continue };
         let positional = matches!(j.kind, UrdfJointKind::Revolute | UrdfJointKind::Prismatic);
-        if positional && (lim.lower.is_nan() || lim.upper.is_nan()) {
+        if positional && !(lim.lower.is_finite() && lim.upper.is_finite()) {
             put(
                 &mut out,
                 joint(&j.name),
@@ -440,8 +547,11 @@ pub fn audit(r: &UrdfRobot) -> Vec<UrdfDefect> {
                 ),
             );
         }
+        // A zero or negative drive limit is a defect only where a spec
+        // uses it (the checker decides); a non-finite one never describes
+        // a drive.
         for (what, v) in [("effort", lim.effort), ("velocity", lim.velocity)] {
-            if !(v.is_finite() && v >= 0.0) {
+            if !v.is_finite() {
                 put(
                     &mut out,
                     joint(&j.name),
@@ -518,6 +628,42 @@ pub fn audit(r: &UrdfRobot) -> Vec<UrdfDefect> {
                 )
             },
         });
+    }
+    // With one root and no other tree defect, every link must hang from
+    // it: links that do not are joined in a cycle among themselves.
+    if roots.len() == 1 && !out.iter().any(|d| d.kind == UrdfDefectKind::Tree) {
+        let mut reached = vec![roots[0]];
+        let mut at = 0;
+        while at < reached.len() {
+            let parent = reached[at];
+            reached.extend(
+                r.joints
+                    .iter()
+                    .filter(|j| j.parent == parent)
+                    .map(|j| j.child.as_str()),
+            );
+            at += 1;
+        }
+        let cut: Vec<&str> = r
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .filter(|n| !reached.contains(n))
+            .collect();
+        if let Some(first) = cut.first() {
+            out.push(UrdfDefect {
+                element: link(first),
+                kind: UrdfDefectKind::Tree,
+                message: format!(
+                    "links {} do not hang from the root `{}`: their joints form a cycle",
+                    cut.iter()
+                        .map(|n| format!("`{n}`"))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    roots[0]
+                ),
+            });
+        }
     }
     out
 }
@@ -668,9 +814,9 @@ mod tests {
             (("1", "1", "nan", "5"), UrdfDefectKind::PositionLimit, "NaN"),
             (("1", "1", "2", "5"), UrdfDefectKind::PositionLimit, "above"),
             (
-                ("1", "1", "-1", "-5"),
+                ("1", "1", "-1", "inf"),
                 UrdfDefectKind::DriveLimit,
-                "effort limit -5",
+                "effort limit inf",
             ),
         ] {
             let d = defects(&two(mass, ixx, "leg", lower, effort));
@@ -680,12 +826,84 @@ mod tests {
         }
         // A dangling child: the joint names a link that is not there, and
         // `leg` becomes a second root.
+        // A negative effort is the checker's to judge (an error only where
+        // the spec uses it).
+        assert!(defects(&two("1", "1", "leg", "-1", "-5")).is_empty());
         let d = defects(&two("1", "1", "foot", "-1", "5"));
         assert!(
             d.iter()
                 .any(|x| x.0 == UrdfDefectKind::Tree && x.1.contains("`foot`")),
             "{d:?}"
         );
+    }
+
+    #[test]
+    fn a_cycle_apart_from_the_root_is_a_tree_defect() {
+        let xml = r#"<robot name="r"><link name="base"/><link name="a"/><link name="b"/>
+          <joint name="ab" type="fixed"><parent link="a"/><child link="b"/></joint>
+          <joint name="ba" type="fixed"><parent link="b"/><child link="a"/></joint></robot>"#;
+        let d = defects(xml);
+        assert_eq!(d.len(), 1, "{d:?}");
+        assert_eq!(d[0].0, UrdfDefectKind::Tree);
+        assert!(
+            d[0].1.contains("`a`, `b` do not hang from the root `base`"),
+            "{}",
+            d[0].1
+        );
+    }
+
+    /// The three conventions of a transmission's reduction, and Drake's
+    /// rotor inertia: `G² J` is the armature of a one-joint, one-actuator
+    /// transmission only.
+    #[test]
+    fn transmissions_give_reduction_and_rotor_inertia() {
+        let xml = r#"<robot name="t" xmlns:drake="http://drake.mit.edu"><link name="a"/>
+          <transmission name="drake"><type>transmission_interface/SimpleTransmission</type>
+            <joint name="j1"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+            <actuator name="m1"><mechanicalReduction>7</mechanicalReduction>
+              <drake:gear_ratio value="50"/><drake:rotor_inertia value="3.32e-4"/></actuator>
+          </transmission>
+          <transmission name="ros"><type>transmission_interface/SimpleTransmission</type>
+            <joint name="j2"><mechanicalReduction>9</mechanicalReduction></joint>
+            <actuator name="m2"><mechanicalReduction>-40</mechanicalReduction></actuator>
+          </transmission>
+          <transmission name="under_joint">
+            <joint name="j3"><mechanicalReduction>30</mechanicalReduction></joint>
+            <actuator name="m3"><drake:rotor_inertia value="1e-4"/></actuator>
+          </transmission>
+          <transmission name="old" type="pr2_mechanism_model/SimpleTransmission">
+            <actuator name="m4"/><joint name="j4"/><mechanicalReduction>20</mechanicalReduction>
+          </transmission>
+          <transmission name="coupled">
+            <joint name="j5"/><joint name="j6"/>
+            <actuator name="m5"><drake:rotor_inertia value="1e-4"/></actuator><actuator name="m6"/>
+          </transmission>
+        </robot>"#;
+        let t = parse_urdf(xml).expect("reads").transmissions;
+        assert_eq!(t.len(), 5);
+        assert_eq!(t[0].joints, ["j1"]);
+        assert_eq!(
+            t[0].reduction,
+            Some((50.0, "drake:gear_ratio under <actuator>"))
+        );
+        assert!((t[0].armature().expect("simple") - 0.83).abs() < 1e-12);
+        assert_eq!(
+            t[1].reduction,
+            Some((-40.0, "mechanicalReduction under <actuator>"))
+        );
+        assert_eq!(t[1].armature(), None);
+        assert_eq!(
+            t[2].reduction,
+            Some((30.0, "mechanicalReduction under <joint>"))
+        );
+        assert!((t[2].armature().expect("simple") - 0.09).abs() < 1e-12);
+        assert_eq!(
+            t[3].reduction,
+            Some((20.0, "mechanicalReduction under <transmission>"))
+        );
+        assert_eq!((t[4].joints.len(), t[4].actuators), (2, 2));
+        assert_eq!(t[4].rotor_inertia, Some(1e-4));
+        assert_eq!(t[4].armature(), None);
     }
 
     #[test]

@@ -140,6 +140,15 @@ pub(crate) struct Urdf {
     pub(super) links: Vec<String>,
     /// The joints as the URDF gives them, by [`JointId`].
     pub(super) joints: Vec<ir::Joint>,
+    /// What the reader found, for the importer's checks
+    /// ([`super::urdf`]).
+    pub(super) raw: humanoid_dynamics::urdf::UrdfRobot,
+    /// The URDF's path, its text, and its id among the sources once a
+    /// diagnostic is placed in it.
+    pub(super) file: super::urdf::UrdfFile,
+    /// True when the URDF has a defect (E0118–E0122): the checks that
+    /// build a model of it are skipped.
+    pub(super) defective: bool,
 }
 
 /// What the blocks checked so far tell the later ones: the URDF, the
@@ -601,6 +610,9 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
         gait.as_ref(),
         robot.as_ref(),
     );
+    if let (Some(u), Some(r)) = (ctx.urdf.as_mut(), robot.as_ref()) {
+        super::urdf::drive_limits(c, u, r, &constraints, &spans.constraints);
+    }
     if let Some(g) = &gait {
         crate::constraint::impact_impulse::by_default(g, &mut constraints, &mut spans);
         crate::constraint::ground_clearance::by_default(g, &mut constraints, &mut spans);

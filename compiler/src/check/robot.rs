@@ -7,7 +7,9 @@
 //! NAME|PATTERN { position …; velocity …; torque … }` overrides (in the
 //! joint's dimensions, warning when wider than the URDF) and `motor
 //! NAME|PATTERN { … }` data (resistance, gear ratio and torque constant
-//! required, every value positive).
+//! required, every value positive). What the URDF import adds to the
+//! joints (a transmission's armature) and its checks are
+//! [`super::urdf`]'s.
 
 use super::Checker;
 use super::build::{Ctx, Fields, Urdf, args, block_name_text};
@@ -85,6 +87,13 @@ pub(super) fn robot(
     spans.joints = jspans;
     if let (Some(js), Some(u), Some(at)) = (&joints, &ctx.urdf, spans.urdf) {
         placeholder_limits(c, js, &u.joints, at);
+    }
+    if let (Some(js), Some(u)) = (joints.as_mut(), ctx.urdf.as_mut()) {
+        super::urdf::transmissions(c, u, js);
+        super::urdf::mimics(c, u, js);
+        if !u.defective {
+            super::urdf::thin_bodies(c, u, js, base);
+        }
     }
     let joints = joints?;
     Some(ir::Robot {
@@ -167,52 +176,6 @@ fn placeholder_limits(c: &mut Checker, joints: &[ir::Joint], urdf: &[ir::Joint],
 
 /// The `urdf` line: reads the URDF into `ctx.urdf` and returns its path
 /// (`None` when the line is missing or not a string).
-/// The URDF's defects (`humanoid_dynamics::urdf::audit`) as errors at
-/// the link's or joint's line of the URDF, with the spec's `urdf` line as
-/// the place that names it.
-fn urdf_defects(
-    c: &mut Checker,
-    path: &std::path::Path,
-    u: &humanoid_dynamics::urdf::UrdfRobot,
-    named_at: crate::source::SrcSpan,
-) {
-    use humanoid_dynamics::urdf::{UrdfDefectKind as K, UrdfElement};
-    let defects = humanoid_dynamics::urdf::audit(u);
-    if defects.is_empty() {
-        return;
-    }
-    let text = std::fs::read_to_string(path).unwrap_or_default();
-    let file = c.sources.add(path, text.clone());
-    for d in defects {
-        let (tag, name) = match &d.element {
-            UrdfElement::Link(n) => ("link", n),
-            UrdfElement::Joint(n) => ("joint", n),
-        };
-        // The element's opening tag, or the file's start when it cannot be
-        // found (a name written with entities, say).
-        let start = [
-            format!("<{tag} name=\"{name}\""),
-            format!("<{tag} name='{name}'"),
-        ]
-        .iter()
-        .find_map(|needle| text.find(needle.as_str()))
-        .unwrap_or(0);
-        let end = text[start..].find('>').map_or(start, |i| start + i + 1);
-        let code = match d.kind {
-            K::Tree => Code::UrdfNotATree,
-            K::Mass => Code::UrdfBadMass,
-            K::Inertia => Code::UrdfBadInertia,
-            K::PositionLimit => Code::UrdfBadPositionLimit,
-            K::DriveLimit => Code::UrdfBadDriveLimit,
-        };
-        let span = crate::source::SrcSpan { file, start, end };
-        c.push(
-            Diagnostic::error(code, d.message, span, format!("this {tag}"))
-                .with_label(named_at, "the URDF named here"),
-        );
-    }
-}
-
 fn urdf(
     c: &mut Checker,
     ctx: &mut Ctx,
@@ -239,10 +202,17 @@ fn urdf(
                                 "read with a warning",
                             ));
                         }
-                        urdf_defects(c, &p, &u, c.sp(f, s.span));
                         let links: Vec<String> = u.links.iter().map(|l| l.name.clone()).collect();
                         let joints = urdf_joints(&u, &links);
-                        ctx.urdf = Some(Urdf { links, joints });
+                        let mut read = Urdf {
+                            links,
+                            joints,
+                            raw: u,
+                            file: super::urdf::UrdfFile::new(p.clone(), c.sp(f, s.span)),
+                            defective: false,
+                        };
+                        read.defective = super::urdf::defects(c, &mut read);
+                        ctx.urdf = Some(read);
                     }
                     Err(err) => {
                         use humanoid_dynamics::urdf::UrdfError;
@@ -322,6 +292,7 @@ fn urdf_joints(u: &humanoid_dynamics::urdf::UrdfRobot, links: &[String]) -> Vec<
                 }),
                 motor: None,
                 armature: None,
+                urdf_armature: None,
             }
         })
         .collect()

@@ -153,8 +153,11 @@ codes! {
     /// A URDF joint whose position limit is not a number, or whose lower
     /// limit is above its upper one. Placed at the joint's line.
     UrdfBadPositionLimit = "E0121" => "give the joint finite limits with lower <= upper";
-    /// A URDF joint whose effort or velocity limit is negative, infinite or
-    /// not a number. Placed at the joint's line.
+    /// A URDF joint whose effort or velocity limit is infinite or not a
+    /// number, or zero or negative where the spec uses it: a `bounds`
+    /// constraint on torques or velocities, on a free joint whose bound the
+    /// spec does not give (elsewhere a zero or negative limit is W0104).
+    /// Placed at the joint's line, with the constraint as a second label.
     UrdfBadDriveLimit = "E0122" => "give the joint its drive's real effort and velocity limits";
     /// A quantity of the wrong dimension (units), or an expression mixing
     /// dimensions.
@@ -265,6 +268,37 @@ codes! {
     /// look like placeholders (an effort or velocity of 1000 or more, a
     /// position range of 20 rad or more).
     PlaceholderLimit = "W0008" => "give the real limits in a `joint` block and cite where they come from";
+    /// Warning: a URDF `<transmission>` of one joint and one actuator that
+    /// gives a rotor inertia (Drake's `<drake:rotor_inertia>` under
+    /// `<actuator>`) puts the armature `G² J_rotor` on the joint, with the
+    /// reduction G from `<drake:gear_ratio>` or ROS's
+    /// `<mechanicalReduction>` (under `<actuator>`, `<joint>` or
+    /// `<transmission>`, in that order; 1 without). The message names the
+    /// joint and the values; a spec's `joint { armature … }` or motor
+    /// `rotor_inertia` takes its place and silences it. Also given for what
+    /// is not imported: a coupled transmission's rotor inertia, a
+    /// non-finite value, or reductions other than ±1 without a rotor
+    /// inertia (the reflected inertia is then unknown). Placed at the
+    /// transmission's line.
+    UrdfArmature = "W0101" => "check the imported values, or give the joint's `armature` in the spec";
+    /// Warning: a URDF joint with a `<mimic>` tag that the spec neither
+    /// holds nor fixes. The compiler does not enforce mimic tags: the joint
+    /// is a coordinate of its own. Placed at the joint's line.
+    UrdfMimicIgnored = "W0102" => "hold the joint, or treat it as a joint of its own";
+    /// Warning: a moving body (a link with the links welded to it by fixed
+    /// or held joints) whose least principal moment about its centre of
+    /// mass is below `m (1 mm)²`: a radius of gyration under 1 mm, which
+    /// no solid part has (exported point masses and placeholders look like
+    /// this), so a joint turning it about that axis sees almost no inertia.
+    /// A planar model counts the moment about y only. Also a moving joint
+    /// that carries no mass and no armature: the mass matrix is singular.
+    /// Placed at the link's (or joint's) line.
+    UrdfThinInertia = "W0103" => "give the link the inertia tensor of its real shape";
+    /// Warning: a URDF effort or velocity limit that is zero or negative,
+    /// on a joint where the spec does not use it (held, fixed, given its
+    /// own bound, or without a `bounds` constraint on that quantity).
+    /// Placed at the joint's line.
+    UrdfDriveLimitUnused = "W0104" => "give the joint its drive's real limits in the URDF";
     /// `humanoidc compile`: the solve ended without a feasible point and this
     /// constraint group (at its spec span) takes part in the conflict. The
     /// diagnosis (`compiler/src/diagnose.rs`) first solves the kinematic

@@ -16,6 +16,6 @@
   <joint name="r_knee" type="revolute"><parent link="r_thigh"/><child link="r_shank"/><origin xyz="0 0 -0.2" rpy="0 0 0"/><axis xyz="0 1 0"/><limit lower="0" upper="2" effort="20" velocity="8"/></joint>
   <joint name="r_ankle" type="fixed"><parent link="r_shank"/><child link="r_foot"/><origin xyz="0 0 -0.2" rpy="0 0 0"/></joint>
   <joint name="waist_z" type="revolute"><parent link="pelvis"/><child link="torso"/><origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="20" velocity="8"/></joint>
-  <link name="l_toe"/>
+  <link name="l_toe"><inertial><mass value="0.1"/><origin xyz="0 0 0"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>
   <joint name="l_toe_y" type="revolute"><parent link="l_foot"/><child link="l_toe"/><origin xyz="0.05 0 0"/><axis xyz="0 1 0"/><limit lower="-0.3" upper="0.3" effort="5" velocity="5"/></joint>
 </robot>

@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
 """Writes docs/diagnostics.md: for every code of the compiler's `Code` enum,
 its meaning and help (from `humanoidc explain --json`) and the rendered
-diagnostic of the first error case that shows it."""
+diagnostic of the first error or warning case that shows it."""
 import json, pathlib, re, subprocess
 
 root = pathlib.Path(__file__).resolve().parents[3]
-snaps = sorted((root / "compiler/tests/snapshots").glob("check_cases__error_cases@*.snap"))
+# The error cases first, then the warning cases (tests/cases/warnings/).
+snaps = [(kind, s) for kind in ["errors", "warnings"]
+         for s in sorted((root / "compiler/tests/snapshots").glob(f"check_cases__{kind[:-1]}_cases@*.snap"))]
 
 # The codes, their meanings and help texts come from the compiler's `Code`
 # enum (`compiler/src/diagnostic/code.rs`), through `humanoidc explain --json`.
@@ -93,15 +95,19 @@ MANUAL = {
 
 # The case shown for a code that several cases give (otherwise the first
 # case in name order).
-PREFERRED = {}
+PREFERRED = {
+    "E0118": "errors/urdf_dangling_link.gait",
+    "E0119": "errors/urdf_nan_mass.gait",
+    "E0121": "errors/urdf_nan_limit.gait",
+}
 
 examples = {}
-for s in snaps:
+for kind, s in snaps:
     text = s.read_text()
     rendered = text.split("---- humanoidc check ----\n", 1)[1]
     for block in re.split(r"\n(?=(?:error|warning)\[)", rendered):
         m = re.match(r"(?:error|warning)\[(\w+)\]", block)
-        case = s.name.split("@")[1].replace(".snap", "")
+        case = kind + "/" + s.name.split("@")[1].replace(".snap", "")
         if m and (m.group(1) not in examples or PREFERRED.get(m.group(1)) == case):
             examples[m.group(1)] = (case, block.rstrip() + "\n")
 
@@ -113,7 +119,7 @@ out = ["# Diagnostics", "",
        "fields (severity, code, message, primary and secondary labels with file,",
        "line, column and byte range, hint, suggestions).", "",
        "The examples below are the rendered output of the cases in",
-       "`tests/cases/errors/` (regenerate with",
+       "`tests/cases/errors/` and `tests/cases/warnings/` (regenerate with",
        "`python3 tests/cases/tools/make_diagnostics_doc.py`).", "",
        "The `E09xx`/`W09xx` codes come from `humanoidc compile` when a solve",
        "ends without an optimal point (exit 1). Their examples are the output",
@@ -143,7 +149,7 @@ for code in MEANING:
     out.append("")
     if code in examples:
         case, block = examples[code]
-        example = (f"Example (`tests/cases/errors/{case}`):", block)
+        example = (f"Example (`tests/cases/{case}`):", block)
     elif code in COMPILE_RUNS:
         command, text = COMPILE_RUNS[code]
         example = (f"Example (`{command}`):", text)

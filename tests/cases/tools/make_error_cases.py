@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Writes tests/cases/errors/*.gait: one mutation of tests/cases/ok/mini.gait
-per error class. Each case starts with `// expect: CODE @ line N` (N counts
-the header lines) and a line saying what is wrong. Re-run after editing the
+per error class, and tests/cases/warnings/*.gait for warnings. Each case starts with `// expect: CODE @ line N` (N counts
+the header lines; `only` after it for a case that must give that one
+diagnostic, as every warning case does) and a line saying what is wrong. Re-run after editing the
 base spec; the snapshots then need `cargo insta review`."""
 import pathlib
 
@@ -10,8 +11,8 @@ base = (here / "ok" / "mini.gait").read_text()
 
 # name, code, what, [(old, new)], marker of the expected line (default: new text)
 C = []
-def case(name, code, what, edits, at=None):
-    C.append((name, code, what, edits, at))
+def case(name, code, what, edits, at=None, only=False):
+    C.append((name, code + (" only" if only else ""), what, edits, at))
 
 case("syntax_missing_brace", "E0001", "a block header without `{`", [("foot left {\n", "foot left\n")], "foot left")
 case("syntax_stray_character", "E0001", "a stray character after a value", [("nodes 10\n", "nodes 10 @\n")])
@@ -20,14 +21,14 @@ case("syntax_two_broken_items", "E0001", "two broken blocks, both reported", [("
 case("unknown_block", "E0002", "a misspelt block kind", [("solver {", "solvr {")])
 case("unknown_setting", "E0003", "a misspelt setting", [("    mu_t 0.7\n    mu_d 0.1\n}\n\nfoot right", "    mu_tt 0.7\n    mu_d 0.1\n}\n\nfoot right")], "mu_tt")
 case("missing_urdf", "E0004", "a robot without `urdf`", [('    urdf "../robots/mini.urdf"\n', "")], "robot mini")
-case("leg_reach_without_hip", "E0004", "leg reach on a foot without `hip`", [("    link l_foot\n    hip pelvis\n", "    link l_foot\n")], "leg_reach")
+case("leg_reach_without_hip", "E0023", "leg reach on a foot without `hip`", [("    link l_foot\n    hip pelvis\n", "    link l_foot\n")], "leg_reach")
 case("duplicate_setting", "E0005", "`step` given twice", [("step 8 cm\n", "step 8 cm\n    step 9 cm\n")], "step 9 cm")
 case("duplicate_robot", "E0005", "two robot blocks", [("foot left {", 'robot other {\n    urdf "../robots/mini.urdf"\n}\n\nfoot left {')], "robot other")
 case("wrong_value_form", "E0006", "a link given as a string", [("link l_foot", 'link "l_foot"')])
 case("unknown_option", "E0007", "an unknown base kind", [("base floating", "base flying")])
 case("include_missing", "E0008", "an include that does not exist", [("robot mini {", 'include "nothere.gait"\n\nrobot mini {')], "include")
 case("urdf_missing", "E0100", "a URDF path that does not exist", [('"../robots/mini.urdf"', '"../robots/nothere.urdf"')])
-case("urdf_invalid", "E0101", "a malformed URDF", [('"../robots/mini.urdf"', '"../robots/broken.urdf"')])
+case("urdf_invalid", "E0101", "a malformed URDF", [('"../robots/mini.urdf"', '"../robots/broken.urdf"')], only=True)
 case("unknown_joint", "E0102", "a misspelt joint name", [("hold waist_z", "hold wasit_z")])
 case("unknown_link", "E0103", "a misspelt link name", [("link l_foot", "link l_fot")])
 case("unknown_foot", "E0104", "a misspelt foot name", [("contact right\n", "contact rigth\n")])
@@ -47,7 +48,7 @@ case("wrong_dimension", "E0200", "a step length in seconds", [("step 8 cm", "ste
 case("wrong_dimension_profile", "E0200", "a swing height profile in seconds", [("1 cm * sin", "1 s * sin")])
 case("wrong_dimension_sum", "E0200", "adding a length and a plain number", [("1 cm * sin(pi * t / T)", "1 cm * sin(pi * t / T) + 2")])
 case("wrong_dimension_torque", "E0200", "a torque constant in ohm", [("torque_constant 0.04 Nm/A", "torque_constant 0.04 ohm")])
-case("negative_friction", "E0202", "a negative friction coefficient", [("    mu_t 0.7\n    mu_d 0.1\n}\n\nmirror", "    mu_t -0.7\n    mu_d 0.1\n}\n\nmirror")], "mu_t -0.7")
+case("negative_friction", "E0202", "a negative friction coefficient", [("    mu_t 0.7\n    mu_d 0.1\n}\n\nmirror", "    mu_t -0.7\n    mu_d 0.1\n}\n\nmirror")], "mu_t -0.7", only=True)
 case("too_few_nodes", "E0203", "a phase with one node", [("nodes 5", "nodes 1")], "nodes 1\n")
 case("fraction_over_100", "E0204", "a phase fraction over 100 %", [("80% .. 85%", "80% .. 120%")])
 case("negative_weight", "E0205", "a negative cost weight", [("0.5 * joule_loss", "-0.5 * joule_loss")])
@@ -76,19 +77,38 @@ case("cop_on_point_foot", "E0503", "a CoP constraint on a point foot", [("    li
 case("gain_not_positive_definite", "E0504", "a Jacobi gain that is not positive definite", [("    rate 250 Hz\n", "    rate 250 Hz\n    task hip {\n        com\n        directions x y\n        gain [2 Hz, -1 Hz]\n    }\n")], "gain [")
 case("keyframes_out_of_order", "E0505", "compensation keyframes out of time order", [("    rate 250 Hz\n", "    rate 250 Hz\n    task hip {\n        com\n        directions x\n        gain [2 Hz]\n    }\n    compensation hip {\n        keyframe 0 s [0 cm]\n        keyframe 0.3 s [1 cm]\n        keyframe 0.2 s [0 cm]\n    }\n")], "0.2 s")
 case("vector_wrong_length", "E0506", "a sole offset with two components", [("    link l_foot\n", "    link l_foot\n    offset [0 cm, 1 cm]\n")], "offset")
+case("urdf_missing_parent", "E0118", "a joint whose parent link the URDF does not have", [('"../robots/mini.urdf"', '"../robots/mini_missing_parent.urdf"')], only=True)
+case("urdf_two_parents", "E0118", "a link that is the child of two joints", [('"../robots/mini.urdf"', '"../robots/mini_two_parents.urdf"')], only=True)
+case("urdf_cycle", "E0118", "two links joined to each other and not to the root", [('"../robots/mini.urdf"', '"../robots/mini_cycle.urdf"')], only=True)
+case("urdf_infinite_mass", "E0119", "a link with an infinite mass", [('"../robots/mini.urdf"', '"../robots/mini_inf_mass.urdf"')], only=True)
+case("urdf_inverted_limit", "E0121", "a joint whose lower limit is above its upper one", [('"../robots/mini.urdf"', '"../robots/mini_inverted_limit.urdf"')], only=True)
+case("urdf_zero_velocity", "E0122", "a zero velocity limit that the bounds use", [('"../robots/mini.urdf"', '"../robots/mini_zero_velocity.urdf"')], only=True)
 
-out = here / "errors"
-out.mkdir(exist_ok=True)
-for name, code, what, edits, at in C:
-    s = base
-    for old, new in edits:
-        assert old in s, (name, old)
-        s = s.replace(old, new, 1)
-    marker = at if at is not None else edits[0][1].strip().splitlines()[0]
-    body = s
-    idx = body.find(marker)
-    assert idx >= 0, (name, marker)
-    line = body[:idx].count("\n") + 1 + 2
-    text = f"// expect: {code} @ line {line}\n// {what}\n" + body
-    (out / f"{name}.gait").write_text(text)
-print(len(C), "cases")
+# Warning cases (tests/cases/warnings/): the spec checks (exit 0) with the
+# one warning the header names.
+W = []
+def warn(name, code, what, edits, at=None):
+    W.append((name, code, what, edits, at))
+
+warn("urdf_mimic", "W0102", "a URDF mimic tag on a joint that moves", [('"../robots/mini.urdf"', '"../robots/mini_mimic.urdf"')])
+warn("urdf_point_mass", "W0103", "a URDF link whose inertia is a point mass's", [('"../robots/mini.urdf"', '"../robots/mini_point_mass.urdf"')])
+warn("urdf_zero_effort_unused", "W0104", "a zero effort limit that the spec replaces", [('"../robots/mini.urdf"', '"../robots/mini_zero_effort.urdf"'), ("joint *_knee { position 0 deg .. 100 deg }", "joint *_knee {\n        position 0 deg .. 100 deg\n        torque -10 Nm .. 10 Nm\n    }")])
+
+for out, cases in [(here / "errors", C), (here / "warnings", W)]:
+  out.mkdir(exist_ok=True)
+  for name, code, what, edits, at in cases:
+      s = base
+      for old, new in edits:
+          assert old in s, (name, old)
+          s = s.replace(old, new, 1)
+      marker = at if at is not None else edits[0][1].strip().splitlines()[0]
+      body = s
+      idx = body.find(marker)
+      assert idx >= 0, (name, marker)
+      line = body[:idx].count("\n") + 1 + 2
+      code, _, only = code.partition(" ")
+      if out.name == "warnings":
+          only = "only"
+      text = f"// expect: {code} @ line {line}{' ' + only if only else ''}\n// {what}\n" + body
+      (out / f"{name}.gait").write_text(text)
+print(len(C), "error cases,", len(W), "warning cases")
