@@ -622,3 +622,77 @@ fn urdf_transmissions_are_imported_and_said() {
         .expect("l_hip");
     assert_eq!(hip.armature(), 0.1);
 }
+
+/// What the importer does not import is said too: transmissions with a
+/// reduction but no rotor inertia (one W0101 listing the joints and their
+/// G), and a coupled transmission's rotor inertia (a W0101 at it); neither
+/// puts an armature on a joint. A mimic tag on a held joint and a zero
+/// effort on a held joint bound nothing: no W0102, and W0104 rather than
+/// E0122.
+#[test]
+fn what_the_importer_leaves_out_is_said() {
+    let dir = std::env::temp_dir().join(format!("humanoidc-importer-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let urdf =
+        std::fs::read_to_string(repo().join("tests/cases/robots/five_link_transmissions.urdf"))
+            .expect("urdf");
+    let start = urdf
+        .find("  <transmission name=\"l_hip_trans\">")
+        .expect("transmissions");
+    let end = urdf.rfind("</robot>").expect("end");
+    let transmissions = r#"  <transmission name="hips">
+    <joint name="l_hip"/><joint name="r_hip"/>
+    <actuator name="a"><drake:rotor_inertia value="3.32e-4"/></actuator><actuator name="b"/>
+  </transmission>
+  <transmission name="l_knee_trans">
+    <joint name="l_knee"/><actuator name="l_knee_motor"><mechanicalReduction>50</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="r_knee_trans">
+    <joint name="r_knee"/><actuator name="r_knee_motor"><mechanicalReduction>-1</mechanicalReduction></actuator>
+  </transmission>
+"#;
+    let left_out = format!("{}{transmissions}{}", &urdf[..start], &urdf[end..]);
+    std::fs::write(dir.join("robot.urdf"), left_out).expect("write urdf");
+    let spec =
+        std::fs::read_to_string(repo().join("tests/cases/warnings/five_link_transmissions.gait"))
+            .expect("case")
+            .replace(
+                "\"../robots/five_link_transmissions.urdf\"",
+                "\"robot.urdf\"",
+            );
+    let out = check_source(&dir.join("spec.gait"), spec);
+    assert_eq!(out.exit_code(), 0);
+    let messages: Vec<&str> = out.diagnostics.iter().map(|d| d.message.as_str()).collect();
+    assert_eq!(
+        messages,
+        [
+            "the rotor inertia 0.000332 kg m² of the URDF's transmission `hips` is not imported: it couples 2 joints and 2 actuators, and its reflected inertia is not one per joint",
+            "the URDF's transmissions give reductions but no rotor inertia for l_knee (G 50): their reflected inertia G² J_rotor is unknown and left out",
+        ]
+    );
+    assert!(out.diagnostics.iter().all(|d| d.code == Code::UrdfArmature));
+    let p = out.ir.expect("ir");
+    assert!(p.robot.joints.iter().all(|j| j.armature() == 0.0));
+
+    // The mini robot's waist is held: its mimic tag and zero effort bound
+    // nothing.
+    let mini = std::fs::read_to_string(repo().join("tests/cases/robots/mini.urdf"))
+        .expect("mini")
+        .replace(
+            "<limit lower=\"-1\" upper=\"1\" effort=\"20\" velocity=\"8\"/></joint>",
+            "<limit lower=\"-1\" upper=\"1\" effort=\"0\" velocity=\"8\"/><mimic joint=\"l_knee\"/></joint>",
+        );
+    std::fs::write(dir.join("mini.urdf"), mini).expect("write mini");
+    let spec = std::fs::read_to_string(repo().join("tests/cases/ok/mini.gait"))
+        .expect("mini spec")
+        .replace("\"../robots/mini.urdf\"", "\"mini.urdf\"");
+    let out = check_source(&dir.join("mini.gait"), spec);
+    let codes: Vec<Code> = out.diagnostics.iter().map(|d| d.code).collect();
+    assert_eq!(codes, [Code::UrdfDriveLimitUnused], "{:?}", out.diagnostics);
+    assert!(
+        out.diagnostics[0]
+            .message
+            .contains("`waist_z` has effort limit 0")
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
