@@ -98,16 +98,18 @@ pub enum Command {
         /// Run in the simulator (the only backend so far).
         #[arg(long, required = true)]
         sim: bool,
-        /// URDF of the robot the program was compiled for.
+        /// A URDF to check against the one the program embeds (it runs
+        /// without): another robot is refused with what differs.
         #[arg(long)]
-        urdf: PathBuf,
+        urdf: Option<PathBuf>,
         /// Half strides to walk.
         #[arg(long, default_value_t = 20)]
         steps: usize,
         /// TOML file of model errors for the simulator.
         #[arg(long)]
         perturb: Option<PathBuf>,
-        /// Output directory (run.json, knee.svg, current_pwm.svg).
+        /// Output directory (run.json, knee.svg, current_pwm.svg or
+        /// torque.svg).
         #[arg(short = 'o', long = "out")]
         out: Option<PathBuf>,
         /// Teach-in file (from `humanoidc teach`) applied to the program.
@@ -127,9 +129,10 @@ pub enum Command {
         /// Run in the simulator (the only backend so far).
         #[arg(long, required = true)]
         sim: bool,
-        /// URDF of the robot the program was compiled for.
+        /// A URDF to check against the one the program embeds (it runs
+        /// without): another robot is refused with what differs.
         #[arg(long)]
-        urdf: PathBuf,
+        urdf: Option<PathBuf>,
         /// Where the keyframes are written (TOML).
         #[arg(short = 'o', long = "out")]
         out: PathBuf,

@@ -1,4 +1,4 @@
-//! `humanoidc teach PROGRAM --sim --urdf URDF -o teach.toml [--keys FILE]
+//! `humanoidc teach PROGRAM --sim [--urdf URDF] -o teach.toml [--keys FILE]
 //! [--pause-every S] [--steps N] [--perturb FILE]`: teach-in (paper
 //! Sect. 6.3) on the simulated robot.
 //!

@@ -473,11 +473,21 @@ fn program_round_trips_through_the_runtime_loader() {
     assert!((dq - 0.6 / T).abs() < 1e-6, "{dq}");
     let (_, dq) = at("l_hip", T + 1e-4);
     assert!((dq + 0.6 / T).abs() < 1e-6, "{dq}");
-    // Limits and drives from the spec (no motor or runtime block: defaults).
+    // Limits and drives from the spec. No motor block: an ideal torque
+    // source at the spec's 100 N m, not an invented motor; no runtime
+    // block: the default gains.
     let k = &json.joints[json.joint_index("l_knee").expect("knee")];
     assert_eq!((k.limits.q_min, k.limits.q_max), (0.0, 1.5));
     assert_eq!((k.limits.dq_max, k.limits.tau_max), (10.0, 100.0));
-    assert_eq!(k.motor.current_limit, 100.0);
+    assert_eq!(k.motor, None);
+    assert_eq!(
+        k.actuator(),
+        humanoid_runtime::program::Actuator::TorqueSource { tau_max: 100.0 }
+    );
+    // The program carries its URDF and root: it builds its own model.
+    assert_eq!(json.urdf.as_bytes(), urdf.as_slice());
+    assert_eq!(json.root, humanoid_runtime::program::Root::Planar);
+    assert_eq!(json.robot_model().expect("model").nv, 3 + 4);
     assert_eq!((k.gains.kp, k.gains.kd), emit::program::DEFAULT_GAINS);
     // Bound to this robot model: a floating-root model is refused.
     let other = model_hash(&urdf, "root=floating");

@@ -27,7 +27,7 @@ fn walk_program(name: &str) -> PathBuf {
 fn run_args(program: &Path, steps: usize, teach: Option<PathBuf>) -> RunArgs {
     RunArgs {
         program: program.to_path_buf(),
-        urdf: root().join("specs/robots/tud17.urdf"),
+        urdf: Some(root().join("specs/robots/tud17.urdf")),
         steps,
         perturb: None,
         out: None,

@@ -13,7 +13,7 @@ use std::time::Instant;
 use humanoid_dynamics::{Model, ModelOptions};
 use humanoid_runtime::Walker;
 use humanoid_runtime::kinematics::ModelKinematics;
-use humanoid_runtime::program::{CartesianKeyframe, JacobiTask, TaskPoint, model_hash};
+use humanoid_runtime::program::{CartesianKeyframe, JacobiTask, TaskPoint};
 use humanoid_runtime::testing::{
     ScriptedHardware, hold_program, tud17_bent_knees, tud17_hip_shift_tasks,
 };
@@ -44,7 +44,7 @@ fn main() {
             (n.as_str(), q)
         })
         .collect();
-    let mut program = hold_program(&posture, model_hash(b"", ""));
+    let mut program = hold_program(&posture, "");
     let keys = [(0.0, 0.0), (0.25, 0.01), (0.5, 0.0)];
     let tasks = if names.iter().any(|n| n == "l_ankle_x") {
         tud17_hip_shift_tasks(10.0, &keys, 1.0)

@@ -56,15 +56,18 @@ fn main() {
         program.compensation.tasks =
             tud17_hip_shift_tasks(num(8).unwrap_or(10.0), &keys, params.stride);
     }
-    match run_closed_loop(&program, &urdf, &opts) {
+    match run_closed_loop(&program, &opts) {
         Ok(r) => {
             println!(
                 "steps {}/{}  distance {:.3} m  lateral {:.3} m  fall {:?}  safe hold {}",
                 r.steps_completed, r.steps_requested, r.distance, r.lateral, r.fall, r.safe_hold
             );
             println!(
-                "max tilt {:.4} rad  max roll {:.4} rad  rms roll {:.4} rad  peak current {:.2} A",
-                r.max_tilt, r.max_roll, r.rms_roll, r.peak_current
+                "max tilt {:.4} rad  max roll {:.4} rad  rms roll {:.4} rad  peak current {}",
+                r.max_tilt,
+                r.max_roll,
+                r.rms_roll,
+                amperes(r.peak_current)
             );
             // Mean torso roll over the single-support windows of each side
             // (+ = leaning toward -y, the right).
@@ -75,8 +78,11 @@ fn main() {
             );
             for j in &r.joints {
                 println!(
-                    "  {:14} max err {:.4} rad  rms {:.4} rad  peak {:.2} A",
-                    j.name, j.max_error, j.rms_error, j.peak_current
+                    "  {:14} max err {:.4} rad  rms {:.4} rad  peak {}",
+                    j.name,
+                    j.max_error,
+                    j.rms_error,
+                    amperes(j.peak_current)
                 );
             }
             for e in r
@@ -92,4 +98,9 @@ fn main() {
             std::process::exit(1);
         }
     }
+}
+
+/// A current (A), or "-" for a joint without one (an ideal torque source).
+fn amperes(i: Option<f64>) -> String {
+    i.map_or_else(|| "-".to_string(), |i| format!("{i:.2} A"))
 }

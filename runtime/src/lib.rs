@@ -6,9 +6,11 @@
 //! * [`walker`]: the real-time [`walker::Walker`] (configure / activate /
 //!   update / deactivate, Jacobi and teach-in compensation, faults);
 //! * [`kinematics`]: Jacobi-task Jacobians from a `humanoid-dynamics` model;
-//! * [`sim`]: the simulator (floating base, flat-foot contact, DC motors,
-//!   250 Hz PD boards, model errors) and closed-loop runs;
+//! * [`sim`]: the simulator (floating base, flat-foot contact, DC motors
+//!   or ideal torque sources, 250 Hz PD boards, model errors) and
+//!   closed-loop runs;
 //! * [`teach`]: teach-in recordings (keyframes of hip and joint offsets);
+//! * [`urdf_diff`]: what differs between two robot descriptions;
 //! * [`testing`]: test doubles (scripted hardware, manual clock, synthetic
 //!   programs).
 //!
@@ -23,6 +25,7 @@ pub mod program;
 pub mod sim;
 pub mod teach;
 pub mod testing;
+pub mod urdf_diff;
 pub mod walker;
 
 pub use program::{Program, ProgramError};

@@ -3,14 +3,18 @@
 //! A [`Program`] holds everything the walker needs and nothing of the
 //! compiler: per-joint full-stride references as cubic Hermite splines (the
 //! collocation states `q(t)` and `dq(t)` at the grid points, see
-//! [`spline`]), the phase schedule, PD gains, joint limits, motor data, the
+//! [`spline`]), the phase schedule, PD gains, joint limits, the motor data
+//! the spec gives (a joint without is an ideal torque source, see
+//! [`Actuator`]), the
 //! Jacobi compensation configuration (paper Sect. 5, eqs. 7 and 8) with its
 //! heuristic trajectory `Delta p_c(t)` (Sect. 6.2) and teach-in keyframes
 //! (Sect. 6.3), and the control rate.
 //!
 //! A program is bound to the robot it was made for by the SHA-256 of the
-//! robot model ([`model_hash`]: the URDF bytes and the model options) and
-//! carries the SHA-256 of the spec it came from.
+//! robot model ([`model_hash`]: the URDF bytes and the model options, here
+//! the [`Root`]) and carries that URDF's text, so that it runs without the
+//! file ([`Program::robot_model`]), and the SHA-256 of the spec it came
+//! from.
 //!
 //! Two encodings share one payload (the postcard encoding of the program):
 //!
@@ -22,9 +26,12 @@
 //!   changed value changes the checksum while whitespace does not.
 //!
 //! [`Program::load`] checks, in this order: the envelope (magic or JSON
-//! shape), the format version, the checksum, the model hash, then the
-//! program's internal consistency ([`Program::validate`]). The format is
-//! described for users in `docs/program.md`.
+//! shape), the format version, the checksum, the model hash against the
+//! robot at hand, then the program's internal consistency
+//! ([`Program::validate`], which includes the model hash of the embedded
+//! URDF); [`Program::load_embedded`] skips the robot at hand and runs the
+//! program on the model it embeds. The format is described for users in
+//! `docs/program.md`.
 //!
 //! A compiler solves half a stride; [`Program::from_half_stride`] unrolls it
 //! into a full stride through a [`MirrorMap`]: for `t` in `[T/2, T]`,
@@ -36,13 +43,14 @@ pub mod spline;
 use std::fmt;
 use std::path::Path;
 
+use humanoid_dynamics::{Model, ModelOptions, RootJoint};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 pub use spline::{HermiteSpline, Knot};
 
 /// The program format version this runtime reads and writes.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// First bytes of a binary program.
 pub const MAGIC: [u8; 8] = *b"HUMPROG\0";
@@ -141,6 +149,51 @@ pub fn model_hash(urdf: &[u8], options: &str) -> Sha256Digest {
     Sha256Digest(h.finalize().into())
 }
 
+/// How the robot's root is attached to the world: the model option hashed
+/// with the URDF ([`model_hash`]) and the root of the model the walker and
+/// simulator build ([`Program::robot_model`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Root {
+    /// A free 6-DoF root (a walking robot in 3-D).
+    Floating,
+    /// The sagittal plane: x, z and pitch (a planar walker).
+    Planar,
+    /// The root link welded to the world.
+    Fixed,
+}
+
+impl Root {
+    /// The model options text of [`model_hash`]: `root=floating`,
+    /// `root=planar` or `root=fixed`.
+    pub fn options(self) -> &'static str {
+        match self {
+            Self::Floating => "root=floating",
+            Self::Planar => "root=planar",
+            Self::Fixed => "root=fixed",
+        }
+    }
+
+    /// The dynamics model's root joint.
+    pub fn joint(self) -> RootJoint {
+        match self {
+            Self::Floating => RootJoint::Floating,
+            Self::Planar => RootJoint::Planar,
+            Self::Fixed => RootJoint::Fixed,
+        }
+    }
+}
+
+impl fmt::Display for Root {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Floating => "floating",
+            Self::Planar => "planar",
+            Self::Fixed => "fixed",
+        })
+    }
+}
+
 /// Everything that can go wrong building, saving or loading a program.
 #[derive(Debug, thiserror::Error)]
 pub enum ProgramError {
@@ -226,10 +279,14 @@ pub struct MotorData {
     pub torque_constant: f64,
     /// Gear ratio G (motor turns per joint turn).
     pub gear_ratio: f64,
-    /// Supply voltage (V); the paper's robot uses 42 V.
-    pub supply_voltage: f64,
-    /// Amplifier current limit (A); 4 A for the paper's H-bridge.
-    pub current_limit: f64,
+    /// Supply voltage (V), if the spec gives it; without it the drive's
+    /// voltage is not limited. The paper's robot uses 42 V.
+    pub supply_voltage: Option<f64>,
+    /// Amplifier current limit (A), if the spec gives it; without it the
+    /// current is limited by the joint's torque bound,
+    /// `tau_max / (K G)` ([`JointProgram::actuator`]). 4 A for the
+    /// paper's H-bridge.
+    pub current_limit: Option<f64>,
 }
 
 impl MotorData {
@@ -239,9 +296,79 @@ impl MotorData {
         resistance: 4.0,
         torque_constant: 0.0385,
         gear_ratio: 150.0,
-        supply_voltage: 42.0,
-        current_limit: 3.0,
+        supply_voltage: Some(42.0),
+        current_limit: Some(3.0),
     };
+
+    /// `K G` (Nm/A): joint torque per ampere, and back-EMF per joint
+    /// speed (V s/rad).
+    pub fn torque_per_ampere(&self) -> f64 {
+        self.torque_constant * self.gear_ratio
+    }
+}
+
+/// What drives a joint, as the simulator models it and `humanoidc run`
+/// prints it: the one rule that turns a joint's motor data and torque
+/// bound into an actuator ([`JointProgram::actuator`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Actuator {
+    /// A DC motor behind a gear (see [`MotorData`]): current, voltage and
+    /// back-EMF, the current limited to `current_limit` (A).
+    DcMotor {
+        /// The motor.
+        motor: MotorData,
+        /// The amplifier's current limit, or the torque bound's
+        /// `tau_max / (K G)` when the motor data give none (A).
+        current_limit: f64,
+    },
+    /// An ideal torque source: the joint torque is the commanded one,
+    /// saturating at `|tau| <= tau_max`; no current, voltage or back-EMF.
+    TorqueSource {
+        /// The joint's torque bound (Nm).
+        tau_max: f64,
+    },
+}
+
+impl Actuator {
+    /// The current limit (A) of a DC motor; `None` for a torque source,
+    /// which has no current.
+    pub fn current_limit(&self) -> Option<f64> {
+        match self {
+            Self::DcMotor { current_limit, .. } => Some(*current_limit),
+            Self::TorqueSource { .. } => None,
+        }
+    }
+}
+
+impl fmt::Display for Actuator {
+    /// `DC motor R 4 Ω, K 0.0385 N m/A, G 150, U 42 V, I_max 3 A` or
+    /// `ideal torque source, |τ| ≤ 100 N m`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::DcMotor {
+                motor,
+                current_limit,
+            } => {
+                write!(
+                    f,
+                    "DC motor R {} Ω, K {} N m/A, G {}, ",
+                    motor.resistance, motor.torque_constant, motor.gear_ratio
+                )?;
+                match motor.supply_voltage {
+                    Some(u) => write!(f, "U {u} V, ")?,
+                    None => write!(f, "U unlimited, ")?,
+                }
+                write!(f, "I_max {current_limit} A")?;
+                if motor.current_limit.is_none() {
+                    write!(f, " (from the torque bound)")?;
+                }
+                Ok(())
+            }
+            Self::TorqueSource { tau_max } => {
+                write!(f, "ideal torque source, |τ| ≤ {tau_max} N m")
+            }
+        }
+    }
 }
 
 /// One actuated joint of the program.
@@ -255,8 +382,29 @@ pub struct JointProgram {
     pub gains: PdGains,
     /// Limits.
     pub limits: JointLimits,
-    /// Motor data.
-    pub motor: MotorData,
+    /// Motor data, if the spec gives them; a joint without is an ideal
+    /// torque source limited by `limits.tau_max` ([`Self::actuator`]).
+    pub motor: Option<MotorData>,
+}
+
+impl JointProgram {
+    /// The joint's actuator: a DC motor with the current limit of its
+    /// motor data (or, without one, the torque bound's `tau_max / (K G)`),
+    /// or, without motor data, an ideal torque source limited by
+    /// `limits.tau_max`.
+    pub fn actuator(&self) -> Actuator {
+        match self.motor {
+            Some(motor) => Actuator::DcMotor {
+                motor,
+                current_limit: motor
+                    .current_limit
+                    .unwrap_or(self.limits.tau_max / motor.torque_per_ampere()),
+            },
+            None => Actuator::TorqueSource {
+                tau_max: self.limits.tau_max,
+            },
+        }
+    }
 }
 
 /// A phase of the stride.
@@ -375,8 +523,14 @@ pub struct Compensation {
 pub struct Program {
     /// Robot name (for messages).
     pub robot: String,
-    /// [`model_hash`] of the robot model the program was made for.
+    /// [`model_hash`] of the robot model the program was made for:
+    /// [`Self::urdf`] with [`Self::root`]'s options.
     pub model_hash: Sha256Digest,
+    /// How the robot's root is attached.
+    pub root: Root,
+    /// The text of the URDF the program was made for, so that a program
+    /// runs without its URDF at hand ([`Self::robot_model`]).
+    pub urdf: String,
     /// SHA-256 of the spec source the program came from.
     pub spec_hash: Sha256Digest,
     /// Control rate of the walker (Hz); the paper uses 250 Hz.
@@ -551,13 +705,21 @@ impl Program {
         self.joints.iter().position(|j| j.name == name)
     }
 
-    /// Checks internal consistency: finite positive rate and period, unique
+    /// Checks internal consistency: the model hash of the embedded URDF and
+    /// root, finite positive rate and period, unique
     /// joint names, valid splines within the stride, ordered limits,
     /// positive motor data, phases inside the stride, Jacobi tasks naming
     /// known joints with m_c <= N and a K of size m_c x m_c, keyframes
     /// sorted by time.
     pub fn validate(&self) -> Result<(), ProgramError> {
         let bad = |m: String| Err(ProgramError::Invalid(m));
+        if model_hash(self.urdf.as_bytes(), self.root.options()) != self.model_hash {
+            return bad(format!(
+                "model hash {} is not that of the embedded URDF with {}",
+                self.model_hash,
+                self.root.options()
+            ));
+        }
         if !(self.control_rate_hz.is_finite() && self.control_rate_hz > 0.0) {
             return bad(format!("control rate {} Hz", self.control_rate_hz));
         }
@@ -589,16 +751,16 @@ impl Program {
             if j.gains.kp < 0.0 || j.gains.kd < 0.0 {
                 return bad(format!("joint {} has negative gains", j.name));
             }
-            let m = &j.motor;
-            let motor = [
-                m.resistance,
-                m.torque_constant,
-                m.gear_ratio,
-                m.supply_voltage,
-                m.current_limit,
-            ];
-            if !motor.iter().all(|v| v.is_finite() && *v > 0.0) {
-                return bad(format!("joint {} has invalid motor data", j.name));
+            if let Some(m) = &j.motor {
+                let given = [m.resistance, m.torque_constant, m.gear_ratio];
+                let optional = [m.supply_voltage, m.current_limit];
+                if !given
+                    .iter()
+                    .chain(optional.iter().flatten())
+                    .all(|v| v.is_finite() && *v > 0.0)
+                {
+                    return bad(format!("joint {} has invalid motor data", j.name));
+                }
             }
         }
         for p in &self.phases {
@@ -703,11 +865,7 @@ impl Program {
     /// Decodes a binary or JSON program (told apart by the magic) and checks
     /// version, checksum, model hash and consistency.
     pub fn from_bytes(bytes: &[u8], expected_model: &Sha256Digest) -> Result<Self, ProgramError> {
-        let program = if bytes.starts_with(&MAGIC) {
-            Self::decode_binary(bytes)?
-        } else {
-            Self::decode_json(bytes)?
-        };
+        let program = Self::decode(bytes)?;
         if program.model_hash != *expected_model {
             return Err(ProgramError::ModelMismatch {
                 found: program.model_hash,
@@ -716,6 +874,23 @@ impl Program {
         }
         program.validate()?;
         Ok(program)
+    }
+
+    /// Decodes a binary or JSON program and checks version, checksum and
+    /// consistency (which includes that the model hash is that of the
+    /// embedded URDF): the program for the robot model it carries.
+    pub fn from_bytes_embedded(bytes: &[u8]) -> Result<Self, ProgramError> {
+        let program = Self::decode(bytes)?;
+        program.validate()?;
+        Ok(program)
+    }
+
+    fn decode(bytes: &[u8]) -> Result<Self, ProgramError> {
+        if bytes.starts_with(&MAGIC) {
+            Self::decode_binary(bytes)
+        } else {
+            Self::decode_json(bytes)
+        }
     }
 
     fn decode_binary(bytes: &[u8]) -> Result<Self, ProgramError> {
@@ -777,11 +952,34 @@ impl Program {
     /// Loads a program from `path` (binary or JSON) and checks it against
     /// the robot at hand (see [`Self::from_bytes`]).
     pub fn load(path: &Path, expected_model: &Sha256Digest) -> Result<Self, ProgramError> {
-        let bytes = std::fs::read(path).map_err(|source| ProgramError::Io {
+        Self::from_bytes(&Self::read_file(path)?, expected_model)
+    }
+
+    /// Loads a program from `path` for the robot model it embeds (see
+    /// [`Self::from_bytes_embedded`]); [`Self::robot_model`] builds that
+    /// model.
+    pub fn load_embedded(path: &Path) -> Result<Self, ProgramError> {
+        Self::from_bytes_embedded(&Self::read_file(path)?)
+    }
+
+    fn read_file(path: &Path) -> Result<Vec<u8>, ProgramError> {
+        std::fs::read(path).map_err(|source| ProgramError::Io {
             path: path.display().to_string(),
             source,
-        })?;
-        Self::from_bytes(&bytes, expected_model)
+        })
+    }
+
+    /// The robot model of the embedded URDF with the program's root, as
+    /// the walker and the simulator use it.
+    pub fn robot_model(&self) -> Result<Model, ProgramError> {
+        let robot = humanoid_dynamics::urdf::parse_urdf(&self.urdf)
+            .map_err(|e| ProgramError::Invalid(format!("embedded URDF: {e}")))?;
+        let options = ModelOptions {
+            root: self.root.joint(),
+            ..ModelOptions::default()
+        };
+        Model::from_urdf(&robot, &options)
+            .map_err(|e| ProgramError::Invalid(format!("embedded URDF: {e}")))
     }
 
     /// Writes the program to `path`: JSON if the extension is `json`,

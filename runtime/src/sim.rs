@@ -1,5 +1,6 @@
-//! The simulator: a [`Hardware`] backed by the floating-base model of the
-//! robot standing on flat ground.
+//! The simulator: a [`Hardware`] backed by the model of the robot standing
+//! on flat ground, with the program's root: floating (6-D), planar (x, z
+//! and pitch in the sagittal x-z plane) or fixed.
 //!
 //! # Dynamics and contact (velocity-level time stepping)
 //!
@@ -14,8 +15,10 @@
 //! ```
 //!
 //! `J` stacks the world-aligned linear Jacobians (paper eq. 1's `J_c`) of
-//! the contact points: the four sole corners of each foot (or any points
-//! given). Per point the impulse `lambda = (l_x, l_y, l_n)` obeys the
+//! the contact points: the four sole corners of each foot (one point for a
+//! point foot, or any points given). For a planar root the lateral (y) rows
+//! are zero: the model moves in the x-z plane, and the contact has a normal
+//! and one tangential direction there. Per point the impulse `lambda = (l_x, l_y, l_n)` obeys the
 //! friction pyramid `|l_x|, |l_y| <= mu l_n`, `l_n >= 0`, and
 //! complementarity with the post-step normal velocity: `v_n+ >= -gap / dt`
 //! (points still above the ground may approach it but not pass it in this
@@ -41,8 +44,18 @@
 //! boards); the DC-motor model gives current and PWM ratio. The encoder
 //! reads the motor side: with model errors ([`perturb`]) the link lags it by
 //! the backlash and elasticity deflection. Sample stamps advance on each
-//! board tick. The IMU reports the root orientation and angular velocity,
-//! and as specific force the static value `R_WB^T (0, 0, 9.81)`.
+//! board tick. The IMU reports the root orientation and angular velocity
+//! (a planar root: the pitch about y; a fixed root: at rest), and as
+//! specific force the static value `R_WB^T (0, 0, 9.81)`.
+//!
+//! # Root coordinates
+//!
+//! [`Simulator::root_position`] and [`Simulator::root_rotation`] read the
+//! root's pose from `q` for every root kind (`humanoid_dynamics::model`):
+//! floating `q[0..7]`; planar `(q[0], 0, q[1])` and `R_y(q[2])`; fixed the
+//! world frame. Placing the robot (level stance foot, on the ground, a
+//! moving start) moves the root coordinates there are: a fixed base stays
+//! where its URDF puts it.
 
 pub mod contact;
 pub mod motor;
@@ -55,11 +68,11 @@ pub use run::{
     run_closed_loop_paused,
 };
 
-use humanoid_dynamics::{Data, LinkId, Model};
+use humanoid_dynamics::{Data, LinkId, Model, RootJoint};
 use nalgebra::{DMatrix, DVector, Matrix6xX, Rotation3, UnitQuaternion, Vector3};
 
 use crate::hardware::{Hardware, Imu, JointSample};
-use crate::program::{MotorData, PdGains, Program};
+use crate::program::{Actuator, MotorData, PdGains, Program};
 use contact::Pgs;
 use motor::Drive;
 
@@ -96,15 +109,16 @@ pub struct SimOptions {
     pub slop: f64,
     /// Contact points are considered within this gap (m).
     pub margin: f64,
-    /// Gains and motor for joints the program does not list.
-    pub default_drive: (PdGains, MotorData),
+    /// Gains and actuator for joints the program does not list.
+    pub default_drive: (PdGains, Actuator),
     /// Model errors.
     pub perturbation: Perturbation,
 }
 
 impl SimOptions {
     /// 1 kHz physics, 250 Hz PD, mu 0.8, soles 16 x 9 cm at the centre of
-    /// the `l_sole` and `r_sole` frames (tud17), 1.1e-6 kg m^2 rotors.
+    /// the `l_sole` and `r_sole` frames (tud17), 1.1e-6 kg m^2 rotors;
+    /// joints the program does not list get tud17's motor (3 A).
     pub fn tud17() -> Self {
         let sole = |link: &str| Sole {
             link: link.into(),
@@ -121,7 +135,13 @@ impl SimOptions {
             pgs_iterations: 40,
             slop: 2e-5,
             margin: 5e-3,
-            default_drive: (PdGains { kp: 30.0, kd: 0.5 }, MotorData::TUD17),
+            default_drive: (
+                PdGains { kp: 30.0, kd: 0.5 },
+                Actuator::DcMotor {
+                    motor: MotorData::TUD17,
+                    current_limit: 3.0,
+                },
+            ),
             perturbation: Perturbation::default(),
         }
     }
@@ -213,18 +233,14 @@ pub struct Simulator {
 }
 
 impl Simulator {
-    /// A simulator of `model` (floating root) with the drives of `program`
-    /// (gains, motors; other actuated joints get `opts.default_drive`),
+    /// A simulator of `model` (any root) with the drives of `program`
+    /// (gains, actuators; other actuated joints get `opts.default_drive`),
     /// `opts.perturbation` applied to the model, standing at rest with the
     /// joints at the program's start posture, the root turned so that the
-    /// first phase's first stance foot is level ([`Simulator::level_link`])
-    /// and the lowest contact point on the ground.
+    /// first phase's first stance foot is level ([`Simulator::level_link`];
+    /// upright when that foot is a point) and the lowest contact point on
+    /// the ground.
     pub fn new(mut model: Model, program: &Program, opts: SimOptions) -> Result<Self, SimError> {
-        if model.root != humanoid_dynamics::RootJoint::Floating {
-            return Err(SimError::Model(
-                "the simulator needs a floating root".into(),
-            ));
-        }
         let ratio = 1.0 / (opts.pd_rate_hz * opts.dt);
         if !(opts.dt > 0.0 && (ratio - ratio.round()).abs() < 1e-9 && ratio >= 1.0) {
             return Err(SimError::Options(format!(
@@ -247,21 +263,24 @@ impl Simulator {
             let (Some(iq), Some(iv)) = (model.q_index(id), model.v_index(id)) else {
                 continue;
             };
-            let (gains, motor) = program
+            let (gains, actuator) = program
                 .joints
                 .iter()
                 .find(|p| p.name == j.name)
-                .map_or(opts.default_drive, |p| (p.gains, p.motor));
-            armature.push((
-                j.name.clone(),
-                motor.gear_ratio * motor.gear_ratio * opts.rotor_inertia,
-            ));
+                .map_or(opts.default_drive, |p| (p.gains, p.actuator()));
+            // A torque source has no rotor.
+            if let Actuator::DcMotor { motor, .. } = actuator {
+                armature.push((
+                    j.name.clone(),
+                    motor.gear_ratio * motor.gear_ratio * opts.rotor_inertia,
+                ));
+            }
             let (backlash, stiffness) = opts.perturbation.compliance(&j.name);
             joints.push(Actuated {
                 name: j.name.clone(),
                 iq,
                 iv,
-                drive: Drive::new(gains, motor),
+                drive: Drive::new(gains, actuator),
                 setpoint: 0.0,
                 backlash,
                 stiffness,
@@ -282,6 +301,11 @@ impl Simulator {
             let id = model
                 .link_id(&s.link)
                 .ok_or_else(|| SimError::Options(format!("unknown sole link {}", s.link)))?;
+            if s.half_length == 0.0 && s.half_width == 0.0 {
+                // A point foot: one contact point.
+                contacts.push((id, Vector3::from(s.center)));
+                continue;
+            }
             for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
                 let c = Vector3::from(s.center);
                 contacts.push((
@@ -319,11 +343,28 @@ impl Simulator {
         for (name, value) in start {
             sim.set_joint(&name, value);
         }
-        if let Some(link) = sim.first_stance_link(program) {
+        // A sole levels the root; a point foot does not fix an orientation,
+        // and the root stays upright.
+        if let Some(link) = sim.first_stance_link(program)
+            && !sim.is_point_foot(link)
+        {
             sim.level_link(link);
         }
         sim.place_on_ground();
         Ok(sim)
+    }
+
+    /// Whether `link` is a point foot: its soles (at least one) all have
+    /// zero size.
+    fn is_point_foot(&self, link: LinkId) -> bool {
+        let name = &self.model.links[link.0].name;
+        let mut soles = self
+            .opts
+            .soles
+            .iter()
+            .filter(|s| s.link == *name)
+            .peekable();
+        soles.peek().is_some() && soles.all(|s| s.half_length == 0.0 && s.half_width == 0.0)
     }
 
     /// The first contact link of the program's first phase.
@@ -333,13 +374,15 @@ impl Simulator {
     }
 
     /// Sets the robot in motion as the program starts: every program joint
-    /// at the rate of its reference at t = 0, and the root twist that keeps
-    /// the first phase's first stance foot still (`J_root v_root = −J_joints
-    /// q̇`, the foot's 6-D velocity zero). For a compiled gait, whose start
-    /// is not a rest state, so that the walker can run it without first
-    /// holding the start posture. Returns false (and leaves the robot at
-    /// rest) when the program has no stance foot or the root block of the
-    /// foot's Jacobian is singular.
+    /// at the rate of its reference at t = 0, and the root velocity that
+    /// keeps the first phase's first stance foot still (`J_root v_root =
+    /// −J_joints q̇` for a sole's 6-D velocity, or for a planar root its
+    /// x, z and pitch rates; a point foot's linear velocity, the root
+    /// translating without turning). For a compiled gait, whose start is not a
+    /// rest state, so that the walker can run it without first holding the
+    /// start posture. Returns false (and leaves the robot at rest) when the
+    /// program has no stance foot, the root is fixed, or the root block of
+    /// the foot's Jacobian is singular.
     pub fn start_moving(&mut self, program: &Program) -> bool {
         let Some(link) = self.first_stance_link(program) else {
             return false;
@@ -358,13 +401,27 @@ impl Simulator {
             &Vector3::zeros(),
             &mut self.jac6,
         );
-        let jb: nalgebra::Matrix6<f64> = self.jac6.fixed_columns::<6>(0).into_owned();
         let rhs = -(&self.jac6 * &v);
-        let Some(vb) = jb.lu().solve(&rhs) else {
+        // The foot velocity rows the root moves and the root velocities
+        // that move them: a sole's six (linear, angular) or, planar, its
+        // sagittal three (x, z, pitch); a point foot's linear ones only,
+        // by the root's translation, the root not turning.
+        let sole = !self.is_point_foot(link);
+        let (rows, cols): (&[usize], &[usize]) = match (self.model.root, sole) {
+            (RootJoint::Floating, true) => (&[0, 1, 2, 3, 4, 5], &[0, 1, 2, 3, 4, 5]),
+            (RootJoint::Floating, false) => (&[0, 1, 2], &[0, 1, 2]),
+            (RootJoint::Planar, true) => (&[0, 2, 4], &[0, 1, 2]),
+            (RootJoint::Planar, false) => (&[0, 2], &[0, 1]),
+            (RootJoint::Fixed, _) => return false,
+        };
+        let n = rows.len();
+        let jb = DMatrix::from_fn(n, n, |r, c| self.jac6[(rows[r], cols[c])]);
+        let b = DVector::from_fn(n, |r, _| rhs[rows[r]]);
+        let Some(vb) = jb.lu().solve(&b) else {
             return false;
         };
-        for k in 0..6 {
-            v[k] = vb[k];
+        for (k, &c) in cols.iter().enumerate() {
+            v[c] = vb[k];
         }
         self.v.copy_from(&v);
         for j in &mut self.joints {
@@ -374,17 +431,29 @@ impl Simulator {
     }
 
     /// Turns the root so that `link` is level and points along the world
-    /// axes (its world rotation becomes the identity), keeping the joints:
-    /// the stance foot of the program's first phase stands flat even when
-    /// the solved gait's torso is not upright at the start.
+    /// axes (its world rotation becomes the identity; for a planar root its
+    /// pitch becomes 0), keeping the joints: the stance foot of the
+    /// program's first phase stands flat even when the solved gait's torso
+    /// is not upright at the start. A fixed root is not turned.
     pub fn level_link(&mut self, link: LinkId) {
-        for k in 3..6 {
-            self.q[k] = 0.0;
+        match self.model.root {
+            RootJoint::Floating => {
+                for k in 3..6 {
+                    self.q[k] = 0.0;
+                }
+                self.q[6] = 1.0;
+            }
+            RootJoint::Planar => self.q[2] = 0.0,
+            RootJoint::Fixed => return,
         }
-        self.q[6] = 1.0;
         humanoid_dynamics::kinematics::forward_kinematics(&self.model, &mut self.data, &self.q);
         humanoid_dynamics::kinematics::link_poses(&self.model, &mut self.data);
         let rel = self.data.link_pose[link.0].rot;
+        if self.model.root == RootJoint::Planar {
+            // R = R_y(θ): θ = atan2(R_02, R_00).
+            self.q[2] = -rel[(0, 2)].atan2(rel[(0, 0)]);
+            return;
+        }
         let root = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(&rel.transpose()));
         let p = [self.q[0], self.q[1], self.q[2]];
         self.set_root(p, [root.i, root.j, root.k, root.w]);
@@ -412,16 +481,32 @@ impl Simulator {
             })
             .fold(f64::INFINITY, f64::min);
         if lowest.is_finite() {
-            self.q[2] -= lowest;
+            match self.model.root {
+                RootJoint::Floating => self.q[2] -= lowest,
+                RootJoint::Planar => self.q[1] -= lowest,
+                RootJoint::Fixed => {}
+            }
         }
     }
 
-    /// Sets the root pose: position (m) and quaternion `[x, y, z, w]`.
+    /// Sets the root pose: position (m) and quaternion `[x, y, z, w]`. A
+    /// planar root takes x, z and the pitch of the rotation about y (the
+    /// quaternion's other parts ignored); a fixed root does not move.
     pub fn set_root(&mut self, p: [f64; 3], quat_xyzw: [f64; 4]) {
-        for (k, v) in p.iter().chain(&quat_xyzw).enumerate() {
-            self.q[k] = *v;
+        match self.model.root {
+            RootJoint::Floating => {
+                for (k, v) in p.iter().chain(&quat_xyzw).enumerate() {
+                    self.q[k] = *v;
+                }
+                self.model.normalize(&mut self.q);
+            }
+            RootJoint::Planar => {
+                self.q[0] = p[0];
+                self.q[1] = p[2];
+                self.q[2] = 2.0 * quat_xyzw[1].atan2(quat_xyzw[3]);
+            }
+            RootJoint::Fixed => {}
         }
-        self.model.normalize(&mut self.q);
     }
 
     /// Advances the simulation by one physics step.
@@ -449,6 +534,7 @@ impl Simulator {
         let m = self.data.mass_matrix.clone();
         // Contact Jacobians at q (crba left the body poses).
         let nc = self.contacts.len();
+        let planar = self.model.root == RootJoint::Planar;
         let mut gaps = Vec::with_capacity(nc);
         let mut jc = DMatrix::zeros(3 * nc, self.model.nv);
         for (k, (l, o)) in self.contacts.iter().enumerate() {
@@ -462,6 +548,9 @@ impl Simulator {
             );
             for r in 0..3 {
                 jc.row_mut(3 * k + r).copy_from(&self.jac6.row(r));
+            }
+            if planar {
+                jc.row_mut(3 * k + 1).fill(0.0);
             }
             gaps.push(p[2]);
         }
@@ -537,14 +626,37 @@ impl Simulator {
         &self.v
     }
 
-    /// World position of the root (m).
+    /// World position of the root (m); the origin for a fixed root.
     pub fn root_position(&self) -> Vector3<f64> {
-        Vector3::new(self.q[0], self.q[1], self.q[2])
+        match self.model.root {
+            RootJoint::Floating => Vector3::new(self.q[0], self.q[1], self.q[2]),
+            RootJoint::Planar => Vector3::new(self.q[0], 0.0, self.q[1]),
+            RootJoint::Fixed => Vector3::zeros(),
+        }
     }
 
-    /// Root rotation `R_WB`.
+    /// Root rotation `R_WB`; the identity for a fixed root.
     pub fn root_rotation(&self) -> nalgebra::Matrix3<f64> {
-        humanoid_dynamics::spatial::quat_to_matrix(self.q[3], self.q[4], self.q[5], self.q[6])
+        match self.model.root {
+            RootJoint::Floating => humanoid_dynamics::spatial::quat_to_matrix(
+                self.q[3], self.q[4], self.q[5], self.q[6],
+            ),
+            RootJoint::Planar => {
+                let (s, c) = self.q[2].sin_cos();
+                nalgebra::Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+            }
+            RootJoint::Fixed => nalgebra::Matrix3::identity(),
+        }
+    }
+
+    /// Root angular velocity in root coordinates (rad/s): `v[3..6]`, the
+    /// pitch rate about y for a planar root, zero for a fixed root.
+    pub fn root_angular_velocity(&self) -> Vector3<f64> {
+        match self.model.root {
+            RootJoint::Floating => Vector3::new(self.v[3], self.v[4], self.v[5]),
+            RootJoint::Planar => Vector3::new(0.0, self.v[2], 0.0),
+            RootJoint::Fixed => Vector3::zeros(),
+        }
     }
 
     /// True link angle of actuated joint `name` (rad).
@@ -555,12 +667,29 @@ impl Simulator {
             .map(|j| self.q[j.iq])
     }
 
-    /// (current A, PWM ratio) of joint `name`'s drive.
+    /// (current A, PWM ratio) of joint `name`'s drive (both 0 for an
+    /// ideal torque source).
     pub fn drive_state(&self, name: &str) -> Option<(f64, f64)> {
         self.joints
             .iter()
             .find(|j| j.name == name)
             .map(|j| (j.drive.current, j.drive.pwm()))
+    }
+
+    /// Joint torque (Nm) of joint `name`'s drive in the last physics step.
+    pub fn drive_torque(&self, name: &str) -> Option<f64> {
+        self.joints
+            .iter()
+            .find(|j| j.name == name)
+            .map(|j| j.drive.torque)
+    }
+
+    /// The actuator of joint `name`'s drive.
+    pub fn actuator(&self, name: &str) -> Option<Actuator> {
+        self.joints
+            .iter()
+            .find(|j| j.name == name)
+            .map(|j| j.drive.actuator)
     }
 
     /// Lowest world z (m) of the origins of links not in `exclude`
@@ -625,10 +754,20 @@ impl Hardware for Simulator {
     }
 
     fn read_imu(&mut self) -> Option<Imu> {
-        let g_b = self.root_rotation().transpose() * Vector3::new(0.0, 0.0, 9.81);
+        let r = self.root_rotation();
+        let g_b = r.transpose() * Vector3::new(0.0, 0.0, 9.81);
+        let orientation = match self.model.root {
+            RootJoint::Floating => [self.q[6], self.q[3], self.q[4], self.q[5]],
+            RootJoint::Planar => {
+                let (s, c) = (0.5 * self.q[2]).sin_cos();
+                [c, 0.0, s, 0.0]
+            }
+            RootJoint::Fixed => [1.0, 0.0, 0.0, 0.0],
+        };
+        let w = self.root_angular_velocity();
         Some(Imu {
-            orientation: [self.q[6], self.q[3], self.q[4], self.q[5]],
-            angular_velocity: [self.v[3], self.v[4], self.v[5]],
+            orientation,
+            angular_velocity: [w[0], w[1], w[2]],
             linear_acceleration: [g_b[0], g_b[1], g_b[2]],
         })
     }

@@ -8,7 +8,8 @@ pub mod gait;
 use crate::hardware::{Clock, Hardware, Imu, JointSample};
 use crate::program::{
     CartesianKeyframe, Compensation, HalfStride, HermiteSpline, JacobiTask, JointLimits,
-    JointProgram, Knot, MotorData, PdGains, Phase, Program, Sha256Digest, TaskPoint, model_hash,
+    JointProgram, Knot, MotorData, PdGains, Phase, Program, Root, Sha256Digest, TaskPoint,
+    model_hash,
 };
 use crate::walker::TaskKinematics;
 
@@ -19,8 +20,8 @@ pub fn paper_motor() -> MotorData {
         resistance: 10.0,
         torque_constant: 0.05,
         gear_ratio: 100.0,
-        supply_voltage: 42.0,
-        current_limit: 4.0,
+        supply_voltage: Some(42.0),
+        current_limit: Some(4.0),
     }
 }
 
@@ -49,13 +50,17 @@ pub fn sine_joint(name: &str, offset: f64, amplitude: f64, period: f64, n: usize
             dq_max: 10.0,
             tau_max: 20.0,
         },
-        motor: paper_motor(),
+        motor: Some(paper_motor()),
     }
 }
 
-/// The model hash of the synthetic robot used by [`sine_program`].
+/// The URDF text [`sine_program`] embeds.
+pub const SYNTHETIC_URDF: &str = "<robot name=\"synthetic\"/>";
+
+/// The model hash of the synthetic robot used by [`sine_program`]:
+/// [`SYNTHETIC_URDF`] with a fixed root.
 pub fn synthetic_model_hash() -> Sha256Digest {
-    model_hash(b"<robot name=\"synthetic\"/>", "root=fixed")
+    model_hash(SYNTHETIC_URDF.as_bytes(), Root::Fixed.options())
 }
 
 /// A program over `joints` with sine references (amplitude 0.1 rad, stride
@@ -66,6 +71,8 @@ pub fn sine_program(joints: &[&str]) -> Program {
     Program {
         robot: "synthetic".into(),
         model_hash: synthetic_model_hash(),
+        root: Root::Fixed,
+        urdf: SYNTHETIC_URDF.into(),
         spec_hash: Sha256Digest::of(b"synthetic spec"),
         control_rate_hz: 250.0,
         stride_period: period,
@@ -303,18 +310,20 @@ pub fn tud17_motor() -> MotorData {
 
 /// A program holding every joint of `posture` (name, rad) constant over a
 /// 1 s stride at 250 Hz, gains kp = 100 Nm/rad, kd = 8 Nm s/rad,
-/// [`tud17_motor`], limits +-2.2 rad, 6.5 rad/s, 12 Nm, bound to
-/// `model_hash`.
-pub fn hold_program(posture: &[(&str, f64)], model_hash: Sha256Digest) -> Program {
+/// [`tud17_motor`], limits +-2.2 rad, 6.5 rad/s, 12 Nm, for the robot of
+/// URDF text `urdf` with a floating root.
+pub fn hold_program(posture: &[(&str, f64)], urdf: &str) -> Program {
     let mut p = sine_program(&[]);
-    p.model_hash = model_hash;
+    p.root = Root::Floating;
+    p.urdf = urdf.into();
+    p.model_hash = model_hash(urdf.as_bytes(), Root::Floating.options());
     p.robot = "tud17".into();
     p.joints = posture
         .iter()
         .map(|(n, q)| {
             let mut j = sine_joint(n, *q, 0.0, 1.0, 1);
             j.gains = PdGains { kp: 100.0, kd: 8.0 };
-            j.motor = tud17_motor();
+            j.motor = Some(tud17_motor());
             j.limits = JointLimits {
                 q_min: -2.2,
                 q_max: 2.2,

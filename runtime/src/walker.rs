@@ -189,6 +189,8 @@ pub struct Walker {
     q_start: Vec<f64>,
     q_act: Vec<f64>,
     saturated: Vec<u32>,
+    /// Each program joint's current limit (A); `None` for a torque source.
+    current_limit: Vec<Option<f64>>,
     teach: Vec<Vec<JointKeyframe>>,
     tasks: Vec<Task>,
     mode: Mode,
@@ -282,6 +284,11 @@ impl Walker {
             q_act: vec![0.0; n],
             q_start,
             saturated: vec![0; n],
+            current_limit: program
+                .joints
+                .iter()
+                .map(|j| j.actuator().current_limit())
+                .collect(),
             teach,
             tasks,
             mode: Mode::Inactive,
@@ -420,7 +427,10 @@ impl Walker {
             if fault.is_none() && error.abs() > self.safety.tracking_error {
                 fault = Some(EventKind::TrackingError { joint: i, error });
             }
-            let limit = self.program.joints[i].motor.current_limit;
+            // A torque source has no current to saturate.
+            let Some(limit) = self.current_limit[i] else {
+                continue;
+            };
             if s.current.abs() >= self.safety.saturation_fraction * limit {
                 self.saturated[i] += 1;
                 if fault.is_none() && self.saturated[i] >= self.safety.saturation_ticks {

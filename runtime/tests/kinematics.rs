@@ -4,7 +4,7 @@
 
 use humanoid_dynamics::{Data, Model, ModelOptions};
 use humanoid_runtime::kinematics::ModelKinematics;
-use humanoid_runtime::program::{JacobiTask, TaskPoint, model_hash};
+use humanoid_runtime::program::{JacobiTask, TaskPoint};
 use humanoid_runtime::testing::{hold_program, tud17_bent_knees, tud17_hip_shift_tasks};
 use humanoid_runtime::walker::TaskKinematics;
 use nalgebra::{DVector, Vector3};
@@ -35,7 +35,7 @@ fn point(model: &Model, names: &[String], q: &[f64], task: &JacobiTask) -> Vecto
 #[test]
 fn task_jacobians_match_finite_differences() {
     let model = tud17();
-    let mut program = hold_program(&tud17_bent_knees(), model_hash(b"", ""));
+    let mut program = hold_program(&tud17_bent_knees(), "");
     let mut tasks = tud17_hip_shift_tasks(10.0, &[(0.0, 0.01)], 1.0);
     tasks.push(JacobiTask {
         name: "com".into(),
@@ -91,7 +91,7 @@ fn task_jacobians_match_finite_differences() {
 #[test]
 fn unknown_names_are_refused() {
     let model = tud17();
-    let mut program = hold_program(&[("l_knee", 0.3), ("wrist", 0.0)], model_hash(b"", ""));
+    let mut program = hold_program(&[("l_knee", 0.3), ("wrist", 0.0)], "");
     assert!(ModelKinematics::new(model.clone(), &program).is_err());
     program.joints.pop();
     program.compensation.tasks = vec![JacobiTask {

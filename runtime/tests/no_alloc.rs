@@ -7,7 +7,6 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use humanoid_runtime::Walker;
 use humanoid_runtime::kinematics::ModelKinematics;
-use humanoid_runtime::program::model_hash;
 use humanoid_runtime::program::{
     CartesianKeyframe, JacobiTask, JointKeyframe, JointTeachIn, TaskPoint,
 };
@@ -133,7 +132,7 @@ fn update_allocates_nothing() {
     let model =
         humanoid_dynamics::Model::from_urdf_file(&path, &Default::default()).expect("tud17");
     let posture = tud17_bent_knees();
-    let mut p = hold_program(&posture, model_hash(b"", ""));
+    let mut p = hold_program(&posture, "");
     p.compensation.tasks = tud17_hip_shift_tasks(10.0, &[(0.0, 0.0), (0.5, 0.01)], 1.0);
     let mut kin = ModelKinematics::new(model, &p).expect("kinematics");
     let names: Vec<&str> = posture.iter().map(|j| j.0).collect();

@@ -61,7 +61,7 @@ fn dropped_box_comes_to_rest() {
 #[test]
 fn standing_robot_does_not_drift() {
     let m = model("../specs/robots/tud17.urdf");
-    let program = hold_program(&tud17_bent_knees(), model_hash(b"", ""));
+    let program = hold_program(&tud17_bent_knees(), "");
     let mut sim = Simulator::new(m, &program, SimOptions::tud17()).expect("sim");
     // The PD loops deflect under the gravity load (the knee sags by
     // tau / kp = 0.018 rad) within about 2 s; then measure 10 s of standing.
@@ -133,18 +133,14 @@ fn perturbation_changes_mass_and_com() {
 
 #[test]
 fn closed_loop_run_reports_a_standing_program() {
-    use humanoid_runtime::sim::run::FLOATING_MODEL_OPTIONS;
     use humanoid_runtime::sim::{RunOptions, run_closed_loop};
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/robots/tud17.urdf");
     let urdf = std::fs::read_to_string(path).expect("urdf");
-    let program = hold_program(
-        &tud17_bent_knees(),
-        model_hash(urdf.as_bytes(), FLOATING_MODEL_OPTIONS),
-    );
+    let program = hold_program(&tud17_bent_knees(), &urdf);
     let mut opts = RunOptions::tud17();
     opts.steps = 1;
     opts.safety.min_ramp_time = 0.1;
-    let r = run_closed_loop(&program, &urdf, &opts).expect("run");
+    let r = run_closed_loop(&program, &opts).expect("run");
     println!(
         "standing run: {} step(s), distance {:.2e} m, knee max err {:.4} rad",
         r.steps_completed, r.distance, r.joints[3].max_error
@@ -163,22 +159,16 @@ fn closed_loop_run_reports_a_standing_program() {
         "{}",
         r.series.t.len()
     );
-    assert!(r.peak_current > 0.0 && r.peak_current < 3.0);
+    let peak = r.peak_current.expect("tud17's motors have a current");
+    assert!(peak > 0.0 && peak < 3.0, "{peak}");
     // A moving start skips the activation hold: running from t = 0, and
     // the same walk otherwise (the standing program starts at rest).
     opts.moving_start = true;
-    let m = run_closed_loop(&program, &urdf, &opts).expect("run");
+    let m = run_closed_loop(&program, &opts).expect("run");
     assert_eq!(m.events[0], (0.0, "Activated { ramp: 0.0 }".to_string()));
     assert_eq!(m.events[1], (0.0, "Running".to_string()));
     assert_eq!(m.steps_completed, 1);
     assert!(m.fall.is_none() && !m.safe_hold);
-    opts.moving_start = false;
-    // Another robot's URDF is refused.
-    let other = hold_program(
-        &tud17_bent_knees(),
-        model_hash(b"<robot/>", FLOATING_MODEL_OPTIONS),
-    );
-    assert!(run_closed_loop(&other, &urdf, &opts).is_err());
 }
 
 /// The simulator's soles are the program's feet (the links its phases name
@@ -239,7 +229,7 @@ fn hip_shift_reduces_the_tilt_toward_the_swing_leg() {
         let mut p = tud17_walk(&urdf, &params).expect("walk");
         let keys = [(0.0, 0.0), (a, shift), (b, shift), (half, 0.0)];
         p.compensation.tasks = tud17_hip_shift_tasks(10.0, &keys, params.stride);
-        let r = run_closed_loop(&p, &urdf, &opts).expect("run");
+        let r = run_closed_loop(&p, &opts).expect("run");
         assert!(r.fall.is_none() && !r.safe_hold, "{:?}", r.fall);
         assert_eq!(r.steps_completed, 6);
         params.mean_single_support_roll(&r.series.t, &r.series.roll)
@@ -274,7 +264,7 @@ fn the_first_stance_foot_starts_flat_whatever_the_torso_pitch() {
             }
         })
         .collect();
-    let program = hold_program(&posture, model_hash(b"", ""));
+    let program = hold_program(&posture, "");
     let mut sim = Simulator::new(m, &program, SimOptions::tud17()).expect("sim");
     let h = sim.contact_heights();
     let spread = h.iter().fold(0.0f64, |a, z| a.max(z.abs()));
@@ -335,17 +325,18 @@ fn a_moving_start_keeps_the_stance_foot_still() {
 #[test]
 fn the_compiled_tud17_program_walks_twenty_steps() {
     use humanoid_runtime::Program;
-    use humanoid_runtime::sim::run::FLOATING_MODEL_OPTIONS;
+    use humanoid_runtime::program::Root;
     use humanoid_runtime::sim::{RunOptions, run_closed_loop};
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let urdf = std::fs::read_to_string(dir.join("../specs/robots/tud17.urdf")).expect("urdf");
-    let hash = model_hash(urdf.as_bytes(), FLOATING_MODEL_OPTIONS);
+    let hash = model_hash(urdf.as_bytes(), Root::Floating.options());
     let program = Program::load(&dir.join("tests/data/tud17_compiled.program.bin"), &hash)
         .expect("the compiled program loads for this URDF");
+    assert_eq!(program.urdf, urdf, "the program embeds its URDF");
     assert!((program.stride_period - 2.0).abs() < 1e-6);
     let mut opts = RunOptions::for_program(&program);
     opts.steps = 20;
-    let r = run_closed_loop(&program, &urdf, &opts).expect("run");
+    let r = run_closed_loop(&program, &opts).expect("run");
     let knee = r.joints.iter().find(|j| j.name == "l_knee").expect("knee");
     println!(
         "compiled tud17: {} steps, {:.3} m, knee max {:.4} RMS {:.4} rad, RMS roll {:.4} rad",
@@ -363,4 +354,189 @@ fn the_compiled_tud17_program_walks_twenty_steps() {
     // The plan carries the rotors' inertia the simulator has (spec
     // `rotor_inertia`): the knee follows it to 0.006 rad RMS (0.013 without).
     assert!(knee.rms_error < 0.01, "{}", knee.rms_error);
+}
+
+/// A program holding the planar five-link walker (RABBIT parameters, point
+/// feet) with its legs spread by `spread` rad each way, ideal torque
+/// sources at 100 N m, kp 400 N m/rad, kd 20 N m s/rad.
+fn five_link_stance(spread: f64) -> humanoid_runtime::Program {
+    use humanoid_runtime::program::{Foot, PdGains, Root};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let urdf =
+        std::fs::read_to_string(dir.join("../specs/robots/five_link_walker.urdf")).expect("urdf");
+    let posture = [
+        ("l_hip", spread),
+        ("l_knee", 0.0),
+        ("r_hip", -spread),
+        ("r_knee", 0.0),
+    ];
+    let mut p = hold_program(&posture, &urdf);
+    p.robot = "five_link_walker".into();
+    p.root = Root::Planar;
+    p.model_hash = model_hash(urdf.as_bytes(), Root::Planar.options());
+    for j in &mut p.joints {
+        j.motor = None;
+        j.limits.tau_max = 100.0;
+        j.gains = PdGains {
+            kp: 400.0,
+            kd: 20.0,
+        };
+    }
+    p.feet = ["l_foot", "r_foot"]
+        .map(|l| Foot {
+            link: l.into(),
+            center: [0.0; 3],
+            size: [0.0; 2],
+        })
+        .to_vec();
+    p
+}
+
+/// The planar walker stands on its two point feet: dropped 2 cm, it comes
+/// to rest with both feet on the ground, its torso upright (a point foot
+/// does not level the root: it starts upright), its hips above the middle
+/// of its feet, and its motion in the sagittal plane (the root's y stays
+/// 0).
+#[test]
+fn a_planar_walker_comes_to_rest_on_its_point_feet() {
+    let p = five_link_stance(0.2);
+    let m = p.robot_model().expect("model");
+    assert_eq!(m.root, humanoid_dynamics::RootJoint::Planar);
+    let mut sim = Simulator::new(m, &p, SimOptions::for_program(&p)).expect("sim");
+    // Two point feet: one contact point each.
+    assert_eq!(sim.contact_heights().len(), 2);
+    let z0 = sim.root_position()[2];
+    sim.set_root([0.0, 0.0, z0 + 0.02], [0.0, 0.0, 0.0, 1.0]);
+    for _ in 0..3000 {
+        sim.step();
+    }
+    let heights = sim.contact_heights();
+    let r = sim.root_rotation();
+    println!(
+        "planar walker after 3 s: |v| = {:.2e}, feet at {heights:?}, root {:?}, pitch {:.4} rad",
+        sim.v().norm(),
+        sim.root_position(),
+        r[(0, 2)].atan2(r[(0, 0)])
+    );
+    assert!(sim.v().norm() < 1e-3, "still moving: {}", sim.v().norm());
+    for h in &heights {
+        assert!(h.abs() < 1e-3, "foot at {h}");
+    }
+    assert_eq!(sim.root_position()[1], 0.0);
+    // Symmetric stance: the torso stays upright and the hips above the
+    // middle of the feet.
+    assert!(r[(0, 2)].atan2(r[(0, 0)]).abs() < 0.02);
+    assert!(sim.root_position()[0].abs() < 0.01);
+    // The IMU sees a pure pitch.
+    use humanoid_runtime::hardware::Hardware;
+    let imu = sim.read_imu().expect("imu");
+    assert_eq!([imu.orientation[1], imu.orientation[3]], [0.0, 0.0]);
+    assert_eq!(
+        [imu.angular_velocity[0], imu.angular_velocity[2]],
+        [0.0, 0.0]
+    );
+}
+
+/// A moving start of a planar program keeps the stance (point) foot still
+/// in the sagittal plane, its x and z velocity zero, the root translating
+/// without turning.
+#[test]
+fn a_planar_moving_start_keeps_the_stance_foot_still() {
+    use humanoid_runtime::program::Knot;
+    let mut p = five_link_stance(0.2);
+    // The stance (first phase: l_foot) leg swings forward at 0.5 rad/s.
+    let hip = p.joint_index("l_hip").expect("hip");
+    // Knots at -0.5 s and 0.5 s: t = 0 inside the spline, where it moves.
+    for k in &mut p.joints[hip].reference.knots {
+        k.t -= 0.5;
+        *k = Knot {
+            dq: 0.5,
+            q: 0.2 + 0.5 * k.t,
+            ..*k
+        };
+    }
+    let m = p.robot_model().expect("model");
+    let mut sim = Simulator::new(m.clone(), &p, SimOptions::for_program(&p)).expect("sim");
+    assert!(sim.start_moving(&p));
+    let stance = m.link_id("l_foot").expect("stance link");
+    let mut data = humanoid_dynamics::Data::new(&m);
+    let q: nalgebra::DVector<f64> = sim.q().clone();
+    humanoid_dynamics::kinematics::forward_kinematics(&m, &mut data, &q);
+    let mut jac = nalgebra::Matrix6xX::zeros(m.nv);
+    humanoid_dynamics::jacobian::frame_jacobian(
+        &m,
+        &data,
+        stance,
+        &nalgebra::Vector3::zeros(),
+        &mut jac,
+    );
+    let vel = &jac * sim.v();
+    // Linear x and z of the stance foot (y is out of the plane).
+    for r in [0, 1, 2] {
+        assert!(vel[r].abs() < 1e-10, "stance foot velocity {vel}");
+    }
+    assert_eq!(sim.v()[2], 0.0, "the root does not turn");
+    let iv = m.joint_id("l_hip").and_then(|j| m.v_index(j)).expect("hip");
+    assert_eq!(sim.v()[iv], 0.5);
+    assert!(sim.v().rows(0, 2).norm() > 1e-2, "the root moves");
+}
+
+/// A fixed base stays where its URDF puts it: the root does not move and
+/// the joints hold their posture under the PD loops.
+#[test]
+fn a_fixed_base_holds_its_posture() {
+    use humanoid_runtime::program::Root;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let urdf = std::fs::read_to_string(dir.join("../specs/robots/tud17.urdf")).expect("urdf");
+    let mut p = hold_program(&tud17_bent_knees(), &urdf);
+    p.root = Root::Fixed;
+    p.model_hash = model_hash(urdf.as_bytes(), Root::Fixed.options());
+    let m = p.robot_model().expect("model");
+    assert_eq!(m.nv, m.moving_joint_names().len());
+    // Without soles: the base hangs in the air.
+    let mut opts = SimOptions::tud17();
+    opts.soles.clear();
+    let mut sim = Simulator::new(m, &p, opts).expect("sim");
+    for _ in 0..2000 {
+        sim.step();
+    }
+    assert_eq!(sim.root_position(), nalgebra::Vector3::zeros());
+    assert_eq!(sim.root_rotation(), nalgebra::Matrix3::identity());
+    for (name, q) in tud17_bent_knees() {
+        let e = (sim.joint_position(name).expect("joint") - q).abs();
+        // The legs hang: at most the PD sag of a lower leg's weight.
+        assert!(e < 0.02, "{name} off by {e} rad");
+    }
+}
+
+/// A planar program runs in closed loop on the model it embeds: the
+/// five-link walker standing on both point feet for one step, neither
+/// falling nor moving off, its ideal torque sources without a current.
+#[test]
+fn a_planar_program_runs_in_closed_loop() {
+    use humanoid_runtime::sim::{RunOptions, run_closed_loop};
+    let p = five_link_stance(0.2);
+    let mut opts = RunOptions::for_program(&p);
+    opts.steps = 1;
+    opts.safety.min_ramp_time = 0.1;
+    let r = run_closed_loop(&p, &opts).expect("run");
+    assert!(
+        r.fall.is_none() && !r.safe_hold,
+        "{:?} {:?}",
+        r.fall,
+        r.events
+    );
+    assert_eq!(r.steps_completed, 1);
+    assert!(
+        r.distance.abs() < 1e-3 && r.lateral == 0.0,
+        "{}",
+        r.distance
+    );
+    assert_eq!(r.peak_current, None);
+    for j in &r.joints {
+        assert_eq!(j.peak_current, None);
+        // Standing: the hips carry the legs' share of the torso (a few
+        // N m), far from the 100 N m bound.
+        assert!(j.peak_torque > 0.0 && j.peak_torque < 100.0, "{j:?}");
+    }
 }

@@ -33,21 +33,26 @@
 //!
 //! Without a `runtime` block the control rate is
 //! [`DEFAULT_CONTROL_RATE_HZ`] (the paper's 250 Hz boards) and the gains
-//! are [`DEFAULT_GAINS`]. Without motor data a joint gets a unit motor
-//! (`R = 1 Ω`, `K = 1 N m/A`, `G = 1`, 42 V) whose current limit equals
-//! the torque limit. A bound the spec and URDF leave open becomes
-//! ±[`UNBOUNDED`]. Jacobi tasks may move every actuated (not held) joint.
+//! are [`DEFAULT_GAINS`]. A joint's motor data are the spec's `motor`
+//! block as written: a supply voltage or current limit it leaves out stays
+//! out of the program, and a joint without motor data is an ideal torque
+//! source limited by its torque bound
+//! (`humanoid_runtime::program::Actuator`); no motor is invented. A bound
+//! the spec and URDF leave open becomes ±[`UNBOUNDED`]. Jacobi tasks may
+//! move every actuated (not held) joint.
 //!
 //! # Model binding
 //!
-//! The model hash is `humanoid_runtime::program::model_hash(urdf bytes,
-//! "root=<base>")` with `<base>` the spec's base kind ([`model_options`]);
-//! the spec hash is the SHA-256 of the spec source.
+//! The program embeds the URDF text and the spec's base kind as its root
+//! ([`root`]); the model hash is `humanoid_runtime::program::model_hash(urdf
+//! bytes, "root=<base>")` ([`model_options`]); the spec hash is the
+//! SHA-256 of the spec source.
 
 use humanoid_runtime::Program;
 use humanoid_runtime::program::{
     CartesianKeyframe, Compensation, HalfStride, HermiteSpline, JacobiTask, JointLimits,
-    JointProgram, Knot, MirrorMap, MotorData, PdGains, Phase, Sha256Digest, TaskPoint, model_hash,
+    JointProgram, Knot, MirrorMap, MotorData, PdGains, Phase, Root, Sha256Digest, TaskPoint,
+    model_hash,
 };
 
 use super::EmitError;
@@ -65,8 +70,6 @@ pub const JUMP_DT: f64 = 1e-6;
 /// Largest mismatch (rad, rad/s) between the end of the half stride and
 /// its mirrored start that the unrolling accepts.
 pub const PERIODICITY_TOLERANCE: f64 = 1e-4;
-/// Supply voltage when the motor data leave it open \[V\] (the paper's 42 V).
-pub const DEFAULT_SUPPLY_VOLTAGE: f64 = 42.0;
 
 /// Two node times closer than this are the same instant \[s\].
 const SAME_TIME: f64 = 1e-12;
@@ -80,13 +83,18 @@ pub fn control_rate(ir: &Problem) -> f64 {
         .map_or(DEFAULT_CONTROL_RATE_HZ, |r| r.rate)
 }
 
+/// The program's root for the spec's base kind.
+pub fn root(base: BaseKind) -> Root {
+    match base {
+        BaseKind::Floating => Root::Floating,
+        BaseKind::Planar => Root::Planar,
+        BaseKind::Fixed => Root::Fixed,
+    }
+}
+
 /// Model options hashed with the URDF: `root=floating|planar|fixed`.
 pub fn model_options(base: BaseKind) -> &'static str {
-    match base {
-        BaseKind::Floating => "root=floating",
-        BaseKind::Planar => "root=planar",
-        BaseKind::Fixed => "root=fixed",
-    }
+    root(base).options()
 }
 
 fn movable(j: &ir::Joint) -> bool {
@@ -154,7 +162,7 @@ fn abs_max(b: Option<ir::Bounds>) -> Option<f64> {
         .filter(|x| x.is_finite() && *x > 0.0)
 }
 
-fn limits_and_motor(j: &ir::Joint) -> (JointLimits, MotorData) {
+fn limits_and_motor(j: &ir::Joint) -> (JointLimits, Option<MotorData>) {
     let (q_min, q_max) = j
         .position
         .map_or((-UNBOUNDED, UNBOUNDED), |b| (b.lower, b.upper));
@@ -170,24 +178,13 @@ fn limits_and_motor(j: &ir::Joint) -> (JointLimits, MotorData) {
         dq_max: abs_max(j.velocity).unwrap_or(UNBOUNDED),
         tau_max,
     };
-    let motor = match j.motor {
-        Some(m) => MotorData {
-            resistance: m.resistance,
-            torque_constant: m.torque_constant,
-            gear_ratio: m.gear_ratio,
-            supply_voltage: m.voltage.unwrap_or(DEFAULT_SUPPLY_VOLTAGE),
-            current_limit: m
-                .current_limit
-                .unwrap_or(tau_max / (m.gear_ratio * m.torque_constant)),
-        },
-        None => MotorData {
-            resistance: 1.0,
-            torque_constant: 1.0,
-            gear_ratio: 1.0,
-            supply_voltage: DEFAULT_SUPPLY_VOLTAGE,
-            current_limit: tau_max,
-        },
-    };
+    let motor = j.motor.map(|m| MotorData {
+        resistance: m.resistance,
+        torque_constant: m.torque_constant,
+        gear_ratio: m.gear_ratio,
+        supply_voltage: m.voltage,
+        current_limit: m.current_limit,
+    });
     (limits, motor)
 }
 
@@ -260,7 +257,8 @@ fn end_with_jump(out: &mut Vec<Knot>, end_dq: Option<f64>) {
 }
 
 /// Builds the full-stride runtime program of `solved` (see the module
-/// docs). `spec_source` and `urdf` are the bytes hashed into the program.
+/// docs). `spec_source` and `urdf` are the bytes hashed into the program;
+/// `urdf` is embedded and must be UTF-8 text.
 pub fn build_program(
     solved: &SolvedGait,
     ir: &Problem,
@@ -358,9 +356,13 @@ pub fn build_program(
                 .collect(),
         })
         .collect();
+    let urdf_text = std::str::from_utf8(urdf)
+        .map_err(|e| EmitError::Mismatch(format!("the URDF is not UTF-8 text: {e}")))?;
     let program = Program {
         robot: ir.robot.name.clone(),
         model_hash: model_hash(urdf, model_options(ir.robot.base)),
+        root: root(ir.robot.base),
+        urdf: urdf_text.to_string(),
         spec_hash: Sha256Digest::of(spec_source),
         control_rate_hz: control_rate(ir),
         stride_period: 2.0 * half,

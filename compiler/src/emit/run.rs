@@ -1,30 +1,34 @@
-//! `humanoidc run PROGRAM --sim --urdf URDF [--steps N] [--perturb FILE]
+//! `humanoidc run PROGRAM --sim [--urdf URDF] [--steps N] [--perturb FILE]
 //! [--teach FILE] [--moving-start] [-o DIR]`: a closed-loop simulation of a
-//! compiled program (`humanoid_runtime::sim::run_closed_loop`: floating-base
-//! model with flat-foot contact, 250 Hz PD boards, DC motors) and what it
-//! measured.
+//! compiled program (`humanoid_runtime::sim::run_closed_loop`: the model of
+//! the URDF the program embeds, with its root, flat-foot contact, 250 Hz PD
+//! boards, DC motors or ideal torque sources) and what it measured.
 //!
-//! Printed: steps completed, distance walked (root x), lateral drift, the
+//! Printed: the actuator model per joint group (joints with the same
+//! actuator), steps completed, distance walked (root x), lateral drift, the
 //! fall (torso tilt beyond 0.5 rad or a non-foot link at the ground) or
-//! safe hold, per joint the max and RMS tracking error |q_d − q| and peak
-//! current, the peak current overall and the torso tilt. Written into DIR:
-//! `run.json` (the whole run report, serde), `knee.svg` (desired, measured
-//! and true angle of the recorded joint: the paper's Fig. 4) and
-//! `current_pwm.svg` (its motor current \[A\] and PWM ratio: Fig. 6).
+//! safe hold, per joint the max and RMS tracking error |q_d − q|, the peak
+//! drive torque and, for a DC motor, the peak current, the peak current
+//! overall (when a joint has a current) and the torso tilt. Written into
+//! DIR: `run.json` (the whole run report, serde), `knee.svg` (desired,
+//! measured and true angle of the recorded joint: the paper's Fig. 4) and,
+//! when that joint has a DC motor, `current_pwm.svg` (its motor current
+//! \[A\] and PWM ratio: Fig. 6), else `torque.svg` (its drive torque).
 //!
 //! `--teach FILE` applies a teach-in recording (`humanoidc teach`,
 //! `humanoid_runtime::teach`) to the program before the run.
 //!
-//! The program does not name its URDF, so the URDF is an argument; the
-//! program's model hash must match it (with `root=floating`, the
-//! simulator's model).
+//! The program embeds the URDF it was compiled for, so the run needs no
+//! URDF. `--urdf URDF` checks a URDF against it
+//! (`humanoid_runtime::sim::run::check_urdf`): another robot is refused
+//! with what differs (links, joints, masses, limits).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use humanoid_runtime::Program;
-use humanoid_runtime::program::model_hash;
-use humanoid_runtime::sim::run::{FLOATING_MODEL_OPTIONS, floating_model, run_model};
+use humanoid_runtime::program::Actuator;
+use humanoid_runtime::sim::run::{check_urdf, program_model, run_model};
 use humanoid_runtime::sim::{Perturbation, RunOptions, RunReport};
 use humanoid_runtime::teach::TeachIn;
 
@@ -35,8 +39,8 @@ use super::{EmitError, plot};
 pub struct RunArgs {
     /// Program file (`program.json` or `program.bin`).
     pub program: PathBuf,
-    /// URDF of the robot the program was compiled for.
-    pub urdf: PathBuf,
+    /// A URDF to check against the one the program embeds.
+    pub urdf: Option<PathBuf>,
     /// Half strides to walk.
     pub steps: usize,
     /// TOML file of model errors (mass and CoM offsets, backlash,
@@ -56,6 +60,30 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> EmitError + '_ {
         path: path.to_path_buf(),
         source,
     }
+}
+
+/// The joints of `program` grouped by actuator (program order, a group
+/// where its first joint is), each group with its actuator.
+pub fn actuator_groups(program: &Program) -> Vec<(Vec<&str>, Actuator)> {
+    let mut groups: Vec<(Vec<&str>, Actuator)> = Vec::new();
+    for j in &program.joints {
+        let a = j.actuator();
+        match groups.iter_mut().find(|(_, g)| *g == a) {
+            Some((names, _)) => names.push(&j.name),
+            None => groups.push((vec![&j.name], a)),
+        }
+    }
+    groups
+}
+
+/// The printed actuator models of `program`, one line per joint group:
+/// `l_hip, r_hip: ideal torque source, |τ| ≤ 100 N m`.
+pub fn actuators(program: &Program) -> String {
+    let mut o = String::from("actuators:\n");
+    for (names, a) in actuator_groups(program) {
+        let _ = writeln!(o, "  {}: {a}", names.join(", "));
+    }
+    o
 }
 
 /// The printed summary of a run.
@@ -89,16 +117,21 @@ pub fn summary(r: &RunReport) -> String {
         "torso tilt: max {:.4} rad, max roll {:.4} rad, RMS roll {:.4} rad",
         r.max_tilt, r.max_roll, r.rms_roll
     );
-    let _ = writeln!(o, "peak current: {:.3} A", r.peak_current);
+    if let Some(peak) = r.peak_current {
+        let _ = writeln!(o, "peak current: {peak:.3} A");
+    }
     let _ = writeln!(
         o,
-        "joint            max err [rad]  RMS err [rad]  peak current [A]"
+        "joint            max err [rad]  RMS err [rad]  peak torque [N m]  peak current [A]"
     );
     for j in &r.joints {
+        let current = j
+            .peak_current
+            .map_or_else(|| "-".to_string(), |c| format!("{c:.3}"));
         let _ = writeln!(
             o,
-            "{:<16} {:>13.5} {:>14.5} {:>17.3}",
-            j.name, j.max_error, j.rms_error, j.peak_current
+            "{:<16} {:>13.5} {:>14.5} {:>18.3} {:>17}",
+            j.name, j.max_error, j.rms_error, j.peak_torque, current
         );
     }
     o
@@ -106,12 +139,10 @@ pub fn summary(r: &RunReport) -> String {
 
 /// What a closed-loop run (or teach-in session) starts from.
 pub struct Inputs {
-    /// The program, checked against the URDF's model hash, with the
+    /// The program (checked against `--urdf` if one was given), with the
     /// teach-in file applied if one was given.
     pub program: Program,
-    /// The URDF text.
-    pub urdf: String,
-    /// Its floating-root model.
+    /// The model of the URDF it embeds, with its root.
     pub model: humanoid_dynamics::Model,
     /// Run settings (steps, perturbation).
     pub options: RunOptions,
@@ -120,11 +151,13 @@ pub struct Inputs {
 /// Reads and checks the program, URDF, perturbation and teach-in files of
 /// `args`; errors are the messages printed for exit code 2.
 pub fn load_inputs(args: &RunArgs) -> Result<Inputs, String> {
-    let urdf = std::fs::read_to_string(&args.urdf)
-        .map_err(|e| format!("cannot read URDF `{}`: {e}", args.urdf.display()))?;
-    let hash = model_hash(urdf.as_bytes(), FLOATING_MODEL_OPTIONS);
-    let mut program = Program::load(&args.program, &hash).map_err(|e| e.to_string())?;
-    let model = floating_model(&urdf).map_err(|e| e.to_string())?;
+    let mut program = Program::load_embedded(&args.program).map_err(|e| e.to_string())?;
+    if let Some(path) = &args.urdf {
+        let urdf = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read URDF `{}`: {e}", path.display()))?;
+        check_urdf(&program, &urdf).map_err(|e| format!("`{}`: {e}", path.display()))?;
+    }
+    let model = program_model(&program).map_err(|e| e.to_string())?;
     let mut options = RunOptions::for_program(&program);
     options.steps = args.steps;
     options.moving_start = args.moving_start;
@@ -143,7 +176,6 @@ pub fn load_inputs(args: &RunArgs) -> Result<Inputs, String> {
     }
     Ok(Inputs {
         program,
-        urdf,
         model,
         options,
     })
@@ -151,10 +183,12 @@ pub fn load_inputs(args: &RunArgs) -> Result<Inputs, String> {
 
 fn run(args: &RunArgs) -> Result<RunReport, String> {
     let i = load_inputs(args)?;
+    print!("{}", actuators(&i.program));
     run_model(&i.program, i.model, &i.options).map_err(|e| e.to_string())
 }
 
-/// Writes `run.json`, `knee.svg` and `current_pwm.svg` into `dir`.
+/// Writes `run.json`, `knee.svg` and `current_pwm.svg` (the recorded
+/// joint has a current) or `torque.svg` (it has none) into `dir`.
 pub fn write_run(dir: &Path, r: &RunReport) -> Result<Vec<PathBuf>, EmitError> {
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let s = &r.series;
@@ -175,21 +209,37 @@ pub fn write_run(dir: &Path, r: &RunReport) -> Result<Vec<PathBuf>, EmitError> {
             ("true".into(), pts(&s.actual)),
         ],
     )?;
-    let current = plot::lines_svg(
-        "current_pwm.svg",
-        &format!("{}: motor current and PWM ratio", s.joint),
-        ("t [s]", "current [A] / PWM ratio [1]"),
-        &[
-            ("current [A]".into(), pts(&s.current)),
-            ("PWM ratio".into(), pts(&s.pwm)),
-        ],
-    )?;
+    let has_current = r
+        .joints
+        .iter()
+        .find(|j| j.name == s.joint)
+        .is_some_and(|j| j.peak_current.is_some());
+    let drive = if has_current {
+        (
+            "current_pwm.svg",
+            plot::lines_svg(
+                "current_pwm.svg",
+                &format!("{}: motor current and PWM ratio", s.joint),
+                ("t [s]", "current [A] / PWM ratio [1]"),
+                &[
+                    ("current [A]".into(), pts(&s.current)),
+                    ("PWM ratio".into(), pts(&s.pwm)),
+                ],
+            )?,
+        )
+    } else {
+        (
+            "torque.svg",
+            plot::lines_svg(
+                "torque.svg",
+                &format!("{}: drive torque", s.joint),
+                ("t [s]", "tau [N m]"),
+                &[("torque [N m]".into(), pts(&s.torque))],
+            )?,
+        )
+    };
     let mut out = Vec::new();
-    for (name, text) in [
-        ("run.json", json),
-        ("knee.svg", knee),
-        ("current_pwm.svg", current),
-    ] {
+    for (name, text) in [("run.json", json), ("knee.svg", knee), drive] {
         let path = dir.join(name);
         std::fs::write(&path, text).map_err(io(&path))?;
         out.push(path);

@@ -15,19 +15,15 @@
 //! knee by default, as the paper's Figs. 4 and 6) holds the setpoint, the
 //! measured (encoder) and true angles, the motor current and the PWM ratio.
 
-use humanoid_dynamics::{LinkId, Model, ModelOptions};
+use humanoid_dynamics::{LinkId, Model};
 use serde::Serialize;
 
 use crate::hardware::Hardware;
 use crate::kinematics::ModelKinematics;
-use crate::program::{Program, model_hash};
+use crate::program::{Program, ProgramError, model_hash};
 use crate::walker::{Mode, SafetyConfig, Walker};
 
 use super::{SimError, SimOptions, Simulator};
-
-/// The model options text hashed into a program's model hash for the
-/// floating-base model the simulator uses.
-pub const FLOATING_MODEL_OPTIONS: &str = "root=floating";
 
 /// Settings of a closed-loop run.
 #[derive(Clone, Debug)]
@@ -81,17 +77,19 @@ impl RunOptions {
 /// Why a run could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    /// The URDF is not the model the program was made for.
+    /// The URDF given describes another robot than the one the program
+    /// was made for (and embeds).
     #[error(
-        "the program was made for robot model {program}, this URDF is {urdf}; recompile the program for this robot"
+        "this URDF is not the robot {robot} the program was compiled for: {}; recompile the program for this robot",
+        shown(differences)
     )]
-    ModelMismatch {
-        /// Hash in the program.
-        program: String,
-        /// Hash of the URDF given.
-        urdf: String,
+    UrdfMismatch {
+        /// The program's robot.
+        robot: String,
+        /// What differs ([`crate::urdf_diff::urdf_differences`]).
+        differences: Vec<String>,
     },
-    /// The URDF cannot be read.
+    /// A URDF cannot be read, or the program's model cannot be built.
     #[error("cannot build the robot model: {0}")]
     Model(String),
     /// The simulator refused its options.
@@ -101,6 +99,26 @@ pub enum RunError {
     #[error(transparent)]
     Walker(#[from] crate::walker::WalkerError),
 }
+
+/// The first [`SHOWN_DIFFERENCES`] of `differences`, then how many more.
+fn shown(differences: &[String]) -> String {
+    let mut s = differences
+        .iter()
+        .take(SHOWN_DIFFERENCES)
+        .cloned()
+        .collect::<Vec<_>>()
+        .join("; ");
+    if differences.len() > SHOWN_DIFFERENCES {
+        s.push_str(&format!(
+            "; and {} more",
+            differences.len() - SHOWN_DIFFERENCES
+        ));
+    }
+    s
+}
+
+/// How many differences a [`RunError::UrdfMismatch`] message names.
+pub const SHOWN_DIFFERENCES: usize = 6;
 
 /// How a run fell.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -120,8 +138,11 @@ pub struct JointStats {
     pub max_error: f64,
     /// RMS of the same (rad).
     pub rms_error: f64,
-    /// Largest |motor current| (A).
-    pub peak_current: f64,
+    /// Largest |motor current| (A); `None` for an ideal torque source,
+    /// which has no current.
+    pub peak_current: Option<f64>,
+    /// Largest |joint torque| of the drive (Nm).
+    pub peak_torque: f64,
 }
 
 /// Time series of one joint at the walker's rate.
@@ -137,10 +158,12 @@ pub struct Series {
     pub measured: Vec<f64>,
     /// True link angle (rad).
     pub actual: Vec<f64>,
-    /// Motor current (A).
+    /// Motor current (A); 0 for an ideal torque source.
     pub current: Vec<f64>,
-    /// PWM ratio in [-1, 1].
+    /// PWM ratio in [-1, 1]; 0 for an ideal torque source.
     pub pwm: Vec<f64>,
+    /// Joint torque of the drive (Nm).
+    pub torque: Vec<f64>,
     /// Torso roll about world x (rad; + leans the torso toward -y, the
     /// robot's right).
     pub roll: Vec<f64>,
@@ -167,8 +190,9 @@ pub struct RunReport {
     pub events: Vec<(f64, String)>,
     /// Per-joint tracking and current.
     pub joints: Vec<JointStats>,
-    /// Largest motor current of any joint (A).
-    pub peak_current: f64,
+    /// Largest motor current of any joint (A); `None` when no joint has a
+    /// DC motor.
+    pub peak_current: Option<f64>,
     /// Largest torso tilt from upright (rad).
     pub max_tilt: f64,
     /// Largest |torso roll| (rad): the tilt toward the swing leg.
@@ -179,40 +203,49 @@ pub struct RunReport {
     pub series: Series,
 }
 
-/// Runs `program` in closed loop on the simulated robot of `urdf` (the
-/// URDF text the program was made for; checked against its model hash
-/// with [`FLOATING_MODEL_OPTIONS`]).
-pub fn run_closed_loop(
-    program: &Program,
-    urdf: &str,
-    options: &RunOptions,
-) -> Result<RunReport, RunError> {
-    run_closed_loop_paused(program, urdf, options, None)
+/// Runs `program` in closed loop on the simulated robot of the URDF it
+/// embeds, with its root ([`Program::robot_model`]).
+pub fn run_closed_loop(program: &Program, options: &RunOptions) -> Result<RunReport, RunError> {
+    run_closed_loop_paused(program, options, None)
 }
 
 /// [`run_closed_loop`] with teach-in pauses (see [`run_model_paused`]).
 pub fn run_closed_loop_paused(
     program: &Program,
-    urdf: &str,
     options: &RunOptions,
     pause: Option<(f64, &mut dyn PauseHandler)>,
 ) -> Result<RunReport, RunError> {
-    let hash = model_hash(urdf.as_bytes(), FLOATING_MODEL_OPTIONS);
-    if hash != program.model_hash {
-        return Err(RunError::ModelMismatch {
-            program: program.model_hash.to_hex(),
-            urdf: hash.to_hex(),
-        });
-    }
-    run_model_paused(program, floating_model(urdf)?, options, pause)
+    run_model_paused(program, program_model(program)?, options, pause)
 }
 
-/// The floating-root model of URDF text `urdf`, as the simulator builds it
-/// (the model [`FLOATING_MODEL_OPTIONS`] names).
-pub fn floating_model(urdf: &str) -> Result<Model, RunError> {
-    let robot =
-        humanoid_dynamics::urdf::parse_urdf(urdf).map_err(|e| RunError::Model(e.to_string()))?;
-    Model::from_urdf(&robot, &ModelOptions::default()).map_err(|e| RunError::Model(e.to_string()))
+/// The model the program runs on: its embedded URDF with its root.
+pub fn program_model(program: &Program) -> Result<Model, RunError> {
+    program
+        .robot_model()
+        .map_err(|e: ProgramError| RunError::Model(e.to_string()))
+}
+
+/// Checks URDF text `urdf` against the robot the program was made for: the
+/// same text (the program's model hash), or a text describing the same
+/// robot (no difference in links, joints, masses, inertias or limits,
+/// [`crate::urdf_diff`]). Otherwise [`RunError::UrdfMismatch`] names what
+/// differs.
+pub fn check_urdf(program: &Program, urdf: &str) -> Result<(), RunError> {
+    if model_hash(urdf.as_bytes(), program.root.options()) == program.model_hash {
+        return Ok(());
+    }
+    let parse = |text: &str| {
+        humanoid_dynamics::urdf::parse_urdf(text).map_err(|e| RunError::Model(e.to_string()))
+    };
+    let differences = crate::urdf_diff::urdf_differences(&parse(&program.urdf)?, &parse(urdf)?);
+    if differences.is_empty() {
+        Ok(())
+    } else {
+        Err(RunError::UrdfMismatch {
+            robot: program.robot.clone(),
+            differences,
+        })
+    }
 }
 
 /// What a pause of a teach-in run ([`run_model_paused`]) sees.
@@ -249,8 +282,8 @@ pub trait PauseHandler {
     fn pause(&mut self, state: &PauseState, walker: &mut Walker) -> PauseAction;
 }
 
-/// [`run_closed_loop`] on an already built (floating-root) model, without
-/// the hash check.
+/// [`run_closed_loop`] on an already built model (the program's, or one
+/// changed from it).
 pub fn run_model(
     program: &Program,
     model: Model,
@@ -306,6 +339,12 @@ pub fn run_model_paused(
     let mut max_err = vec![0.0f64; n];
     let mut sq_err = vec![0.0f64; n];
     let mut peak = vec![0.0f64; n];
+    let mut peak_tau = vec![0.0f64; n];
+    let has_current: Vec<bool> = program
+        .joints
+        .iter()
+        .map(|j| j.actuator().current_limit().is_some())
+        .collect();
     let mut samples = 0usize;
     let mut series = Series {
         joint: plot.clone(),
@@ -360,6 +399,8 @@ pub fn run_model_paused(
                     sq_err[i] += e * e;
                     let (c, _) = sim.drive_state(&names[i]).unwrap_or((0.0, 0.0));
                     peak[i] = peak[i].max(c.abs());
+                    let tau = sim.drive_torque(&names[i]).unwrap_or(0.0);
+                    peak_tau[i] = peak_tau[i].max(tau.abs());
                 }
                 samples += 1;
                 let r = sim.root_rotation();
@@ -377,6 +418,9 @@ pub fn run_model_paused(
                     .push(sim.joint_position(&plot).unwrap_or(f64::NAN));
                 series.current.push(c);
                 series.pwm.push(p);
+                series
+                    .torque
+                    .push(sim.drive_torque(&plot).unwrap_or(f64::NAN));
                 series.roll.push(roll);
             }
             if mode == Mode::SafeHold {
@@ -418,7 +462,8 @@ pub fn run_model_paused(
             name: names[i].clone(),
             max_error: max_err[i],
             rms_error: (sq_err[i] / samples.max(1) as f64).sqrt(),
-            peak_current: peak[i],
+            peak_current: has_current[i].then_some(peak[i]),
+            peak_torque: peak_tau[i],
         })
         .collect();
     Ok(RunReport {
@@ -435,7 +480,13 @@ pub fn run_model_paused(
             .map(|e| (e.t, format!("{:?}", e.kind)))
             .collect(),
         joints,
-        peak_current: peak.iter().copied().fold(0.0, f64::max),
+        peak_current: has_current.iter().any(|h| *h).then(|| {
+            peak.iter()
+                .zip(&has_current)
+                .filter(|(_, h)| **h)
+                .map(|(p, _)| *p)
+                .fold(0.0, f64::max)
+        }),
         max_tilt,
         max_roll,
         rms_roll: (sq_roll / samples.max(1) as f64).sqrt(),

@@ -24,10 +24,9 @@ use humanoid_dynamics::{Model, ModelOptions};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 use crate::program::{
-    Foot, HalfStride, HermiteSpline, JointLimits, Knot, MirrorMap, PdGains, Phase, Program,
+    Foot, HalfStride, HermiteSpline, JointLimits, Knot, MirrorMap, PdGains, Phase, Program, Root,
     Sha256Digest, model_hash,
 };
-use crate::sim::run::FLOATING_MODEL_OPTIONS;
 
 use super::{sine_joint, tud17_motor};
 
@@ -200,7 +199,7 @@ pub fn tud17_walk(urdf: &str, p: &WalkParams) -> Result<Program, String> {
             jp.reference = HermiteSpline::new(knots[6 * leg + j].clone());
             jp.limits = limits(&name);
             jp.gains = p.gains;
-            jp.motor = tud17_motor();
+            jp.motor = Some(tud17_motor());
             joints.push(jp);
         }
     }
@@ -208,14 +207,16 @@ pub fn tud17_walk(urdf: &str, p: &WalkParams) -> Result<Program, String> {
         let mut jp = sine_joint(name, 0.0, 0.0, half, 1);
         jp.limits = limits(name);
         jp.gains = p.gains;
-        jp.motor = tud17_motor();
+        jp.motor = Some(tud17_motor());
         joints.push(jp);
     }
     let (ta, tb) = (p.swing.0 * half, p.swing.1 * half);
     let both = vec!["l_sole".to_string(), "r_sole".to_string()];
     let program = Program {
         robot: "tud17".into(),
-        model_hash: model_hash(urdf.as_bytes(), FLOATING_MODEL_OPTIONS),
+        model_hash: model_hash(urdf.as_bytes(), Root::Floating.options()),
+        root: Root::Floating,
+        urdf: urdf.into(),
         spec_hash: Sha256Digest::of(format!("synthetic tud17 walk {p:?}").as_bytes()),
         control_rate_hz: 250.0,
         stride_period: p.stride,
