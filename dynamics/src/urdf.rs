@@ -9,11 +9,13 @@
 //! broken robot.
 //!
 //! Parsing is delegated to `urdf-rs`. Real URDFs often carry elements that
-//! `urdf-rs` rejects although they do not matter for dynamics (meshes given in
-//! unexpected forms, materials without colours, `<gazebo>`, `<sensor>`,
-//! `<transmission>` blocks). When the first parse fails, those elements are
-//! cut out of the text (located with `roxmltree`) and the parse is retried; a
-//! warning records what was dropped.
+//! `urdf-rs` rejects although they do not matter for its part of the
+//! description (meshes given in unexpected forms, materials without
+//! colours, `<gazebo>`, `<sensor>`, `<transmission>` blocks). When the first
+//! parse fails, those elements are cut out of the text (located with
+//! `roxmltree`) and the parse is retried; a warning records what was
+//! dropped. The transmissions are read from the full text with `roxmltree`
+//! either way.
 //!
 //! Frames: `origin_xyz`/`origin_rpy` of a joint give the pose of the child
 //! link frame in the parent link frame at zero joint value (URDF convention,
