@@ -121,6 +121,29 @@ pub enum Command {
         #[arg(long)]
         moving_start: bool,
     },
+    /// Export the robot a program runs on as a MuJoCo model (MJCF), with
+    /// the setpoints that replay the program in MuJoCo
+    /// (`tests/mujoco/replay.py`).
+    Export {
+        /// Program file (`program.json` or `program.bin`).
+        program: PathBuf,
+        /// Write MJCF (the only format so far).
+        #[arg(long, required = true)]
+        mjcf: bool,
+        /// A URDF to check against the one the program embeds (it exports
+        /// without): another robot is refused with what differs.
+        #[arg(long)]
+        urdf: Option<PathBuf>,
+        /// The MJCF file; the replay goes beside it (`X.replay.json`).
+        #[arg(short = 'o', long = "out")]
+        out: PathBuf,
+        /// Half strides the replay walks.
+        #[arg(long, default_value_t = 20)]
+        steps: usize,
+        /// Replay from the program's initial motion, as `run --moving-start`.
+        #[arg(long)]
+        moving_start: bool,
+    },
     /// Teach-in: walk a program in the simulator, pausing to let the
     /// operator nudge hip and joint offsets; record them as keyframes.
     Teach {
@@ -237,6 +260,25 @@ pub fn run(cmd: Command) -> i32 {
             out,
             keys,
             pause_every,
+        }),
+        Command::Export {
+            program,
+            mjcf: _,
+            urdf,
+            out,
+            steps,
+            moving_start,
+        } => crate::emit::export::export_command(&crate::emit::export::ExportArgs {
+            run: crate::emit::run::RunArgs {
+                program,
+                urdf,
+                steps,
+                perturb: None,
+                out: None,
+                teach: None,
+                moving_start,
+            },
+            out,
         }),
         Command::Compile {
             spec,

@@ -37,6 +37,7 @@
 //! orders, floats printed by round-trip shortest formatting
 //! ([`fmt_num`]). The same solved gait, problem and spec give the same bytes.
 
+pub mod export;
 pub mod plot;
 pub mod program;
 pub mod report;

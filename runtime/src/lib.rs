@@ -9,6 +9,8 @@
 //! * [`sim`]: the simulator (floating base, flat-foot contact, DC motors
 //!   or ideal torque sources, 250 Hz PD boards, model errors) and
 //!   closed-loop runs;
+//! * [`mjcf`]: the robot as a MuJoCo model and the setpoints that replay a
+//!   program on it (`humanoidc export --mjcf`), the independent check;
 //! * [`teach`]: teach-in recordings (keyframes of hip and joint offsets);
 //! * [`urdf_diff`]: what differs between two robot descriptions;
 //! * [`testing`]: test doubles (scripted hardware, manual clock, synthetic
@@ -21,6 +23,7 @@
 
 pub mod hardware;
 pub mod kinematics;
+pub mod mjcf;
 pub mod program;
 pub mod sim;
 pub mod teach;
