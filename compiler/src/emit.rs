@@ -144,7 +144,10 @@ pub fn write_all(
     let mut out = Emitted::open(dir)?;
     let rate = program::control_rate(ir);
     let mut put = |name: &str, bytes: &[u8]| out.put(dir, name, bytes);
-    put(files::SOLUTION, solution_json(solved)?.as_bytes())?;
+    put(
+        files::SOLUTION,
+        solution_json(&verified(solved, verification))?.as_bytes(),
+    )?;
     put(
         files::TRAJECTORY,
         table::trajectory_csv(solved, rate).as_bytes(),
@@ -189,7 +192,11 @@ pub fn write_partial(
         }
         None => report,
     };
-    out.put(dir, files::SOLUTION, solution_json(solved)?.as_bytes())?;
+    out.put(
+        dir,
+        files::SOLUTION,
+        solution_json(&verified(solved, verification))?.as_bytes(),
+    )?;
     out.put(dir, files::REPORT, report.as_bytes())?;
     Ok(out)
 }
@@ -213,6 +220,22 @@ impl Emitted {
         })?;
         self.files.push(path);
         Ok(())
+    }
+}
+
+/// `solved` with the verification's least distances
+/// ([`SolvedGait::clearances`]), for `solution.json`.
+fn verified<'a>(
+    solved: &'a SolvedGait,
+    verification: Option<&Verification>,
+) -> std::borrow::Cow<'a, SolvedGait> {
+    match verification {
+        Some(v) if !v.clearances.is_empty() => {
+            let mut s = solved.clone();
+            s.clearances = v.clearances.clone();
+            std::borrow::Cow::Owned(s)
+        }
+        _ => std::borrow::Cow::Borrowed(solved),
     }
 }
 

@@ -344,6 +344,11 @@ pub struct SolvedGait {
     /// one).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub impacts: Vec<ImpactReport>,
+    /// The least distances the constraints keep, from the 1 kHz
+    /// verification (self-collision: the leg-to-leg distance and the sole
+    /// gap; empty without one).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub clearances: Vec<crate::verify::Clearance>,
 }
 
 /// One inelastic impact: the ground's impulse on each foot of the
@@ -651,6 +656,7 @@ mod tests {
             periodicity_error: 0.0,
             mesh_rounds: Vec::new(),
             impacts: Vec::new(),
+            clearances: Vec::new(),
         }
     }
 

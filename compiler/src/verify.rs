@@ -346,6 +346,27 @@ pub struct Verification {
     /// The lowest point of the robot over the samples
     /// ([`crate::lower::RobotModel::lowest_point`]).
     pub lowest: Lowest,
+    /// The least distances the constraints keep (self-collision: the
+    /// leg-to-leg distance and the sole gap), over the samples.
+    pub clearances: Vec<Clearance>,
+}
+
+/// The least value over the samples of a distance a constraint keeps at
+/// least `bound`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Clearance {
+    /// Spec name of the constraint.
+    pub name: String,
+    /// What is measured (e.g. `leg-to-leg distance`, `sole gap`).
+    pub what: String,
+    /// The least value the constraint allows \[m\].
+    pub bound: f64,
+    /// The least value over the samples \[m\].
+    pub min: f64,
+    /// Time of that sample \[s\].
+    pub t: f64,
+    /// Where: the two links or feet.
+    pub at: String,
 }
 
 /// The lowest point of the robot over the verification's samples.
@@ -441,6 +462,13 @@ impl Verification {
             "; lowest point {:.4} m ({} at {:.3} s)",
             self.lowest.z, self.lowest.what, self.lowest.t
         );
+        for c in &self.clearances {
+            let _ = write!(
+                o,
+                "; min {} {:.4} m ({} at {:.3} s)",
+                c.what, c.min, c.at, c.t
+            );
+        }
         o
     }
 }
@@ -453,6 +481,8 @@ use crate::constraint::liftoff_force::zero_force_feet;
 /// A path-check slot: `(constraint index, sub-kind)` → index in the list.
 pub(crate) struct Checks {
     list: Vec<PathCheck>,
+    /// Least distances per constraint and measure.
+    minima: Vec<Clearance>,
     /// Largest violation offered since the last reset.
     current: f64,
 }
@@ -483,6 +513,39 @@ impl Checks {
         self.list.len() - 1
     }
 
+    /// Keeps the least `value` of the measure `what` of constraint `name`.
+    pub(crate) fn record_min(
+        &mut self,
+        name: &str,
+        what: &'static str,
+        bound: f64,
+        value: f64,
+        t: f64,
+        at: String,
+    ) {
+        match self
+            .minima
+            .iter_mut()
+            .find(|c| c.name == name && c.what == what)
+        {
+            Some(c) => {
+                if value < c.min || value.is_nan() {
+                    c.min = value;
+                    c.t = t;
+                    c.at = at;
+                }
+            }
+            None => self.minima.push(Clearance {
+                name: name.to_string(),
+                what: what.to_string(),
+                bound,
+                min: value,
+                t,
+                at,
+            }),
+        }
+    }
+
     pub(crate) fn offer(&mut self, i: usize, value: f64, t: f64, at: impl FnOnce() -> String) {
         let c = &mut self.list[i];
         c.samples += 1;
@@ -508,6 +571,7 @@ pub fn verify(
     let mut data = Data::<f64>::new(&r.model);
     let mut checks = Checks {
         list: Vec::new(),
+        minima: Vec::new(),
         current: 0.0,
     };
     let mg = r.model.total_mass * 9.81;
@@ -734,5 +798,6 @@ pub fn verify(
         constraints: checks.list,
         periodicity,
         lowest,
+        clearances: checks.minima,
     }
 }

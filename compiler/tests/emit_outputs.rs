@@ -180,6 +180,7 @@ fn gait(shape: FootShape) -> SolvedGait {
         periodicity_error: 2e-10,
         mesh_rounds: Vec::new(),
         impacts: Vec::new(),
+        clearances: Vec::new(),
     }
 }
 
@@ -598,6 +599,14 @@ fn report_has_the_verification_section() {
             what: "the contact point of `right`".into(),
             t: 0.0,
         },
+        clearances: vec![humanoidc::verify::Clearance {
+            name: "self_collision".into(),
+            what: "sole gap".into(),
+            bound: 0.02,
+            min: 0.0312,
+            t: 0.25,
+            at: "`left` – `right`".into(),
+        }],
     };
     let report = emit::report::report_md(
         &gait(FootShape::Point),
@@ -619,6 +628,15 @@ fn report_has_the_verification_section() {
         section.contains("| friction | friction cone ‖F_t‖ − μ_t F_z | N | 701 | 0 | — | 60:1 |")
     );
     assert!(section.contains("Periodicity error (from the solution values): 1.500e-11."));
+    assert!(
+        section.contains(
+            "| self_collision | sole gap | 0.0312 | 0.0200 | `left` – `right` | 0.2500 s |"
+        )
+    );
+    assert!(
+        v.summary()
+            .contains("min sole gap 0.0312 m (`left` – `right` at 0.250 s)")
+    );
     assert!(
         v.summary()
             .contains("worst path violation 2.5e-4 rad (limits position bounds, line 55)")

@@ -616,6 +616,17 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
     if let Some(g) = &gait {
         crate::constraint::impact_impulse::by_default(g, &mut constraints, &mut spans);
         crate::constraint::ground_clearance::by_default(g, &mut constraints, &mut spans);
+        let n_feet = feet.as_ref().map_or(0, Vec::len);
+        let (robot, mirror) = (robot.as_ref(), mirror.as_ref());
+        crate::constraint::self_collision::by_default(
+            c,
+            g,
+            robot,
+            n_feet,
+            mirror,
+            &mut constraints,
+            &mut spans,
+        );
     }
     let costs = get("cost")
         .first()

@@ -110,7 +110,7 @@ impl Kind for LegDistance {
 }
 
 /// `(p_L − p_R) · (−sin ψ, cos ψ, 0)` with `ψ` the yaw of `rpy`.
-fn lateral<T: Real>(rpy: &[T; 3], pl: &Vector3<T>, pr: &Vector3<T>) -> T {
+pub(crate) fn lateral<T: Real>(rpy: &[T; 3], pl: &Vector3<T>, pr: &Vector3<T>) -> T {
     let d = pl - pr;
     let (s, cy) = (rpy[2].sin(), rpy[2].cos());
     cy * d[1] - s * d[0]

@@ -139,6 +139,10 @@ constraint_kinds! {
     MotorEnvelope(motor_envelope::MotorEnvelope),
     /// The swing feet's soles at or above the ground.
     GroundClearance(ground_clearance::GroundClearance),
+    /// The legs' links and the soles keep a clearance.
+    SelfCollision(self_collision::SelfCollision),
+    /// The feet's lateral distance within a range.
+    StepWidth(step_width::StepWidth),
 }
 
 /// One constraint kind's rules (see the module docs).
@@ -614,6 +618,25 @@ impl Lower<'_, '_> {
             .push(tag, label, Kernel::Path(kernel), vars, lower, f64::INFINITY);
     }
 
+    /// Pushes inequality rows `lower ≤ kernel ≤ upper`.
+    pub fn push_range(
+        &mut self,
+        what: &str,
+        label: String,
+        kernel: PathKernel,
+        (lower, upper): (f64, f64),
+    ) {
+        let tag = self.group(what, GroupKind::Inequality);
+        self.b.push(
+            tag,
+            label,
+            Kernel::Path(kernel),
+            self.vars.clone(),
+            lower,
+            upper,
+        );
+    }
+
     /// Pushes second-order-cone rows.
     pub fn push_cone(&mut self, what: &str, label: String, kernel: PathKernel) {
         let tag = self.group(what, GroupKind::Cone);
@@ -674,6 +697,14 @@ impl Measure<'_> {
     ) {
         let i = self.checks.slot(self.name, what, unit, self.span.clone());
         self.checks.offer(i, value, self.t, at);
+    }
+
+    /// Records `value`, a distance the constraint keeps at least `bound`,
+    /// for the least value over the samples (reported beside the
+    /// violations).
+    pub fn record_min(&mut self, what: &'static str, bound: f64, value: f64, at: String) {
+        self.checks
+            .record_min(self.name, what, bound, value, self.t, at);
     }
 
     /// The name of foot `f`, for a check's location.

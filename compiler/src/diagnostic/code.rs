@@ -234,6 +234,9 @@ codes! {
     MotorEnvelopeWithoutLimits = "E0507" => "add `voltage …` and `current_limit …` to the robot's `motor` block";
     /// A margin outside [0, 100 %).
     MarginOutOfRange = "E0508" => "give a share of the limit to keep back, e.g. `margin 20%`";
+    /// `step_width` on a robot without a pair of feet: no `pair` of feet in
+    /// the `mirror` block, and not exactly two feet.
+    StepWidthWithoutFeetPair = "E0509" => "pair the feet in the `mirror` block (`pair left <-> right`)";
     /// Warning: a foot that is never in contact and named by no event.
     FootNeverInContact = "W0001" => "put the foot in a phase's contacts, or drop it";
     /// Warning: position bounds wider than the URDF limits.
@@ -268,6 +271,9 @@ codes! {
     /// look like placeholders (an effort or velocity of 1000 or more, a
     /// position range of 20 rad or more).
     PlaceholderLimit = "W0008" => "give the real limits in a `joint` block and cite where they come from";
+    /// Warning: `self_collision off` leaves the legs free to pass through
+    /// each other and the soles to overlap.
+    SelfCollisionOff = "W0009" => "keep `self_collision` on; give a smaller `clearance` if the default is too much";
     /// Warning: a URDF `<transmission>` of one joint and one actuator that
     /// gives a rotor inertia (Drake's `<drake:rotor_inertia>` under
     /// `<actuator>`) puts the armature `G² J_rotor` on the joint, with the

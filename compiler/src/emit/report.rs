@@ -325,6 +325,21 @@ fn verification_section(o: &mut String, v: &Verification) {
             line(&c.span)
         );
     }
+    if !v.clearances.is_empty() {
+        let _ = writeln!(
+            o,
+            "\nLeast distances over the samples (m; each must be at least its bound):\n"
+        );
+        let _ = writeln!(o, "| constraint | measure | least | bound | at | t |");
+        let _ = writeln!(o, "|---|---|---|---|---|---|");
+        for c in &v.clearances {
+            let _ = writeln!(
+                o,
+                "| {} | {} | {:.4} | {:.4} | {} | {:.4} s |",
+                c.name, c.what, c.min, c.bound, c.at, c.t
+            );
+        }
+    }
     if let Some(p) = v.periodicity {
         let _ = writeln!(
             o,

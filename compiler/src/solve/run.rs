@@ -551,6 +551,7 @@ pub fn build_gait(
         periodicity_error,
         mesh_rounds: Vec::new(),
         impacts: impacts(p, nlp, x, &mut data),
+        clearances: Vec::new(),
     }
 }
 
