@@ -32,7 +32,7 @@ fn export(name: &str, program: &Path, steps: usize) -> (i32, PathBuf) {
     (code, out)
 }
 
-/// The MJCF has the free root, a joint and an actuator per URDF joint,
+/// The MJCF has the free root, a joint and an actuator per driven joint,
 /// the two 16 x 9 cm soles and the start keyframes; the replay's rows are
 /// the control ticks of the 1 s hold and two 1 s steps, holding the start
 /// posture until the program runs.
@@ -44,14 +44,18 @@ fn the_tud17_program_exports_a_model_and_a_replay() {
     let mjcf = std::fs::read_to_string(&xml).expect("mjcf");
     let count = |s: &str| mjcf.matches(s).count();
     assert_eq!(count("<freejoint"), 1);
-    assert_eq!(count("<joint "), 17, "tud17's 17 revolute joints");
-    assert_eq!(count("<motor "), 17);
+    assert_eq!(
+        count("<joint "),
+        12,
+        "tud17's 12 leg joints (the held waist and shoulders are welded)"
+    );
+    assert_eq!(count("<motor "), 12);
     assert_eq!(count("type=\"box\" size=\"0.08 0.045 "), 2, "two soles");
     assert_eq!(count("<key name=\"standstill\""), 1);
     assert_eq!(count("<key name=\"moving\""), 1);
     assert!(mjcf.contains("friction=\"0.8 "), "the simulator's mu");
     // G² J = 150² × 1.1e-6 kg m².
-    assert_eq!(count("armature=\"0.02475\""), 17);
+    assert_eq!(count("armature=\"0.02475\""), 12);
 
     let replay: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(replay_path(&xml)).expect("replay"))

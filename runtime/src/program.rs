@@ -50,7 +50,7 @@ use sha2::{Digest, Sha256};
 pub use spline::{HermiteSpline, Knot};
 
 /// The program format version this runtime reads and writes.
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 
 /// First bytes of a binary program.
 pub const MAGIC: [u8; 8] = *b"HUMPROG\0";
@@ -545,6 +545,19 @@ pub struct Program {
     pub compensation: Compensation,
     /// The feet and their soles (from the spec).
     pub feet: Vec<Foot>,
+    /// Joints the spec holds at a fixed value: welded in the robot model
+    /// (merged into their parent body, [`Self::robot_model`]), so that
+    /// neither the walker nor the simulator drives them.
+    pub held: Vec<HeldJoint>,
+}
+
+/// A joint held at a fixed value (the spec's `hold`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HeldJoint {
+    /// URDF joint name.
+    pub name: String,
+    /// The held value (rad, or m for a prismatic joint).
+    pub value: f64,
 }
 
 /// Left/right pairing of joints and feet for unrolling a half stride.
@@ -706,7 +719,8 @@ impl Program {
     }
 
     /// Checks internal consistency: the model hash of the embedded URDF and
-    /// root, finite positive rate and period, unique
+    /// root, held joints finite, listed once and not driven, finite
+    /// positive rate and period, unique
     /// joint names, valid splines within the stride, ordered limits,
     /// positive motor data, phases inside the stride, Jacobi tasks naming
     /// known joints with m_c <= N and a K of size m_c x m_c, keyframes
@@ -761,6 +775,17 @@ impl Program {
                 {
                     return bad(format!("joint {} has invalid motor data", j.name));
                 }
+            }
+        }
+        for (i, h) in self.held.iter().enumerate() {
+            if !h.value.is_finite()
+                || self.joint_index(&h.name).is_some()
+                || self.held[..i].iter().any(|o| o.name == h.name)
+            {
+                return bad(format!(
+                    "held joint {} is driven, listed twice or not finite",
+                    h.name
+                ));
             }
         }
         for p in &self.phases {
@@ -969,13 +994,18 @@ impl Program {
         })
     }
 
-    /// The robot model of the embedded URDF with the program's root, as
-    /// the walker and the simulator use it.
+    /// The robot model of the embedded URDF with the program's root and its
+    /// held joints welded, as the walker and the simulator use it.
     pub fn robot_model(&self) -> Result<Model, ProgramError> {
         let robot = humanoid_dynamics::urdf::parse_urdf(&self.urdf)
             .map_err(|e| ProgramError::Invalid(format!("embedded URDF: {e}")))?;
         let options = ModelOptions {
             root: self.root.joint(),
+            held: self
+                .held
+                .iter()
+                .map(|h| (h.name.clone(), h.value))
+                .collect(),
             ..ModelOptions::default()
         };
         Model::from_urdf(&robot, &options)

@@ -99,6 +99,7 @@ pub fn sine_program(joints: &[&str]) -> Program {
         ],
         compensation: Compensation::default(),
         feet: Vec::new(),
+        held: Vec::new(),
     }
 }
 

@@ -333,6 +333,19 @@ fn the_compiled_tud17_program_walks_twenty_steps() {
     let program = Program::load(&dir.join("tests/data/tud17_compiled.program.bin"), &hash)
         .expect("the compiled program loads for this URDF");
     assert_eq!(program.urdf, urdf, "the program embeds its URDF");
+    // The spec's held waist and shoulders are welded, not driven.
+    let held: Vec<&str> = program.held.iter().map(|h| h.name.as_str()).collect();
+    assert_eq!(
+        held,
+        [
+            "waist_z",
+            "l_shoulder_y",
+            "l_shoulder_x",
+            "r_shoulder_y",
+            "r_shoulder_x"
+        ]
+    );
+    assert_eq!(program.joints.len(), 12);
     assert!((program.stride_period - 2.0).abs() < 1e-6);
     let mut opts = RunOptions::for_program(&program);
     opts.steps = 20;
@@ -539,4 +552,71 @@ fn a_planar_program_runs_in_closed_loop() {
         // N m), far from the 100 N m bound.
         assert!(j.peak_torque > 0.0 && j.peak_torque < 100.0, "{j:?}");
     }
+}
+
+/// Held joints are welded into their parent body in the model the walker
+/// and the simulator use: tud17 standing with its waist and shoulders held
+/// (the arms at 0.3 rad) has no drives and no coordinates for them, the
+/// same mass, and so no fault events on them.
+#[test]
+fn held_joints_are_welded() {
+    use humanoid_runtime::program::HeldJoint;
+    use humanoid_runtime::sim::{RunOptions, run_closed_loop};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let urdf = std::fs::read_to_string(dir.join("../specs/robots/tud17.urdf")).expect("urdf");
+    let mut p = hold_program(&tud17_bent_knees(), &urdf);
+    let held = [
+        "waist_z",
+        "l_shoulder_y",
+        "l_shoulder_x",
+        "r_shoulder_y",
+        "r_shoulder_x",
+    ];
+    p.joints.retain(|j| !held.contains(&j.name.as_str()));
+    p.held = held
+        .iter()
+        .map(|n| HeldJoint {
+            name: (*n).into(),
+            value: if n.ends_with("_x") { 0.3 } else { 0.0 },
+        })
+        .collect();
+    p.validate().expect("valid");
+    let m = p.robot_model().expect("model");
+    let free = Model::from_urdf(
+        &humanoid_dynamics::urdf::parse_urdf(&urdf).expect("urdf"),
+        &ModelOptions::default(),
+    )
+    .expect("model");
+    assert_eq!(free.nv - m.nv, held.len());
+    for n in held {
+        let id = m.joint_id(n).expect("joint");
+        assert_eq!(m.v_index(id), None, "{n} has no coordinate");
+    }
+    // Same mass, and the held arms' angle is in the link placement.
+    assert!((m.total_mass - free.total_mass).abs() < 1e-12);
+    let sim = Simulator::new(m.clone(), &p, SimOptions::for_program(&p)).expect("sim");
+    use humanoid_runtime::hardware::Hardware;
+    let names = sim.joint_names();
+    assert_eq!(names.len(), 12);
+    assert!(held.iter().all(|h| !names.iter().any(|n| n == h)));
+    let mut opts = RunOptions::for_program(&p);
+    opts.steps = 1;
+    opts.safety.min_ramp_time = 0.1;
+    let r = run_closed_loop(&p, &opts).expect("run");
+    assert!(
+        r.fall.is_none() && !r.safe_hold,
+        "{:?} {:?}",
+        r.fall,
+        r.events
+    );
+    // Activation and running only: no fault on any joint.
+    assert_eq!(r.events.len(), 2, "{:?}", r.events);
+    assert_eq!(r.joints.len(), 12);
+    // A program driving a joint it also holds is refused.
+    let mut both = p.clone();
+    both.held.push(HeldJoint {
+        name: "l_knee".into(),
+        value: 0.3,
+    });
+    assert!(both.validate().is_err());
 }

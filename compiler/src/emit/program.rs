@@ -7,8 +7,9 @@
 //! Each joint's reference is the cubic Hermite spline through the grid
 //! nodes' `(t, q_j, v_j)`: the same cubic the collocation uses for the
 //! states (see [`crate::solve`]), so the runtime interpolates exactly what
-//! was optimised. Held joints get a constant reference at their held value,
-//! so that the walker keeps driving them.
+//! was optimised. Held joints are no program joints: the program lists
+//! them with their values (`Program::held`), and the runtime welds them
+//! into their parent body as the optimisation's model does.
 //!
 //! A phase boundary appears twice in the grid (end of one phase, start of
 //! the next). Equal states merge into one knot. An inelastic impact
@@ -50,7 +51,7 @@
 
 use humanoid_runtime::Program;
 use humanoid_runtime::program::{
-    CartesianKeyframe, Compensation, HalfStride, HermiteSpline, JacobiTask, JointLimits,
+    CartesianKeyframe, Compensation, HalfStride, HeldJoint, HermiteSpline, JacobiTask, JointLimits,
     JointProgram, Knot, MirrorMap, MotorData, PdGains, Phase, Root, Sha256Digest, TaskPoint,
     model_hash,
 };
@@ -104,14 +105,29 @@ fn movable(j: &ir::Joint) -> bool {
     )
 }
 
-/// Joints the program drives: every free or held movable joint, URDF order.
+/// Joints the program drives: every free movable joint, URDF order.
 fn program_joints(ir: &Problem) -> Vec<(ir::JointId, &ir::Joint)> {
     ir.robot
         .joints
         .iter()
         .enumerate()
-        .filter(|(_, j)| movable(j) && (j.is_free() || j.held.is_some()))
+        .filter(|(_, j)| movable(j) && j.is_free())
         .map(|(i, j)| (ir::JointId(i), j))
+        .collect()
+}
+
+/// The held movable joints and their values, URDF order.
+fn held_joints(ir: &Problem) -> Vec<HeldJoint> {
+    ir.robot
+        .joints
+        .iter()
+        .filter(|j| movable(j))
+        .filter_map(|j| {
+            j.held.map(|value| HeldJoint {
+                name: j.name.clone(),
+                value,
+            })
+        })
         .collect()
 }
 
@@ -294,39 +310,23 @@ pub fn build_program(
     let v_index = |n: &str| r.v_names.iter().position(|v| v == n);
     let mut programs = Vec::with_capacity(joints.len());
     for (jid, j) in &joints {
-        let reference = match j.held {
-            Some(value) if !j.is_free() => vec![
-                Knot {
-                    t: 0.0,
-                    q: value,
-                    dq: 0.0,
-                },
-                Knot {
-                    t: half,
-                    q: value,
-                    dq: 0.0,
-                },
-            ],
-            _ => {
-                let (Some(iq), Some(iv)) = (
-                    r.q_names.iter().position(|q| *q == j.name),
-                    v_index(&j.name),
-                ) else {
-                    return Err(EmitError::Mismatch(format!(
-                        "joint {} has no coordinate in the solved gait",
-                        j.name
-                    )));
-                };
-                let end_dq = if ends_in_impact {
-                    let src = mirror.mirror_joint(&j.name);
-                    let start = v_index(src).and_then(|i| first.v.get(i)).copied();
-                    start.map(|dq| mirror.sign(&j.name) * dq)
-                } else {
-                    None
-                };
-                knots(solved, iq, iv, end_dq)?
-            }
+        let (Some(iq), Some(iv)) = (
+            r.q_names.iter().position(|q| *q == j.name),
+            v_index(&j.name),
+        ) else {
+            return Err(EmitError::Mismatch(format!(
+                "joint {} has no coordinate in the solved gait",
+                j.name
+            )));
         };
+        let end_dq = if ends_in_impact {
+            let src = mirror.mirror_joint(&j.name);
+            let start = v_index(src).and_then(|i| first.v.get(i)).copied();
+            start.map(|dq| mirror.sign(&j.name) * dq)
+        } else {
+            None
+        };
+        let reference = knots(solved, iq, iv, end_dq)?;
         let (kp, kd) = ir
             .runtime
             .as_ref()
@@ -370,6 +370,7 @@ pub fn build_program(
         phases,
         compensation: compensation(ir),
         feet: feet(ir),
+        held: held_joints(ir),
     };
     Ok(Program::from_half_stride(
         HalfStride {

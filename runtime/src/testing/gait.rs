@@ -253,6 +253,7 @@ pub fn tud17_walk(urdf: &str, p: &WalkParams) -> Result<Program, String> {
                 size: [0.16, 0.09],
             })
             .collect(),
+        held: Vec::new(),
     };
     Program::from_half_stride(
         HalfStride {
