@@ -119,8 +119,8 @@ fn rows_are_the_distances() {
     let r = &nlp.robot;
     let mut data = Data::<f64>::new(&r.model);
     let caps = leg_capsules(r);
-    let legs = common::node_blocks(&nlp, "self_collision.legs[");
-    let soles = common::node_blocks(&nlp, "self_collision.soles[left][");
+    let legs = common::node_blocks(&nlp, "legs.legs[");
+    let soles = common::node_blocks(&nlp, "legs.soles[left][");
     assert_eq!(legs.len(), 8);
     assert_eq!(soles.len(), 8);
     // Pair (i, j) of the two legs is row i n_right + j: the thighs are 1, 1.
@@ -175,15 +175,22 @@ fn on_by_default_for_a_lateral_dimension() {
             _ => None,
         })
     };
-    for name in [
-        "tud17_half_stride.gait",
-        "bolt_half_stride.gait",
-        "talos_half_stride.gait",
-    ] {
+    for name in ["bolt_half_stride.gait", "talos_half_stride.gait"] {
         let s = find(&checked(name)).expect(name);
         assert!(s.on && s.clearance == DEFAULT_CLEARANCE, "{name}");
         assert_eq!(s.pairs.len(), 1, "{name}");
     }
+    // tud17 names it, with 1 cm, and gets no default beside it.
+    let p = checked("tud17_half_stride.gait");
+    let named: Vec<&str> = p
+        .constraints
+        .iter()
+        .filter(|c| matches!(c.kind, ConstraintKind::SelfCollision(_)))
+        .map(|c| c.name.as_str())
+        .collect();
+    assert_eq!(named, ["legs"]);
+    let s = find(&p).expect("tud17");
+    assert!(s.on && s.clearance == 0.01 && s.pairs.len() == 1);
     assert!(find(&checked("five_link_walker.gait")).is_none());
 
     let text = std::fs::read_to_string(spec("bolt_half_stride.gait")).expect("spec")
