@@ -15,8 +15,8 @@ fn root() -> PathBuf {
 fn export(name: &str, program: &Path, steps: usize) -> (i32, PathBuf) {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("dir");
-    let out = dir.join("tud17.xml");
+    // The output's directory does not exist: export makes it.
+    let out = dir.join("mjcf").join("tud17.xml");
     let code = export_command(&ExportArgs {
         run: RunArgs {
             program: program.to_path_buf(),

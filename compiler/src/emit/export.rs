@@ -54,6 +54,12 @@ fn export(args: &ExportArgs) -> Result<Vec<PathBuf>, String> {
     let write = |path: &PathBuf, text: &str| {
         std::fs::write(path, text).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
     };
+    // As `compile -o` does for its directory, the output's directory is
+    // made when missing.
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+    }
     write(&args.out, &e.mjcf)?;
     let path = replay_path(&args.out);
     let json = serde_json::to_string(&e.replay).map_err(|e| e.to_string())?;
