@@ -6,17 +6,12 @@
 mod common;
 
 use humanoid_dynamics::Data;
-use humanoid_nlp::Nlp;
 use nalgebra::{DVector, Vector3};
 
 #[test]
 fn the_rows_are_the_swing_sole_corners_heights() {
     let p = common::tud17(Some(4));
-    let nlp = humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers");
-    let mut x = vec![0.0; nlp.num_variables()];
-    nlp.initial_point(&mut x);
-    let mut g = vec![0.0; nlp.num_rows()];
-    nlp.constraints(&x, &mut g);
+    let (nlp, x, g) = common::rows_at_guess(&p);
     let r = &nlp.robot;
     let mut data = Data::<f64>::new(&r.model);
     let blocks = common::node_blocks(&nlp, "ground_clearance.ground[");

@@ -7,7 +7,6 @@
 use std::path::Path;
 
 use humanoid_dynamics::Data;
-use humanoid_nlp::Nlp;
 use humanoidc::ir::Problem;
 use nalgebra::DVector;
 
@@ -27,11 +26,7 @@ fn problem(nodes: Option<usize>) -> Problem {
 #[test]
 fn the_rows_are_the_lateral_distance_along_the_heading() {
     let p = problem(Some(4));
-    let nlp = humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers");
-    let mut x = vec![0.0; nlp.num_variables()];
-    nlp.initial_point(&mut x);
-    let mut g = vec![0.0; nlp.num_rows()];
-    nlp.constraints(&x, &mut g);
+    let (nlp, x, g) = common::rows_at_guess(&p);
     let r = &nlp.robot;
     let mut data = Data::<f64>::new(&r.model);
     let (left, right) = (0, 1);

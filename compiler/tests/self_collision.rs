@@ -6,7 +6,6 @@
 use std::path::Path;
 
 use humanoid_dynamics::Data;
-use humanoid_nlp::Nlp;
 use humanoidc::constraint::ConstraintKind;
 use humanoidc::constraint::self_collision::{
     DEFAULT_CLEARANCE, leg_capsules, legs, segment_distance,
@@ -111,11 +110,7 @@ fn leg_capsules_follow_the_urdf() {
 #[test]
 fn rows_are_the_distances() {
     let p = common::tud17(Some(4));
-    let nlp = humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers");
-    let mut x = vec![0.0; nlp.num_variables()];
-    nlp.initial_point(&mut x);
-    let mut g = vec![0.0; nlp.num_rows()];
-    nlp.constraints(&x, &mut g);
+    let (nlp, x, g) = common::rows_at_guess(&p);
     let r = &nlp.robot;
     let mut data = Data::<f64>::new(&r.model);
     let caps = leg_capsules(r);

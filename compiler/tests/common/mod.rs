@@ -37,6 +37,17 @@ pub fn tud17(nodes: Option<usize>) -> Problem {
     p
 }
 
+/// `p` lowered with its own guess, the guess `x` and the rows `g` there.
+pub fn rows_at_guess(p: &Problem) -> (GaitNlp, Vec<f64>, Vec<f64>) {
+    use humanoid_nlp::Nlp;
+    let nlp = humanoidc::solve::run::lower_with_guess(p, None).expect("lowers");
+    let mut x = vec![0.0; nlp.num_variables()];
+    nlp.initial_point(&mut x);
+    let mut g = vec![0.0; nlp.num_rows()];
+    nlp.constraints(&x, &mut g);
+    (nlp, x, g)
+}
+
 /// A block of rows at one node, named `PREFIX…[PHASE][K]`.
 pub struct NodeBlock {
     /// The block's name.
