@@ -522,23 +522,29 @@ fn a_fixed_base_holds_its_posture() {
     }
 }
 
-/// A planar program runs in closed loop on the model it embeds: the
-/// five-link walker standing on both point feet for one step, neither
-/// falling nor moving off, its ideal torque sources without a current.
-#[test]
-fn a_planar_program_runs_in_closed_loop() {
-    use humanoid_runtime::sim::{RunOptions, run_closed_loop};
-    let p = five_link_stance(0.2);
-    let mut opts = RunOptions::for_program(&p);
+/// One step of `p` in closed loop with its own run options and a 0.1 s
+/// ramp, which neither falls nor holds safe.
+fn one_step_standing(p: &humanoid_runtime::Program) -> humanoid_runtime::sim::RunReport {
+    let mut opts = humanoid_runtime::sim::RunOptions::for_program(p);
     opts.steps = 1;
     opts.safety.min_ramp_time = 0.1;
-    let r = run_closed_loop(&p, &opts).expect("run");
+    let r = humanoid_runtime::sim::run_closed_loop(p, &opts).expect("run");
     assert!(
         r.fall.is_none() && !r.safe_hold,
         "{:?} {:?}",
         r.fall,
         r.events
     );
+    r
+}
+
+/// A planar program runs in closed loop on the model it embeds: the
+/// five-link walker standing on both point feet for one step, neither
+/// falling nor moving off, its ideal torque sources without a current.
+#[test]
+fn a_planar_program_runs_in_closed_loop() {
+    let p = five_link_stance(0.2);
+    let r = one_step_standing(&p);
     assert_eq!(r.steps_completed, 1);
     assert!(
         r.distance.abs() < 1e-3 && r.lateral == 0.0,
@@ -561,7 +567,6 @@ fn a_planar_program_runs_in_closed_loop() {
 #[test]
 fn held_joints_are_welded() {
     use humanoid_runtime::program::HeldJoint;
-    use humanoid_runtime::sim::{RunOptions, run_closed_loop};
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let urdf = std::fs::read_to_string(dir.join("../specs/robots/tud17.urdf")).expect("urdf");
     let mut p = hold_program(&tud17_bent_knees(), &urdf);
@@ -599,16 +604,7 @@ fn held_joints_are_welded() {
     let names = sim.joint_names();
     assert_eq!(names.len(), 12);
     assert!(held.iter().all(|h| !names.iter().any(|n| n == h)));
-    let mut opts = RunOptions::for_program(&p);
-    opts.steps = 1;
-    opts.safety.min_ramp_time = 0.1;
-    let r = run_closed_loop(&p, &opts).expect("run");
-    assert!(
-        r.fall.is_none() && !r.safe_hold,
-        "{:?} {:?}",
-        r.fall,
-        r.events
-    );
+    let r = one_step_standing(&p);
     // Activation and running only: no fault on any joint.
     assert_eq!(r.events.len(), 2, "{:?}", r.events);
     assert_eq!(r.joints.len(), 12);
