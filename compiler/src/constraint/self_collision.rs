@@ -568,22 +568,6 @@ fn foot_pairs(feet: usize, mirror: Option<&ir::Mirror>) -> Vec<(FootId, FootId)>
     pairs
 }
 
-/// Every foot pair's lateral distance of the reference points at `q`
-/// (`(p_L − p_R) · y_ψ`), for [`super::step_width`].
-pub(crate) fn lateral_at<T: Real>(
-    r: &RobotModel,
-    data: &mut Data<T>,
-    q: &DVector<T>,
-    left: usize,
-    right: usize,
-) -> T {
-    let links = [r.feet[left].contact.link, r.feet[right].contact.link];
-    humanoid_dynamics::kinematics::link_poses_of(&r.model, data, q, &links);
-    let (pl, _) = r.foot_pose(data, left);
-    let (pr, _) = r.foot_pose(data, right);
-    super::leg_distance::lateral(&r.base_rpy(q), &pl, &pr)
-}
-
 #[cfg(test)]
 mod tests {
     use super::segment_distance;

@@ -5,14 +5,11 @@
 //! phases, swinging or in contact. A planar model has no lateral
 //! dimension: there it writes no rows.
 
-use super::{
-    Instant, KernelInput, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only,
-};
+use super::leg_distance::LateralKernel;
+use super::{Instant, Kind, Lower, Measure, Parse, PathKernel, Site};
 use crate::check::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::FootId;
-use crate::lower::kernel::{NodeShape, node};
-use crate::lower::robot::{Real, RobotModel};
 use humanoid_grammar::Term;
 
 /// The step-width range.
@@ -26,19 +23,10 @@ pub struct StepWidth {
     pub pairs: Vec<(FootId, FootId)>,
 }
 
-/// Row `(p_L − p_R) · y_ψ` of one foot pair at one node.
-#[derive(Debug, Clone, PartialEq)]
-pub struct WidthKernel {
-    /// The foot on the left.
-    pub left: usize,
-    /// The foot on the right.
-    pub right: usize,
-}
-
 const FORM: &str = "step_width LENGTH .. LENGTH";
 
 impl Kind for StepWidth {
-    type Kernel = WidthKernel;
+    type Kernel = LateralKernel;
     const SYNTAX: &'static [(&'static str, &'static str)] =
         &[("step_width", "step_width LENGTH .. LENGTH")];
 
@@ -86,7 +74,7 @@ impl Kind for StepWidth {
             l.push_range(
                 "step width lower <= (p_L - p_R) . y <= upper",
                 label,
-                PathKernel::StepWidth(WidthKernel { left, right }),
+                PathKernel::StepWidth(LateralKernel { left, right }),
                 (self.lower, self.upper),
             );
         }
@@ -106,21 +94,5 @@ impl Kind for StepWidth {
                 at,
             );
         }
-    }
-}
-
-impl PathKernelRule for WidthKernel {
-    fn rows(&self, _: &RobotModel) -> usize {
-        1
-    }
-
-    fn direct_locals(&self, s: &NodeShape, locals: usize) -> Vec<bool> {
-        only(locals, 0..s.nq)
-    }
-
-    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
-        let KernelInput { r, s, data, x, .. } = k;
-        let (q, _, _) = node(s, x, 0);
-        out[0] = super::self_collision::lateral_at(r, data, &q, self.left, self.right);
     }
 }
