@@ -91,6 +91,9 @@ pub enum CollisionKernel {
     Legs {
         /// The pairs.
         pairs: Vec<(Capsule, Capsule)>,
+        /// The links the pairs' capsules ride on, each once (the poses an
+        /// evaluation needs).
+        links: Vec<LinkId>,
     },
     /// The plan-view gap of two soles along the heading's lateral axis.
     Soles {
@@ -185,11 +188,14 @@ impl Kind for SelfCollision {
     fn lower(&self, l: &mut Lower<'_, '_>, _: Site) {
         let pairs = capsule_pairs(l.robot);
         if !pairs.is_empty() {
+            let mut links: Vec<LinkId> = pairs.iter().flat_map(|(a, b)| [a.link, b.link]).collect();
+            links.sort();
+            links.dedup();
             let label = format!("{}.legs[{}][{}]", l.name, l.phase.1, l.k);
             l.push_ge(
                 "leg links apart d - r_a - r_b >= clearance",
                 label,
-                PathKernel::SelfCollision(CollisionKernel::Legs { pairs }),
+                PathKernel::SelfCollision(CollisionKernel::Legs { pairs, links }),
                 self.clearance,
             );
         }
@@ -256,7 +262,7 @@ pub const MIN_SOLE_GAP: &str = "sole gap";
 impl PathKernelRule for CollisionKernel {
     fn rows(&self, _: &RobotModel) -> usize {
         match self {
-            CollisionKernel::Legs { pairs } => pairs.len(),
+            CollisionKernel::Legs { pairs, .. } => pairs.len(),
             CollisionKernel::Soles { .. } => 1,
         }
     }
@@ -269,12 +275,8 @@ impl PathKernelRule for CollisionKernel {
         let KernelInput { r, s, data, x, .. } = k;
         let (q, _, _) = node(s, x, 0);
         match self {
-            CollisionKernel::Legs { pairs } => {
-                let mut links: Vec<LinkId> =
-                    pairs.iter().flat_map(|(a, b)| [a.link, b.link]).collect();
-                links.sort();
-                links.dedup();
-                humanoid_dynamics::kinematics::link_poses_of(&r.model, data, &q, &links);
+            CollisionKernel::Legs { pairs, links } => {
+                humanoid_dynamics::kinematics::link_poses_of(&r.model, data, &q, links);
                 for (o, (a, b)) in out.iter_mut().zip(pairs) {
                     *o = surface_distance(data, a, b, SEGMENT_EPS);
                 }
