@@ -28,7 +28,7 @@
 //! nothing and writes no rows.
 
 use humanoid_dynamics::{Data, LinkId};
-use nalgebra::{DVector, Matrix3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 use super::{
     Instant, KernelInput, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only,
