@@ -169,6 +169,7 @@ pub fn heuristic(p: &ir::Problem, nlp: &mut GaitNlp) {
     }
     clamp(nlp, &mut x);
     nlp.x0 = x;
+    nlp.fill_node_dynamics();
     nlp.place_feet_at_nodes();
 }
 
@@ -213,6 +214,7 @@ pub fn from_solution(nlp: &mut GaitNlp, prev: &SolvedGait) {
     }
     clamp(nlp, &mut x);
     nlp.x0 = x;
+    nlp.fill_node_dynamics();
     nlp.place_feet_at_nodes();
 }
 

@@ -527,11 +527,26 @@ pub enum Scheme {
     Trapezoidal,
 }
 
+/// How the dynamics enters the NLP (`docs/transcription.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Formulation {
+    /// Contact-constrained forward dynamics: a node is `[q; v; τ]`, the
+    /// accelerations and contact wrenches are functions of it (default).
+    #[default]
+    Forward,
+    /// Inverse dynamics: the accelerations and the contact wrenches are
+    /// node variables, held by `RNEA(q, v, a) − Sᵀτ − J_cᵀ f = 0` and
+    /// `J_c a + J̇_c v = 0`.
+    Inverse,
+}
+
 /// Transcription options.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Discretization {
     /// Scheme.
     pub scheme: Scheme,
+    /// Forward or inverse dynamics.
+    pub formulation: Formulation,
     /// Successive-refinement passes: the problem is solved first on grids
     /// with the node counts halved this many times, each solution the next
     /// grid's guess, up to the spec's grid.

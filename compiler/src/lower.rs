@@ -467,10 +467,14 @@ impl GaitNlp {
     /// and torques directly; dropping the first kind leaves the kinematic
     /// relaxation that [`crate::diagnose`] solves first.
     pub fn group_reads_dynamics(&self, g: usize) -> bool {
-        self.blocks
-            .iter()
-            .zip(&self.instances)
-            .any(|(b, inst)| b.tag as usize == g && !inst.dyn_ids.is_empty())
+        self.blocks.iter().zip(&self.instances).any(|(b, inst)| {
+            b.tag as usize == g
+                && (!inst.dyn_ids.is_empty()
+                    || matches!(
+                        inst.kernel,
+                        Kernel::InverseDynamics { .. } | Kernel::InverseDefect { .. }
+                    ))
+        })
     }
 
     /// The constraint blocks (same as [`Nlp::blocks`]).
@@ -498,6 +502,77 @@ impl GaitNlp {
                 }
             }
         }
+    }
+
+    /// Fills the inverse formulation's acceleration and force variables of
+    /// `x0` from its `(q, v, τ)`: each node's the contact-constrained
+    /// forward dynamics there, and each Hermite–Simpson midpoint block the
+    /// forward dynamics at the interval's midpoint (from the knots and
+    /// their accelerations), so that an initial point built from node
+    /// states meets the inverse-dynamics rows wherever the defects hold.
+    /// Nothing to do in the forward formulation.
+    pub fn fill_node_dynamics(&mut self) {
+        let s = self.shape;
+        if !s.inverse() {
+            return;
+        }
+        let r = &self.robot;
+        let mut data = Data::<f64>::new(&r.model);
+        let per = s.per_node();
+        let put = |x: &mut [f64], o: usize, contacts: &[usize], a: &[f64], f: &[f64]| {
+            x[o..o + s.nv].copy_from_slice(a);
+            let mut k = 0;
+            for &ft in contacts {
+                let at = o + s.na + r.force_slot(ft);
+                let n = r.feet[ft].rows.len();
+                x[at..at + n].copy_from_slice(&f[k..k + n]);
+                k += n;
+            }
+        };
+        let mut x = std::mem::take(&mut self.x0);
+        for (pi, ph) in self.phases.iter().enumerate() {
+            for k in 0..ph.nodes {
+                let s0 = ph.first_var + k * per;
+                let (q, v, tau) = kernel::node(&s, &x, s0);
+                if let Some((a, f)) = r.dynamics(&mut data, &q, &v, &tau, &ph.contacts) {
+                    put(
+                        &mut x,
+                        s0 + s.acc(),
+                        &ph.contacts,
+                        a.as_slice(),
+                        f.as_slice(),
+                    );
+                }
+            }
+            if s.nm == 0 {
+                continue;
+            }
+            let d = self.duration(pi, &x);
+            for k in 0..ph.nodes.saturating_sub(1) {
+                let s0 = ph.first_var + k * per;
+                let (q0, v0, u0) = kernel::node(&s, &x, s0);
+                let (q1, v1, u1) = kernel::node(&s, &x, s0 + per);
+                let a0 =
+                    nalgebra::DVector::from_column_slice(&x[s0 + s.acc()..s0 + s.acc() + s.nv]);
+                let a1 = nalgebra::DVector::from_column_slice(
+                    &x[s0 + per + s.acc()..s0 + per + s.acc() + s.nv],
+                );
+                let h = d * ph.frac(k);
+                let qm = (&q0 + &q1) * 0.5 + (r.qdot(&q0, &v0) - r.qdot(&q1, &v1)) * (h / 8.0);
+                let vm = (&v0 + &v1) * 0.5 + (a0 - a1) * (h / 8.0);
+                let um: Vec<f64> = u0.iter().zip(&u1).map(|(a, b)| 0.5 * (a + b)).collect();
+                if let Some((a, f)) = r.dynamics(&mut data, &qm, &vm, &um, &ph.contacts) {
+                    put(
+                        &mut x,
+                        s0 + s.mid(),
+                        &ph.contacts,
+                        a.as_slice(),
+                        f.as_slice(),
+                    );
+                }
+            }
+        }
+        self.x0 = x;
     }
 
     /// Variable index of node `k` of phase `pi` (start of its `q`).

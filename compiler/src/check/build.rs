@@ -635,6 +635,7 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
     let discretization = get("discretization").first().map_or(
         Some(Discretization {
             scheme: Scheme::HermiteSimpson,
+            formulation: Formulation::Forward,
             refine: 0,
             mesh_tolerance: None,
             max_nodes: None,

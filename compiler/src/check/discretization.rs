@@ -1,7 +1,7 @@
 //! The `discretization` block: the collocation scheme and mesh refinement.
 //!
 //! It reads the scheme (`hermite_simpson` by default, or `trapezoidal`),
-//! the number of refinement passes, a positive mesh tolerance and a node
+//! the formulation (`forward` by default, or `inverse`), the number of refinement passes, a positive mesh tolerance and a node
 //! limit; every setting is optional.
 
 use super::Checker;
@@ -15,11 +15,18 @@ pub(super) fn discretization(c: &mut Checker, f: FileId, b: &Block) -> Option<Di
     let fl = c.fields(
         f,
         b,
-        &["scheme", "refine", "mesh_tolerance", "max_nodes"],
+        &[
+            "scheme",
+            "formulation",
+            "refine",
+            "mesh_tolerance",
+            "max_nodes",
+        ],
         &[],
     );
     let mut d = Discretization {
         scheme: Scheme::HermiteSimpson,
+        formulation: Formulation::Forward,
         refine: 0,
         mesh_tolerance: None,
         max_nodes: None,
@@ -35,6 +42,14 @@ pub(super) fn discretization(c: &mut Checker, f: FileId, b: &Block) -> Option<Di
         )? {
             0 => d.scheme = Scheme::HermiteSimpson,
             _ => d.scheme = Scheme::Trapezoidal,
+        }
+    }
+    if let Some(e) = c.one(&fl, "formulation")
+        && c.arity(f, e, 1, "formulation forward | inverse")
+    {
+        match c.keyword(f, &e.terms[1], &["forward", "inverse"], "formulation")? {
+            0 => d.formulation = Formulation::Forward,
+            _ => d.formulation = Formulation::Inverse,
         }
     }
     if let Some(e) = c.one(&fl, "refine")

@@ -155,7 +155,7 @@ impl PathKernelRule for EnvelopeKernel {
     }
 
     fn direct_locals(&self, s: &NodeShape, locals: usize) -> Vec<bool> {
-        only(locals, s.nq..s.per_node())
+        only(locals, s.nq..s.tau().end)
     }
 
     fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {

@@ -181,7 +181,7 @@ pub(crate) fn knot<'a, T>(s: &NodeShape, x: &'a [T], k: usize) -> (&'a [T], &'a 
     let o = k * s.per_node();
     (
         &x[o + s.nq..o + s.nq + s.nv],
-        &x[o + s.nq + s.nv..o + s.per_node()],
+        &x[o + s.tau().start..o + s.tau().end],
     )
 }
 

@@ -61,8 +61,8 @@ codes! {
     /// single value where a range `lower .. upper` or a vector `[…]` is
     /// expected, or the other way round.
     WrongForm = "E0006" => "write the value in the form the hint gives";
-    /// Unknown choice for a keyword setting (`base`, `scheme`, `backend`, event
-    /// options, …).
+    /// Unknown choice for a keyword setting (`base`, `scheme`, `formulation`,
+    /// `backend`, event options, …).
     UnknownChoice = "E0007" => "use one of the choices the hint lists";
     /// An `include` that cannot be read or that includes a file twice.
     BadInclude = "E0008" => "check the path, and include each file once";

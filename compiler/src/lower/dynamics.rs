@@ -61,6 +61,10 @@ impl Builder<'_> {
                 "trapezoidal defects"
             };
             let tag = self.group("dynamics", what, GroupKind::Equality, span);
+            if l.shape.inverse() {
+                self.inverse_defects(l, pi, tag, hs);
+                continue;
+            }
             for k in 0..ph.nodes.saturating_sub(1) {
                 let mut vars: Vec<usize> =
                     l.node_vars(pi, k).chain(l.node_vars(pi, k + 1)).collect();
@@ -88,6 +92,50 @@ impl Builder<'_> {
                     0.0,
                 );
             }
+        }
+    }
+
+    /// The inverse formulation's dynamics rows of phase `pi`: the inverse
+    /// dynamics at every node ([`Kernel::InverseDynamics`], group
+    /// `dynamics`, `inverse dynamics at the nodes`), then the defects of
+    /// every interval ([`Kernel::InverseDefect`], under `tag`).
+    fn inverse_defects(&mut self, l: &Layout, pi: usize, tag: u32, hs: bool) {
+        let ph = &l.phases[pi];
+        let span = self.p.spans.phases.get(pi).copied();
+        let ntag = self.group(
+            "dynamics",
+            "inverse dynamics at the nodes",
+            GroupKind::Equality,
+            span,
+        );
+        for k in 0..ph.nodes {
+            self.push(
+                ntag,
+                format!("inverse_dynamics[{}][{k}]", ph.name),
+                Kernel::InverseDynamics {
+                    contacts: ph.contacts.clone(),
+                },
+                l.node_vars(pi, k).collect(),
+                0.0,
+                0.0,
+            );
+        }
+        for k in 0..ph.nodes.saturating_sub(1) {
+            let mut vars: Vec<usize> = l.node_vars(pi, k).chain(l.node_vars(pi, k + 1)).collect();
+            let dur = l.dur_of(pi, &mut vars);
+            self.push(
+                tag,
+                format!("dynamics[{}][{k}]", ph.name),
+                Kernel::InverseDefect {
+                    contacts: ph.contacts.clone(),
+                    dur,
+                    frac: ph.frac(k),
+                    hs,
+                },
+                vars,
+                0.0,
+                0.0,
+            );
         }
     }
 

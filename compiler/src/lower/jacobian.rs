@@ -323,14 +323,30 @@ impl GaitNlp {
     }
 
     /// The node dynamics `[q̈; f_c]` of one node's locals `x_node` and its
-    /// Jacobian `(nv + n_c) × per_node`; `None` when singular.
+    /// Jacobian `(nv + n_c) × per_node`; `None` when singular. In the
+    /// inverse formulation the node's own acceleration and force
+    /// variables, whose Jacobian selects them.
     fn node_dynamics_jacobian(
         &self,
         bufs: &mut DerivativeBuffers,
         x_node: &[f64],
         contacts: &[usize],
     ) -> Option<(Vec<f64>, DMatrix<f64>)> {
-        let (q, v, tau) = kernel::node(&self.shape, x_node, 0);
+        let s = &self.shape;
+        if s.inverse() {
+            let r = &self.robot;
+            let mut cols: Vec<usize> = (s.acc()..s.acc() + s.nv).collect();
+            for &f in contacts {
+                let at = s.force() + r.force_slot(f);
+                cols.extend(at..at + r.feet[f].rows.len());
+            }
+            let mut jac = DMatrix::zeros(cols.len(), s.per_node());
+            for (i, &j) in cols.iter().enumerate() {
+                jac[(i, j)] = 1.0;
+            }
+            return Some((cols.iter().map(|&j| x_node[j]).collect(), jac));
+        }
+        let (q, v, tau) = kernel::node(s, x_node, 0);
         self.robot.dynamics_jacobian(bufs, &q, &v, &tau, contacts)
     }
 

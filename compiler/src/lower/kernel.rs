@@ -18,7 +18,13 @@ use crate::cost::CostKernel;
 use crate::ir::Expr;
 
 /// How the local variables of an instance are laid out: `[node a][node b]
-/// [extra...]` where a node is `[q (nq), v (nv), tau (nu)]`.
+/// [extra...]` where a node is `[q (nq), v (nv), tau (nu)]` and, in the
+/// inverse formulation, then `[a (na = nv), f (nf), a_m (na), f_m (nf)]`:
+/// the accelerations, the contact forces of every foot (each foot at its
+/// [`RobotModel::force_slot`]; fixed at zero for the feet not in contact),
+/// and the midpoint acceleration and forces of the Hermite–Simpson
+/// interval that starts at the node (`nm = na + nf`; fixed at zero at a
+/// phase's last node, and absent with the trapezoidal scheme).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NodeShape {
     /// `nq`.
@@ -27,12 +33,47 @@ pub struct NodeShape {
     pub nv: usize,
     /// Actuated joints.
     pub nu: usize,
+    /// Accelerations per node: `nv` in the inverse formulation, else 0.
+    pub na: usize,
+    /// Contact-force rows of all feet per node in the inverse
+    /// formulation, else 0.
+    pub nf: usize,
+    /// The midpoint block `[a_m; f_m]`: `na + nf` in the inverse
+    /// formulation with Hermite–Simpson, else 0.
+    pub nm: usize,
 }
 
 impl NodeShape {
     /// Variables per node.
     pub fn per_node(&self) -> usize {
+        self.nq + self.nv + self.nu + self.na + self.nf + self.nm
+    }
+
+    /// Whether the node carries its accelerations and forces (the inverse
+    /// formulation).
+    pub fn inverse(&self) -> bool {
+        self.na > 0
+    }
+
+    /// The torques' offsets in a node.
+    pub fn tau(&self) -> std::ops::Range<usize> {
+        self.nq + self.nv..self.nq + self.nv + self.nu
+    }
+
+    /// Offset of the accelerations (inverse formulation).
+    pub fn acc(&self) -> usize {
         self.nq + self.nv + self.nu
+    }
+
+    /// Offset of the force block (inverse formulation).
+    pub fn force(&self) -> usize {
+        self.acc() + self.na
+    }
+
+    /// Offset of the midpoint block `[a_m; f_m]` (inverse formulation with
+    /// Hermite–Simpson).
+    pub fn mid(&self) -> usize {
+        self.force() + self.nf
     }
 }
 
@@ -77,6 +118,30 @@ pub enum Kernel {
         /// The interval's share of the phase duration (`1 / intervals` on
         /// a uniform mesh).
         frac: f64,
+    },
+    /// The inverse-dynamics rows of one node (inverse formulation):
+    /// `[RNEA(q, v, a) − Sᵀτ − J_cᵀ f (nv); J_c a + J̇_c v (n_c)]`
+    /// ([`RobotModel::inverse_residual`]). Locals: the node.
+    InverseDynamics {
+        /// Feet in contact.
+        contacts: Vec<usize>,
+    },
+    /// Collocation defects of one interval in the inverse formulation,
+    /// from the knots' accelerations: Hermite–Simpson rows `[q defect
+    /// (nq); v defect (nv); midpoint inverse dynamics (nv + n_c)]`, the
+    /// midpoint `(q_m, v_m)` the Hermite interpolant's and `τ_m` the mean,
+    /// the midpoint acceleration and forces variables of node k; or the
+    /// trapezoidal rows `[q (nq); v (nv)]`. Locals: node k, node k+1, then
+    /// the duration if variable.
+    InverseDefect {
+        /// Feet in contact.
+        contacts: Vec<usize>,
+        /// Phase duration.
+        dur: Dur,
+        /// The interval's share of the phase duration.
+        frac: f64,
+        /// Hermite–Simpson (else trapezoidal).
+        hs: bool,
     },
     /// Trapezoidal defects: `x_{k+1} − x_k − h/2 (f_k + f_{k+1})`.
     Trapezoid {
@@ -172,7 +237,8 @@ pub enum Kernel {
 pub(crate) fn node<T: Real>(s: &NodeShape, x: &[T], o: usize) -> (DVector<T>, DVector<T>, Vec<T>) {
     let q = DVector::from_column_slice(&x[o..o + s.nq]);
     let v = DVector::from_column_slice(&x[o + s.nq..o + s.nq + s.nv]);
-    let tau = x[o + s.nq + s.nv..o + s.per_node()].to_vec();
+    let t = s.tau();
+    let tau = x[o + t.start..o + t.end].to_vec();
     (q, v, tau)
 }
 
@@ -205,10 +271,30 @@ fn fill_nan<T: Real>(out: &mut [T]) {
     }
 }
 
-/// Contact-constrained dynamics of one node's locals `x` (`[q; v; τ]`,
-/// [`NodeShape::per_node`] entries) with `contacts` held: `[q̈ (nv); f_c]`
-/// with the forces stacked as [`RobotModel::dynamics`] returns them.
-/// `None` when the contact problem is singular.
+/// The stacked contact forces of `contacts` (as [`RobotModel::dynamics`]
+/// returns them) from the force block at offset `o` of the locals `x`
+/// (inverse formulation).
+pub(crate) fn block_forces<T: Real>(
+    r: &RobotModel,
+    x: &[T],
+    o: usize,
+    contacts: &[usize],
+) -> Vec<T> {
+    let mut out = Vec::with_capacity(r.contact_rows(contacts));
+    for &f in contacts {
+        let at = o + r.force_slot(f);
+        out.extend_from_slice(&x[at..at + r.feet[f].rows.len()]);
+    }
+    out
+}
+
+/// The node dynamics of one node's locals `x` ([`NodeShape::per_node`]
+/// entries) with `contacts` held: `[q̈ (nv); f_c]` with the forces stacked
+/// as [`RobotModel::dynamics`] returns them. The one switch point between
+/// the formulations for every kernel that reads accelerations or forces:
+/// in the forward formulation the contact-constrained dynamics of `[q; v;
+/// τ]` (`None` when the contact problem is singular), in the inverse one
+/// the node's own acceleration and force variables.
 pub fn node_dynamics<T: Real>(
     r: &RobotModel,
     s: &NodeShape,
@@ -216,6 +302,11 @@ pub fn node_dynamics<T: Real>(
     x: &[T],
     contacts: &[usize],
 ) -> Option<Vec<T>> {
+    if s.inverse() {
+        let mut out = x[s.acc()..s.acc() + s.nv].to_vec();
+        out.extend(block_forces(r, x, s.force(), contacts));
+        return Some(out);
+    }
     let (q, v, tau) = node(s, x, 0);
     let (a, f) = r.dynamics(data, &q, &v, &tau, contacts)?;
     Some(a.iter().chain(f.iter()).copied().collect())
@@ -323,6 +414,62 @@ pub fn defect_rows<T: Real>(
     }
 }
 
+/// The rows of [`Kernel::InverseDefect`] at locals `x` into `out`.
+#[allow(clippy::too_many_arguments)]
+fn inverse_defect_rows<T: Real>(
+    r: &RobotModel,
+    s: &NodeShape,
+    data: &mut Data<T>,
+    (dur, frac, hs): (Dur, f64, bool),
+    contacts: &[usize],
+    x: &[T],
+    out: &mut [T],
+) {
+    let n = s.per_node();
+    let half: T = c(0.5);
+    let (q0, v0, u0) = node(s, x, 0);
+    let (q1, v1, u1) = node(s, x, n);
+    let a0 = DVector::from_column_slice(&x[s.acc()..s.acc() + s.nv]);
+    let a1 = DVector::from_column_slice(&x[n + s.acc()..n + s.acc() + s.nv]);
+    let h = dur.get(x) * c(frac);
+    let qd0 = r.qdot(&q0, &v0);
+    let qd1 = r.qdot(&q1, &v1);
+    if !hs {
+        for i in 0..s.nq {
+            out[i] = q1[i] - q0[i] - h * half * (qd0[i] + qd1[i]);
+        }
+        for i in 0..s.nv {
+            out[s.nq + i] = v1[i] - v0[i] - h * half * (a0[i] + a1[i]);
+        }
+        return;
+    }
+    let eighth = h / c(8.0);
+    let qm = (&q0 + &q1) * half + (&qd0 - &qd1) * eighth;
+    let vm = (&v0 + &v1) * half + (&a0 - &a1) * eighth;
+    let um: Vec<T> = u0.iter().zip(&u1).map(|(a, b)| (*a + *b) * half).collect();
+    let am = DVector::from_column_slice(&x[s.mid()..s.mid() + s.nv]);
+    let fm = DVector::from_vec(block_forces(r, x, s.mid() + s.na, contacts));
+    let qdm = r.qdot(&qm, &vm);
+    let sixth = h / c(6.0);
+    let four: T = c(4.0);
+    for i in 0..s.nq {
+        out[i] = q1[i] - q0[i] - sixth * (qd0[i] + four * qdm[i] + qd1[i]);
+    }
+    for i in 0..s.nv {
+        out[s.nq + i] = v1[i] - v0[i] - sixth * (a0[i] + four * am[i] + a1[i]);
+    }
+    r.inverse_residual(
+        data,
+        &qm,
+        &vm,
+        &am,
+        &um,
+        &fm,
+        contacts,
+        &mut out[s.nq + s.nv..],
+    );
+}
+
 impl Kernel {
     /// Number of rows.
     pub fn rows(&self, r: &RobotModel) -> usize {
@@ -330,6 +477,15 @@ impl Kernel {
         match self {
             Kernel::Defect { .. } | Kernel::Trapezoid { .. } | Kernel::Continuity { .. } => {
                 r.nq + r.nv
+            }
+            Kernel::InverseDynamics { contacts } => r.nv + r.contact_rows(contacts),
+            Kernel::InverseDefect { contacts, hs, .. } => {
+                r.nq + r.nv
+                    + if *hs {
+                        r.nv + r.contact_rows(contacts)
+                    } else {
+                        0
+                    }
             }
             Kernel::Periodic { q_map, v_map, .. } => q_map.len() + v_map.len(),
             Kernel::PeriodicForce { foot_b, .. } => r.feet[*foot_b].rows.len(),
@@ -392,6 +548,19 @@ impl Kernel {
             }
             Kernel::UnitQuaternion => only(&mut m, 3..7),
             Kernel::Cost(k) => m = k.direct_locals(s, locals),
+            // The node without its midpoint block.
+            Kernel::InverseDynamics { .. } => only(&mut m, 0..s.mid()),
+            // Both knots' q, v, τ and a, node k's midpoint block and the
+            // duration; not the knots' forces.
+            Kernel::InverseDefect { .. } => {
+                let n = s.per_node();
+                for (j, b) in m.iter_mut().enumerate() {
+                    *b = j < s.force()
+                        || (s.mid()..n).contains(&j)
+                        || (n..n + s.force()).contains(&j)
+                        || j >= 2 * n;
+                }
+            }
             _ => {}
         }
         m
@@ -622,6 +791,18 @@ impl Kernel {
             Kernel::UnitQuaternion => {
                 out[0] = x[3..7].iter().fold(-T::one(), |acc, &u| acc + u * u);
             }
+            Kernel::InverseDynamics { contacts } => {
+                let (q, v, tau) = node(s, x, 0);
+                let a = DVector::from_column_slice(&x[s.acc()..s.acc() + s.nv]);
+                let f = DVector::from_vec(block_forces(r, x, s.force(), contacts));
+                r.inverse_residual(data, &q, &v, &a, &tau, &f, contacts, out);
+            }
+            Kernel::InverseDefect {
+                contacts,
+                dur,
+                frac,
+                hs,
+            } => inverse_defect_rows(r, s, data, (*dur, *frac, *hs), contacts, x, out),
             Kernel::Linear { coef } => {
                 out[0] = coef
                     .iter()

@@ -1,7 +1,8 @@
 //! The variables of the NLP, in order, and their bounds.
 //!
 //! The nodes come first, phase by phase and node by node, each node one
-//! contiguous run `[q; v; τ]` ([`NodeShape::per_node`]): a kernel over
+//! contiguous run `[q; v; τ]` ([`NodeShape::per_node`]; in the inverse
+//! formulation `[q; v; τ; a; f; a_m; f_m]`): a kernel over
 //! one node or one interval reads one run or two adjacent ones, a
 //! contiguous slice of `x`. Then one variable per phase duration the spec
 //! leaves free, then the foot placements, which the placement rows append
@@ -48,10 +49,20 @@ pub(super) struct Layout {
 impl Layout {
     /// The nodes of every phase, then the free durations.
     pub(super) fn of(p: &ir::Problem, robot: &RobotModel) -> Self {
+        let inverse = p.discretization.formulation == ir::Formulation::Inverse;
+        let hs = p.discretization.scheme == ir::Scheme::HermiteSimpson;
+        let (na, nf) = if inverse {
+            (robot.nv, robot.all_contact_rows())
+        } else {
+            (0, 0)
+        };
         let shape = NodeShape {
             nq: robot.nq,
             nv: robot.nv,
             nu: robot.nu(),
+            na,
+            nf,
+            nm: if hs { na + nf } else { 0 },
         };
         let stride = shape.per_node();
         let fixed_period = fixed_period(&p.gait);
@@ -68,7 +79,17 @@ impl Layout {
                 first_var: n,
                 dur: DurLayout::Fixed(0.0),
             });
-            for (what, len) in [("q", shape.nq), ("v", shape.nv), ("tau", shape.nu)] {
+            for (what, len) in [
+                ("q", shape.nq),
+                ("v", shape.nv),
+                ("tau", shape.nu),
+                ("a", shape.na),
+                ("f", shape.nf),
+                ("mid", shape.nm),
+            ] {
+                if len == 0 {
+                    continue;
+                }
                 var_blocks.push(VarBlock {
                     name: format!("{}.{what}", ph.name),
                     start: n,
@@ -190,7 +211,40 @@ impl Builder<'_> {
                         set_b(base + shape.nq + robot.act_v[a], j.velocity);
                     }
                     if set.torque {
-                        set_b(base + shape.nq + shape.nv + a, j.torque);
+                        set_b(base + shape.tau().start + a, j.torque);
+                    }
+                }
+            }
+        }
+        if shape.inverse() {
+            // The forces of the feet not in contact, and the midpoint block
+            // of a phase's last node (no interval starts there), are zero.
+            for (pi, ph) in l.phases.iter().enumerate() {
+                for k in 0..ph.nodes {
+                    let base = l.node_vars(pi, k).start;
+                    let mut zero = |i: usize| {
+                        x_lower[i] = 0.0;
+                        x_upper[i] = 0.0;
+                    };
+                    let blocks: &[usize] = if shape.nm == 0 {
+                        &[0]
+                    } else if k + 1 == ph.nodes {
+                        (shape.mid()..shape.per_node()).for_each(|i| zero(base + i));
+                        &[0]
+                    } else {
+                        &[0, 1]
+                    };
+                    for &b in blocks {
+                        let o = base
+                            + if b == 0 {
+                                shape.force()
+                            } else {
+                                shape.mid() + shape.na
+                            };
+                        for f in (0..robot.feet.len()).filter(|f| !ph.contacts.contains(f)) {
+                            let at = o + robot.force_slot(f);
+                            (at..at + robot.feet[f].rows.len()).for_each(&mut zero);
+                        }
                     }
                 }
             }

@@ -113,7 +113,7 @@ impl Builder<'_> {
             }
             if per.apply.torques {
                 let utag = self.periodic_group("mirrored joint torques");
-                let tau0 = shape.nq + shape.nv;
+                let tau0 = shape.tau().start;
                 let end = phases[lp].first_var + last * stride + tau0;
                 let start = phases[0].first_var + tau0;
                 for &(kb, ka, sign) in &u_map {

@@ -8,12 +8,13 @@
 //! dynamics' Jacobian from the dynamics library's analytic derivatives,
 //! which `compiler/tests/lower_nlp.rs` holds to the dual one.
 
-use humanoid_dynamics::contact::{Contact, ContactKind, constrained_dynamics};
+use humanoid_dynamics::contact::{Contact, ContactKind, constrained_dynamics, contact_jacobian};
 use humanoid_dynamics::contact_derivatives::{
     ConstrainedDerivativeData, constrained_dynamics_derivatives,
 };
 use humanoid_dynamics::impact::{Impact, impact};
 use humanoid_dynamics::kinematics::{forward_kinematics, link_poses, link_poses_of};
+use humanoid_dynamics::rnea::rnea;
 use humanoid_dynamics::{Data, Model, ModelOptions, RootJoint};
 use nalgebra::{DMatrix, DVector, Matrix3, RealField, Vector3};
 
@@ -297,6 +298,53 @@ impl RobotModel {
         let (tau_full, cs) = (self.full_tau(tau), self.contact_set(contacts));
         let r = constrained_dynamics(&self.model, data, &q, v, &tau_full, &cs).ok()?;
         Some((r.qdd, r.forces))
+    }
+
+    /// Contact-force rows of all feet: the length of the inverse
+    /// formulation's force block per node.
+    pub fn all_contact_rows(&self) -> usize {
+        self.contact_rows(&(0..self.feet.len()).collect::<Vec<_>>())
+    }
+
+    /// Offset of foot `f`'s rows in a force block of all feet
+    /// ([`RobotModel::all_contact_rows`]): the feet in order, each with
+    /// its [`FootModel::rows`].
+    pub fn force_slot(&self, f: usize) -> usize {
+        self.feet[..f].iter().map(|ft| ft.rows.len()).sum()
+    }
+
+    /// The inverse-dynamics rows at `q` (nq), `v` (nv), `a` (nv) with
+    /// actuated torques `tau` (nu) and the stacked contact forces `forces`
+    /// of `contacts` (as [`RobotModel::dynamics`] returns them), written
+    /// to `out` (`nv + n_c`): `RNEA(q̂, v, a) − Sᵀτ − J_c(q̂)ᵀ f` (N, N m),
+    /// then the contact accelerations `J_c a + J̇_c v` (m/s², rad/s²),
+    /// with `q̂` the unit-quaternion `q` ([`RobotModel::unit_base`]). Zero
+    /// exactly where [`RobotModel::dynamics`] gives `(a, forces)`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn inverse_residual<T: Real>(
+        &self,
+        data: &mut Data<T>,
+        q: &DVector<T>,
+        v: &DVector<T>,
+        a: &DVector<T>,
+        tau: &[T],
+        forces: &DVector<T>,
+        contacts: &[usize],
+        out: &mut [T],
+    ) {
+        let q = self.unit_base(q);
+        let cs = self.contact_set(contacts);
+        let (jc, gamma) = contact_jacobian(&self.model, data, &q, v, &cs);
+        let tau_full = self.full_tau(tau);
+        let jtf = jc.transpose() * forces;
+        let id = rnea(&self.model, data, &q, v, a);
+        for i in 0..self.nv {
+            out[i] = id[i] - tau_full[i] - jtf[i];
+        }
+        let acc = &jc * a + gamma;
+        for (o, r) in out[self.nv..].iter_mut().zip(acc.iter()) {
+            *o = *r;
+        }
     }
 
     /// `q` with a floating base's quaternion scaled to unit length
