@@ -83,6 +83,10 @@ pub enum EmitError {
     /// coordinate, a phase without nodes, ...).
     #[error("solved gait does not match the problem: {0}")]
     Mismatch(String),
+    /// The spec asks for phase tracking, and the solved gait's phase
+    /// variable does not increase strictly over the half stride.
+    #[error("cannot index the references by phase: {0}")]
+    Tracking(String),
     /// The runtime refused the program.
     #[error("cannot build the runtime program: {0}")]
     Program(#[from] humanoid_runtime::ProgramError),

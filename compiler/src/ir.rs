@@ -650,6 +650,20 @@ pub struct Runtime {
     pub compensation: Vec<Compensation>,
     /// Teach-in file, resolved relative to the spec.
     pub teach_in: Option<PathBuf>,
+    /// What indexes the references at run time.
+    pub tracking: Tracking,
+}
+
+/// The `runtime` block's `tracking`: time (the default) or a phase
+/// variable of the state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Tracking {
+    /// Stride time.
+    #[default]
+    Time,
+    /// `tracking phase hip_forward`: the root's forward position relative
+    /// to the stance foot.
+    HipForward,
 }
 
 /// Spans of the items of a [`Problem`], indexed like them.

@@ -34,11 +34,54 @@ fn spec_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/five_link_walker.gait")
 }
 
+/// The five-link spec, tracking by time: the synthetic gait below is no
+/// walk (its hip moves backward over the stance foot), so the spec's
+/// phase tracking cannot index it ([`phase_tracking_needs_the_hip_to_move_forward`]).
 fn problem() -> (Problem, String) {
+    let (mut ir, text) = problem_as_written();
+    if let Some(rt) = ir.runtime.as_mut() {
+        rt.tracking = humanoidc::ir::Tracking::Time;
+    }
+    (ir, text)
+}
+
+fn problem_as_written() -> (Problem, String) {
     let path = spec_path();
     let out = check_file(&path);
     let text = std::fs::read_to_string(&path).expect("spec readable");
     (out.ir.expect("five_link_walker.gait checks"), text)
+}
+
+/// `tracking phase hip_forward` needs the variable to increase over the
+/// half stride; the synthetic gait's hip moves backward, and no program
+/// is written.
+#[test]
+fn phase_tracking_needs_the_hip_to_move_forward() {
+    let (ir, text) = problem_as_written();
+    assert_eq!(
+        ir.runtime.as_ref().map(|r| r.tracking),
+        Some(humanoidc::ir::Tracking::HipForward)
+    );
+    let dir = out_dir("emit_phase_refused");
+    let _ = std::fs::remove_dir_all(&dir);
+    let Err(e) = emit::write_all(
+        &dir,
+        &gait(FootShape::Point),
+        &ir,
+        SpecInput {
+            path: Path::new("specs/five_link_walker.gait"),
+            source: &text,
+        },
+        None,
+    ) else {
+        panic!("a program was written");
+    };
+    assert!(matches!(e, emit::EmitError::Tracking(_)), "{e}");
+    assert!(
+        e.to_string().contains("hip_forward does not increase"),
+        "{e}"
+    );
+    assert!(!dir.join(files::PROGRAM_BIN).exists());
 }
 
 fn l_hip(s: f64) -> (f64, f64) {
@@ -475,8 +518,8 @@ fn program_round_trips_through_the_runtime_loader() {
     let (_, dq) = at("l_hip", T + 1e-4);
     assert!((dq + 0.6 / T).abs() < 1e-6, "{dq}");
     // Limits and drives from the spec. No motor block: an ideal torque
-    // source at the spec's 100 N m, not an invented motor; no runtime
-    // block: the default gains.
+    // source at the spec's 100 N m, not an invented motor; the runtime
+    // block's gains.
     let k = &json.joints[json.joint_index("l_knee").expect("knee")];
     assert_eq!((k.limits.q_min, k.limits.q_max), (0.0, 1.5));
     assert_eq!((k.limits.dq_max, k.limits.tau_max), (10.0, 100.0));
@@ -489,7 +532,17 @@ fn program_round_trips_through_the_runtime_loader() {
     assert_eq!(json.urdf.as_bytes(), urdf.as_slice());
     assert_eq!(json.root, humanoid_runtime::program::Root::Planar);
     assert_eq!(json.robot_model().expect("model").nv, 3 + 4);
-    assert_eq!((k.gains.kp, k.gains.kd), emit::program::DEFAULT_GAINS);
+    assert_eq!((k.gains.kp, k.gains.kd), (3000.0, 100.0));
+    // Tracking by time (see `problem`); the program keeps the mirror map
+    // its second step was unrolled through.
+    assert_eq!(json.tracking, humanoid_runtime::program::Tracking::Time);
+    assert_eq!(
+        json.mirror.joint_pairs,
+        [
+            ("l_hip".to_string(), "r_hip".to_string()),
+            ("l_knee".to_string(), "r_knee".to_string())
+        ]
+    );
     // Bound to this robot model: a floating-root model is refused.
     let other = model_hash(&urdf, "root=floating");
     let e = Program::load(&dir.join(files::PROGRAM_BIN), &other).expect_err("mismatch");

@@ -37,6 +37,9 @@ pub struct ModelKinematics {
     tasks: Vec<TaskCols>,
     /// 6 x nv frame Jacobian scratch.
     jac: Matrix6xX<f64>,
+    /// The stance foot's link and contact point (link frame) of each half
+    /// stride, for phase tracking.
+    stance: Vec<(LinkId, Vector3<f64>)>,
 }
 
 impl ModelKinematics {
@@ -76,6 +79,21 @@ impl ModelKinematics {
             }
             tasks.push(TaskCols { point, v_of });
         }
+        let mut stance = Vec::new();
+        for step in 0..2 {
+            let Some(name) = program.stance_foot(step) else {
+                break;
+            };
+            let link = model
+                .link_id(name)
+                .ok_or_else(|| WalkerError::Invalid(format!("unknown foot link {name}")))?;
+            let center = program
+                .feet
+                .iter()
+                .find(|f| f.link == name)
+                .map_or([0.0; 3], |f| f.center);
+            stance.push((link, Vector3::from(center)));
+        }
         let data = Data::new(&model);
         let q = model.neutral();
         let jac = Matrix6xX::zeros(model.nv);
@@ -86,6 +104,7 @@ impl ModelKinematics {
             q_of,
             tasks,
             jac,
+            stance,
         })
     }
 
@@ -108,6 +127,14 @@ impl TaskKinematics for ModelKinematics {
             self.q[6] = 1.0;
         }
         humanoid_dynamics::kinematics::forward_kinematics(&self.model, &mut self.data, &self.q);
+    }
+
+    fn stance_point(&mut self, step: usize) -> Option<[f64; 3]> {
+        let &(link, offset) = self.stance.get(step)?;
+        let p = humanoid_dynamics::jacobian::point_position(&self.model, &self.data, link, &offset);
+        // A planar root is held at x = z = pitch = 0 (its neutral), so the
+        // world frame is the root frame there too.
+        Some([p[0], p[1], p[2]])
     }
 
     fn point_jacobian(&mut self, task: usize, out: &mut [f64]) {

@@ -50,7 +50,7 @@ use sha2::{Digest, Sha256};
 pub use spline::{HermiteSpline, Knot};
 
 /// The program format version this runtime reads and writes.
-pub const FORMAT_VERSION: u32 = 4;
+pub const FORMAT_VERSION: u32 = 5;
 
 /// First bytes of a binary program.
 pub const MAGIC: [u8; 8] = *b"HUMPROG\0";
@@ -549,6 +549,125 @@ pub struct Program {
     /// (merged into their parent body, [`Self::robot_model`]), so that
     /// neither the walker nor the simulator drives them.
     pub held: Vec<HeldJoint>,
+    /// What indexes the references: time, or a phase variable of the
+    /// measured state ([`Tracking`]).
+    pub tracking: Tracking,
+    /// The left/right map the second half stride was unrolled through
+    /// ([`Self::from_half_stride`]): the walker's phase tracking and the
+    /// Poincaré map relabel a state through it.
+    pub mirror: MirrorMap,
+}
+
+/// What the walker indexes the references by.
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Tracking {
+    /// Stride time since the program started (the paper's walker).
+    #[default]
+    Time,
+    /// A monotone phase variable of the measured state (hybrid zero
+    /// dynamics style): the reference time of a half stride is the planned
+    /// time at which the phase variable had its measured value.
+    Phase(PhaseTracking),
+}
+
+/// The phase variable a [`PhaseTracking`] reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PhaseVariable {
+    /// The forward position of the root origin relative to the stance
+    /// foot (m): `x` of `p_root − p_foot` in the heading frame (the world
+    /// frame turned by the root's yaw; the world frame for a planar root).
+    HipForward,
+}
+
+impl PhaseVariable {
+    /// The spec's name of the variable.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::HipForward => "hip_forward",
+        }
+    }
+
+    /// The variable's value for a root rotation `r_wb` (root to world) and
+    /// the stance foot's contact point `foot` in the root frame (m). One
+    /// rule for the compiler's planned samples and the walker's measured
+    /// value.
+    pub fn value(self, r_wb: &nalgebra::Matrix3<f64>, foot: &nalgebra::Vector3<f64>) -> f64 {
+        match self {
+            Self::HipForward => {
+                // p_root − p_foot in the world frame, then along the heading.
+                let d = -(r_wb * foot);
+                let yaw = r_wb[(1, 0)].atan2(r_wb[(0, 0)]);
+                yaw.cos() * d[0] + yaw.sin() * d[1]
+            }
+        }
+    }
+}
+
+/// One sample of the planned phase variable.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PhaseSample {
+    /// Time in the first half stride (s).
+    pub t: f64,
+    /// The phase variable's planned value then.
+    pub theta: f64,
+}
+
+/// Phase-indexed tracking: the planned phase variable over the first half
+/// stride (the second is its mirror image, about the other stance foot)
+/// and the planned root motion at its start.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PhaseTracking {
+    /// The phase variable.
+    pub variable: PhaseVariable,
+    /// Its planned values at the grid nodes of the first half stride,
+    /// time and value both strictly increasing, from `t = 0` to `T/2`.
+    pub samples: Vec<PhaseSample>,
+    /// Planned root orientation at `t = 0`, quaternion `[w, x, y, z]`
+    /// (the IMU's convention).
+    pub start_orientation: [f64; 4],
+    /// Planned root angular velocity at `t = 0`, root frame (rad/s).
+    pub start_angular_velocity: [f64; 3],
+}
+
+impl PhaseTracking {
+    /// The planned time in the half stride at which the phase variable
+    /// is `theta`: the samples interpolated linearly, clamped to
+    /// `[0, T/2]` outside them.
+    pub fn time_at(&self, theta: f64) -> f64 {
+        let s = &self.samples;
+        let (Some(first), Some(last)) = (s.first(), s.last()) else {
+            return 0.0;
+        };
+        if theta.is_nan() || theta <= first.theta {
+            return first.t;
+        }
+        if theta >= last.theta {
+            return last.t;
+        }
+        // First sample above theta; samples increase strictly.
+        let i = s.partition_point(|p| p.theta <= theta).max(1);
+        let (a, b) = (s[i - 1], s[i]);
+        a.t + (b.t - a.t) * (theta - a.theta) / (b.theta - a.theta)
+    }
+
+    /// The planned value of the phase variable at half-stride time `t`.
+    pub fn theta_at(&self, t: f64) -> f64 {
+        let s = &self.samples;
+        let (Some(first), Some(last)) = (s.first(), s.last()) else {
+            return 0.0;
+        };
+        if t <= first.t {
+            return first.theta;
+        }
+        if t >= last.t {
+            return last.theta;
+        }
+        let i = s.partition_point(|p| p.t <= t).max(1);
+        let (a, b) = (s[i - 1], s[i]);
+        a.theta + (b.theta - a.theta) * (t - a.t) / (b.t - a.t)
+    }
 }
 
 /// A joint held at a fixed value (the spec's `hold`).
@@ -709,6 +828,7 @@ impl Program {
         }
         program.phases.extend(mirrored);
         program.stride_period = 2.0 * h;
+        program.mirror = mirror.clone();
         program.validate()?;
         Ok(program)
     }
@@ -845,6 +965,43 @@ impl Program {
                 if !finite || !sorted(&mut keys.iter().map(|k| k.t)) {
                     return bad(format!("task {} keyframes", task.name));
                 }
+            }
+        }
+        if let Tracking::Phase(p) = &self.tracking {
+            let half = 0.5 * self.stride_period;
+            let finite = p
+                .samples
+                .iter()
+                .all(|s| s.t.is_finite() && s.theta.is_finite())
+                && p.start_orientation.iter().all(|v| v.is_finite())
+                && p.start_angular_velocity.iter().all(|v| v.is_finite());
+            let increasing = p
+                .samples
+                .windows(2)
+                .all(|w| w[1].t > w[0].t && w[1].theta > w[0].theta);
+            let spans = matches!(
+                (p.samples.first(), p.samples.last()),
+                (Some(a), Some(b)) if a.t.abs() < 1e-9 && (b.t - half).abs() < 1e-9
+            );
+            if !(finite && increasing && spans && p.samples.len() >= 2) {
+                return bad(format!(
+                    "the phase variable {} is not sampled strictly increasing over [0, T/2]",
+                    p.variable.name()
+                ));
+            }
+            for step in 0..2u8 {
+                if !self
+                    .phases
+                    .iter()
+                    .any(|ph| ph.step == step && !ph.contacts.is_empty())
+                {
+                    return bad(format!(
+                        "phase tracking needs a stance foot in half stride {step}"
+                    ));
+                }
+            }
+            if self.root == Root::Fixed {
+                return bad("phase tracking needs a moving root".into());
             }
         }
         for t in &self.compensation.joint_teach_in {
@@ -1024,6 +1181,16 @@ impl Program {
             path: path.display().to_string(),
             source,
         })
+    }
+
+    /// The stance foot of half stride `step` (0 or 1) for phase tracking:
+    /// the first contact of its first phase with one.
+    pub fn stance_foot(&self, step: u8) -> Option<&str> {
+        self.phases
+            .iter()
+            .filter(|p| p.step == step)
+            .find_map(|p| p.contacts.first())
+            .map(String::as_str)
     }
 
     /// The phase active at stride time `t` (s, wrapped into the stride), the

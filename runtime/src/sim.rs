@@ -41,7 +41,7 @@
 //!
 //! Every actuated joint has a drive ([`motor::Drive`]) whose PD loop runs on
 //! a board tick at `pd_rate_hz` (250 Hz, the paper's microcontroller
-//! boards); the DC-motor model gives current and PWM ratio. The encoder
+//! boards; [`SimOptions::for_program`] takes the program's control rate); the DC-motor model gives current and PWM ratio. The encoder
 //! reads the motor side: with model errors ([`perturb`]) the link lags it by
 //! the backlash and elasticity deflection. Sample stamps advance on each
 //! board tick. The IMU reports the root orientation and angular velocity
@@ -60,6 +60,7 @@
 pub mod contact;
 pub mod motor;
 pub mod perturb;
+pub mod poincare;
 pub mod run;
 
 pub use perturb::Perturbation;
@@ -72,7 +73,7 @@ use humanoid_dynamics::{Data, LinkId, Model, RootJoint};
 use nalgebra::{DMatrix, DVector, Matrix6xX, Rotation3, UnitQuaternion, Vector3};
 
 use crate::hardware::{Hardware, Imu, JointSample};
-use crate::program::{Actuator, MotorData, PdGains, Program};
+use crate::program::{Actuator, MotorData, PdGains, Program, Tracking};
 use contact::Pgs;
 use motor::Drive;
 
@@ -159,9 +160,15 @@ impl SimOptions {
     /// of its entry in `program.feet` (a point foot gets four coincident
     /// corners), else centred at the link origin with
     /// [`DEFAULT_SOLE_HALF_SIZE`]. A program without contact phases gets
-    /// tud17's soles.
+    /// tud17's soles. The boards run the PD loops at the program's control
+    /// rate when it is a whole fraction of the physics rate (a 1 kHz
+    /// program on 1 kHz boards), else at tud17's 250 Hz.
     pub fn for_program(program: &Program) -> Self {
         let mut opts = Self::tud17();
+        let ratio = 1.0 / (program.control_rate_hz * opts.dt);
+        if ratio >= 1.0 && (ratio - ratio.round()).abs() < 1e-9 {
+            opts.pd_rate_hz = program.control_rate_hz;
+        }
         let feet = crate::teach::foot_links(program);
         if !feet.is_empty() {
             opts.soles = feet
@@ -378,7 +385,10 @@ impl Simulator {
     /// keeps the first phase's first stance foot still (`J_root v_root =
     /// −J_joints q̇` for a sole's 6-D velocity, or for a planar root its
     /// x, z and pitch rates; a point foot's linear velocity, the root
-    /// translating without turning). For a compiled gait, whose start is not a
+    /// translating without turning). A phase-tracked program
+    /// ([`Tracking::Phase`]) carries its planned root motion at the start:
+    /// the root takes that orientation and angular velocity, and only its
+    /// translation keeps the stance foot still. For a compiled gait, whose start is not a
     /// rest state, so that the walker can run it without first holding the
     /// start posture. Returns false (and leaves the robot at rest) when the
     /// program has no stance foot, the root is fixed, or the root block of
@@ -388,6 +398,23 @@ impl Simulator {
             return false;
         };
         let mut v = DVector::zeros(self.model.nv);
+        let point = self.is_point_foot(link);
+        if let (Tracking::Phase(p), true) = (&program.tracking, point) {
+            let [w, x, y, z] = p.start_orientation;
+            let pos = self.root_position();
+            self.set_root([pos[0], pos[1], pos[2]], [x, y, z, w]);
+            self.place_on_ground();
+            let [wx, wy, wz] = p.start_angular_velocity;
+            match self.model.root {
+                RootJoint::Floating => {
+                    v[3] = wx;
+                    v[4] = wy;
+                    v[5] = wz;
+                }
+                RootJoint::Planar => v[2] = wy,
+                RootJoint::Fixed => {}
+            }
+        }
         for j in &self.joints {
             if let Some(p) = program.joints.iter().find(|p| p.name == j.name) {
                 v[j.iv] = p.reference.eval(0.0).1;
@@ -406,7 +433,7 @@ impl Simulator {
         // that move them: a sole's six (linear, angular) or, planar, its
         // sagittal three (x, z, pitch); a point foot's linear ones only,
         // by the root's translation, the root not turning.
-        let sole = !self.is_point_foot(link);
+        let sole = !point;
         let (rows, cols): (&[usize], &[usize]) = match (self.model.root, sole) {
             (RootJoint::Floating, true) => (&[0, 1, 2, 3, 4, 5], &[0, 1, 2, 3, 4, 5]),
             (RootJoint::Floating, false) => (&[0, 1, 2], &[0, 1, 2]),
@@ -457,6 +484,32 @@ impl Simulator {
         let root = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(&rel.transpose()));
         let p = [self.q[0], self.q[1], self.q[2]];
         self.set_root(p, [root.i, root.j, root.k, root.w]);
+    }
+
+    /// Sets the whole state: configuration `q` (nq) and velocity `v` (nv),
+    /// the encoders reading it and the drives' setpoints at the joint
+    /// positions.
+    pub fn set_state(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
+        self.q.copy_from(q);
+        self.v.copy_from(v);
+        for j in &mut self.joints {
+            j.q_enc = self.q[j.iq];
+            j.dq_enc = self.v[j.iv];
+            j.setpoint = j.q_enc;
+        }
+        self.pgs.reset();
+    }
+
+    /// Tells each drive of a program joint that its previous board tick
+    /// had the setpoint `setpoint − rate · period`, so that the next tick's
+    /// desired rate is `rate` (rad/s, program joint order by `names`), as
+    /// in a loop that has been running. For a closed loop restarted mid-motion.
+    pub fn prime_setpoint_rates(&mut self, names: &[String], rates: &[f64], period: f64) {
+        for (name, rate) in names.iter().zip(rates) {
+            if let Some(j) = self.joints.iter_mut().find(|j| j.name == *name) {
+                j.drive.prime(j.setpoint - rate * period);
+            }
+        }
     }
 
     /// Sets a joint's position (rad) and its drive's setpoint.

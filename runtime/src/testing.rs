@@ -100,6 +100,8 @@ pub fn sine_program(joints: &[&str]) -> Program {
         compensation: Compensation::default(),
         feet: Vec::new(),
         held: Vec::new(),
+        tracking: Default::default(),
+        mirror: Default::default(),
     }
 }
 

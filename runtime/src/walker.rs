@@ -7,7 +7,9 @@
 //! (the paper: 250 Hz); [`Walker::deactivate`] holds the last setpoints and
 //! stops.
 //!
-//! Per tick, with stride time `tau = (t - t_0) mod T`:
+//! Per tick, with stride time `tau = (t - t_0) mod T` (time tracking, the
+//! default) or `tau` from the measured phase variable (phase tracking,
+//! below):
 //!
 //! 1. `q_t(tau)` from the joint splines;
 //! 2. Jacobi compensation (paper Sect. 5): for each task with point `p_c`
@@ -26,6 +28,26 @@
 //!    and rate-limited to `dq_max` per tick;
 //! 5. setpoints written to the hardware.
 //!
+//! # Phase tracking
+//!
+//! With [`Tracking::Phase`] (hybrid zero dynamics style, for point-foot
+//! gaits) the references are indexed by the state, not by the clock. The
+//! walker keeps the half stride it is in (`step`, 0 or 1; 0 at the start).
+//! Each tick it computes the phase variable `theta` of the measured state
+//! (the IMU's root orientation and the stance foot's contact point from the
+//! encoders through [`TaskKinematics::stance_point`],
+//! [`crate::program::PhaseVariable::value`]), and takes as reference time
+//! `tau = step T/2 + t_p(theta)`, with `t_p` the planned time at which the
+//! variable had that value ([`PhaseTracking::time_at`], clamped to the
+//! half stride: a robot ahead of the plan holds the end posture until its
+//! foot lands). A robot slower than planned is thus led through the same
+//! postures more slowly, and the PD's rate term follows (its desired rate
+//! is the setpoint's change per tick). The half stride ends at touchdown:
+//! once `t_p >= T/4`, the swing foot's contact point at or below
+//! [`TOUCHDOWN_HEIGHT`] above the stance foot's (root rotation and
+//! encoders) switches `step` and the stance foot. Without an IMU reading
+//! or stance-foot kinematics the walker falls back to time.
+//!
 //! Faults — a non-finite or stale sample, an encoder jump, a late tick, a
 //! tracking error beyond its bound, a current held at its limit — switch to
 //! safe hold: the last setpoints written before the fault are repeated on
@@ -42,10 +64,20 @@ pub use events::{Event, EventKind, EventLog};
 
 use nalgebra::{Matrix6, Vector6};
 
-use crate::hardware::{Hardware, JointSample};
+use crate::hardware::{Hardware, Imu, JointSample};
 use crate::program::{
-    CartesianKeyframe, Compensation, JointKeyframe, Program, spline::lerp_keyframes,
+    CartesianKeyframe, Compensation, JointKeyframe, PhaseTracking, Program, Tracking,
+    spline::lerp_keyframes,
 };
+
+/// Phase tracking's touchdown: the swing foot's contact point at most this
+/// high above the stance foot's (m), measured through the root rotation
+/// and the encoders.
+pub const TOUCHDOWN_HEIGHT: f64 = 1e-3;
+
+/// Phase tracking looks for the touchdown from this fraction of the
+/// planned half stride on, so that the lift-off does not count.
+pub const TOUCHDOWN_FROM: f64 = 0.5;
 
 /// Fault bounds and activation ramp.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,6 +136,16 @@ pub trait TaskKinematics {
     /// those joints, root held fixed, into `out` (length 6 n). Angular rows
     /// are zero for the centre of mass.
     fn point_jacobian(&mut self, task: usize, out: &mut [f64]);
+
+    /// The contact point of the stance foot of half stride `step` (0 or 1,
+    /// [`Program::stance_foot`]) in the root frame (m), at the
+    /// configuration of the last [`Self::set_configuration`]: what phase
+    /// tracking reads. `None` when the kinematics has no feet (the walker
+    /// then indexes by time).
+    fn stance_point(&mut self, step: usize) -> Option<[f64; 3]> {
+        let _ = step;
+        None
+    }
 }
 
 /// Kinematics for programs without Jacobi tasks: every Jacobian is zero
@@ -197,6 +239,16 @@ pub struct Walker {
     last_t: f64,
     first_tick: bool,
     log: EventLog,
+    /// The program's phase tracking, if it asks for it.
+    phase: Option<PhaseTracking>,
+    /// The IMU reading of this tick.
+    imu: Option<Imu>,
+    /// Phase tracking: the half stride (0 or 1) the robot is in.
+    step: usize,
+    /// Phase tracking: touchdowns since the program started.
+    touchdowns: u64,
+    /// Stride time of the last running tick (s).
+    tau: f64,
 }
 
 impl Walker {
@@ -268,7 +320,16 @@ impl Walker {
             .map(|j| j.reference.eval(0.0).0)
             .collect();
         let n_hw = hardware_joints.len();
+        let phase = match &program.tracking {
+            Tracking::Time => None,
+            Tracking::Phase(p) => Some(p.clone()),
+        };
         Ok(Self {
+            phase,
+            imu: None,
+            step: 0,
+            touchdowns: 0,
+            tau: 0.0,
             period: 1.0 / program.control_rate_hz,
             hw_of,
             n_hw,
@@ -322,11 +383,54 @@ impl Walker {
             .max(dist / self.safety.ramp_speed.max(1e-9));
         self.dq_jacobi.fill(0.0);
         self.saturated.fill(0);
+        self.step = 0;
+        self.touchdowns = 0;
         self.mode = Mode::Activating { t0: t, duration };
         self.last_t = t;
         self.first_tick = true;
         self.log.push(t, EventKind::Activated { ramp: duration });
         duration
+    }
+
+    /// Starts the program at once from the measured state, without the
+    /// activation ramp: the first tick's setpoints (the references at the
+    /// measured phase under phase tracking, at stride time 0 under time
+    /// tracking) are written without the rate limit, as if the walker had
+    /// been running. For the Poincaré map ([`crate::sim::poincare`]), which
+    /// restarts the closed loop at states on its section.
+    pub fn start_running<H: Hardware, K: TaskKinematics>(
+        &mut self,
+        hw: &mut H,
+        kin: &mut K,
+        t: f64,
+    ) -> Mode {
+        hw.read_joints(&mut self.samples);
+        for (h, s) in self.samples.iter().enumerate() {
+            let q = if s.q.is_finite() { s.q } else { 0.0 };
+            self.prev_q[h] = q;
+            self.setpoint_hw[h] = q;
+            self.hold_hw[h] = q;
+        }
+        for (i, &h) in self.hw_of.iter().enumerate() {
+            self.q_meas[i] = self.prev_q[h];
+        }
+        self.imu = hw.read_imu();
+        self.dq_jacobi.fill(0.0);
+        self.saturated.fill(0);
+        self.step = 0;
+        self.touchdowns = 0;
+        self.mode = Mode::Running { t0: t };
+        self.last_t = t;
+        self.first_tick = true;
+        self.log.push(t, EventKind::Running);
+        self.running_tick(kin, 0.0);
+        for (i, j) in self.program.joints.iter().enumerate() {
+            let q = self.q_des[i].clamp(j.limits.q_min, j.limits.q_max);
+            self.q_des[i] = q;
+            self.setpoint_hw[self.hw_of[i]] = q;
+        }
+        hw.write_positions(&self.setpoint_hw);
+        self.mode
     }
 
     /// Safe stop: holds the last setpoints (written once) and stops.
@@ -373,6 +477,9 @@ impl Walker {
         }
         for (h, s) in self.samples.iter().enumerate() {
             self.prev_q[h] = s.q;
+        }
+        if self.phase.is_some() {
+            self.imu = hw.read_imu();
         }
         match self.mode {
             Mode::Activating { t0, duration } => {
@@ -453,14 +560,41 @@ impl Walker {
         hw.write_positions(&self.hold_hw);
     }
 
+    /// The stride time of phase tracking (module docs), switching the half
+    /// stride at touchdown; `None` without an IMU reading or stance-foot
+    /// kinematics. Expects `kin` at the measured configuration.
+    fn phase_time<K: TaskKinematics>(&mut self, kin: &mut K) -> Option<f64> {
+        let p = self.phase.as_ref()?;
+        let imu = self.imu?;
+        let [w, x, y, z] = imu.orientation;
+        let r = *nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z))
+            .to_rotation_matrix()
+            .matrix();
+        let half = 0.5 * self.program.stride_period;
+        let stance = nalgebra::Vector3::from(kin.stance_point(self.step)?);
+        let swing = nalgebra::Vector3::from(kin.stance_point(1 - self.step)?);
+        let mut s = p.time_at(p.variable.value(&r, &stance));
+        let height = (r * (swing - stance))[2];
+        if s >= TOUCHDOWN_FROM * half && height <= TOUCHDOWN_HEIGHT {
+            self.step = 1 - self.step;
+            self.touchdowns += 1;
+            s = p.time_at(p.variable.value(&r, &swing));
+        }
+        Some(self.step as f64 * half + s)
+    }
+
     fn running_tick<K: TaskKinematics>(&mut self, kin: &mut K, elapsed: f64) {
-        let tau = elapsed.rem_euclid(self.program.stride_period);
+        if !self.tasks.is_empty() || self.phase.is_some() {
+            kin.set_configuration(&self.q_meas);
+        }
+        let tau = match self.phase_time(kin) {
+            Some(tau) => tau,
+            None => elapsed.rem_euclid(self.program.stride_period),
+        };
+        self.tau = tau;
         for (i, j) in self.program.joints.iter().enumerate() {
             self.q_ref[i] = j.reference.eval(tau).0;
             self.dq_teach[i] = lerp_keyframes(&self.teach[i], |k| (k.t, [k.dq]), tau)[0];
-        }
-        if !self.tasks.is_empty() {
-            kin.set_configuration(&self.q_meas);
         }
         let dt = self.period;
         let bound = self.safety.max_compensation;
@@ -565,6 +699,23 @@ impl Walker {
             .joint_teach_in
             .clone_from(&compensation.joint_teach_in);
         Ok(())
+    }
+
+    /// Touchdowns (half strides completed) under phase tracking since the
+    /// program started; 0 under time tracking.
+    pub fn touchdowns(&self) -> u64 {
+        self.touchdowns
+    }
+
+    /// The half stride (0 or 1) phase tracking is in.
+    pub fn step(&self) -> usize {
+        self.step
+    }
+
+    /// Stride time (s) the references were taken at on the last running
+    /// tick.
+    pub fn stride_time(&self) -> f64 {
+        self.tau
     }
 
     /// The current mode.

@@ -1,6 +1,8 @@
 //! The `runtime` block: the controller that plays the gait back.
 //!
-//! It reads the control rate (required, positive) and the teach-in file,
+//! It reads the control rate (required, positive), the teach-in file and
+//! `tracking time` (the default) or `tracking phase hip_forward` (the
+//! references indexed by the root's forward position over the stance foot),
 //! and checks its blocks: `pd JOINT|PATTERN { kp …; kd … }` gains (not
 //! negative; a later block overrides an earlier one for the same joint),
 //! `task NAME { … }` task-space points (a link point or the centre of mass)
@@ -19,7 +21,12 @@ use humanoid_grammar::{Block, BlockName, Expr as AExpr, Term};
 
 /// Checks the `runtime` block.
 pub(super) fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Option<Runtime> {
-    let fl = c.fields(f, b, &["rate", "teach_in"], &["pd", "task", "compensation"]);
+    let fl = c.fields(
+        f,
+        b,
+        &["rate", "teach_in", "tracking"],
+        &["pd", "task", "compensation"],
+    );
     let rate = c.required(&fl, "rate", b).and_then(|e| {
         if !c.arity(f, e, 1, "rate FREQUENCY") {
             return None;
@@ -44,6 +51,11 @@ pub(super) fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Optio
         }
     });
     let mut ok = true;
+    let tracking = match c.one(&fl, "tracking") {
+        None => Some(Tracking::Time),
+        Some(e) => tracking(c, f, e),
+    };
+    ok &= tracking.is_some();
     let mut pd = Vec::new();
     let mut tasks: Vec<Task> = Vec::new();
     let mut comps = Vec::new();
@@ -81,7 +93,26 @@ pub(super) fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Optio
         tasks,
         compensation: comps,
         teach_in,
+        tracking: tracking.unwrap_or_default(),
     })
+}
+
+/// `tracking time` or `tracking phase VARIABLE`.
+fn tracking(c: &mut Checker, f: FileId, e: &humanoid_grammar::Entry) -> Option<Tracking> {
+    let Some(kind) = e.terms.get(1) else {
+        c.arity(f, e, 1, "tracking time");
+        return None;
+    };
+    match c.keyword(f, kind, &["time", "phase"], "tracking")? {
+        0 => c.arity(f, e, 1, "tracking time").then_some(Tracking::Time),
+        _ => {
+            if !c.arity(f, e, 2, "tracking phase hip_forward") {
+                return None;
+            }
+            c.keyword(f, &e.terms[2], &["hip_forward"], "phase variable")
+                .map(|_| Tracking::HipForward)
+        }
+    }
 }
 
 /// A `pd JOINT|PATTERN { kp …; kd … }` block: the joints and their gains

@@ -42,6 +42,17 @@
 //! the spec and URDF leave open becomes ±[`UNBOUNDED`]. Jacobi tasks may
 //! move every actuated (not held) joint.
 //!
+//! # Phase tracking
+//!
+//! With `runtime { tracking phase hip_forward }` the program carries the
+//! planned phase variable at the first half stride's nodes
+//! (`humanoid_runtime::program::PhaseTracking`), computed on the
+//! program's own robot model with the runtime's rule
+//! (`PhaseVariable::value`) about the stance foot of the node's phase,
+//! and the planned root orientation and angular velocity at `t = 0`. A
+//! variable that does not increase strictly from node to node cannot index
+//! the references, and the program is not written ([`EmitError::Tracking`]).
+//!
 //! # Model binding
 //!
 //! The program embeds the URDF text and the spec's base kind as its root
@@ -52,8 +63,8 @@
 use humanoid_runtime::Program;
 use humanoid_runtime::program::{
     CartesianKeyframe, Compensation, HalfStride, HeldJoint, HermiteSpline, JacobiTask, JointLimits,
-    JointProgram, Knot, MirrorMap, MotorData, PdGains, Phase, Root, Sha256Digest, TaskPoint,
-    model_hash,
+    JointProgram, Knot, MirrorMap, MotorData, PdGains, Phase, PhaseSample, PhaseTracking,
+    PhaseVariable, Root, Sha256Digest, TaskPoint, Tracking, model_hash,
 };
 
 use super::EmitError;
@@ -371,15 +382,162 @@ pub fn build_program(
         compensation: compensation(ir),
         feet: feet(ir),
         held: held_joints(ir),
+        tracking: Tracking::Time,
+        mirror: MirrorMap::default(),
     };
-    Ok(Program::from_half_stride(
+    let mut program = Program::from_half_stride(
         HalfStride {
             program,
             half_period: half,
         },
         &mirror,
         PERIODICITY_TOLERANCE,
-    )?)
+    )?;
+    let variable = match ir.runtime.as_ref().map(|rt| rt.tracking) {
+        Some(ir::Tracking::HipForward) => Some(PhaseVariable::HipForward),
+        _ => None,
+    };
+    if let Some(variable) = variable {
+        program.tracking = Tracking::Phase(phase_tracking(solved, &program, variable)?);
+        program.validate()?;
+    }
+    Ok(program)
+}
+
+/// The planned phase variable over the first half stride and the root's
+/// planned motion at its start (module docs).
+fn phase_tracking(
+    solved: &SolvedGait,
+    program: &Program,
+    variable: PhaseVariable,
+) -> Result<PhaseTracking, EmitError> {
+    let model = program.robot_model()?;
+    let mut data = humanoid_dynamics::Data::new(&model);
+    let r = &solved.robot;
+    let root_nq = root_nq(&model);
+    // Model configuration index of each solved coordinate after the root's.
+    let joint_q: Vec<(usize, usize)> = r
+        .q_names
+        .iter()
+        .enumerate()
+        .skip(root_nq)
+        .filter_map(|(i, n)| {
+            let id = model.joint_id(n)?;
+            Some((i, model.q_index(id)?))
+        })
+        .collect();
+    let mut samples: Vec<PhaseSample> = Vec::new();
+    let mut start = None;
+    for p in &solved.phases {
+        let Some(&foot) = p.contacts.first() else {
+            return Err(EmitError::Tracking(format!(
+                "phase {} has no stance foot to measure {} from",
+                p.name,
+                variable.name()
+            )));
+        };
+        let foot = r.feet.get(foot).map(|f| f.link.clone()).unwrap_or_default();
+        let link = model
+            .link_id(&foot)
+            .ok_or_else(|| EmitError::Mismatch(format!("unknown foot link {foot}")))?;
+        let center = program
+            .feet
+            .iter()
+            .find(|f| f.link == foot)
+            .map_or([0.0; 3], |f| f.center);
+        for n in &p.nodes {
+            let mut q = model.neutral();
+            for k in 0..root_nq {
+                q[k] = n.q.get(k).copied().unwrap_or(q[k]);
+            }
+            for &(i, iq) in &joint_q {
+                q[iq] = n.q.get(i).copied().unwrap_or(0.0);
+            }
+            model.normalize(&mut q);
+            humanoid_dynamics::kinematics::forward_kinematics(&model, &mut data, &q);
+            let c = nalgebra::Vector3::from(center);
+            let pf = humanoid_dynamics::jacobian::point_position(&model, &data, link, &c);
+            let (p_root, r_wb) = root_pose(&model, &q);
+            let theta = variable.value(&r_wb, &(r_wb.transpose() * (pf - p_root)));
+            if start.is_none() {
+                start = Some(root_motion(&model, &r_wb, &n.v));
+            }
+            match samples.last() {
+                Some(last) if n.t - last.t <= SAME_TIME => {}
+                Some(last) if theta <= last.theta => {
+                    return Err(EmitError::Tracking(format!(
+                        "{} does not increase over the half stride: {:.4} m at {:.4} s after {:.4} m at {:.4} s",
+                        variable.name(),
+                        theta,
+                        n.t,
+                        last.theta,
+                        last.t
+                    )));
+                }
+                _ => samples.push(PhaseSample { t: n.t, theta }),
+            }
+        }
+    }
+    let (start_orientation, start_angular_velocity) =
+        start.ok_or_else(|| EmitError::Mismatch("the solved gait has no nodes".into()))?;
+    Ok(PhaseTracking {
+        variable,
+        samples,
+        start_orientation,
+        start_angular_velocity,
+    })
+}
+
+/// Configuration coordinates of the model's root: 7 floating (position
+/// and quaternion), 3 planar, 0 fixed.
+fn root_nq(model: &humanoid_dynamics::Model) -> usize {
+    match model.root {
+        humanoid_dynamics::RootJoint::Floating => 7,
+        humanoid_dynamics::RootJoint::Planar => 3,
+        humanoid_dynamics::RootJoint::Fixed => 0,
+    }
+}
+
+/// The root's world position and rotation in configuration `q`.
+fn root_pose(
+    model: &humanoid_dynamics::Model,
+    q: &nalgebra::DVector<f64>,
+) -> (nalgebra::Vector3<f64>, nalgebra::Matrix3<f64>) {
+    match model.root {
+        humanoid_dynamics::RootJoint::Floating => (
+            nalgebra::Vector3::new(q[0], q[1], q[2]),
+            humanoid_dynamics::spatial::quat_to_matrix(q[3], q[4], q[5], q[6]),
+        ),
+        humanoid_dynamics::RootJoint::Planar => {
+            let (s, c) = q[2].sin_cos();
+            (
+                nalgebra::Vector3::new(q[0], 0.0, q[1]),
+                nalgebra::Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
+            )
+        }
+        humanoid_dynamics::RootJoint::Fixed => {
+            (nalgebra::Vector3::zeros(), nalgebra::Matrix3::identity())
+        }
+    }
+}
+
+/// The root's orientation (`[w, x, y, z]`) and angular velocity (root
+/// frame) for rotation `r_wb` and velocity `v`.
+fn root_motion(
+    model: &humanoid_dynamics::Model,
+    r_wb: &nalgebra::Matrix3<f64>,
+    v: &[f64],
+) -> ([f64; 4], [f64; 3]) {
+    let quat = nalgebra::UnitQuaternion::from_rotation_matrix(
+        &nalgebra::Rotation3::from_matrix_unchecked(*r_wb),
+    );
+    let at = |i: usize| v.get(i).copied().unwrap_or(0.0);
+    let w = match model.root {
+        humanoid_dynamics::RootJoint::Floating => [at(3), at(4), at(5)],
+        humanoid_dynamics::RootJoint::Planar => [0.0, at(2), 0.0],
+        humanoid_dynamics::RootJoint::Fixed => [0.0; 3],
+    };
+    ([quat.w, quat.i, quat.j, quat.k], w)
 }
 
 /// The spec's feet for the simulator's contacts: link, the reference point

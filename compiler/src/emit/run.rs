@@ -15,6 +15,12 @@
 //! when that joint has a DC motor, `current_pwm.svg` (its motor current
 //! \[A\] and PWM ratio: Fig. 6), else `torque.svg` (its drive torque).
 //!
+//! A phase-tracked program (`runtime { tracking phase … }`) also gets its
+//! Poincaré-map multipliers (`humanoid_runtime::sim::poincare`): the fixed
+//! point of the step-to-step map found from the planned start, its
+//! residual, and the eigenvalues of the map's Jacobian there, largest
+//! magnitude first.
+//!
 //! `--teach FILE` applies a teach-in recording (`humanoidc teach`,
 //! `humanoid_runtime::teach`) to the program before the run.
 //!
@@ -27,7 +33,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use humanoid_runtime::Program;
-use humanoid_runtime::program::Actuator;
+use humanoid_runtime::program::{Actuator, Tracking};
+use humanoid_runtime::sim::poincare::{self, FixedPoint, FixedPointOptions, PoincareError};
 use humanoid_runtime::sim::run::{check_urdf, program_model, run_model};
 use humanoid_runtime::sim::{Perturbation, RunOptions, RunReport};
 use humanoid_runtime::teach::TeachIn;
@@ -181,10 +188,59 @@ pub fn load_inputs(args: &RunArgs) -> Result<Inputs, String> {
     })
 }
 
-fn run(args: &RunArgs) -> Result<RunReport, String> {
+/// A run's report and, for a phase-tracked program, its Poincaré
+/// multipliers.
+type Ran = (RunReport, Option<Result<FixedPoint, PoincareError>>);
+
+fn run(args: &RunArgs) -> Result<Ran, String> {
     let i = load_inputs(args)?;
     print!("{}", actuators(&i.program));
-    run_model(&i.program, i.model, &i.options).map_err(|e| e.to_string())
+    let report = run_model(&i.program, i.model.clone(), &i.options).map_err(|e| e.to_string())?;
+    let map = matches!(i.program.tracking, Tracking::Phase(_)).then(|| {
+        poincare::multipliers(
+            &i.program,
+            i.model,
+            i.options.sim.clone(),
+            i.options.safety,
+            &FixedPointOptions::default(),
+        )
+    });
+    Ok((report, map))
+}
+
+/// The printed Poincaré multipliers of a phase-tracked program.
+pub fn multipliers(map: &Result<FixedPoint, PoincareError>) -> String {
+    let fp = match map {
+        Ok(fp) => fp,
+        Err(e) => return format!("Poincaré map: {e}\n"),
+    };
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "Poincaré map ({} coordinates, section at mid half stride): fixed point residual {:.2e} after {} Newton steps",
+        fp.point.len(),
+        fp.residual,
+        fp.newton_steps
+    );
+    let shown: Vec<String> = fp
+        .multipliers
+        .iter()
+        .map(|&(re, im)| {
+            if im.abs() > 1e-9 {
+                format!("{re:.4}{:+.4}i", im)
+            } else {
+                format!("{re:.4}")
+            }
+        })
+        .collect();
+    let _ = writeln!(o, "multipliers: {}", shown.join(", "));
+    let rho = fp.spectral_radius();
+    let _ = writeln!(
+        o,
+        "largest |multiplier|: {rho:.4} ({})",
+        if rho < 1.0 { "stable" } else { "unstable" }
+    );
+    o
 }
 
 /// Writes `run.json`, `knee.svg` and `current_pwm.svg` (the recorded
@@ -251,7 +307,7 @@ pub fn write_run(dir: &Path, r: &RunReport) -> Result<Vec<PathBuf>, EmitError> {
 /// without a fall or safe hold, 1 when the robot fell or held, 2 for
 /// unreadable or refused inputs.
 pub fn run_command(args: &RunArgs) -> i32 {
-    let report = match run(args) {
+    let (report, map) = match run(args) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: {e}");
@@ -259,6 +315,9 @@ pub fn run_command(args: &RunArgs) -> i32 {
         }
     };
     print!("{}", summary(&report));
+    if let Some(map) = &map {
+        print!("{}", multipliers(map));
+    }
     if let Some(dir) = &args.out {
         match write_run(dir, &report) {
             Ok(files) => {

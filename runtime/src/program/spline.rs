@@ -76,11 +76,12 @@ impl HermiteSpline {
         let (Some(first), Some(last)) = (k.first(), k.last()) else {
             return (0.0, 0.0);
         };
+        // At an end knot its derivative; beyond it the value is held.
         if t <= first.t || k.len() == 1 {
-            return (first.q, 0.0);
+            return (first.q, if t == first.t { first.dq } else { 0.0 });
         }
         if t >= last.t {
-            return (last.q, 0.0);
+            return (last.q, if t == last.t { last.dq } else { 0.0 });
         }
         // First knot with time > t; it exists and is >= 1 by the tests above.
         let i = k.partition_point(|kn| kn.t <= t);

@@ -89,6 +89,12 @@ impl Drive {
         }
     }
 
+    /// Sets the setpoint of the previous board tick, from which the next
+    /// tick's desired rate is taken.
+    pub fn prime(&mut self, previous_setpoint: f64) {
+        self.prev_setpoint = Some(previous_setpoint);
+    }
+
     /// Physics step: current and joint torque (Nm) at joint speed `dq`.
     pub fn torque(&mut self, dq: f64) -> f64 {
         self.torque = match self.actuator {

@@ -6,6 +6,9 @@
 //! `min_ramp_time`; with [`RunOptions::moving_start`] the robot starts in
 //! motion and the ramp takes no time), then runs `steps` half strides.
 //! The physics runs at `1 / dt`, the walker at the program's control rate.
+//! Under phase tracking ([`Tracking::Phase`]) a half stride is a touchdown
+//! the walker saw ([`Walker::touchdowns`]), not a half period of time: the
+//! run ends after `steps` touchdowns, or after twice the planned time.
 //! The run stops early on a fall (torso tilt beyond `tilt_bound`, or the
 //! origin of a link other than a foot's below `ground_clearance`) or on a
 //! safe hold.
@@ -20,7 +23,7 @@ use serde::Serialize;
 
 use crate::hardware::Hardware;
 use crate::kinematics::ModelKinematics;
-use crate::program::{Program, ProgramError, model_hash};
+use crate::program::{Program, ProgramError, Tracking, model_hash};
 use crate::walker::{Mode, SafetyConfig, Walker};
 
 use super::{SimError, SimOptions, Simulator};
@@ -326,7 +329,9 @@ pub fn run_model_paused(
     let every = (1.0 / (program.control_rate_hz * dt)).round().max(1.0) as u64;
     let ramp = walker.activate(&mut sim, 0.0);
     let half = 0.5 * program.stride_period;
-    let t_end = ramp + options.steps as f64 * half + 0.5 * dt;
+    let phase = matches!(program.tracking, Tracking::Phase(_));
+    let budget = if phase { 2.0 } else { 1.0 };
+    let t_end = ramp + budget * options.steps as f64 * half + 0.5 * dt;
     let n = program.joints.len();
     let names: Vec<String> = program.joints.iter().map(|j| j.name.clone()).collect();
     let plot = options
@@ -422,6 +427,10 @@ pub fn run_model_paused(
                     .torque
                     .push(sim.drive_torque(&plot).unwrap_or(f64::NAN));
                 series.roll.push(roll);
+                if phase && walker.touchdowns() >= options.steps as u64 {
+                    t_stop = t;
+                    break;
+                }
             }
             if mode == Mode::SafeHold {
                 t_stop = t;
@@ -453,9 +462,13 @@ pub fn run_model_paused(
         k += 1;
         t_stop = sim.time();
     }
-    let steps_completed = t0_run.map_or(0, |t0| {
-        (((t_stop - t0) / half + 1e-9).floor().max(0.0) as usize).min(options.steps)
-    });
+    let steps_completed = if phase {
+        (walker.touchdowns() as usize).min(options.steps)
+    } else {
+        t0_run.map_or(0, |t0| {
+            (((t_stop - t0) / half + 1e-9).floor().max(0.0) as usize).min(options.steps)
+        })
+    };
     let p = sim.root_position();
     let joints = (0..n)
         .map(|i| JointStats {

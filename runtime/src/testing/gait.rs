@@ -254,6 +254,8 @@ pub fn tud17_walk(urdf: &str, p: &WalkParams) -> Result<Program, String> {
             })
             .collect(),
         held: Vec::new(),
+        tracking: Default::default(),
+        mirror: Default::default(),
     };
     Program::from_half_stride(
         HalfStride {
