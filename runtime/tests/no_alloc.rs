@@ -152,3 +152,39 @@ fn update_allocates_nothing() {
     assert!(matches!(w.mode(), Mode::Running { .. }));
     assert!(w.jacobi_offsets().iter().any(|d| d.abs() > 1e-4));
 }
+
+/// Phase tracking (the compiled five-link walker on the simulator, the
+/// walker reading the IMU and the stance foot's kinematics every tick)
+/// allocates nothing in `update` either, through its touchdowns.
+#[test]
+fn phase_tracked_update_allocates_nothing() {
+    use humanoid_runtime::Program;
+    use humanoid_runtime::hardware::Hardware;
+    use humanoid_runtime::sim::{RunOptions, Simulator};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/five_link_compiled.program.bin");
+    let p = Program::load_embedded(&path).expect("program");
+    let model = p.robot_model().expect("model");
+    let opts = RunOptions::for_program(&p);
+    let mut sim = Simulator::new(model.clone(), &p, opts.sim.clone()).expect("sim");
+    assert!(sim.start_moving(&p));
+    let mut safety = opts.safety;
+    safety.min_ramp_time = 0.0;
+    let mut kin = ModelKinematics::new(model, &p).expect("kinematics");
+    let mut w = Walker::configure(p, &sim.joint_names(), safety).expect("configure");
+    w.activate(&mut sim, 0.0);
+    let mut n = 0;
+    // 2 s: about three half strides of 0.7 s.
+    for k in 0..2000u32 {
+        if k % 4 == 0 {
+            let t = sim.time();
+            n += allocations(|| {
+                w.update(&mut sim, &mut kin, t);
+            });
+        }
+        sim.step();
+    }
+    assert_eq!(n, 0, "update allocated {n} times");
+    assert!(w.touchdowns() >= 2, "{} touchdowns", w.touchdowns());
+    assert!(matches!(w.mode(), Mode::Running { .. }));
+}
