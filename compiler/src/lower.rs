@@ -199,6 +199,10 @@ struct Instance {
     vars: Vec<usize>,
     row: usize,
     jac: usize,
+    /// The locals whose Jacobian columns are declared
+    /// ([`Kernel::declared_columns`]), in order: all of them in the
+    /// forward formulation.
+    cols: Vec<usize>,
     /// Index into [`GaitNlp::dyn_nodes`] of each of the kernel's
     /// [`Kernel::dyn_nodes`].
     dyn_ids: Vec<usize>,
@@ -273,6 +277,7 @@ pub struct GaitNlp {
 pub(crate) struct Builder<'a> {
     p: &'a ir::Problem,
     r: &'a RobotModel,
+    shape: NodeShape,
     groups: Vec<Group>,
     blocks: Vec<ConstraintBlock>,
     instances: Vec<Instance>,
@@ -325,16 +330,23 @@ impl Builder<'_> {
             _ => ConstraintBlock::inequality(label, tag, vec![lower; rows], vec![upper; rows]),
         };
         self.blocks.push(block);
-        let nv = vars.len();
+        let cols: Vec<usize> = kernel
+            .declared_columns(self.r, &self.shape, vars.len())
+            .iter()
+            .enumerate()
+            .filter_map(|(j, &b)| b.then_some(j))
+            .collect();
+        let nc = cols.len();
         self.instances.push(Instance {
             kernel,
             vars,
             row: self.m,
             jac: self.jac,
+            cols,
             dyn_ids: Vec::new(),
         });
         self.m += rows;
-        self.jac += rows * nv;
+        self.jac += rows * nc;
     }
 
     pub(crate) fn push_cone(&mut self, tag: u32, label: String, kernel: Kernel, vars: Vec<usize>) {
@@ -377,6 +389,7 @@ impl GaitNlp {
         let mut b = Builder {
             p,
             r: &robot,
+            shape: layout.shape,
             groups: Vec::new(),
             blocks: Vec::new(),
             instances: Vec::new(),

@@ -261,10 +261,22 @@ impl GaitNlp {
     pub fn jacobian_values_unshared(&self, x: &[f64], values: &mut [f64]) {
         let mut data = Data::new(&self.robot.model);
         for inst in &self.instances {
-            let nl = inst.vars.len();
-            self.dual_jacobian(&inst.kernel, &inst.vars, x, false, &mut data, |r, j, d| {
-                values[inst.jac + r * nl + j] = d
-            });
+            let nc = inst.cols.len();
+            let mut pos = vec![None; inst.vars.len()];
+            for (k, &j) in inst.cols.iter().enumerate() {
+                pos[j] = Some(k);
+            }
+            self.dual_jacobian(
+                &inst.kernel,
+                &inst.vars,
+                x,
+                false,
+                &mut data,
+                |r, j, d| match pos[j] {
+                    Some(k) => values[inst.jac + r * nc + k] = d,
+                    None => debug_assert!(d == 0.0, "an undeclared Jacobian column is not zero"),
+                },
+            );
         }
     }
 
@@ -295,16 +307,24 @@ impl GaitNlp {
         };
         for (i, inst) in self.instances.iter().enumerate() {
             let rows = inst.kernel.rows(&self.robot);
-            let nl = inst.vars.len();
-            let out = &mut values[inst.jac..inst.jac + rows * nl];
+            let nc = inst.cols.len();
+            let out = &mut values[inst.jac..inst.jac + rows * nc];
             if inst.dyn_ids.is_empty() {
+                let mut pos = vec![usize::MAX; inst.vars.len()];
+                for (k, &j) in inst.cols.iter().enumerate() {
+                    pos[j] = k;
+                }
                 self.dual_jacobian(
                     &inst.kernel,
                     &inst.vars,
                     x,
                     true,
                     &mut scratch.dual,
-                    |r, j, d| out[r * nl + j] = d,
+                    |r, j, d| {
+                        if pos[j] != usize::MAX {
+                            out[r * nc + pos[j]] = d;
+                        }
+                    },
                 );
                 continue;
             }
@@ -312,8 +332,8 @@ impl GaitNlp {
             match self.chained_jacobian(inst, x, &cache, &mut scratch, comp) {
                 Some(jac) => {
                     for r in 0..rows {
-                        for j in 0..nl {
-                            out[r * nl + j] = jac[(r, j)];
+                        for (k, &j) in inst.cols.iter().enumerate() {
+                            out[r * nc + k] = jac[(r, j)];
                         }
                     }
                 }

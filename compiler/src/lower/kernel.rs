@@ -566,6 +566,51 @@ impl Kernel {
         m
     }
 
+    /// The locals whose Jacobian columns the NLP declares, as a mask over
+    /// the `locals` variables of the instance: every one in the forward
+    /// formulation (a node's dynamics depends on all of its variables); in
+    /// the inverse one only those the kernel can reach, its direct locals
+    /// and, through its node dynamics, the nodes' accelerations and the
+    /// forces of their contacts, so that the fixed forces of the feet not
+    /// in contact and the variables a row does not read take no entries.
+    pub fn declared_columns(&self, r: &RobotModel, s: &NodeShape, locals: usize) -> Vec<bool> {
+        if !s.inverse() {
+            return vec![true; locals];
+        }
+        let n = s.per_node();
+        let feet = |m: &mut [bool], o: usize, contacts: &[usize]| {
+            for &f in contacts {
+                let at = o + r.force_slot(f);
+                m[at..at + r.feet[f].rows.len()].fill(true);
+            }
+        };
+        let mut m = vec![false; locals];
+        match self {
+            Kernel::InverseDynamics { contacts } => {
+                m[..s.force()].fill(true);
+                feet(&mut m, s.force(), contacts);
+            }
+            Kernel::InverseDefect { contacts, hs, .. } => {
+                m[..s.force()].fill(true);
+                m[n..n + s.force()].fill(true);
+                if *hs {
+                    m[s.mid()..s.mid() + s.nv].fill(true);
+                    feet(&mut m, s.mid() + s.na, contacts);
+                }
+                m[2 * n..].fill(true);
+            }
+            _ => {
+                m = self.direct_locals(s, locals);
+                for (slot, contacts) in self.dyn_nodes() {
+                    let o = slot * n;
+                    m[o + s.acc()..o + s.acc() + s.nv].fill(true);
+                    feet(&mut m, o + s.force(), contacts);
+                }
+            }
+        }
+        m
+    }
+
     /// The node dynamics the kernel reads: `(node slot, contacts)` with
     /// slot 0 the node at local offset 0 and slot 1 the one at offset
     /// `per_node`. Each is the contact-constrained dynamics

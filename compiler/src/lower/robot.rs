@@ -316,7 +316,8 @@ impl RobotModel {
     /// The inverse-dynamics rows at `q` (nq), `v` (nv), `a` (nv) with
     /// actuated torques `tau` (nu) and the stacked contact forces `forces`
     /// of `contacts` (as [`RobotModel::dynamics`] returns them), written
-    /// to `out` (`nv + n_c`): `RNEA(q̂, v, a) − Sᵀτ − J_c(q̂)ᵀ f` (N, N m),
+    /// to `out` (`nv + n_c`): `(RNEA(q̂, v, a) − Sᵀτ − J_c(q̂)ᵀ f) / (m g)`
+    /// ([`RobotModel::wrench_scale`]; N and N m in units of the weight),
     /// then the contact accelerations `J_c a + J̇_c v` (m/s², rad/s²),
     /// with `q̂` the unit-quaternion `q` ([`RobotModel::unit_base`]). Zero
     /// exactly where [`RobotModel::dynamics`] gives `(a, forces)`.
@@ -338,8 +339,12 @@ impl RobotModel {
         let tau_full = self.full_tau(tau);
         let jtf = jc.transpose() * forces;
         let id = rnea(&self.model, data, &q, v, a);
+        // In units of the robot's weight, like the wrench rows: O(1)
+        // instead of O(m g), which took five-link's first solve from 191
+        // L-BFGS iterations to 71 (docs/decisions.md).
+        let scale: T = c(self.wrench_scale());
         for i in 0..self.nv {
-            out[i] = id[i] - tau_full[i] - jtf[i];
+            out[i] = (id[i] - tau_full[i] - jtf[i]) * scale;
         }
         let acc = &jc * a + gamma;
         for (o, r) in out[self.nv..].iter_mut().zip(acc.iter()) {

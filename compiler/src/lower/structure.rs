@@ -23,7 +23,7 @@ use humanoid_nlp::Element;
 use super::{CostInstance, DurLayout, ElementCosts, Instance, Kernel, PhaseLayout, RobotModel};
 
 /// The Jacobian nonzeros `(row, variable)`, instance by instance, row by
-/// row, in the order of the instance's variables.
+/// row, in the order of the instance's declared columns.
 pub(super) fn jacobian_pattern(
     instances: &[Instance],
     robot: &RobotModel,
@@ -33,8 +33,8 @@ pub(super) fn jacobian_pattern(
     for inst in instances {
         let rows = inst.kernel.rows(robot);
         for r in 0..rows {
-            for &v in &inst.vars {
-                jac.push((inst.row + r, v));
+            for &j in &inst.cols {
+                jac.push((inst.row + r, inst.vars[j]));
             }
         }
     }
