@@ -8,7 +8,11 @@
 //! | `solution.json` | the [`SolvedGait`] itself (serde); a spec's `initial_guess "solution.json"` restarts from it | here |
 //! | `trajectory.csv` | time, `q`, `v`, `tau` by URDF name, contact wrenches, CoP, FRI per foot, ZMP, GCoM; rows at the grid nodes (`kind = node`) and resampled at the control rate (`kind = control`) | [`table`] |
 //! | `report.md` | status, iterations, time, KKT residuals, cost terms, worst violation per constraint block with its spec line, NLP dimensions, grid, and the 1 kHz verification ([`crate::verify`]) | [`report`] |
-//! | `joint_angles.svg`, `torques.svg`, `ground.svg` | joint angles and torques over time; the ground-plane picture of GCoM, ZMP and per-foot FRI paths with the sole outlines (the paper's Fig. 2) | [`plot`] |
+//! | `joint_angles.svg`, `velocities.svg`, `torques.svg` | joint angles, velocities and torques over two strides (the half stride unrolled through the mirror map, [`unroll`]), one panel per joint pair, bounds dashed | [`plot`] |
+//! | `ground.svg` | the ground plane over two steps: sole outlines, GCoM, ZMP and per-foot FRI where the foot's normal force is above 5 % of the weight (the paper's Fig. 2); for a planar robot the ground line against time | [`plot`] |
+//! | `contact.svg` | over two strides: each cost term's integrand, each foot's friction-cone margin and normal force | [`plot`] |
+//! | `report.html` | `report.md`'s headings and tables as HTML with the plots inline (self-contained) | [`report`] |
+//! | `animation.html` | the robot as a stick figure from the URDF kinematics walking two strides in side, front and top views, with play/pause and a time slider (self-contained: inline script and style, nothing fetched) | [`animation`] |
 //! | `program.json`, `program.bin` | the `humanoid_runtime::Program` (full stride unrolled through the mirror map) | [`program`] |
 //!
 //! # Derived quantities (paper Sect. 4.1)
@@ -37,12 +41,14 @@
 //! orders, floats printed by round-trip shortest formatting
 //! ([`fmt_num`]). The same solved gait, problem and spec give the same bytes.
 
+pub mod animation;
 pub mod export;
 pub mod plot;
 pub mod program;
 pub mod report;
 pub mod run;
 pub mod table;
+pub mod unroll;
 
 use std::path::{Path, PathBuf};
 
@@ -119,10 +125,18 @@ pub mod files {
     pub const REPORT: &str = "report.md";
     /// Joint angles over time.
     pub const JOINT_ANGLES: &str = "joint_angles.svg";
+    /// Joint velocities over time.
+    pub const VELOCITIES: &str = "velocities.svg";
     /// Joint torques over time.
     pub const TORQUES: &str = "torques.svg";
     /// Ground-plane picture (paper Fig. 2).
     pub const GROUND: &str = "ground.svg";
+    /// Cost integrands, friction-cone margins and normal forces over time.
+    pub const CONTACT: &str = "contact.svg";
+    /// The report as a self-contained HTML page with the plots inline.
+    pub const REPORT_HTML: &str = "report.html";
+    /// The robot walking two strides (self-contained HTML).
+    pub const ANIMATION: &str = "animation.html";
     /// Runtime program, readable form.
     pub const PROGRAM_JSON: &str = "program.json";
     /// Runtime program, compact binary.
@@ -156,16 +170,30 @@ pub fn write_all(
         files::TRAJECTORY,
         table::trajectory_csv(solved, rate).as_bytes(),
     )?;
+    let md = report::report_md(solved, spec.path, rate, verification);
+    put(files::REPORT, md.as_bytes())?;
+    let plots = [
+        (
+            files::JOINT_ANGLES,
+            plot::joint_angles_svg(solved, ir, rate)?,
+        ),
+        (files::VELOCITIES, plot::velocities_svg(solved, ir, rate)?),
+        (files::TORQUES, plot::torques_svg(solved, ir, rate)?),
+        (files::GROUND, plot::ground_svg(solved, ir, rate)?),
+        (files::CONTACT, plot::contact_svg(solved, ir, rate)?),
+    ];
+    for (name, svg) in &plots {
+        put(name, svg.as_bytes())?;
+    }
+    let inline: Vec<(&str, &str)> = plots.iter().map(|(n, s)| (*n, s.as_str())).collect();
     put(
-        files::REPORT,
-        report::report_md(solved, spec.path, rate, verification).as_bytes(),
+        files::REPORT_HTML,
+        report::report_html(&md, &inline).as_bytes(),
     )?;
     put(
-        files::JOINT_ANGLES,
-        plot::joint_angles_svg(solved, rate)?.as_bytes(),
+        files::ANIMATION,
+        animation::animation_html(solved, ir, rate)?.as_bytes(),
     )?;
-    put(files::TORQUES, plot::torques_svg(solved, rate)?.as_bytes())?;
-    put(files::GROUND, plot::ground_svg(solved, rate)?.as_bytes())?;
     let urdf = std::fs::read(&ir.robot.urdf).map_err(|source| EmitError::Io {
         path: ir.robot.urdf.clone(),
         source,

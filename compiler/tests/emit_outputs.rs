@@ -1,56 +1,19 @@
 //! Emission from a small synthetic solved gait of the five-link walker
-//! (specs/five_link_walker.gait): every output file is written and its
-//! contents are checked against the analytic trajectory it came from.
-//!
-//! The synthetic half stride (T = 0.7 s, 8 nodes, s = t/T) is exactly
-//! representable by the collocation's cubic Hermite interpolant:
-//!
-//! ```text
-//!   l_hip = −0.3 + 0.6 s       r_hip = 0.3 − 0.6 s
-//!   l_knee = 0.2 + 1.2 s(1−s)  r_knee = 0.2
-//! ```
-//!
-//! and it is periodic under the leg swap in positions, with the velocity
-//! jump of the touchdown impact at the end (post-impact velocity = mirrored
-//! start). The right (stance) foot sits at x = 0.1 m with
-//! `F = [20(1−2s), 0, 392.4]` N.
+//! (specs/five_link_walker.gait, `five_link_synthetic`): every output file
+//! is written and its contents are checked against the analytic
+//! trajectory it came from.
+
+mod five_link_synthetic;
 
 use std::path::{Path, PathBuf};
 
+use five_link_synthetic::{
+    NODES, T, gait, l_hip, l_knee, problem, problem_as_written, r_hip, span,
+};
 use humanoid_runtime::Program;
 use humanoid_runtime::program::model_hash;
-use humanoidc::check::check_file;
 use humanoidc::emit::{self, SpecInput, files};
-use humanoidc::ir::Problem;
-use humanoidc::solve::{
-    BlockReport, CostTermValue, FootInfo, FootShape, GaitStatus, Kkt, NlpDims, NodeState,
-    PhaseTrajectory, RobotInfo, SolvedGait, SpecSpan, Wrench,
-};
-
-const T: f64 = 0.7;
-const NODES: usize = 8;
-
-fn spec_path() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/five_link_walker.gait")
-}
-
-/// The five-link spec, tracking by time: the synthetic gait below is no
-/// walk (its hip moves backward over the stance foot), so the spec's
-/// phase tracking cannot index it ([`phase_tracking_needs_the_hip_to_move_forward`]).
-fn problem() -> (Problem, String) {
-    let (mut ir, text) = problem_as_written();
-    if let Some(rt) = ir.runtime.as_mut() {
-        rt.tracking = humanoidc::ir::Tracking::Time;
-    }
-    (ir, text)
-}
-
-fn problem_as_written() -> (Problem, String) {
-    let path = spec_path();
-    let out = check_file(&path);
-    let text = std::fs::read_to_string(&path).expect("spec readable");
-    (out.ir.expect("five_link_walker.gait checks"), text)
-}
+use humanoidc::solve::{FootShape, SolvedGait};
 
 /// `tracking phase hip_forward` needs the variable to increase over the
 /// half stride; the synthetic gait's hip moves backward, and no program
@@ -82,149 +45,6 @@ fn phase_tracking_needs_the_hip_to_move_forward() {
         "{e}"
     );
     assert!(!dir.join(files::PROGRAM_BIN).exists());
-}
-
-fn l_hip(s: f64) -> (f64, f64) {
-    (-0.3 + 0.6 * s, 0.6 / T)
-}
-fn r_hip(s: f64) -> (f64, f64) {
-    (0.3 - 0.6 * s, -0.6 / T)
-}
-fn l_knee(s: f64) -> (f64, f64, f64) {
-    (
-        0.2 + 1.2 * s * (1.0 - s),
-        1.2 * (1.0 - 2.0 * s) / T,
-        -2.4 / (T * T),
-    )
-}
-
-fn span(line: u32) -> Option<SpecSpan> {
-    Some(SpecSpan {
-        start: 0,
-        end: 1,
-        line,
-        col: 1,
-    })
-}
-
-fn gait(shape: FootShape) -> SolvedGait {
-    let nodes = (0..NODES)
-        .map(|k| {
-            let t = T * k as f64 / (NODES - 1) as f64;
-            let s = t / T;
-            let (lh, dlh) = l_hip(s);
-            let (rh, drh) = r_hip(s);
-            let (lk, dlk, alk) = l_knee(s);
-            NodeState {
-                t,
-                q: vec![-0.25 + 0.5 * s, 0.8, 0.05, lh, lk, rh, 0.2],
-                v: vec![0.5 / T, 0.0, 0.0, dlh, dlk, drh, 0.0],
-                a: vec![0.0, 0.0, 0.0, 0.0, alk, 0.0, 0.0],
-                tau: vec![10.0 * s, -5.0, 3.0, 20.0 * (1.0 - s)],
-                wrenches: vec![
-                    None,
-                    Some(Wrench {
-                        force: [20.0 * (1.0 - 2.0 * s), 0.0, 392.4],
-                        torque: [39.24, -78.48 * s, 0.0],
-                    }),
-                ],
-                feet: vec![[-0.4 + 0.8 * s, 0.0, 0.1 * s * (1.0 - s)], [0.1, 0.0, 0.0]],
-                com: [-0.25 + 0.5 * s, 0.0, 0.75],
-                com_vel: [0.5 / T, 0.0, 0.0],
-            }
-        })
-        .collect();
-    let foot = |name: &str, link: &str| FootInfo {
-        name: name.into(),
-        link: link.into(),
-        shape: shape.clone(),
-        mu_t: 0.8,
-    };
-    // The planar base's coordinates, then the joints': one velocity per
-    // position.
-    let coords: Vec<String> = [
-        "base_x",
-        "base_z",
-        "base_pitch",
-        "l_hip",
-        "l_knee",
-        "r_hip",
-        "r_knee",
-    ]
-    .map(String::from)
-    .to_vec();
-    SolvedGait {
-        robot: RobotInfo {
-            name: "five_link_walker".into(),
-            q_names: coords.clone(),
-            v_names: coords,
-            tau_names: ["l_hip", "l_knee", "r_hip", "r_knee"]
-                .map(String::from)
-                .to_vec(),
-            tau_v_index: vec![3, 4, 5, 6],
-            feet: vec![foot("left", "l_foot"), foot("right", "r_foot")],
-            mass: 40.0,
-        },
-        phases: vec![PhaseTrajectory {
-            name: "single_support".into(),
-            contacts: vec![1],
-            nodes,
-            collocation_error: vec![1e-9, 2.5e-8, 3e-9, 0.0, 0.0, 4e-10, 1e-12],
-        }],
-        step_length: 0.5,
-        duration: T,
-        status: GaitStatus::Optimal,
-        iterations: 17,
-        solve_time: 0.25,
-        backend: "sqp".into(),
-        kkt: Kkt {
-            primal: 3.2e-9,
-            dual: 4.5e-7,
-            complementarity: 1e-10,
-        },
-        objective: 1234.5,
-        cost_terms: vec![CostTermValue {
-            name: "torque_squared".into(),
-            weight: 1.0,
-            value: 1234.5,
-            span: span(79),
-        }],
-        violations: vec![
-            BlockReport {
-                name: "dynamics".into(),
-                kind: "equality".into(),
-                rows: 84,
-                max_violation: 3.2e-9,
-                span: None,
-            },
-            BlockReport {
-                name: "friction".into(),
-                kind: "cone".into(),
-                rows: 16,
-                max_violation: 0.0,
-                span: span(60),
-            },
-            BlockReport {
-                name: "clearance".into(),
-                kind: "inequality".into(),
-                rows: 8,
-                max_violation: 1.5e-8,
-                span: span(70),
-            },
-        ],
-        dims: NlpDims {
-            variables: 190,
-            equalities: 150,
-            inequalities: 60,
-            cone_rows: 24,
-            jacobian_nonzeros: 2100,
-            hessian_nonzeros: 900,
-        },
-        periodicity_error: 2e-10,
-        mesh_rounds: Vec::new(),
-        impacts: Vec::new(),
-        clearances: Vec::new(),
-    }
 }
 
 /// True if `svg` has a text element whose content is exactly `text`.
@@ -302,8 +122,12 @@ fn writes_every_file() {
             files::TRAJECTORY,
             files::REPORT,
             files::JOINT_ANGLES,
+            files::VELOCITIES,
             files::TORQUES,
             files::GROUND,
+            files::CONTACT,
+            files::REPORT_HTML,
+            files::ANIMATION,
             files::PROGRAM_JSON,
             files::PROGRAM_BIN
         ]
@@ -405,28 +229,7 @@ fn flat_sole_cop_is_clamped_fri_is_not() {
     // The legend names the sole outlines and the stance foot's FRI path.
     assert!(has_text(&svg, "sole outlines"));
     assert!(has_text(&svg, "FRI right"));
-    // The one stance placement: a closed grey outline of 5 points whose
-    // pixel extents have the sole's 16 : 9 aspect (equal axis scales).
-    let outlines: Vec<Vec<(f64, f64)>> = svg
-        .lines()
-        .filter(|l| l.starts_with("<polyline") && l.contains("stroke=\"#6E6E6E\""))
-        .filter_map(|l| l.split("points=\"").nth(1))
-        .map(|p| {
-            p.split_whitespace()
-                .filter_map(|xy| xy.split_once(','))
-                .filter_map(|(x, y)| Some((x.parse().ok()?, y.trim_end_matches('"').parse().ok()?)))
-                .collect()
-        })
-        .filter(|pts: &Vec<(f64, f64)>| pts.len() == 5)
-        .collect();
-    assert_eq!(outlines.len(), 1);
-    let o = &outlines[0];
-    assert_eq!(o[0], o[4]);
-    let w = o.iter().map(|p| p.0).fold(f64::MIN, f64::max)
-        - o.iter().map(|p| p.0).fold(f64::MAX, f64::min);
-    let h = o.iter().map(|p| p.1).fold(f64::MIN, f64::max)
-        - o.iter().map(|p| p.1).fold(f64::MAX, f64::min);
-    assert!((w / h - 16.0 / 9.0).abs() < 0.1, "{w} x {h}");
+    // The outlines' geometry and the FRI's threshold: tests/plots.rs.
 }
 
 #[test]
@@ -468,6 +271,41 @@ fn svgs_contain_their_series() {
     }
     // One line per joint plus the legend samples: at least 4 polylines.
     assert!(angles.matches("<polyline").count() >= 4);
+}
+
+#[test]
+fn report_html_has_the_tables_and_the_plots_inline() {
+    let dir = out_dir("emit_report_html");
+    emit_into(&dir, &gait(FootShape::Point));
+    let md = std::fs::read_to_string(dir.join(files::REPORT)).expect("report.md");
+    let html = std::fs::read_to_string(dir.join(files::REPORT_HTML)).expect("report.html");
+    // One HTML table per Markdown table (each has one `|---|` rule row).
+    let tables = md.lines().filter(|l| l.starts_with("|---")).count();
+    assert!(tables >= 5, "{tables}");
+    assert_eq!(html.matches("<table>").count(), tables);
+    // Rows as report.md has them, cell by cell.
+    assert!(html.contains("<tr><td>status</td><td>optimal</td></tr>"));
+    assert!(html.contains(
+        "<tr><td>torque_squared</td><td>1</td><td>1.234e3</td><td>1.234e3</td><td>79:1</td></tr>"
+    ));
+    assert!(html.contains("<h2>Cost terms</h2>"));
+    assert!(html.contains("Largest violation: 1.500e-8 in <code>clearance</code>"));
+    // The five plots inline, byte for byte as the SVG files.
+    for name in [
+        files::JOINT_ANGLES,
+        files::VELOCITIES,
+        files::TORQUES,
+        files::GROUND,
+        files::CONTACT,
+    ] {
+        let svg = std::fs::read_to_string(dir.join(name)).expect("svg");
+        assert!(html.contains(svg.trim_end()), "{name} inline");
+    }
+    assert_eq!(html.matches("<svg").count(), 5);
+    // Self-contained: nothing to fetch.
+    for fetch in ["src=", "href=", "<link", "@import", "url("] {
+        assert!(!html.contains(fetch), "{fetch} in report.html");
+    }
 }
 
 #[test]

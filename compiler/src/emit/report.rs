@@ -348,3 +348,140 @@ fn verification_section(o: &mut String, v: &Verification) {
         );
     }
 }
+
+/// `report.html`: the text of `report.md` (`md`) as HTML, the same
+/// headings, paragraphs and tables, followed by the `plots` (file name,
+/// SVG text) inline, so that the page needs no other file. It reads the
+/// Markdown subset [`report_md`] writes: `#` headings, `|` tables with a
+/// `|---|` rule under the header (`\|` for a literal bar), paragraphs,
+/// `` `code` `` and `**bold**`.
+pub fn report_html(md: &str, plots: &[(&str, &str)]) -> String {
+    let mut o = String::new();
+    let title = md
+        .lines()
+        .next()
+        .and_then(|l| l.strip_prefix("# "))
+        .unwrap_or("Gait report");
+    let _ = write!(
+        o,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title>\
+         <style>{REPORT_STYLE}</style></head><body>\n",
+        super::animation::html_escape(title)
+    );
+    let mut table: Vec<Vec<String>> = Vec::new();
+    let mut para: Vec<&str> = Vec::new();
+    let flush_para = |o: &mut String, para: &mut Vec<&str>| {
+        if !para.is_empty() {
+            let _ = writeln!(o, "<p>{}</p>", inline(&para.join(" ")));
+            para.clear();
+        }
+    };
+    for l in md.lines() {
+        let t = l.trim();
+        if t.starts_with('|') {
+            flush_para(&mut o, &mut para);
+            table.push(cells(t));
+            continue;
+        }
+        if !table.is_empty() {
+            html_table(&mut o, &table);
+            table.clear();
+        }
+        if let Some(h) = t.strip_prefix("## ") {
+            flush_para(&mut o, &mut para);
+            let _ = writeln!(o, "<h2>{}</h2>", inline(h));
+        } else if let Some(h) = t.strip_prefix("# ") {
+            flush_para(&mut o, &mut para);
+            let _ = writeln!(o, "<h1>{}</h1>", inline(h));
+        } else if t.is_empty() {
+            flush_para(&mut o, &mut para);
+        } else {
+            para.push(t);
+        }
+    }
+    flush_para(&mut o, &mut para);
+    if !table.is_empty() {
+        html_table(&mut o, &table);
+    }
+    if !plots.is_empty() {
+        let _ = writeln!(o, "<h2>Plots</h2>");
+        for (name, svg) in plots {
+            let _ = writeln!(
+                o,
+                "<figure id=\"{name}\">{}<figcaption>{name}</figcaption></figure>",
+                svg.trim_end()
+            );
+        }
+    }
+    o.push_str("</body></html>\n");
+    o
+}
+
+const REPORT_STYLE: &str = "body{font-family:sans-serif;margin:24px;color:#222;max-width:1320px}\
+table{border-collapse:collapse;margin:8px 0}th,td{border:1px solid #bbb;padding:3px 8px;\
+text-align:left;font-size:14px}th{background:#eee}code{background:#f3f3f3;padding:0 3px}\
+figure{margin:16px 0}figure svg{max-width:100%;height:auto}figcaption{font-size:13px;color:#555}";
+
+/// The cells of a Markdown table row (`\|` is a bar inside a cell).
+fn cells(row: &str) -> Vec<String> {
+    let inner = row.trim().trim_start_matches('|');
+    let inner = inner.strip_suffix('|').unwrap_or(inner);
+    let mut out = vec![String::new()];
+    let mut chars = inner.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\\' if chars.peek() == Some(&'|') => {
+                chars.next();
+                if let Some(last) = out.last_mut() {
+                    last.push('|');
+                }
+            }
+            '|' => out.push(String::new()),
+            _ => {
+                if let Some(last) = out.last_mut() {
+                    last.push(c);
+                }
+            }
+        }
+    }
+    out.into_iter().map(|c| c.trim().to_string()).collect()
+}
+
+/// A table from its rows: the first is the header, a `---` rule row is
+/// dropped.
+fn html_table(o: &mut String, rows: &[Vec<String>]) {
+    let rule = |r: &Vec<String>| {
+        r.iter()
+            .all(|c| !c.is_empty() && c.chars().all(|x| x == '-'))
+    };
+    o.push_str("<table>\n");
+    for (i, r) in rows.iter().filter(|r| !rule(r)).enumerate() {
+        let tag = if i == 0 { "th" } else { "td" };
+        o.push_str("<tr>");
+        for c in r {
+            let _ = write!(o, "<{tag}>{}</{tag}>", inline(c));
+        }
+        o.push_str("</tr>\n");
+    }
+    o.push_str("</table>\n");
+}
+
+/// Inline Markdown: HTML-escaped text with `` `code` `` and `**bold**`.
+fn inline(s: &str) -> String {
+    let s = super::animation::html_escape(s);
+    let mut o = String::new();
+    for (i, part) in s.split('`').enumerate() {
+        if i % 2 == 1 {
+            let _ = write!(o, "<code>{part}</code>");
+        } else {
+            for (k, b) in part.split("**").enumerate() {
+                if k % 2 == 1 {
+                    let _ = write!(o, "<strong>{b}</strong>");
+                } else {
+                    o.push_str(b);
+                }
+            }
+        }
+    }
+    o
+}
