@@ -208,3 +208,31 @@ fn five_link_inverse_reaches_the_forward_optimum() {
     let worst = v.worst_constraint().map_or(0.0, |c| c.worst.value);
     assert!(worst <= 1e-4, "{}", v.summary());
 }
+
+#[test]
+fn the_spec_chooses_the_formulation() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/five_link_walker.gait");
+    let text = std::fs::read_to_string(&path).expect("spec");
+    let plain = humanoidc::check::check_source(&path, text.clone());
+    let ir = plain.ir.expect("checks");
+    assert_eq!(ir.discretization.formulation, Formulation::Forward);
+    let inverse = text.replacen(
+        "discretization {",
+        "discretization {\n    formulation inverse",
+        1,
+    );
+    assert_ne!(inverse, text);
+    let out = humanoidc::check::check_source(&path, inverse);
+    assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
+    let ir = out.ir.expect("checks");
+    assert_eq!(ir.discretization.formulation, Formulation::Inverse);
+    let nlp = humanoidc::lower::GaitNlp::new(
+        &ir,
+        humanoidc::lower::RobotModel::from_ir(&ir).expect("model"),
+    )
+    .expect("lowers");
+    // Point feet in the plane: 2 force rows each; a node is [q v τ a f a_m f_m].
+    let s = nlp.shape;
+    assert_eq!((s.nq, s.nv, s.nu, s.na, s.nf, s.nm), (7, 7, 4, 7, 4, 11));
+    assert_eq!(nlp.num_vars(), 25 * 40);
+}
