@@ -267,6 +267,8 @@ pub struct GaitNlp {
     /// Per element: the cost instances of its objective part, each with the
     /// position in the element's `vars` of every local variable.
     element_costs: ElementCosts,
+    /// Per phase, the feet the impact after it closes ([`impact_set`]).
+    impact_sets: Vec<Vec<usize>>,
     /// Per instance that reads node dynamics: the column groups of its dual
     /// passes (a Hermite–Simpson defect's midpoint and rows, another
     /// kernel's one), found at the first Jacobian evaluation
@@ -430,6 +432,9 @@ impl GaitNlp {
             ..
         } = layout;
         let dyn_nodes = structure::share_node_dynamics(&mut instances, stride);
+        let impact_sets = (0..phases.len())
+            .map(|pi| impact_set(p, &phases, pi))
+            .collect();
         let (elements, element_costs) =
             structure::partition(&phases, stride, &instances, &costs, &robot);
         Ok(GaitNlp {
@@ -453,6 +458,7 @@ impl GaitNlp {
             elements,
             dyn_nodes,
             element_costs,
+            impact_sets,
             compressions: OnceLock::new(),
             robot,
         })
@@ -521,7 +527,8 @@ impl GaitNlp {
     /// `x0` from its `(q, v, τ)`: each node's the contact-constrained
     /// forward dynamics there, and each Hermite–Simpson midpoint block the
     /// forward dynamics at the interval's midpoint (from the knots and
-    /// their accelerations), so that an initial point built from node
+    /// their accelerations), and the impulse variables of a phase's last
+    /// node before an impact the impact map there, so that an initial point built from node
     /// states meets the inverse-dynamics rows wherever the defects hold.
     /// Nothing to do in the forward formulation.
     pub fn fill_node_dynamics(&mut self) {
@@ -559,6 +566,15 @@ impl GaitNlp {
             }
             if s.nm == 0 {
                 continue;
+            }
+            let set = &self.impact_sets[pi];
+            if !set.is_empty() {
+                let s0 = ph.first_var + (ph.nodes - 1) * per;
+                let (q, v, _) = kernel::node(&s, &x, s0);
+                if let Some(imp) = r.impact(&mut data, &q, &v, set) {
+                    let (vp, l) = (imp.v_plus, imp.impulses);
+                    put(&mut x, s0 + s.mid(), set, vp.as_slice(), l.as_slice());
+                }
             }
             let d = self.duration(pi, &x);
             for k in 0..ph.nodes.saturating_sub(1) {

@@ -147,7 +147,7 @@ fn the_inverse_nlp_is_the_forward_one_lifted() {
         for (i, b) in ib.iter().enumerate() {
             let r0 = start(ib, i);
             let rows = &gi[r0..r0 + b.rows()];
-            if b.name.starts_with("inverse_dynamics[") {
+            if b.name.starts_with("inverse_dynamics[") || b.name.starts_with("impact[") {
                 worst_id = rows.iter().fold(worst_id, |w, v| w.max(v.abs()));
                 continue;
             }
@@ -169,6 +169,9 @@ fn the_inverse_nlp_is_the_forward_one_lifted() {
             matched += 1;
         }
         assert_eq!(matched, fb.len(), "{spec}: every forward block matched");
+        // Both walkers have an inelastic touchdown: its impulses are
+        // variables, held by their impact rows.
+        assert!(ib.iter().any(|b| b.name.starts_with("impact[")), "{spec}");
         eprintln!("{spec}: worst inverse-dynamics row at the lifted point {worst_id:e}");
         assert!(worst_id <= 1e-8, "{spec}: {worst_id:e}");
     }

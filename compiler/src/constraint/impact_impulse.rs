@@ -3,7 +3,9 @@
 //! `Λ_n ≥ 0`, inside the friction cone, `‖Λ_t‖ ≤ μ_t Λ_n`, and for a sole
 //! with its centre of pressure inside the sole (the rows of
 //! `cop_in_sole` on the impulse). The impulses are those of the impact map
-//! at the last node of the phase before the event (the pre-impact state).
+//! at the last node of the phase before the event (the pre-impact state),
+//! or in the inverse formulation the impulse variables of that node
+//! (`lower::kernel::Kernel::ImpactMap`).
 //!
 //! The checker adds it, over all phases, to every spec with an inelastic
 //! touchdown that does not name it; `impact_impulse off` leaves the
@@ -16,7 +18,7 @@ use super::{
 };
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir;
-use crate::lower::kernel::{NodeShape, node};
+use crate::lower::kernel::{NodeShape, impulse_variables, node};
 use crate::lower::robot::{Real, RobotModel, c};
 use humanoid_dynamics::Data;
 use humanoid_grammar::{Expr, Term};
@@ -179,14 +181,21 @@ impl PathKernelRule for ImpulseKernel {
     }
 
     fn direct_locals(&self, s: &NodeShape, locals: usize) -> Vec<bool> {
-        only(locals, 0..s.nq + s.nv)
+        let mut m = only(locals, 0..s.nq + s.nv);
+        // The inverse formulation's impulse variables.
+        if s.inverse() && s.nm > 0 {
+            m[s.mid()..s.per_node().min(locals)].fill(true);
+        }
+        m
     }
 
     fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
         let KernelInput { r, s, data, x, .. } = k;
         let (impact, slot) = self.at();
         let (q, v, _) = node(s, x, 0);
-        let Some(imp) = r.impact(data, &q, &v, impact).map(|i| i.impulses) else {
+        let imp = impulse_variables(r, s, x, impact)
+            .or_else(|| r.impact(data, &q, &v, impact).map(|i| i.impulses));
+        let Some(imp) = imp else {
             out.fill(c(f64::NAN));
             return;
         };

@@ -98,7 +98,9 @@ impl Builder<'_> {
     /// The inverse formulation's dynamics rows of phase `pi`: the inverse
     /// dynamics at every node ([`Kernel::InverseDynamics`], group
     /// `dynamics`, `inverse dynamics at the nodes`), then the defects of
-    /// every interval ([`Kernel::InverseDefect`], under `tag`).
+    /// every interval ([`Kernel::InverseDefect`], under `tag`), and with
+    /// Hermite–Simpson the impact after the phase on its last node's
+    /// impulse variables ([`Kernel::ImpactMap`]).
     fn inverse_defects(&mut self, l: &Layout, pi: usize, tag: u32, hs: bool) {
         let ph = &l.phases[pi];
         let span = self.p.spans.phases.get(pi).copied();
@@ -133,6 +135,24 @@ impl Builder<'_> {
                     hs,
                 },
                 vars,
+                0.0,
+                0.0,
+            );
+        }
+        // The impact after the phase, on its last node's impulse variables.
+        let impact = super::impact_set(self.p, &l.phases, pi);
+        if l.shape.nm > 0 && !impact.is_empty() {
+            let itag = self.group(
+                "event",
+                "inelastic impact, impulses as variables",
+                GroupKind::Equality,
+                span,
+            );
+            self.push(
+                itag,
+                format!("impact[{}]", ph.name),
+                Kernel::ImpactMap { impact },
+                l.node_vars(pi, ph.nodes - 1).collect(),
                 0.0,
                 0.0,
             );

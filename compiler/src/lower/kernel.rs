@@ -143,6 +143,15 @@ pub enum Kernel {
         /// Hermite–Simpson (else trapezoidal).
         hs: bool,
     },
+    /// The inelastic impact after a phase's last node in the inverse
+    /// formulation with Hermite–Simpson, whose midpoint block (no interval
+    /// starts there) holds the post-impact velocity `v⁺` (the `a_m` slot)
+    /// and the impulses `Λ` of `impact` (the `f_m` slots): rows
+    /// [`RobotModel::impact_residual`]. Locals: the node.
+    ImpactMap {
+        /// Feet closed by the impact (and staying closed).
+        impact: Vec<usize>,
+    },
     /// Trapezoidal defects: `x_{k+1} − x_k − h/2 (f_k + f_{k+1})`.
     Trapezoid {
         /// Feet in contact.
@@ -414,6 +423,24 @@ pub fn defect_rows<T: Real>(
     }
 }
 
+/// The post-impact velocity variables of the node at offset 0 of `x`
+/// ([`Kernel::ImpactMap`]) where the formulation has them (inverse with
+/// Hermite–Simpson); `None` where `v⁺` is the impact map of `(q, v)`.
+fn impact_variables<T: Real>(s: &NodeShape, x: &[T]) -> Option<DVector<T>> {
+    (s.inverse() && s.nm > 0).then(|| DVector::from_column_slice(&x[s.mid()..s.mid() + s.nv]))
+}
+
+/// The impulses of `impact` from the variables of the node at offset 0 of
+/// `x` ([`Kernel::ImpactMap`]), where the formulation has them.
+pub(crate) fn impulse_variables<T: Real>(
+    r: &RobotModel,
+    s: &NodeShape,
+    x: &[T],
+    impact: &[usize],
+) -> Option<DVector<T>> {
+    (s.inverse() && s.nm > 0).then(|| DVector::from_vec(block_forces(r, x, s.mid() + s.na, impact)))
+}
+
 /// The rows of [`Kernel::InverseDefect`] at locals `x` into `out`.
 #[allow(clippy::too_many_arguments)]
 fn inverse_defect_rows<T: Real>(
@@ -479,6 +506,7 @@ impl Kernel {
                 r.nq + r.nv
             }
             Kernel::InverseDynamics { contacts } => r.nv + r.contact_rows(contacts),
+            Kernel::ImpactMap { impact } => r.nv + r.contact_rows(impact),
             Kernel::InverseDefect { contacts, hs, .. } => {
                 r.nq + r.nv
                     + if *hs {
@@ -550,6 +578,12 @@ impl Kernel {
             Kernel::Cost(k) => m = k.direct_locals(s, locals),
             // The node without its midpoint block.
             Kernel::InverseDynamics { .. } => only(&mut m, 0..s.mid()),
+            // q, v and the midpoint block.
+            Kernel::ImpactMap { .. } => {
+                for (j, b) in m.iter_mut().enumerate() {
+                    *b = j < s.nq + s.nv || j >= s.mid();
+                }
+            }
             // Both knots' q, v, τ and a, node k's midpoint block and the
             // duration; not the knots' forces.
             Kernel::InverseDefect { .. } => {
@@ -589,6 +623,11 @@ impl Kernel {
             Kernel::InverseDynamics { contacts } => {
                 m[..s.force()].fill(true);
                 feet(&mut m, s.force(), contacts);
+            }
+            Kernel::ImpactMap { impact } => {
+                m[..s.nq + s.nv].fill(true);
+                m[s.mid()..s.mid() + s.nv].fill(true);
+                feet(&mut m, s.mid() + s.na, impact);
             }
             Kernel::InverseDefect { contacts, hs, .. } => {
                 m[..s.force()].fill(true);
@@ -729,6 +768,8 @@ impl Kernel {
                 let (qb, vb, _) = node(s, x, n);
                 let vp = if impact.is_empty() {
                     va
+                } else if let Some(vp) = impact_variables(s, x) {
+                    vp
                 } else {
                     match r.impact(data, &qa, &va, impact).map(|i| i.v_plus) {
                         Some(v) => v,
@@ -751,6 +792,8 @@ impl Kernel {
                 let (qb, vb, _) = node(s, x, n);
                 let vp = if impact.is_empty() {
                     va
+                } else if let Some(vp) = impact_variables(s, x) {
+                    vp
                 } else {
                     match r.impact(data, &qa, &va, impact).map(|i| i.v_plus) {
                         Some(v) => v,
@@ -848,6 +891,12 @@ impl Kernel {
                 frac,
                 hs,
             } => inverse_defect_rows(r, s, data, (*dur, *frac, *hs), contacts, x, out),
+            Kernel::ImpactMap { impact } => {
+                let (q, v, _) = node(s, x, 0);
+                let vp = DVector::from_column_slice(&x[s.mid()..s.mid() + s.nv]);
+                let imp = DVector::from_vec(block_forces(r, x, s.mid() + s.na, impact));
+                r.impact_residual(data, &q, &v, &vp, &imp, impact, out);
+            }
             Kernel::Linear { coef } => {
                 out[0] = coef
                     .iter()

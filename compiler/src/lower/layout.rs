@@ -247,6 +247,21 @@ impl Builder<'_> {
                         }
                     }
                 }
+                // An impact after the phase: its last node's midpoint block
+                // holds v⁺ and the impulses of the feet it closes.
+                let set = super::impact_set(p, &l.phases, pi);
+                if shape.nm > 0 && !set.is_empty() {
+                    let base = l.node_vars(pi, ph.nodes - 1).start + shape.mid();
+                    let mut free = |i: usize| {
+                        x_lower[i] = f64::NEG_INFINITY;
+                        x_upper[i] = f64::INFINITY;
+                    };
+                    (base..base + shape.nv).for_each(&mut free);
+                    for &f in &set {
+                        let at = base + shape.na + robot.force_slot(f);
+                        (at..at + robot.feet[f].rows.len()).for_each(&mut free);
+                    }
+                }
             }
         }
         if robot.floating {

@@ -352,6 +352,41 @@ impl RobotModel {
         }
     }
 
+    /// The inelastic-impact rows at `q` (nq) between the pre-impact
+    /// velocity `v` (nv) and the post-impact `v_plus` (nv) with the
+    /// impulses `impulses` of the feet `contacts` (stacked as
+    /// [`RobotModel::impact`] returns them), written to `out` (`nv +
+    /// n_c`): `(M(q) (v⁺ − v) − J_c(q)ᵀ Λ) / m` (a velocity change, m/s),
+    /// then `J_c(q) v⁺`. Zero exactly where [`RobotModel::impact`] gives
+    /// `(v⁺, Λ)`; `M Δv` is `RNEA(q, 0, Δv) − RNEA(q, 0, 0)`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn impact_residual<T: Real>(
+        &self,
+        data: &mut Data<T>,
+        q: &DVector<T>,
+        v: &DVector<T>,
+        v_plus: &DVector<T>,
+        impulses: &DVector<T>,
+        contacts: &[usize],
+        out: &mut [T],
+    ) {
+        let cs = self.contact_set(contacts);
+        let zero = DVector::zeros(self.nv);
+        let (jc, _) = contact_jacobian(&self.model, data, q, &zero, &cs);
+        let jtl = jc.transpose() * impulses;
+        let g = rnea(&self.model, data, q, &zero, &zero).clone();
+        let dv = v_plus - v;
+        let mdv = rnea(&self.model, data, q, &zero, &dv);
+        let scale: T = c(1.0 / self.model.total_mass.max(1e-9));
+        for i in 0..self.nv {
+            out[i] = (mdv[i] - g[i] - jtl[i]) * scale;
+        }
+        let stop = &jc * v_plus;
+        for (o, r) in out[self.nv..].iter_mut().zip(stop.iter()) {
+            *o = *r;
+        }
+    }
+
     /// `q` with a floating base's quaternion scaled to unit length
     /// ([`Model::normalize`]; a zero quaternion is left as it is): the
     /// dynamics sees a rotation wherever the transcription puts `q` (a
