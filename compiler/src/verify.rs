@@ -367,6 +367,10 @@ pub struct Clearance {
     pub t: f64,
     /// Where: the two links or feet.
     pub at: String,
+    /// How the distance is measured, when the constraint says (the
+    /// self-collision capsules' sources); empty otherwise.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub note: String,
 }
 
 /// The lowest point of the robot over the verification's samples.
@@ -542,7 +546,19 @@ impl Checks {
                 min: value,
                 t,
                 at,
+                note: String::new(),
             }),
+        }
+    }
+
+    /// Sets the note of the least value of `what` of constraint `name`.
+    pub(crate) fn note(&mut self, name: &str, what: &str, note: String) {
+        if let Some(c) = self
+            .minima
+            .iter_mut()
+            .find(|c| c.name == name && c.what == what)
+        {
+            c.note = note;
         }
     }
 

@@ -490,14 +490,26 @@ fn report_has_the_verification_section() {
             what: "the contact point of `right`".into(),
             t: 0.0,
         },
-        clearances: vec![humanoidc::verify::Clearance {
-            name: "self_collision".into(),
-            what: "sole gap".into(),
-            bound: 0.02,
-            min: 0.0312,
-            t: 0.25,
-            at: "`left` – `right`".into(),
-        }],
+        clearances: vec![
+            humanoidc::verify::Clearance {
+                name: "self_collision".into(),
+                what: "sole gap".into(),
+                bound: 0.02,
+                min: 0.0312,
+                t: 0.25,
+                at: "`left` – `right`".into(),
+                note: String::new(),
+            },
+            humanoidc::verify::Clearance {
+                name: "self_collision".into(),
+                what: "leg-to-leg distance".into(),
+                bound: 0.02,
+                min: 0.0451,
+                t: 0.5,
+                at: "`l_shank` – `r_shank`".into(),
+                note: "capsules fitted to the URDF's collision primitives on `l_shank`".into(),
+            },
+        ],
     };
     let report = emit::report::report_md(
         &gait(FootShape::Point),
@@ -524,6 +536,11 @@ fn report_has_the_verification_section() {
             "| self_collision | sole gap | 0.0312 | 0.0200 | `left` – `right` | 0.2500 s |"
         )
     );
+    // The capsules' note follows the table, once, for the measure that has one.
+    assert!(section.contains(
+        "\nself_collision (leg-to-leg distance): capsules fitted to the URDF's collision primitives on `l_shank`.\n"
+    ));
+    assert_eq!(section.matches("self_collision (").count(), 1);
     assert!(
         v.summary()
             .contains("min sole gap 0.0312 m (`left` – `right` at 0.250 s)")

@@ -104,6 +104,83 @@ fn leg_capsules_follow_the_urdf() {
     );
 }
 
+/// With `<collision>` primitives on the legs (`tests/cases/robots/mini_collision.urdf`),
+/// each link carries the capsules fitted to them; a link with a mesh falls
+/// back to its link-frame capsule from the inertia, and the note names it;
+/// the last link without geometry carries none.
+#[test]
+fn leg_capsules_fit_the_urdf_collision_geometry() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/cases/ok/mini.gait");
+    let text = std::fs::read_to_string(&path)
+        .expect("spec")
+        .replace("../robots/mini.urdf", "../robots/mini_collision.urdf");
+    assert!(text.contains("mini_collision.urdf"));
+    let out = humanoidc::check::check_source(&path, text);
+    assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
+    let r = RobotModel::from_ir(&out.ir.expect("checks")).expect("model");
+    let caps = leg_capsules(&r);
+    // (link, segment start, segment end, radius) per capsule.
+    type Fit<'a> = (&'a str, [f64; 3], [f64; 3], f64);
+    let got: Vec<Vec<Fit>> = caps
+        .iter()
+        .map(|leg| {
+            leg.iter()
+                .map(|c| (r.model.links[c.link.0].name.as_str(), c.a, c.b, c.r))
+                .collect()
+        })
+        .collect();
+    let h = std::f64::consts::FRAC_PI_2;
+    let want: [&[Fit]; 2] = [
+        &[
+            // Cylinder r 3 cm, 20 cm long, centred 10 cm down.
+            ("l_thigh", [0.0, 0.0, -0.2], [0.0, 0.0, 0.0], 0.03),
+            // Capsule r 2.5 cm, 15 cm between the caps' centres.
+            ("l_shank", [0.0, 0.0, -0.175], [0.0, 0.0, -0.025], 0.025),
+            // Box 10 x 6 x 2 cm: along x, radius the half diagonal of 6 x 2 cm.
+            (
+                "l_foot",
+                [-0.05, 0.0, -0.01],
+                [0.05, 0.0, -0.01],
+                0.01 * 10f64.sqrt(),
+            ),
+        ],
+        &[
+            // A mesh: the link-frame capsule to the knee, r = √(0.01 / 1).
+            ("r_thigh", [0.0; 3], [0.0, 0.0, -0.2], 0.1),
+            // Cylinder turned by 90° about x: its axis along −y.
+            (
+                "r_shank",
+                [0.0, 0.05 * h.sin(), -0.1 - 0.05 * h.cos()],
+                [0.0, -0.05 * h.sin(), -0.1 + 0.05 * h.cos()],
+                0.02,
+            ),
+            ("r_shank", [0.0, 0.0, -0.2], [0.0, 0.0, -0.2], 0.04),
+        ],
+    ];
+    for (leg, want) in got.iter().zip(want) {
+        assert_eq!(leg.len(), want.len(), "{got:?}");
+        for ((n, a, b, rad), (wn, wa, wb, wr)) in leg.iter().zip(want) {
+            assert_eq!(n, wn);
+            let close =
+                |x: &[f64; 3], y: &[f64; 3]| x.iter().zip(y).all(|(p, q)| (p - q).abs() < 1e-12);
+            assert!(close(a, wa) && close(b, wb), "{n}: {a:?} {b:?}");
+            assert!((rad - wr).abs() < 1e-12, "{n}: {rad} against {wr}");
+        }
+    }
+    let note = humanoidc::constraint::self_collision::capsule_note(&r).expect("a note");
+    assert_eq!(
+        note,
+        "capsules fitted to the URDF's collision primitives on `l_thigh`, `l_shank`, `l_foot`, `r_shank`; \
+         collision meshes (not fitted) on `r_thigh`: these links carry the capsule from their inertia"
+    );
+    // tud17's URDF has no collision geometry: no note, its capsules as before.
+    let t = RobotModel::from_ir(&checked("tud17_half_stride.gait")).expect("model");
+    assert_eq!(
+        humanoidc::constraint::self_collision::capsule_note(&t),
+        None
+    );
+}
+
 /// The rows at the guess: the leg rows are the capsule distances (the
 /// thigh pair against the segments' distance recomputed from the link
 /// poses), the sole row the lateral gap of the 9 cm soles.

@@ -169,6 +169,8 @@ pub struct Link {
     pub inertia: Inertia<f64>,
     /// URDF joint whose child this link is (None for the root link).
     pub parent_joint: Option<JointId>,
+    /// The URDF's `<collision>` shapes, in the link frame.
+    pub collisions: Vec<crate::urdf::UrdfCollision>,
 }
 
 /// A URDF joint.
@@ -460,6 +462,7 @@ impl Model {
                 placement: Transform::identity(),
                 inertia: link_inertias[li],
                 parent_joint: parent_joints[li].first().map(|&j| JointId(j)),
+                collisions: l.collisions.clone(),
             });
         }
 

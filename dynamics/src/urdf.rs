@@ -2,7 +2,7 @@
 //!
 //! The reader turns a URDF document into a plain description ([`UrdfRobot`])
 //! that keeps exactly what dynamics and name checking need: links with their
-//! inertial parameters, joints with kind, parent, child, origin, axis, limits
+//! inertial parameters and `<collision>` geometry ([`UrdfCollision`]), joints with kind, parent, child, origin, axis, limits
 //! and mimic tag, and the `<transmission>` elements' reductions and rotor
 //! inertias ([`UrdfTransmission`]). It does not check the kinematic tree (that is
 //! [`crate::model::Model`]'s job) so that a name checker can still work on a
@@ -14,8 +14,8 @@
 //! colours, `<gazebo>`, `<sensor>`, `<transmission>` blocks). When the first
 //! parse fails, those elements are cut out of the text (located with
 //! `roxmltree`) and the parse is retried; a warning records what was
-//! dropped. The transmissions are read from the full text with `roxmltree`
-//! either way.
+//! dropped. The transmissions and the collision geometry are read from the
+//! full text with `roxmltree` either way.
 //!
 //! Frames: `origin_xyz`/`origin_rpy` of a joint give the pose of the child
 //! link frame in the parent link frame at zero joint value (URDF convention,
@@ -48,6 +48,57 @@ pub struct UrdfLink {
     pub name: String,
     /// `None` when the link has no `<inertial>` element (a massless frame).
     pub inertial: Option<UrdfInertial>,
+    /// The `<collision>` elements, in document order.
+    pub collisions: Vec<UrdfCollision>,
+}
+
+/// A `<collision>` element: a shape placed in the link frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UrdfCollision {
+    /// Position of the shape's frame in the link frame (m).
+    pub origin_xyz: [f64; 3],
+    /// Orientation of the shape's frame in the link frame (rad, URDF rpy).
+    pub origin_rpy: [f64; 3],
+    /// The shape, in its own frame.
+    pub geometry: UrdfGeometry,
+}
+
+/// The `<geometry>` of a [`UrdfCollision`], in the shape's frame (m).
+#[derive(Debug, Clone, PartialEq)]
+pub enum UrdfGeometry {
+    /// `<box size>`: the side lengths along x, y, z, centred at the origin.
+    Box {
+        /// Side lengths.
+        size: [f64; 3],
+    },
+    /// `<cylinder radius length>`: along z, centred at the origin.
+    Cylinder {
+        /// Radius.
+        radius: f64,
+        /// Length along z.
+        length: f64,
+    },
+    /// `<sphere radius>` at the origin.
+    Sphere {
+        /// Radius.
+        radius: f64,
+    },
+    /// `<capsule radius length>`: a cylinder of `length` along z with
+    /// hemispherical caps (the ROS convention: `length` without the caps).
+    Capsule {
+        /// Radius.
+        radius: f64,
+        /// Length of the cylindrical part along z.
+        length: f64,
+    },
+    /// `<mesh filename>`: a shape this reader does not load.
+    Mesh {
+        /// The file name as written.
+        filename: String,
+    },
+    /// A geometry that is missing, of another kind, or whose sizes are
+    /// not finite positive numbers; the text names it.
+    Other(String),
 }
 
 /// An `<inertial>` element.
@@ -222,6 +273,73 @@ fn transmissions(root: roxmltree::Node<'_, '_>) -> Vec<UrdfTransmission> {
         .collect()
 }
 
+/// Three numbers separated by white space (`xyz`, `rpy`, `size`).
+fn triple(t: Option<&str>) -> Option<[f64; 3]> {
+    let v: Vec<f64> = t?
+        .split_whitespace()
+        .map(str::parse)
+        .collect::<Result<_, _>>()
+        .ok()?;
+    <[f64; 3]>::try_from(v).ok()
+}
+
+/// The `<collision>` children of each `<link>` element, by link name.
+fn collisions(
+    root: roxmltree::Node<'_, '_>,
+) -> std::collections::HashMap<String, Vec<UrdfCollision>> {
+    let mut out = std::collections::HashMap::<String, Vec<UrdfCollision>>::new();
+    for l in named(root, "link") {
+        let name = l.attribute("name").unwrap_or_default().to_string();
+        let list = out.entry(name).or_default();
+        for c in named(l, "collision") {
+            let origin = named(c, "origin").next();
+            let at = |a: &str| {
+                origin
+                    .and_then(|o| triple(o.attribute(a)))
+                    .unwrap_or([0.0; 3])
+            };
+            let shape = named(c, "geometry")
+                .next()
+                .and_then(|g| g.children().find(roxmltree::Node::is_element));
+            list.push(UrdfCollision {
+                origin_xyz: at("xyz"),
+                origin_rpy: at("rpy"),
+                geometry: shape.map_or(UrdfGeometry::Other("no geometry".into()), geometry),
+            });
+        }
+    }
+    out
+}
+
+/// One `<geometry>` child.
+fn geometry(g: roxmltree::Node<'_, '_>) -> UrdfGeometry {
+    let size = |a: &str| {
+        g.attribute(a)
+            .and_then(|t| t.trim().parse::<f64>().ok())
+            .filter(|x| x.is_finite() && *x > 0.0)
+    };
+    let tag = g.tag_name().name();
+    let bad = || UrdfGeometry::Other(format!("<{tag}> without finite positive sizes"));
+    match tag {
+        "box" => match triple(g.attribute("size")) {
+            Some(s) if s.iter().all(|x| x.is_finite() && *x > 0.0) => UrdfGeometry::Box { size: s },
+            _ => bad(),
+        },
+        "cylinder" | "capsule" => match (size("radius"), size("length")) {
+            (Some(radius), Some(length)) if tag == "cylinder" => {
+                UrdfGeometry::Cylinder { radius, length }
+            }
+            (Some(radius), Some(length)) => UrdfGeometry::Capsule { radius, length },
+            _ => bad(),
+        },
+        "sphere" => size("radius").map_or_else(bad, |radius| UrdfGeometry::Sphere { radius }),
+        "mesh" => UrdfGeometry::Mesh {
+            filename: g.attribute("filename").unwrap_or_default().to_string(),
+        },
+        _ => UrdfGeometry::Other(format!("<{tag}>")),
+    }
+}
+
 /// Why a URDF could not be read. `path` is the file path, or `<string>` for
 /// [`parse_urdf`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -330,11 +448,13 @@ fn parse_with_path(xml: &str, path: &str) -> Result<UrdfRobot, UrdfError> {
             .any(|n| n.children().any(|c| c.has_tag_name(child)))
     };
 
+    let mut shapes = collisions(root);
     let links = robot
         .links
         .iter()
         .map(|l| UrdfLink {
             name: l.name.clone(),
+            collisions: shapes.remove(&l.name).unwrap_or_default(),
             inertial: presence("link", &l.name, "inertial").then(|| {
                 let i = &l.inertial;
                 UrdfInertial {
@@ -695,6 +815,59 @@ mod tests {
   </joint>
   <gazebo reference="tip"><sensor name="s" type="imu"/></gazebo>
 </robot>"#;
+
+    /// `<collision>` shapes of every kind, with their origins, in document
+    /// order; a mesh keeps its file name; a shape without sizes is `Other`.
+    #[test]
+    fn reads_collision_geometry() {
+        let xml = r#"<robot name="c">
+  <link name="a">
+    <collision><origin xyz="0 0 -0.1" rpy="1.5 0 0"/><geometry><cylinder radius="0.03" length="0.2"/></geometry></collision>
+    <collision><geometry><box size="0.1 0.06 0.02"/></geometry></collision>
+    <collision><geometry><sphere radius="0.04"/></geometry></collision>
+    <collision><geometry><capsule radius="0.02" length="0.1"/></geometry></collision>
+    <collision><geometry><mesh filename="package://x/a.stl"/></geometry></collision>
+    <collision><geometry><cylinder radius="0.02"/></geometry></collision>
+  </link>
+  <link name="b"/>
+  <joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>
+</robot>"#;
+        let r = parse_urdf(xml).expect("parses");
+        let c = &r.links[0].collisions;
+        assert_eq!(c.len(), 6);
+        assert_eq!(c[0].origin_xyz, [0.0, 0.0, -0.1]);
+        assert_eq!(c[0].origin_rpy, [1.5, 0.0, 0.0]);
+        assert_eq!(
+            c[0].geometry,
+            UrdfGeometry::Cylinder {
+                radius: 0.03,
+                length: 0.2
+            }
+        );
+        assert_eq!(c[1].origin_xyz, [0.0; 3]);
+        assert_eq!(
+            c[1].geometry,
+            UrdfGeometry::Box {
+                size: [0.1, 0.06, 0.02]
+            }
+        );
+        assert_eq!(c[2].geometry, UrdfGeometry::Sphere { radius: 0.04 });
+        assert_eq!(
+            c[3].geometry,
+            UrdfGeometry::Capsule {
+                radius: 0.02,
+                length: 0.1
+            }
+        );
+        assert_eq!(
+            c[4].geometry,
+            UrdfGeometry::Mesh {
+                filename: "package://x/a.stl".into()
+            }
+        );
+        assert!(matches!(&c[5].geometry, UrdfGeometry::Other(w) if w.contains("cylinder")));
+        assert!(r.links[1].collisions.is_empty());
+    }
 
     #[test]
     fn reads_small_robot_after_stripping_geometry() {

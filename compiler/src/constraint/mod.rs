@@ -707,6 +707,12 @@ impl Measure<'_> {
             .record_min(self.name, what, bound, value, self.t, at);
     }
 
+    /// Attaches `note` (how the measure is computed, for the report) to the
+    /// least value of `what` that [`Self::record_min`] keeps.
+    pub fn note(&mut self, what: &'static str, note: String) {
+        self.checks.note(self.name, what, note);
+    }
+
     /// The name of foot `f`, for a check's location.
     pub fn foot_name(&self, f: usize) -> impl FnOnce() -> String + use<> {
         let n = self.robot.feet[f].name.clone();

@@ -2,17 +2,28 @@
 //! families of rows at every node of every phase, each `≥ clearance`
 //! (default [`DEFAULT_CLEARANCE`]):
 //!
-//! - **Leg links.** Each link of a leg carries a capsule, and every pair
+//! - **Leg links.** Each link of a leg carries capsules, and every pair
 //!   of capsules of two different legs keeps its surfaces the clearance
 //!   apart: `d(s_a, s_b) − r_a − r_b ≥ c` with `d` the distance of the two
 //!   segments ([`segment_distance`]). A leg is the chain of URDF links from
 //!   the branch point of the feet's paths to the root (exclusive) down to
-//!   the foot's link; each of its links but the last carries the segment
-//!   from its origin to the next link's origin (the joint, fixed in the
-//!   link), with the radius of a thin-walled tube of the link's mass and
-//!   inertia about that axis, `r = √(aᵀ I_c a / m)` ([`leg_capsules`]).
-//!   Segments shorter than 1 mm (a joint housing between two coincident
-//!   joints) carry none.
+//!   the foot's link ([`leg_capsules`]):
+//!   - each `<collision>` primitive of a link carries the capsule fitted
+//!     to it ([`fit_capsule`]): a capsule or sphere itself; a cylinder the
+//!     capsule on its axis with its radius; a box the capsule on its
+//!     longest axis with the half diagonal of its cross-section as radius.
+//!     Each encloses its shape, so the rows are conservative;
+//!   - a link with no `<collision>` geometry, or with a mesh (or a shape
+//!     this reader does not fit), carries the link-frame capsule, if it is
+//!     not the leg's last link: the segment from its origin to the next
+//!     link's origin (the joint, fixed in the link), with the radius of a
+//!     thin-walled tube of the link's mass and inertia about that axis,
+//!     `r = √(aᵀ I_c a / m)`. Segments shorter than 1 mm (a joint housing
+//!     between two coincident joints) carry none.
+//!
+//!   The report notes which links have fitted capsules and which fall back
+//!   to the link-frame capsule, naming the ones with meshes
+//!   ([`capsule_note`]).
 //! - **Soles.** The two feet of each mirror pair keep their outlines in
 //!   plan view disjoint, separated along the lateral axis of the base's
 //!   heading `y_ψ` (the `leg_distance` form): with `c` the sole centres and
@@ -27,6 +38,7 @@
 //! (W0009). A planar model keeps its legs in their planes: there it adds
 //! nothing and writes no rows.
 
+use humanoid_dynamics::urdf::{UrdfCollision, UrdfGeometry};
 use humanoid_dynamics::{Data, LinkId};
 use nalgebra::{Matrix3, Vector3};
 
@@ -232,6 +244,9 @@ impl Kind for SelfCollision {
                 || at.clone(),
             );
             m.record_min(MIN_LEG_DISTANCE, self.clearance, d, at);
+            if let Some(note) = capsule_note(m.robot) {
+                m.note(MIN_LEG_DISTANCE, note);
+            }
         }
         for &(a, b) in &self.pairs {
             let (left, right) = oriented(m.robot, a.0, b.0);
@@ -322,8 +337,10 @@ pub fn legs(r: &RobotModel) -> Vec<Vec<LinkId>> {
         .collect()
 }
 
-/// The capsules of each leg ([`legs`]), from the link frames at the neutral
-/// pose: a link's segment runs from its origin to the next link's origin.
+/// The capsules of each leg ([`legs`]): per link, those fitted to its
+/// `<collision>` primitives, and the link-frame capsule (from the link
+/// frames at the neutral pose, to the next link's origin) where it has no
+/// collision geometry or a shape that is not fitted (see the module docs).
 pub fn leg_capsules(r: &RobotModel) -> Vec<Vec<Capsule>> {
     let m = &r.model;
     let mut data = Data::<f64>::new(m);
@@ -331,21 +348,110 @@ pub fn leg_capsules(r: &RobotModel) -> Vec<Vec<Capsule>> {
     legs(r)
         .iter()
         .map(|leg| {
-            leg.windows(2)
-                .filter_map(|w| {
-                    let (x, y) = (&data.link_pose[w[0].0], &data.link_pose[w[1].0]);
-                    let b = x.rot.transpose() * (y.trans - x.trans);
-                    let len = b.norm();
-                    (len >= MIN_SEGMENT).then(|| Capsule {
-                        link: w[0],
+            let mut out = Vec::new();
+            for (i, &l) in leg.iter().enumerate() {
+                let link = &m.links[l.0];
+                let fitted: Vec<Capsule> = link
+                    .collisions
+                    .iter()
+                    .filter_map(|c| fit_capsule(l, c))
+                    .collect();
+                let all_fitted = !fitted.is_empty() && fitted.len() == link.collisions.len();
+                out.extend(fitted);
+                if all_fitted {
+                    continue;
+                }
+                let Some(&next) = leg.get(i + 1) else {
+                    continue;
+                };
+                let (x, y) = (&data.link_pose[l.0], &data.link_pose[next.0]);
+                let b = x.rot.transpose() * (y.trans - x.trans);
+                let len = b.norm();
+                if len >= MIN_SEGMENT {
+                    out.push(Capsule {
+                        link: l,
                         a: [0.0; 3],
                         b: b.into(),
-                        r: tube_radius(&m.links[w[0].0].inertia, &(b / len)),
-                    })
-                })
-                .collect()
+                        r: tube_radius(&link.inertia, &(b / len)),
+                    });
+                }
+            }
+            out
         })
         .collect()
+}
+
+/// The capsule that encloses a `<collision>` primitive of link `link`, in
+/// the link frame; `None` for a mesh or a shape that is not read.
+///
+/// - sphere: the point at its centre, its radius;
+/// - capsule: itself (segment `±length/2` along its z);
+/// - cylinder: the segment `±length/2` along its z, its radius (the caps
+///   reach `radius` beyond its ends);
+/// - box: the segment over the full longest side, through the centre,
+///   with the half diagonal of the other two sides as radius (every
+///   corner lies on the capsule's surface).
+pub fn fit_capsule(link: LinkId, c: &UrdfCollision) -> Option<Capsule> {
+    let (half, axis, r) = match c.geometry {
+        UrdfGeometry::Sphere { radius } => (0.0, Vector3::z(), radius),
+        UrdfGeometry::Capsule { radius, length } | UrdfGeometry::Cylinder { radius, length } => {
+            (0.5 * length, Vector3::z(), radius)
+        }
+        UrdfGeometry::Box { size } => {
+            let long = (0..3)
+                .max_by(|&i, &j| size[i].total_cmp(&size[j]))
+                .unwrap_or(2);
+            let mut axis = Vector3::zeros();
+            axis[long] = 1.0;
+            let rest: f64 = (0..3)
+                .filter(|&i| i != long)
+                .map(|i| 0.25 * size[i] * size[i])
+                .sum();
+            (0.5 * size[long], axis, rest.sqrt())
+        }
+        UrdfGeometry::Mesh { .. } | UrdfGeometry::Other(_) => return None,
+    };
+    let rot = humanoid_dynamics::spatial::rpy_to_matrix(c.origin_rpy);
+    let centre = Vector3::from(c.origin_xyz);
+    let d = rot * axis * half;
+    Some(Capsule {
+        link,
+        a: (centre - d).into(),
+        b: (centre + d).into(),
+        r,
+    })
+}
+
+/// Where the legs' capsules come from, for the report: the links with
+/// capsules fitted to their `<collision>` primitives, and those that carry
+/// the link-frame capsule although the URDF gives them collision meshes;
+/// `None` when every leg link is of a third kind (no collision geometry).
+pub fn capsule_note(r: &RobotModel) -> Option<String> {
+    let m = &r.model;
+    let (mut fitted, mut meshes) = (Vec::new(), Vec::new());
+    for l in legs(r).iter().flatten() {
+        let link = &m.links[l.0];
+        if link.collisions.iter().any(|c| fit_capsule(*l, c).is_some()) {
+            fitted.push(format!("`{}`", link.name));
+        }
+        if link.collisions.iter().any(|c| fit_capsule(*l, c).is_none()) {
+            meshes.push(format!("`{}`", link.name));
+        }
+    }
+    let mut parts = Vec::new();
+    if !fitted.is_empty() {
+        parts.push(format!(
+            "capsules fitted to the URDF's collision primitives on {}",
+            fitted.join(", ")
+        ));
+    }
+    if !meshes.is_empty() {
+        parts.push(format!(
+            "collision meshes (not fitted) on {}: these links carry the capsule from their inertia",
+            meshes.join(", ")
+        ));
+    }
+    (!parts.is_empty()).then(|| parts.join("; "))
 }
 
 /// Radius of the thin-walled tube with the link's mass and its inertia
@@ -422,7 +528,7 @@ fn surface_distance<T: Real>(data: &Data<T>, a: &Capsule, b: &Capsule, eps: f64)
 /// closest-point rule for segments (Ericson, *Real-Time Collision
 /// Detection*, 5.1.9) on the regularised quadratic: the joint minimiser's
 /// `s` clamped, `t` optimal for it, and when `t` leaves `[0, 1]`, `t`
-/// clamped and `s` optimal for it.
+/// clamped and `s` optimal for it (also when `q` is a point).
 pub fn segment_distance<T: Real>(
     p0: &Vector3<T>,
     p1: &Vector3<T>,
@@ -460,7 +566,9 @@ pub fn segment_distance<T: Real>(
         }
     };
     let mut t = t_of(s);
-    if t < T::zero() {
+    // A point `q` (a sphere's capsule, without regularisation) has no
+    // `t` to choose: `s` is then the point's projection.
+    if cc <= tiny || t < T::zero() {
         t = T::zero();
         s = s_of(t);
     } else if t > T::one() {
@@ -645,9 +753,90 @@ mod tests {
             let smooth = segment_distance(p0, p1, q0, q1, eps);
             assert!(smooth >= exact - 1e-12 && smooth <= exact + eps / (4.0 * exact) + 1e-12);
         }
+        // A point as either segment (a sphere's capsule): its distance to
+        // the other, 0.5 off the middle of the unit segment on x.
+        let (p0, p1, q) = (v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.5, 0.3, 0.4));
+        assert!((segment_distance(&p0, &p1, &q, &q, 0.0) - 0.5).abs() < 1e-12);
+        assert!((segment_distance(&q, &q, &p0, &p1, 0.0) - 0.5).abs() < 1e-12);
         // Parallel thighs 10 cm apart: 10 cm.
         let d = segment_distance(&cases[1].0, &cases[1].1, &cases[1].2, &cases[1].3, 0.0);
         assert!((d - 0.1).abs() < 1e-12);
+    }
+
+    /// Distance of `p` to the capsule's segment.
+    fn to_segment(c: &super::Capsule, p: &Vector3<f64>) -> f64 {
+        let (a, b) = (Vector3::from(c.a), Vector3::from(c.b));
+        segment_distance(&a, &b, p, p, 0.0)
+    }
+
+    /// The fitted capsules enclose their shapes, tightly: a box's eight
+    /// corners and a cylinder's rims lie inside (some on the surface), a
+    /// sphere is its own capsule, a capsule is kept; a mesh is not fitted.
+    #[test]
+    fn fitted_capsules_enclose_their_shapes() {
+        use humanoid_dynamics::LinkId;
+        use humanoid_dynamics::spatial::rpy_to_matrix;
+        use humanoid_dynamics::urdf::{UrdfCollision, UrdfGeometry};
+        let (xyz, rpy) = ([0.01, -0.02, -0.1], [0.3, -0.4, 1.1]);
+        let shape = |geometry| UrdfCollision {
+            origin_xyz: xyz,
+            origin_rpy: rpy,
+            geometry,
+        };
+        let place = |p: Vector3<f64>| rpy_to_matrix(rpy) * p + Vector3::from(xyz);
+        let fit = |g| super::fit_capsule(LinkId(3), &shape(g)).expect("fitted");
+
+        let c = fit(UrdfGeometry::Box {
+            size: [0.06, 0.2, 0.04],
+        });
+        assert_eq!(c.link, LinkId(3));
+        // Along the 20 cm side, radius the half diagonal of 6 x 4 cm.
+        assert!((Vector3::from(c.b) - Vector3::from(c.a)).norm() - 0.2 < 1e-12);
+        assert!((c.r - (0.03_f64.hypot(0.02))).abs() < 1e-15);
+        let mut far: f64 = 0.0;
+        for sx in [-1.0, 1.0] {
+            for sy in [-1.0, 1.0] {
+                for sz in [-1.0, 1.0] {
+                    let p = place(Vector3::new(0.03 * sx, 0.1 * sy, 0.02 * sz));
+                    far = far.max(to_segment(&c, &p));
+                }
+            }
+        }
+        assert!((far - c.r).abs() < 1e-12, "{far} against {}", c.r);
+
+        let c = fit(UrdfGeometry::Cylinder {
+            radius: 0.03,
+            length: 0.2,
+        });
+        let mut far: f64 = 0.0;
+        for k in 0..16 {
+            let th = k as f64 * std::f64::consts::PI / 8.0;
+            for z in [-0.1, 0.1] {
+                let p = place(Vector3::new(0.03 * th.cos(), 0.03 * th.sin(), z));
+                far = far.max(to_segment(&c, &p));
+            }
+        }
+        assert!((far - 0.03).abs() < 1e-12 && c.r == 0.03, "{far}");
+
+        let c = fit(UrdfGeometry::Capsule {
+            radius: 0.02,
+            length: 0.1,
+        });
+        let ends = (
+            place(Vector3::new(0.0, 0.0, -0.05)),
+            place(Vector3::new(0.0, 0.0, 0.05)),
+        );
+        assert!((Vector3::from(c.a) - ends.0).norm() < 1e-15);
+        assert!((Vector3::from(c.b) - ends.1).norm() < 1e-15);
+        assert_eq!(c.r, 0.02);
+
+        let c = fit(UrdfGeometry::Sphere { radius: 0.04 });
+        assert_eq!((c.a, c.b, c.r), (xyz, xyz, 0.04));
+
+        let mesh = shape(UrdfGeometry::Mesh {
+            filename: "m.stl".into(),
+        });
+        assert!(super::fit_capsule(LinkId(3), &mesh).is_none());
     }
 
     /// Parallel shanks 10 cm apart, the second turned by θ about its

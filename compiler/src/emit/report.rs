@@ -339,6 +339,9 @@ fn verification_section(o: &mut String, v: &Verification) {
                 c.name, c.what, c.min, c.bound, c.at, c.t
             );
         }
+        for c in v.clearances.iter().filter(|c| !c.note.is_empty()) {
+            let _ = writeln!(o, "\n{} ({}): {}.", c.name, c.what, c.note);
+        }
     }
     if let Some(p) = v.periodicity {
         let _ = writeln!(
