@@ -529,6 +529,81 @@ fn a_pattern_with_two_stars_names_the_joints_it_matches() {
     assert_eq!(hips.len(), 6, "{hips:?}");
 }
 
+/// `tests/cases/ok/patterns.gait` writes every documented pattern form;
+/// each names the joints it matches, later blocks win, and the mirror
+/// pairs of patterns with two `*` map the hips and nothing else.
+#[test]
+fn every_documented_pattern_form_names_its_joints() {
+    let out = check_file(&repo().join("tests/cases/ok/patterns.gait"));
+    assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
+    let p = out.ir.expect("checks");
+    let joint = |n: &str| {
+        p.robot
+            .joints
+            .iter()
+            .find(|j| j.name == n)
+            .unwrap_or_else(|| panic!("{n}"))
+    };
+    let id = |n: &str| {
+        humanoidc::ir::JointId(
+            p.robot
+                .joints
+                .iter()
+                .position(|j| j.name == n)
+                .unwrap_or_else(|| panic!("{n}")),
+        )
+    };
+    let pi = std::f64::consts::PI;
+    for side in ["l", "r"] {
+        let knee = joint(&format!("{side}_knee"));
+        let hip = joint(&format!("{side}_hip_x"));
+        // `*`: every free joint's velocity.
+        for j in [knee, hip] {
+            assert_eq!(j.velocity.expect("velocity").upper, 8.0, "{}", j.name);
+        }
+        // `*_knee`, with a bound that mixes a plain number and radians.
+        let upper = knee.position.expect("knee bounds").upper;
+        assert!((upper - (pi / 2.0 - 0.1)).abs() < 1e-12, "{upper}");
+        // `*_hip_*`.
+        let h = hip.position.expect("hip bounds");
+        assert!((h.lower + pi / 8.0).abs() < 1e-12 && (h.upper - pi / 8.0).abs() < 1e-12);
+        // `l_*_*` / `r_*_*`: the hips only.
+        assert_eq!(hip.torque.expect("hip torque").upper, 15.0);
+        assert!(
+            knee.torque.is_none_or(|t| t.upper != 15.0),
+            "{:?}",
+            knee.torque
+        );
+        // `motor *_knee` after `motor *`.
+        assert_eq!(knee.motor.expect("motor").gear_ratio, 120.0);
+        assert_eq!(hip.motor.expect("motor").gear_ratio, 100.0);
+    }
+    // `pd`: the last block naming a joint wins.
+    let rt = p.runtime.as_ref().expect("runtime");
+    let kp = |n: &str| {
+        rt.pd
+            .iter()
+            .rev()
+            .find(|g| g.joint == id(n))
+            .map(|g| g.kp)
+            .unwrap_or_else(|| panic!("{n}"))
+    };
+    assert_eq!(
+        [kp("l_hip_x"), kp("r_hip_x"), kp("l_knee"), kp("r_knee")],
+        [35.0, 40.0, 35.0, 30.0]
+    );
+    // `pair l_*_* <-> r_*_*` maps the hips, `pair l_knee <-> r_knee` the knees.
+    let m = p.mirror.as_ref().expect("mirror");
+    let image = |n: &str| {
+        m.joints
+            .iter()
+            .find(|(a, _, _)| *a == id(n))
+            .map(|(_, b, _)| p.robot.joints[b.0].name.clone())
+    };
+    assert_eq!(image("l_hip_x").as_deref(), Some("r_hip_x"));
+    assert_eq!(image("r_knee").as_deref(), Some("l_knee"));
+}
+
 /// A radian is a plain number: `pi - 1.5 rad` is an angle, and bounds the
 /// knee at pi - 1.5 rad.
 #[test]
