@@ -21,17 +21,17 @@
 //!   hinge y on the root body for a planar one (`q = [x, z, θ]`, the
 //!   dynamics' order), none for a fixed one;
 //! * each moving joint a hinge or slide with the URDF's position limits and
-//!   the armature `G² J_rotor` the simulator gives a DC motor's joint (the
-//!   program's gear ratio, [`SimOptions::rotor_inertia`]; none for an ideal
-//!   torque source), and a `<motor>` actuator of gear
+//!   the armature the simulator gives it ([`crate::sim::joint_armature`]:
+//!   the program joint's `armature`), and a `<motor>` actuator of gear
 //!   1 without a control range: the replay applies the drive's torque, which
 //!   the drive model limits ([`crate::sim::motor`]);
 //! * per sole of [`SimOptions::soles`] a box whose bottom face is the sole
 //!   (5 mm thick), or for a point foot (zero size) a 5 mm sphere touching
 //!   the ground where the point does; soles collide with the floor plane
 //!   only (not with each other, as in the simulator), with the simulator's
-//!   Coulomb coefficient [`SimOptions::friction`] on the pyramidal cone
-//!   (the simulator's friction pyramid);
+//!   Coulomb coefficient [`SimOptions::friction`] (the program's feet's
+//!   `mu`) on the pyramidal cone (the simulator's friction pyramid), the
+//!   floor's the same (MuJoCo takes the larger of two geoms');
 //! * a `<site>` at every URDF link frame (the replay's fall test reads the
 //!   link origins), and massless capsules for the viewer (no contact) from
 //!   each body to its children and welded links, or for a body without
@@ -602,13 +602,7 @@ impl<'a> Writer<'a> {
         let Some(j) = b.urdf_joint.map(|j| &m.joints[j.0]) else {
             return;
         };
-        // A torque source has no rotor (as in the simulator).
-        let armature = match drive(self.program, self.sim, &j.name).1 {
-            Actuator::DcMotor { motor, .. } => {
-                motor.gear_ratio * motor.gear_ratio * self.sim.rotor_inertia
-            }
-            Actuator::TorqueSource { .. } => 0.0,
-        };
+        let armature = crate::sim::joint_armature(self.program, self.sim, &j.name);
         let range = match (&j.limit, j.kind) {
             (Some(l), humanoid_dynamics::urdf::UrdfJointKind::Revolute)
             | (Some(l), humanoid_dynamics::urdf::UrdfJointKind::Prismatic)

@@ -385,6 +385,10 @@ pub struct JointProgram {
     /// Motor data, if the spec gives them; a joint without is an ideal
     /// torque source limited by `limits.tau_max` ([`Self::actuator`]).
     pub motor: Option<MotorData>,
+    /// The drive's inertia reflected at the joint, `G² J_rotor` (kg m²):
+    /// the spec's `armature`, else its motor `rotor_inertia`, else the
+    /// URDF transmission's; 0 without (version 5).
+    pub armature: f64,
 }
 
 impl JointProgram {
@@ -507,6 +511,9 @@ pub struct Foot {
     /// Sole length along the link's x and width along its y (m); `[0, 0]`
     /// for a point foot.
     pub size: [f64; 2],
+    /// The spec's static friction coefficient `mu_t` of the foot on the
+    /// ground (version 5).
+    pub mu: f64,
 }
 
 /// The compensation configuration.
@@ -885,6 +892,9 @@ impl Program {
             if j.gains.kp < 0.0 || j.gains.kd < 0.0 {
                 return bad(format!("joint {} has negative gains", j.name));
             }
+            if !(j.armature.is_finite() && j.armature >= 0.0) {
+                return bad(format!("joint {} has armature {}", j.name, j.armature));
+            }
             if let Some(m) = &j.motor {
                 let given = [m.resistance, m.torque_constant, m.gear_ratio];
                 let optional = [m.supply_voltage, m.current_limit];
@@ -917,6 +927,9 @@ impl Program {
             let finite = f.center.iter().chain(&f.size).all(|v| v.is_finite());
             if !finite || f.size.iter().any(|v| *v < 0.0) {
                 return bad(format!("foot {} has an invalid sole", f.link));
+            }
+            if !(f.mu.is_finite() && f.mu > 0.0) {
+                return bad(format!("foot {} has friction coefficient {}", f.link, f.mu));
             }
         }
         let sorted = |ts: &mut dyn Iterator<Item = f64>| {

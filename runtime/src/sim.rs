@@ -98,11 +98,14 @@ pub struct SimOptions {
     pub dt: f64,
     /// Rate of the joint PD loops (Hz); `1 / (pd_rate_hz dt)` must be whole.
     pub pd_rate_hz: f64,
-    /// Coulomb friction coefficient.
+    /// Coulomb friction coefficient of every contact point
+    /// ([`Self::for_program`]: the least of the program's feet's `mu`).
     pub friction: f64,
     /// Contact soles.
     pub soles: Vec<Sole>,
-    /// Rotor inertia of each motor (kg m^2), reflected as `G^2 J`.
+    /// Rotor inertia (kg m^2) of the motors of the joints the program does
+    /// not list (`default_drive`), reflected as `G^2 J`; a program joint
+    /// has its own `armature` ([`joint_armature`]).
     pub rotor_inertia: f64,
     /// Projected Gauss-Seidel sweeps per step.
     pub pgs_iterations: usize,
@@ -160,11 +163,16 @@ impl SimOptions {
     /// of its entry in `program.feet` (a point foot gets four coincident
     /// corners), else centred at the link origin with
     /// [`DEFAULT_SOLE_HALF_SIZE`]. A program without contact phases gets
-    /// tud17's soles. The boards run the PD loops at the program's control
-    /// rate when it is a whole fraction of the physics rate (a 1 kHz
-    /// program on 1 kHz boards), else at tud17's 250 Hz.
+    /// tud17's soles. The friction coefficient is the least `mu` of the
+    /// program's feet (the spec's `mu_t`; tud17's 0.8 without feet). The
+    /// boards run the PD loops at the program's control rate when it is a
+    /// whole fraction of the physics rate (a 1 kHz program on 1 kHz
+    /// boards), else at tud17's 250 Hz.
     pub fn for_program(program: &Program) -> Self {
         let mut opts = Self::tud17();
+        if let Some(mu) = program.feet.iter().map(|f| f.mu).reduce(f64::min) {
+            opts.friction = mu;
+        }
         let ratio = 1.0 / (program.control_rate_hz * opts.dt);
         if ratio >= 1.0 && (ratio - ratio.round()).abs() < 1e-9 {
             opts.pd_rate_hz = program.control_rate_hz;
@@ -190,6 +198,23 @@ impl SimOptions {
                 .collect();
         }
         opts
+    }
+}
+
+/// The reflected drive inertia (kg m^2) the simulator and the MuJoCo export
+/// give joint `name`: a program joint's `armature` (the spec's, as the
+/// compiler planned with it); for a joint the program does not list,
+/// `G^2 opts.rotor_inertia` of the default drive's motor, 0 for a torque
+/// source.
+pub fn joint_armature(program: &Program, opts: &SimOptions, name: &str) -> f64 {
+    match program.joints.iter().find(|p| p.name == name) {
+        Some(p) => p.armature,
+        None => match opts.default_drive.1 {
+            Actuator::DcMotor { motor, .. } => {
+                motor.gear_ratio * motor.gear_ratio * opts.rotor_inertia
+            }
+            Actuator::TorqueSource { .. } => 0.0,
+        },
     }
 }
 
@@ -260,8 +285,9 @@ impl Simulator {
             .apply(&mut model)
             .map_err(SimError::Options)?;
         let mut joints = Vec::new();
-        // The rotors' reflected inertia G² J on each driven joint, carried by
-        // the model's own algorithms (`Model::armature`).
+        // The drives' reflected inertia on each driven joint
+        // ([`joint_armature`]), carried by the model's own algorithms
+        // (`Model::armature`).
         let mut armature = Vec::new();
         for j in &model.joints {
             let (Some(_), Some(id)) = (j.body, model.joint_id(&j.name)) else {
@@ -275,12 +301,9 @@ impl Simulator {
                 .iter()
                 .find(|p| p.name == j.name)
                 .map_or(opts.default_drive, |p| (p.gains, p.actuator()));
-            // A torque source has no rotor.
-            if let Actuator::DcMotor { motor, .. } = actuator {
-                armature.push((
-                    j.name.clone(),
-                    motor.gear_ratio * motor.gear_ratio * opts.rotor_inertia,
-                ));
+            let a = joint_armature(program, &opts, &j.name);
+            if a > 0.0 {
+                armature.push((j.name.clone(), a));
             }
             let (backlash, stiffness) = opts.perturbation.compliance(&j.name);
             joints.push(Actuated {

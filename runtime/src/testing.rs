@@ -25,9 +25,13 @@ pub fn paper_motor() -> MotorData {
     }
 }
 
+/// The reflected rotor inertia of [`paper_motor`]'s drive, `G² J` with
+/// tud17's 1.1e-6 kg m² rotor (kg m²).
+pub const PAPER_ARMATURE: f64 = 100.0 * 100.0 * 1.1e-6;
+
 /// A joint with reference `q(t) = offset + amplitude sin(2 pi t / period)`
 /// sampled at `n` + 1 knots over `[0, period]`, limits +-2 rad, 10 rad/s,
-/// 20 Nm, gains kp = 100, kd = 2, [`paper_motor`].
+/// 20 Nm, gains kp = 100, kd = 2, [`paper_motor`] with [`PAPER_ARMATURE`].
 pub fn sine_joint(name: &str, offset: f64, amplitude: f64, period: f64, n: usize) -> JointProgram {
     let w = 2.0 * std::f64::consts::PI / period;
     let knots = (0..=n)
@@ -51,6 +55,7 @@ pub fn sine_joint(name: &str, offset: f64, amplitude: f64, period: f64, n: usize
             tau_max: 20.0,
         },
         motor: Some(paper_motor()),
+        armature: PAPER_ARMATURE,
     }
 }
 
@@ -311,9 +316,13 @@ pub fn tud17_motor() -> MotorData {
     MotorData::TUD17
 }
 
+/// The reflected rotor inertia of [`tud17_motor`]'s drive, `G² J` with the
+/// 1.1e-6 kg m² rotor of `specs/tud17_half_stride.gait` (kg m²).
+pub const TUD17_ARMATURE: f64 = 150.0 * 150.0 * 1.1e-6;
+
 /// A program holding every joint of `posture` (name, rad) constant over a
 /// 1 s stride at 250 Hz, gains kp = 100 Nm/rad, kd = 8 Nm s/rad,
-/// [`tud17_motor`], limits +-2.2 rad, 6.5 rad/s, 12 Nm, for the robot of
+/// [`tud17_motor`] with [`TUD17_ARMATURE`], limits +-2.2 rad, 6.5 rad/s, 12 Nm, for the robot of
 /// URDF text `urdf` with a floating root.
 pub fn hold_program(posture: &[(&str, f64)], urdf: &str) -> Program {
     let mut p = sine_program(&[]);
@@ -327,6 +336,7 @@ pub fn hold_program(posture: &[(&str, f64)], urdf: &str) -> Program {
             let mut j = sine_joint(n, *q, 0.0, 1.0, 1);
             j.gains = PdGains { kp: 100.0, kd: 8.0 };
             j.motor = Some(tud17_motor());
+            j.armature = TUD17_ARMATURE;
             j.limits = JointLimits {
                 q_min: -2.2,
                 q_max: 2.2,

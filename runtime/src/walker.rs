@@ -11,7 +11,14 @@
 //! default) or `tau` from the measured phase variable (phase tracking,
 //! below):
 //!
-//! 1. `q_t(tau)` from the joint splines;
+//! 1. `q_t(tau)` from the joint splines; for the first
+//!    [`SafetyConfig::start_ramp`] seconds after the start the walker
+//!    blends in from the start posture,
+//!    `q_t = q_t(0) + w (q_t(tau) - q_t(0))` with the smoothstep
+//!    `w = 3 s² - 2 s³` of `s = (t - t_0) / start_ramp`, so that the
+//!    reference starts at rest: a compiled gait starts in motion, and the
+//!    jump of the setpoint's rate from standing to that motion would
+//!    demand the PD's `kd dq` at once (a start-up current peak);
 //! 2. Jacobi compensation (paper Sect. 5): for each task with point `p_c`
 //!    (selected directions, root frame, m_c of them) and joints `a`,
 //!    `J = d p_c / d q_a` at the measured posture (eq. 7) and
@@ -98,11 +105,18 @@ pub struct SafetyConfig {
     pub ramp_speed: f64,
     /// Shortest activation ramp (s).
     pub min_ramp_time: f64,
+    /// Gait initiation (s): the reference blends in from the start
+    /// posture at rest over this time after the activation ramp (module
+    /// docs); 0 starts the program's motion at once.
+    pub start_ramp: f64,
     /// Bound on each joint's Jacobi offset |Delta q| (rad).
     pub max_compensation: f64,
     /// Capacity of the event log.
     pub log_capacity: usize,
 }
+
+/// [`SafetyConfig::start_ramp`]'s default (s).
+pub const START_RAMP: f64 = 0.1;
 
 impl Default for SafetyConfig {
     fn default() -> Self {
@@ -115,6 +129,7 @@ impl Default for SafetyConfig {
             saturation_ticks: 50,
             ramp_speed: 0.25,
             min_ramp_time: 1.0,
+            start_ramp: START_RAMP,
             max_compensation: 0.3,
             log_capacity: 1024,
         }
@@ -592,8 +607,16 @@ impl Walker {
             None => elapsed.rem_euclid(self.program.stride_period),
         };
         self.tau = tau;
+        let ramp = self.safety.start_ramp;
+        let w = if ramp > 0.0 && elapsed < ramp {
+            let s = (elapsed / ramp).max(0.0);
+            s * s * (3.0 - 2.0 * s)
+        } else {
+            1.0
+        };
         for (i, j) in self.program.joints.iter().enumerate() {
-            self.q_ref[i] = j.reference.eval(tau).0;
+            let q = j.reference.eval(tau).0;
+            self.q_ref[i] = self.q_start[i] + w * (q - self.q_start[i]);
             self.dq_teach[i] = lerp_keyframes(&self.teach[i], |k| (k.t, [k.dq]), tau)[0];
         }
         let dt = self.period;

@@ -237,16 +237,23 @@ fn exported_models_are_the_dynamics_models() {
                 link: (*l).into(),
                 center: [0.0; 3],
                 size,
+                mu: 0.8,
             })
             .collect();
         let options = RunOptions::for_program(&program);
         let mjcf = export(&model, &program, &options).expect("export").mjcf;
         let xml = dir.join(format!("{}-{root:?}.xml", model.name));
         std::fs::write(&xml, &mjcf).expect("write");
-        // The armature the export writes: G² J on every driven joint.
+        // The armature the export writes: each program joint's (G² J of
+        // the paper motor's drive).
         for n in &names {
-            let g = program.joints[0].motor.expect("a DC motor").gear_ratio;
-            assert!(model.set_armature(n, g * g * options.sim.rotor_inertia));
+            let j = program
+                .joints
+                .iter()
+                .find(|j| &j.name == n)
+                .expect("a program joint");
+            assert!(j.armature > 0.0);
+            assert!(model.set_armature(n, j.armature));
         }
         let mut q: DVector<f64> = model.neutral();
         let nr = model.root_nq();

@@ -188,6 +188,7 @@ fn soles_come_from_the_program() {
         link: "r_foot".into(),
         center: [0.01, 0.0, -0.04],
         size: [0.2, 0.1],
+        mu: 0.7,
     });
     let soles = SimOptions::for_program(&described).soles;
     assert_eq!(soles[1].center, [0.01, 0.0, -0.04]);
@@ -364,9 +365,30 @@ fn the_compiled_tud17_program_walks_twenty_steps() {
     assert_eq!(r.steps_completed, 20);
     // 20 steps of 10 cm.
     assert!((r.distance - 2.0).abs() < 0.2, "{}", r.distance);
-    // The plan carries the rotors' inertia the simulator has (spec
-    // `rotor_inertia`): the knee follows it to 0.006 rad RMS (0.013 without).
+    // The plan carries the rotors' inertia the simulator has (the
+    // program's `armature`, from the spec's `rotor_inertia`): the knee
+    // follows it to 0.0065 rad RMS (0.013 without).
     assert!(knee.rms_error < 0.01, "{}", knee.rms_error);
+    let g = 150.0_f64;
+    for j in &program.joints {
+        assert!(
+            (j.armature - g * g * 1.1e-6).abs() < 1e-12,
+            "{}",
+            j.armature
+        );
+    }
+    // The simulator's friction is the spec's mu_t of the soles.
+    assert!(program.feet.iter().all(|f| f.mu == 0.6));
+    assert_eq!(opts.sim.friction, 0.6);
+    // Every drive stays below its 3 A limit over the whole run, the start
+    // from standing included (the gait initiation ramps the reference in;
+    // without it the left knee's PD saturates at 3 A there). A drive held
+    // at its limit reads exactly 3 A.
+    for j in &r.joints {
+        let peak = j.peak_current.expect("a DC motor");
+        println!("{}: peak current {peak:.3} A", j.name);
+        assert!(peak < 3.0, "{}: {peak} A", j.name);
+    }
 }
 
 /// A program holding the planar five-link walker (RABBIT parameters, point
@@ -389,6 +411,7 @@ fn five_link_stance(spread: f64) -> humanoid_runtime::Program {
     p.model_hash = model_hash(urdf.as_bytes(), Root::Planar.options());
     for j in &mut p.joints {
         j.motor = None;
+        j.armature = 0.0;
         j.limits.tau_max = 100.0;
         j.gains = PdGains {
             kp: 400.0,
@@ -400,6 +423,7 @@ fn five_link_stance(spread: f64) -> humanoid_runtime::Program {
             link: l.into(),
             center: [0.0; 3],
             size: [0.0; 2],
+            mu: 0.8,
         })
         .to_vec();
     p

@@ -118,13 +118,23 @@ fn activation_ramps_slowly_to_the_start_posture() {
     assert!(w.events().iter().any(|e| e.kind == EventKind::Running));
 }
 
+/// The setpoints are the splines, blended in from the start posture over
+/// the gait initiation (`start_ramp`): at rest at the start, where the
+/// sine references move at their top speed, and exactly the splines after.
 #[test]
 fn running_writes_the_spline_reference() {
     let p = sine_program(&NAMES);
     let refs = p.clone();
+    let ramp = SafetyConfig::default().start_ramp;
+    assert!(ramp > 0.0 && ramp < 600.0 * DT);
     let (mut w, mut hw, t0) = started(p);
     let mut t = t0;
-    for _ in 0..600 {
+    let mut prev: Vec<f64> = refs
+        .joints
+        .iter()
+        .map(|j| j.reference.eval(0.0).0)
+        .collect();
+    for k in 0..600 {
         t += DT;
         hw.step(t);
         assert!(matches!(
@@ -132,8 +142,22 @@ fn running_writes_the_spline_reference() {
             Mode::Running { .. }
         ));
         let tau = (t - t0).rem_euclid(1.0);
-        for (j, q) in refs.joints.iter().zip(&hw.setpoints) {
-            assert!((j.reference.eval(tau).0 - q).abs() < 1e-12);
+        let s = ((t - t0) / ramp).min(1.0);
+        let blend = s * s * (3.0 - 2.0 * s);
+        for ((j, q), p) in refs.joints.iter().zip(&hw.setpoints).zip(&mut prev) {
+            let (q_t, dq_t) = j.reference.eval(tau);
+            let q0 = j.reference.eval(0.0).0;
+            assert!((q0 + blend * (q_t - q0) - q).abs() < 1e-12);
+            if t - t0 >= ramp {
+                assert!((q_t - q).abs() < 1e-12);
+            }
+            // The first tick's setpoint rate: a small fraction of the
+            // spline's (3 (dt / ramp)² of it), not a jump to it.
+            if k == 0 && dq_t.abs() > 0.1 {
+                let rate = (q - *p) / DT;
+                assert!(rate.abs() < 0.05 * dq_t.abs(), "{rate} against {dq_t}");
+            }
+            *p = *q;
         }
     }
     assert_eq!(w.events().iter().filter(|e| e.kind.is_fault()).count(), 0);

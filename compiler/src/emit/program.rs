@@ -350,6 +350,7 @@ pub fn build_program(
             gains: PdGains { kp, kd },
             limits,
             motor,
+            armature: j.armature(),
         });
     }
     let phases = solved
@@ -543,7 +544,8 @@ fn root_motion(
 /// The spec's feet for the simulator's contacts: link, the reference point
 /// in the link frame as the simulated sole's centre (the sole frame's origin
 /// plus `p_r`: the sole's own centre while `p_r` is at its default, the
-/// sole-frame origin), sole size; a point foot has size 0.
+/// sole-frame origin), sole size (a point foot has size 0), and its
+/// friction coefficient `mu_t`.
 fn feet(ir: &Problem) -> Vec<humanoid_runtime::program::Foot> {
     ir.feet
         .iter()
@@ -554,7 +556,12 @@ fn feet(ir: &Problem) -> Vec<humanoid_runtime::program::Foot> {
                 ir::FootShape::Sole { length, width, .. } => [length, width],
                 ir::FootShape::Point { .. } => [0.0; 2],
             };
-            Some(humanoid_runtime::program::Foot { link, center, size })
+            Some(humanoid_runtime::program::Foot {
+                link,
+                center,
+                size,
+                mu: f.mu_t,
+            })
         })
         .collect()
 }

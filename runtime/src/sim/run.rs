@@ -3,8 +3,9 @@
 //!
 //! The walker is activated at t = 0 (the simulated robot stands in the
 //! program's start posture, so the ramp just holds it for
-//! `min_ramp_time`; with [`RunOptions::moving_start`] the robot starts in
-//! motion and the ramp takes no time), then runs `steps` half strides.
+//! `min_ramp_time`, and the gait starts from rest over `start_ramp`; with
+//! [`RunOptions::moving_start`] the robot starts in motion and neither
+//! ramp takes time), then runs `steps` half strides.
 //! The physics runs at `1 / dt`, the walker at the program's control rate.
 //! Under phase tracking ([`Tracking::Phase`]) a half stride is a touchdown
 //! the walker saw ([`Walker::touchdowns`]), not a half period of time: the
@@ -67,7 +68,7 @@ impl RunOptions {
 }
 
 impl RunOptions {
-    /// [`Self::tud17`] with the soles of `program`'s feet
+    /// [`Self::tud17`] with the soles and the friction of `program`'s feet
     /// ([`SimOptions::for_program`]).
     pub fn for_program(program: &Program) -> Self {
         Self {
@@ -321,7 +322,9 @@ pub fn run_model_paused(
     let mut sim = Simulator::new(model.clone(), program, options.sim.clone())?;
     let mut safety = options.safety;
     if options.moving_start && sim.start_moving(program) {
+        // Already in the program's motion: no ramp to it, no initiation.
         safety.min_ramp_time = 0.0;
+        safety.start_ramp = 0.0;
     }
     let mut kin = ModelKinematics::new(model, program)?;
     let mut walker = Walker::configure(program.clone(), &sim.joint_names(), safety)?;

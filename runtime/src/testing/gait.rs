@@ -200,6 +200,7 @@ pub fn tud17_walk(urdf: &str, p: &WalkParams) -> Result<Program, String> {
             jp.limits = limits(&name);
             jp.gains = p.gains;
             jp.motor = Some(tud17_motor());
+            jp.armature = super::TUD17_ARMATURE;
             joints.push(jp);
         }
     }
@@ -208,6 +209,7 @@ pub fn tud17_walk(urdf: &str, p: &WalkParams) -> Result<Program, String> {
         jp.limits = limits(name);
         jp.gains = p.gains;
         jp.motor = Some(tud17_motor());
+        jp.armature = super::TUD17_ARMATURE;
         joints.push(jp);
     }
     let (ta, tb) = (p.swing.0 * half, p.swing.1 * half);
@@ -251,6 +253,7 @@ pub fn tud17_walk(urdf: &str, p: &WalkParams) -> Result<Program, String> {
                 link: (*l).into(),
                 center: [0.0; 3],
                 size: [0.16, 0.09],
+                mu: 0.8,
             })
             .collect(),
         held: Vec::new(),
