@@ -53,7 +53,9 @@ fn the_tud17_program_exports_a_model_and_a_replay() {
     assert_eq!(count("type=\"box\" size=\"0.08 0.045 "), 2, "two soles");
     assert_eq!(count("<key name=\"standstill\""), 1);
     assert_eq!(count("<key name=\"moving\""), 1);
-    assert!(mjcf.contains("friction=\"0.8 "), "the simulator's mu");
+    // The spec's mu_t of the soles, which the program carries.
+    assert!(mjcf.contains("friction=\"0.6 "), "the simulator's mu");
+    assert!(!mjcf.contains("friction=\"0.8 "), "no fixed mu");
     // G² J = 150² × 1.1e-6 kg m².
     assert_eq!(count("armature=\"0.02475\""), 12);
 
