@@ -12,8 +12,9 @@
 //! below):
 //!
 //! 1. `q_t(tau)` from the joint splines; for the first
-//!    [`SafetyConfig::start_ramp`] seconds after the start the walker
-//!    blends in from the start posture,
+//!    [`SafetyConfig::start_ramp`] seconds after the activation ramp the
+//!    walker blends in from the start posture (not after
+//!    [`Walker::start_running`], which starts in motion),
 //!    `q_t = q_t(0) + w (q_t(tau) - q_t(0))` with the smoothstep
 //!    `w = 3 s² - 2 s³` of `s = (t - t_0) / start_ramp`, so that the
 //!    reference starts at rest: a compiled gait starts in motion, and the
@@ -251,6 +252,10 @@ pub struct Walker {
     teach: Vec<Vec<JointKeyframe>>,
     tasks: Vec<Task>,
     mode: Mode,
+    /// Whether the running program blends in from the start posture
+    /// ([`SafetyConfig::start_ramp`]): after [`Walker::activate`], not
+    /// after [`Walker::start_running`].
+    initiation: bool,
     last_t: f64,
     first_tick: bool,
     log: EventLog,
@@ -368,6 +373,7 @@ impl Walker {
             teach,
             tasks,
             mode: Mode::Inactive,
+            initiation: false,
             last_t: 0.0,
             first_tick: true,
             log: EventLog::with_capacity(safety.log_capacity),
@@ -403,12 +409,13 @@ impl Walker {
         self.mode = Mode::Activating { t0: t, duration };
         self.last_t = t;
         self.first_tick = true;
+        self.initiation = true;
         self.log.push(t, EventKind::Activated { ramp: duration });
         duration
     }
 
     /// Starts the program at once from the measured state, without the
-    /// activation ramp: the first tick's setpoints (the references at the
+    /// activation ramp or the gait initiation: the first tick's setpoints (the references at the
     /// measured phase under phase tracking, at stride time 0 under time
     /// tracking) are written without the rate limit, as if the walker had
     /// been running. For the Poincaré map ([`crate::sim::poincare`]), which
@@ -435,6 +442,8 @@ impl Walker {
         self.step = 0;
         self.touchdowns = 0;
         self.mode = Mode::Running { t0: t };
+        // Already in motion: no gait initiation.
+        self.initiation = false;
         self.last_t = t;
         self.first_tick = true;
         self.log.push(t, EventKind::Running);
@@ -607,7 +616,11 @@ impl Walker {
             None => elapsed.rem_euclid(self.program.stride_period),
         };
         self.tau = tau;
-        let ramp = self.safety.start_ramp;
+        let ramp = if self.initiation {
+            self.safety.start_ramp
+        } else {
+            0.0
+        };
         let w = if ramp > 0.0 && elapsed < ramp {
             let s = (elapsed / ramp).max(0.0);
             s * s * (3.0 - 2.0 * s)
