@@ -2,7 +2,7 @@
 //! for the forward and the inverse formulation in the same run.
 //!
 //! ```text
-//! cargo run --release -p humanoidc --features ipopt --example robustness -- [SPEC] [--runs N] [--seed S]
+//! cargo run --release -p humanoidc --features ipopt --example robustness -- [SPEC] [--runs N] [--seed S] [--only forward|inverse]
 //! ```
 //!
 //! SPEC defaults to `specs/tud17_half_stride.gait`, solved on the spec's
@@ -15,7 +15,9 @@
 //! perturbed `(q, v, τ)` and durations. The reference optimum is the best
 //! cost of the unperturbed solves of the two formulations; a run reaches
 //! it when it ends optimal or acceptable with a cost within 1e-4
-//! relative. Prints one line per run and the counts.
+//! relative. Prints one line per run and the counts. `--only` solves one
+//! formulation (the same perturbations, the reference its own unperturbed
+//! optimum), so that the two can run side by side.
 
 #[cfg(feature = "ipopt")]
 fn main() {
@@ -28,6 +30,7 @@ fn main() {
     let mut spec = PathBuf::from("specs/tud17_half_stride.gait");
     let mut runs = 20usize;
     let mut seed = 0x5eed_u64;
+    let mut only: Option<usize> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut num = |what: &str| -> u64 {
@@ -39,6 +42,16 @@ fn main() {
         match a.as_str() {
             "--runs" => runs = num("--runs") as usize,
             "--seed" => seed = num("--seed"),
+            "--only" => {
+                only = match args.next().as_deref() {
+                    Some("forward") => Some(0),
+                    Some("inverse") => Some(1),
+                    _ => {
+                        eprintln!("--only needs forward or inverse");
+                        std::process::exit(2)
+                    }
+                }
+            }
             _ => spec = PathBuf::from(a),
         }
     }
@@ -62,7 +75,11 @@ fn main() {
     let solve = |nlp: &GaitNlp| humanoid_nlp::ipopt::solve(nlp, &opts).expect("IPOPT runs");
 
     let mut best = f64::INFINITY;
-    for (name, q) in ["forward", "inverse"].iter().zip(&problems) {
+    let wanted = |f: usize| only.is_none_or(|o| o == f);
+    for (f, (name, q)) in ["forward", "inverse"].iter().zip(&problems).enumerate() {
+        if !wanted(f) {
+            continue;
+        }
         let nlp = lower_with_guess(q, None).expect("lowers");
         let sol = solve(&nlp);
         println!(
@@ -110,6 +127,9 @@ fn main() {
         base.x0 = x;
         let mut line = format!("run {run:2}:");
         for (f, q) in problems.iter().enumerate() {
+            if !wanted(f) {
+                continue;
+            }
             let mut nlp = lower_with_guess(q, None).expect("lowers");
             let per = base.shape.per_node();
             for (pi, ph) in base.phases.iter().enumerate() {
