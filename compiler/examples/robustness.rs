@@ -163,10 +163,13 @@ fn main() {
         }
         println!("{line}");
     }
-    println!(
-        "reached the optimum: forward {}/{runs}, inverse {}/{runs}",
-        reached[0], reached[1]
-    );
+    let counts: Vec<String> = ["forward", "inverse"]
+        .iter()
+        .enumerate()
+        .filter(|&(f, _)| wanted(f))
+        .map(|(f, name)| format!("{name} {}/{runs}", reached[f]))
+        .collect();
+    println!("reached the optimum: {}", counts.join(", "));
 }
 
 #[cfg(not(feature = "ipopt"))]
