@@ -59,6 +59,10 @@ pub enum Command {
     Nlp {
         /// Spec file.
         spec: PathBuf,
+        /// Output format: the text report, or the message stream
+        /// (docs/messages.md).
+        #[arg(long, value_enum, default_value_t)]
+        message_format: MessageFormat,
     },
     /// Check, lower and solve a spec, then write the results.
     Compile {
@@ -87,9 +91,14 @@ pub enum Command {
         /// report.md of its last solved grid (or its final iterate).
         #[arg(long, value_name = "SECONDS")]
         time_limit: Option<f64>,
-        /// No iteration log.
+        /// No iteration log (under json: no `iteration` objects).
         #[arg(long, short)]
         quiet: bool,
+        /// Output format: text, or the message stream of diagnostics,
+        /// iterations, mesh rounds and the final status
+        /// (docs/messages.md).
+        #[arg(long, value_enum, default_value_t)]
+        message_format: MessageFormat,
     },
     /// Walk a compiled program in closed loop in the simulator.
     Run {
@@ -120,6 +129,10 @@ pub enum Command {
         /// instead of standing still in its start posture first.
         #[arg(long)]
         moving_start: bool,
+        /// Output format: text, or the message stream ending in
+        /// `run-finished` (docs/messages.md).
+        #[arg(long, value_enum, default_value_t)]
+        message_format: MessageFormat,
     },
     /// Export the robot a program runs on as a MuJoCo model (MJCF), with
     /// the setpoints that replay the program in MuJoCo
@@ -218,7 +231,10 @@ pub fn run(cmd: Command) -> i32 {
             }
             worst
         }
-        Command::Nlp { spec } => crate::solve::command::nlp_command(&spec),
+        Command::Nlp {
+            spec,
+            message_format,
+        } => crate::solve::command::nlp_command(&spec, message_format == MessageFormat::Json),
         Command::Explain { codes, json } => explain(&codes, json),
         Command::Run {
             program,
@@ -229,15 +245,19 @@ pub fn run(cmd: Command) -> i32 {
             out,
             teach,
             moving_start,
-        } => crate::emit::run::run_command(&crate::emit::run::RunArgs {
-            program,
-            urdf,
-            steps,
-            perturb,
-            out,
-            teach,
-            moving_start,
-        }),
+            message_format,
+        } => crate::emit::run::run_command(
+            &crate::emit::run::RunArgs {
+                program,
+                urdf,
+                steps,
+                perturb,
+                out,
+                teach,
+                moving_start,
+            },
+            message_format == MessageFormat::Json,
+        ),
         Command::Teach {
             program,
             sim: _,
@@ -289,6 +309,7 @@ pub fn run(cmd: Command) -> i32 {
             initial_guess,
             time_limit,
             quiet,
+            message_format,
         } => {
             let backend = backend.map(|b| match b {
                 BackendArg::Sqp => crate::ir::Backend::Sqp,
@@ -305,6 +326,7 @@ pub fn run(cmd: Command) -> i32 {
                 },
                 diagnosis_seconds,
                 quiet,
+                message_format == MessageFormat::Json,
             )
         }
         Command::Fmt { specs, write } => {

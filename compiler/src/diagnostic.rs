@@ -250,6 +250,8 @@ struct JsonLabel {
 
 #[derive(serde::Serialize)]
 struct JsonDiagnostic<'a> {
+    reason: &'static str,
+    schema_version: u32,
     severity: Severity,
     code: &'a str,
     message: &'a str,
@@ -274,9 +276,12 @@ fn json_label(sources: &Sources, l: &Label) -> JsonLabel {
     }
 }
 
-/// One JSON object per diagnostic (one per line, for tools).
+/// One JSON object per diagnostic (one per line, for tools): the
+/// `diagnostic` object of the message stream ([`crate::messages`]).
 pub fn to_json(sources: &Sources, d: &Diagnostic) -> String {
     let j = JsonDiagnostic {
+        reason: "diagnostic",
+        schema_version: crate::messages::SCHEMA_VERSION,
         severity: d.severity,
         code: d.code.id(),
         message: &d.message,

@@ -148,15 +148,18 @@ fn run_on_tud17(name: &str, program: &Program, steps: usize, out: bool) -> (i32,
     std::fs::create_dir_all(&dir).expect("dir");
     let path = dir.join("program.bin");
     program.save(&path).expect("saved");
-    let code = run_command(&RunArgs {
-        program: path,
-        urdf: Some(root().join("specs/robots/tud17.urdf")),
-        steps,
-        perturb: None,
-        out: out.then(|| dir.join("out")),
-        teach: None,
-        moving_start: false,
-    });
+    let code = run_command(
+        &RunArgs {
+            program: path,
+            urdf: Some(root().join("specs/robots/tud17.urdf")),
+            steps,
+            perturb: None,
+            out: out.then(|| dir.join("out")),
+            teach: None,
+            moving_start: false,
+        },
+        false,
+    );
     (code, dir)
 }
 
@@ -192,7 +195,7 @@ fn a_program_for_another_robot_is_refused() {
     for what in ["links missing: ", "l_sole", "joints missing: ", "l_knee"] {
         assert!(e.contains(what), "{what} in {e}");
     }
-    assert_eq!(run_command(&args(five_link)), 2);
+    assert_eq!(run_command(&args(five_link), false), 2);
     // tud17 with a heavier torso and a weaker knee: named as such.
     let changed = dir.join("tud17_changed.urdf");
     let torso = urdf.find("<link name=\"torso\"").expect("torso link");

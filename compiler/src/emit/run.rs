@@ -192,9 +192,15 @@ pub fn load_inputs(args: &RunArgs) -> Result<Inputs, String> {
 /// multipliers.
 type Ran = (RunReport, Option<Result<FixedPoint, PoincareError>>);
 
-fn run(args: &RunArgs) -> Result<Ran, String> {
+/// Runs `args`; the actuator table goes to stdout, or to stderr under
+/// `json`.
+fn run(args: &RunArgs, json: bool) -> Result<Ran, String> {
     let i = load_inputs(args)?;
-    print!("{}", actuators(&i.program));
+    if json {
+        eprint!("{}", actuators(&i.program));
+    } else {
+        print!("{}", actuators(&i.program));
+    }
     let report = run_model(&i.program, i.model.clone(), &i.options).map_err(|e| e.to_string())?;
     let map = matches!(i.program.tracking, Tracking::Phase(_)).then(|| {
         poincare::multipliers(
@@ -306,34 +312,56 @@ pub fn write_run(dir: &Path, r: &RunReport) -> Result<Vec<PathBuf>, EmitError> {
 /// Runs the command; returns the exit code: 0 when every step was walked
 /// without a fall or safe hold, 1 when the robot fell or held, 2 for
 /// unreadable or refused inputs.
-pub fn run_command(args: &RunArgs) -> i32 {
-    let (report, map) = match run(args) {
+///
+/// Under `json` the text goes to stderr and stdout has one `run-finished`
+/// object ([`crate::messages`]).
+pub fn run_command(args: &RunArgs, json: bool) -> i32 {
+    let mut pr = crate::messages::Printer::new(json);
+    let mut report = None;
+    let code = run_printed(args, &mut pr, &mut report);
+    if json {
+        crate::messages::emit(
+            "run-finished",
+            crate::messages::run_finished(args, code, report.as_ref(), &pr),
+        );
+    }
+    code
+}
+
+fn run_printed(
+    args: &RunArgs,
+    pr: &mut crate::messages::Printer,
+    out: &mut Option<RunReport>,
+) -> i32 {
+    let (report, map) = match run(args, pr.json) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: {e}");
             return 2;
         }
     };
-    print!("{}", summary(&report));
+    pr.say(summary(&report).trim_end());
     if let Some(map) = &map {
-        print!("{}", multipliers(map));
+        pr.say(multipliers(map).trim_end());
     }
-    if let Some(dir) = &args.out {
-        match write_run(dir, &report) {
-            Ok(files) => {
-                for f in files {
-                    println!("  wrote {}", f.display());
-                }
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                return 2;
-            }
-        }
-    }
-    if report.fall.is_some() || report.safe_hold {
+    let code = if report.fall.is_some() || report.safe_hold {
         1
     } else {
         0
+    };
+    let written = args.out.as_ref().map(|dir| write_run(dir, &report));
+    *out = Some(report);
+    match written {
+        Some(Ok(files)) => {
+            for f in files {
+                pr.wrote(&f);
+            }
+        }
+        Some(Err(e)) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+        None => {}
     }
+    code
 }

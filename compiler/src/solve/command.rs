@@ -10,42 +10,93 @@ use humanoid_nlp::LogSink;
 use super::GaitStatus;
 use super::run::{SolveOptions, Solved, nlp_options, solve_problem};
 use crate::check::{CheckOutput, check_file};
-use crate::diagnostic::{Diagnostic, Severity, render_all};
+use crate::diagnostic::{Diagnostic, Severity};
 use crate::ir;
 use crate::lower::{GaitNlp, GroupKind};
+use crate::messages::{IterationSink, Printer, emit};
 use crate::source::Sources;
+use serde_json::{Value, json};
 
 /// Checks a spec, printing its diagnostics; `Err(exit code)` when it has
 /// errors.
-fn checked(spec: &Path) -> Result<CheckOutput, i32> {
+fn checked(spec: &Path, pr: &Printer) -> Result<CheckOutput, i32> {
     let out = check_file(spec);
-    if !out.diagnostics.is_empty() {
-        eprintln!("{}", render_all(&out.sources, &out.diagnostics));
-    }
+    pr.diagnostics(&out.sources, &out.diagnostics);
     if out.ir.is_none() {
         return Err(out.exit_code().max(1));
     }
     Ok(out)
 }
 
-/// `humanoidc nlp SPEC`: prints the NLP structure report.
-pub fn nlp_command(spec: &Path) -> i32 {
-    let out = match checked(spec) {
-        Ok(o) => o,
-        Err(c) => return c,
-    };
-    let Some(p) = &out.ir else { return 1 };
-    match super::run::lower_with_guess(p, None) {
-        Ok(nlp) => {
-            println!("nlp of {}", spec.display());
-            print!("{}", crate::nlp_report::report(&nlp, &out.sources));
-            0
+/// `humanoidc nlp SPEC`: prints the NLP structure report, or under
+/// `json` the diagnostics and an `nlp-finished` object with the structure.
+pub fn nlp_command(spec: &Path, json: bool) -> i32 {
+    let pr = Printer::new(json);
+    let mut structure = Value::Null;
+    let code = (|| {
+        let out = checked(spec, &pr)?;
+        let Some(p) = &out.ir else { return Err(1) };
+        match super::run::lower_with_guess(p, None) {
+            Ok(nlp) => {
+                if json {
+                    structure = nlp_structure(&nlp);
+                } else {
+                    println!("nlp of {}", spec.display());
+                    print!("{}", crate::nlp_report::report(&nlp, &out.sources));
+                }
+                Ok(())
+            }
+            Err(e) => {
+                eprintln!("error: cannot lower {}: {e}", spec.display());
+                Err(1)
+            }
         }
-        Err(e) => {
-            eprintln!("error: cannot lower {}: {e}", spec.display());
-            1
+    })()
+    .err()
+    .unwrap_or(0);
+    if json {
+        emit(
+            "nlp-finished",
+            json!({
+                "spec": spec.display().to_string(),
+                "success": code == 0,
+                "exit_code": code,
+                "nlp": structure,
+            }),
+        );
+    }
+    code
+}
+
+/// The structure of `nlp` for `nlp-finished`: dimensions, phases,
+/// variable blocks and constraint groups with their rows.
+fn nlp_structure(nlp: &GaitNlp) -> Value {
+    let r = &nlp.robot;
+    let mut rows = vec![0usize; nlp.groups.len()];
+    for b in nlp.block_list() {
+        if let Some(n) = rows.get_mut(b.tag as usize) {
+            *n += b.rows();
         }
     }
+    json!({
+        "dims": super::run::dims_of(nlp),
+        "phases": nlp.phases.iter().map(|ph| json!({
+            "name": ph.name,
+            "nodes": ph.nodes,
+            "contacts": ph.contacts.iter().map(|&f| r.feet[f].name.clone()).collect::<Vec<_>>(),
+            "free_duration": matches!(ph.dur, crate::lower::DurLayout::Var(_)),
+        })).collect::<Vec<_>>(),
+        "variable_blocks": nlp.var_blocks.iter().map(|vb| json!({
+            "name": vb.name,
+            "len": vb.len,
+        })).collect::<Vec<_>>(),
+        "groups": nlp.groups.iter().zip(&rows).map(|(g, &n)| json!({
+            "name": g.name,
+            "what": g.what,
+            "kind": g.kind.name(),
+            "rows": n,
+        })).collect::<Vec<_>>(),
+    })
 }
 
 /// Forwards log lines to an indicatif bar so that they print above it.
@@ -96,20 +147,96 @@ pub const EXIT_INTERRUPTED: i32 = 130;
 /// `diagnosis_seconds`). Exit codes: 0 written, 1 the spec or the solve
 /// failed, 2 an error running it, [`EXIT_STOPPED`] the time limit,
 /// [`EXIT_INTERRUPTED`] Ctrl-C.
+///
+/// Under `json` the output is the message stream ([`crate::messages`]):
+/// diagnostics, iteration and mesh-round objects, then `compile-finished`.
 pub fn compile_command(
     spec: &Path,
     out_dir: Option<&PathBuf>,
     overrides: Overrides,
     diagnosis_seconds: f64,
     quiet: bool,
+    json: bool,
 ) -> i32 {
+    let mut pr = Printer::new(json);
+    let mut result = Value::Null;
+    let code = compile(
+        spec,
+        out_dir,
+        overrides,
+        (diagnosis_seconds, quiet),
+        &mut pr,
+        &mut result,
+    );
+    if json {
+        emit(
+            "compile-finished",
+            json!({
+                "spec": spec.display().to_string(),
+                "success": code == 0,
+                "exit_code": code,
+                "out_dir": out_dir.map(|d| d.display().to_string()),
+                "files": pr.files_json(),
+                "result": result,
+            }),
+        );
+    }
+    code
+}
+
+/// The result part of `compile-finished`: how the solve ended, its cost
+/// terms, grid and verification.
+fn result_json(
+    gait: &super::SolvedGait,
+    nlp: &GaitNlp,
+    stopped: bool,
+    verification: &crate::verify::Verification,
+) -> Value {
+    json!({
+        "status": gait.status.to_string(),
+        "optimal": gait.status.is_success(),
+        "stopped": stopped,
+        "backend": gait.backend,
+        "iterations": gait.iterations,
+        "solve_time": gait.solve_time,
+        "objective": gait.objective,
+        "kkt": {
+            "primal": gait.kkt.primal,
+            "dual": gait.kkt.dual,
+            "complementarity": gait.kkt.complementarity,
+        },
+        "cost_terms": gait.cost_terms.iter().map(|c| json!({
+            "name": c.name,
+            "weight": c.weight,
+            "value": c.value,
+        })).collect::<Vec<_>>(),
+        "phases": nlp.phases.iter().map(|ph| json!({
+            "name": ph.name,
+            "nodes": ph.nodes,
+        })).collect::<Vec<_>>(),
+        "dims": gait.dims,
+        "periodicity_error": gait.periodicity_error,
+        "mesh_rounds": gait.mesh_rounds.len(),
+        "verification": verification.summary(),
+    })
+}
+
+fn compile(
+    spec: &Path,
+    out_dir: Option<&PathBuf>,
+    overrides: Overrides,
+    (diagnosis_seconds, quiet): (f64, bool),
+    pr: &mut Printer,
+    result: &mut Value,
+) -> i32 {
+    let json = pr.json;
     let Overrides {
         backend,
         max_iterations,
         initial_guess,
         time_limit,
     } = overrides;
-    let out = match checked(spec) {
+    let out = match checked(spec, pr) {
         Ok(o) => o,
         Err(c) => return c,
     };
@@ -124,7 +251,7 @@ pub fn compile_command(
     }
     let p = &problem;
     let budget = super::run::node_budget(p);
-    let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+    let bar = (!quiet && !json && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new_spinner();
         b.set_message(format!("solving {}", spec.display()));
         b.enable_steady_tick(std::time::Duration::from_millis(120));
@@ -132,6 +259,8 @@ pub fn compile_command(
     });
     let log: Option<LogSink> = if quiet {
         None
+    } else if json {
+        Some(Arc::new(Mutex::new(IterationSink::new())))
     } else if let Some(b) = &bar {
         Some(Arc::new(Mutex::new(BarWriter {
             bar: b.clone(),
@@ -174,6 +303,16 @@ pub fn compile_command(
         time_limit,
         checkpoint,
         interrupt: Some(interrupt.clone()),
+        mesh_round: json.then(|| {
+            let tol = p.discretization.mesh_tolerance.unwrap_or(f64::NAN);
+            let f: super::run::MeshHook = Arc::new(move |i, round, phases| {
+                emit(
+                    "mesh-round",
+                    crate::messages::mesh_round(i, round, phases, tol),
+                );
+            });
+            f
+        }),
         ..SolveOptions::default()
     };
     let solved = solve_problem(p, Some(&out.sources), &opts);
@@ -196,7 +335,7 @@ pub fn compile_command(
     // From here on the problem on the final grid (the spec's, unless the
     // adaptive mesh refinement moved nodes).
     let p = &refined;
-    println!(
+    pr.say(&format!(
         "{}: {} after {} iterations in {:.3} s ({}), cost {:.6e}, KKT primal {:.1e} dual {:.1e} compl {:.1e}",
         spec.display(),
         gait.status,
@@ -207,8 +346,8 @@ pub fn compile_command(
         gait.kkt.primal,
         gait.kkt.dual,
         gait.kkt.complementarity
-    );
-    println!(
+    ));
+    pr.say(&format!(
         "  grid: {} (nodes {}), {} variables, {} equality / {} inequality / {} cone rows; periodicity error {:.1e}",
         nlp.phases
             .iter()
@@ -225,7 +364,7 @@ pub fn compile_command(
         gait.dims.inequalities,
         gait.dims.cone_rows,
         gait.periodicity_error
-    );
+    ));
     let solved_rounds = || gait.mesh_rounds.iter().filter(|r| r.failed.is_none());
     if let (Some(first), Some(last)) = (solved_rounds().next(), solved_rounds().next_back()) {
         let tol = p.discretization.mesh_tolerance.unwrap_or(f64::NAN);
@@ -234,7 +373,7 @@ pub fn compile_command(
             .iter()
             .map(|r| r.nodes.iter().sum::<usize>().to_string())
             .collect();
-        println!(
+        pr.say(&format!(
             "  mesh refinement: {} solves, nodes {}; worst interval {:.1e} -> {:.1e} ({} tolerance {tol:.0e})",
             gait.mesh_rounds.len(),
             grids.join(" -> "),
@@ -245,30 +384,33 @@ pub fn compile_command(
             } else {
                 format!("{} intervals above the", last.above)
             }
-        );
+        ));
         if last.above > 0 && gait.mesh_rounds.last().is_some_and(|r| r.failed.is_none()) {
             if gait.mesh_rounds.len() > super::run::MAX_MESH_ROUNDS {
-                println!(
+                pr.say(&format!(
                     "  mesh refinement stopped after its {} rounds with the tolerance missed",
                     super::run::MAX_MESH_ROUNDS
-                );
+                ));
             } else {
-                println!(
+                pr.say(&format!(
                     "  mesh refinement stopped: the node budget of {budget} nodes is spent (`max_nodes` in `discretization`)"
-                );
+                ));
             }
         }
         if let Some(r) = gait.mesh_rounds.last()
             && let Some(status) = &r.failed
         {
-            println!(
+            pr.say(&format!(
                 "  mesh refinement stopped: the solve on {} nodes ended {status}; the result is the previous grid's",
                 r.nodes.iter().sum::<usize>()
-            );
+            ));
         }
     }
     for c in &gait.cost_terms {
-        println!("  cost {} = {:.6e} (weight {})", c.name, c.value, c.weight);
+        pr.say(&format!(
+            "  cost {} = {:.6e} (weight {})",
+            c.name, c.value, c.weight
+        ));
     }
     // Also after a failed solve: how far the final point is from a motion.
     let verification = crate::verify::verify(
@@ -278,13 +420,14 @@ pub fn compile_command(
         Some(&out.sources),
         crate::verify::DEFAULT_RATE_HZ,
     );
-    println!("  {}", verification.summary());
-    let partial = |why: &str| {
+    pr.say(&format!("  {}", verification.summary()));
+    *result = result_json(&gait, &nlp, stopped, &verification);
+    let partial = |pr: &mut Printer, why: &str| {
         if let Some(dir) = out_dir {
             match crate::emit::write_partial(dir, &gait, p, spec, Some(&verification), why) {
                 Ok(em) => {
                     for f in em.files {
-                        println!("  wrote {}", f.display());
+                        pr.wrote(&f);
                     }
                 }
                 Err(e) => eprintln!("error: writing {}: {e}", dir.display()),
@@ -321,15 +464,18 @@ pub fn compile_command(
             "start the next compile from the solution.json it wrote (`--initial-guess …/solution.json`), or raise `--time-limit`"
         };
         let d = Diagnostic::bare(code, why.clone()).with_hint(hint);
-        eprintln!("{}", render_all(&out.sources, &[d]));
-        partial(&why);
+        pr.diagnostics(&out.sources, &[d]);
+        partial(pr, &why);
         return exit;
     }
     if !gait.status.is_success() {
-        partial(&format!(
-            "The solve ended {}: this is its final iterate.",
-            gait.status
-        ));
+        partial(
+            pr,
+            &format!(
+                "The solve ended {}: this is its final iterate.",
+                gait.status
+            ),
+        );
         let backend = backend.unwrap_or(p.solver.backend);
         return diagnose_failure(
             p,
@@ -338,6 +484,7 @@ pub fn compile_command(
             gait.status,
             backend,
             diagnosis_seconds,
+            pr,
         );
     }
     let low = &verification.lowest;
@@ -350,11 +497,14 @@ pub fn compile_command(
             ),
         )
         .with_hint("bound the base height or the joints so that the robot stands on its feet; no program was written");
-        eprintln!("{}", render_all(&out.sources, &[d]));
-        partial(&format!(
-            "The motion goes below the ground ({} at {:.3} s).",
-            low.what, low.t
-        ));
+        pr.diagnostics(&out.sources, &[d]);
+        partial(
+            pr,
+            &format!(
+                "The motion goes below the ground ({} at {:.3} s).",
+                low.what, low.t
+            ),
+        );
         return 1;
     }
     if let Some(dir) = out_dir {
@@ -370,7 +520,7 @@ pub fn compile_command(
         match crate::emit::write_all(dir, &gait, p, input, Some(&verification)) {
             Ok(em) => {
                 for f in em.files {
-                    println!("  wrote {}", f.display());
+                    pr.wrote(&f);
                 }
             }
             Err(e) => {
@@ -392,6 +542,7 @@ fn diagnose_failure(
     status: GaitStatus,
     backend: ir::Backend,
     budget: f64,
+    pr: &Printer,
 ) -> i32 {
     let tol = p.solver.tolerance.max(1e-6);
     let opts = nlp_options(p, None);
@@ -400,9 +551,9 @@ fn diagnose_failure(
     );
     let diagnosis = crate::diagnose::diagnose(p, nlp, solution, tol, backend, &opts, budget);
     if diagnosis.incomplete {
-        println!(
+        pr.say(&format!(
             "  the diagnosis stopped at its {budget} s budget: groups without a relaxed result were not tested"
-        );
+        ));
     }
     let suspects = &diagnosis.suspects;
     let conflict: Vec<&str> = suspects
@@ -426,13 +577,13 @@ fn diagnose_failure(
             )
             .with_hint("raise `max_iterations`, try the other backend or start from a previous solution"),
         );
-        eprintln!("{}", render_all(sources, &diags));
+        pr.diagnostics(sources, &diags);
         return 1;
     }
     if let Some(v) = diagnosis.kinematic {
-        println!(
+        pr.say(&format!(
             "  infeasible: the kinematic relaxation (no dynamics, forces or contact conditions) has no feasible point, largest violation {v:.3e}"
-        );
+        ));
         diags.push(Diagnostic::bare(
             Code::Infeasible,
             if conflict.is_empty() {
@@ -564,6 +715,6 @@ fn diagnose_failure(
             format!("the solver stopped without an optimal point: {status}"),
         ));
     }
-    eprintln!("{}", render_all(sources, &diags));
+    pr.diagnostics(sources, &diags);
     1
 }

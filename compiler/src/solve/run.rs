@@ -39,7 +39,15 @@ pub struct SolveOptions {
     /// A flag that stops the solves when set ([`GaitStatus::Interrupted`];
     /// `compile` sets it on Ctrl-C).
     pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    /// Called with each round of the adaptive mesh refinement as it is
+    /// measured or its solve fails (as the iteration log's `mesh round`
+    /// lines).
+    pub mesh_round: Option<MeshHook>,
 }
+
+/// See [`SolveOptions::mesh_round`]: the round's index, the round, and
+/// the names of the phases its nodes count.
+pub type MeshHook = std::sync::Arc<dyn Fn(usize, &super::mesh::MeshRound, &[String]) + Send + Sync>;
 
 /// See [`SolveOptions::checkpoint`].
 pub type Checkpoint = std::sync::Arc<dyn Fn(&ir::Problem, &SolvedGait) + Send + Sync>;
@@ -237,6 +245,7 @@ pub fn solve_problem(
                     round.above
                 ),
             );
+            mesh_hook(opts, rounds.len(), &round, &nlp);
             rounds.push(round);
             if rounds.len() > MAX_MESH_ROUNDS {
                 break;
@@ -281,7 +290,7 @@ pub fn solve_problem(
                         finer_sol.iterations
                     ),
                 );
-                rounds.push(super::mesh::MeshRound {
+                let round = super::mesh::MeshRound {
                     nodes,
                     iterations: finer_sol.iterations,
                     seconds: finer_sol.solve_time,
@@ -289,7 +298,9 @@ pub fn solve_problem(
                     at: (0, 0),
                     above: 0,
                     failed: Some(status.to_string()),
-                });
+                };
+                mesh_hook(opts, rounds.len(), &round, &finer_nlp);
+                rounds.push(round);
                 break;
             }
             problem = finer;
@@ -328,6 +339,13 @@ pub fn node_budget(p: &ir::Problem) -> usize {
 
 fn join_counts(n: &[usize]) -> String {
     n.iter().map(usize::to_string).collect::<Vec<_>>().join("+")
+}
+
+fn mesh_hook(opts: &SolveOptions, index: usize, round: &super::mesh::MeshRound, nlp: &GaitNlp) {
+    if let Some(hook) = &opts.mesh_round {
+        let names: Vec<String> = nlp.phases.iter().map(|ph| ph.name.clone()).collect();
+        hook(index, round, &names);
+    }
 }
 
 fn log_line(log: &Option<LogSink>, line: &str) {
