@@ -425,3 +425,50 @@ fn a_saved_stream_validates() {
     assert_eq!(reason(objs.last().unwrap()), "compile-finished");
     eprintln!("{} objects of {path} validate", objs.len());
 }
+
+/// A five-link SQP solve stopped after 3 iterations: the SQP's iteration
+/// objects 0..=3, the failure's diagnostics (E0902 first, the diagnosis
+/// having no time), then `compile-finished` with exit code 1, the status
+/// and the final iterate's objective as the last iteration logged it.
+#[test]
+fn a_failed_sqp_compile_streams_its_iterations_and_diagnostics() {
+    let (code, stdout, stderr) = humanoidc(&[
+        "compile",
+        "--backend",
+        "sqp",
+        "--max-iterations",
+        "3",
+        "--diagnosis-seconds",
+        "0",
+        "--message-format",
+        "json",
+        "specs/five_link_walker.gait",
+    ]);
+    assert_eq!(code, 1, "{stderr}");
+    let objs = stream(&stdout);
+    let its: Vec<&Value> = objs.iter().filter(|o| reason(o) == "iteration").collect();
+    let numbers: Vec<u64> = its
+        .iter()
+        .map(|o| o["iteration"].as_u64().unwrap())
+        .collect();
+    assert_eq!(numbers, [0, 1, 2, 3]);
+    assert!(its.iter().all(|o| o["backend"] == "sqp" && o["solve"] == 0));
+    let diags: Vec<&Value> = objs.iter().filter(|o| reason(o) == "diagnostic").collect();
+    assert_eq!(
+        diags[0]["code"],
+        humanoidc::diagnostic::Code::SolveStopped.id()
+    );
+    let last = objs.last().unwrap();
+    assert_eq!(reason(last), "compile-finished");
+    assert_eq!(last["exit_code"], 1);
+    let res = &last["result"];
+    assert_eq!(res["status"], "maximum iterations");
+    assert_eq!(res["optimal"], false);
+    assert_eq!(res["iterations"], 3);
+    let objective = res["objective"].as_f64().unwrap();
+    let logged = its[3]["objective"].as_f64().unwrap();
+    assert!(
+        (logged - objective).abs() <= 1e-7 * objective.abs(),
+        "{logged} vs {objective}"
+    );
+}
