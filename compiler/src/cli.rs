@@ -91,6 +91,16 @@ pub enum Command {
         /// report.md of its last solved grid (or its final iterate).
         #[arg(long, value_name = "SECONDS")]
         time_limit: Option<f64>,
+        /// The Hessian of the Lagrangian, overriding the spec's `hessian`:
+        /// `exact` (hyper-dual second derivatives of every kernel) or
+        /// `lbfgs` (the solver's quasi-Newton model).
+        #[arg(long, value_enum)]
+        hessian: Option<HessianArg>,
+        /// Threads that evaluate the node kernels (default: every core,
+        /// or `RAYON_NUM_THREADS`). The result is byte-identical at any
+        /// count.
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
         /// No iteration log (under json: no `iteration` objects).
         #[arg(long, short)]
         quiet: bool,
@@ -186,6 +196,15 @@ pub enum Command {
         #[arg(long)]
         perturb: Option<PathBuf>,
     },
+}
+
+/// The Hessian choice on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum HessianArg {
+    /// Exact, by hyper-dual numbers.
+    Exact,
+    /// The solver's limited-memory quasi-Newton model.
+    Lbfgs,
 }
 
 /// NLP backend on the command line.
@@ -308,9 +327,23 @@ pub fn run(cmd: Command) -> i32 {
             diagnosis_seconds,
             initial_guess,
             time_limit,
+            hessian,
+            threads,
             quiet,
             message_format,
         } => {
+            if let Some(n) = threads
+                && let Err(e) = rayon::ThreadPoolBuilder::new()
+                    .num_threads(n.max(1))
+                    .build_global()
+            {
+                eprintln!("error: --threads {n}: {e}");
+                return 2;
+            }
+            let hessian = hessian.map(|h| match h {
+                HessianArg::Exact => crate::ir::Hessian::Exact,
+                HessianArg::Lbfgs => crate::ir::Hessian::Lbfgs,
+            });
             let backend = backend.map(|b| match b {
                 BackendArg::Sqp => crate::ir::Backend::Sqp,
                 BackendArg::Ipopt => crate::ir::Backend::Ipopt,
@@ -323,6 +356,7 @@ pub fn run(cmd: Command) -> i32 {
                     max_iterations,
                     initial_guess,
                     time_limit,
+                    hessian,
                 },
                 diagnosis_seconds,
                 quiet,

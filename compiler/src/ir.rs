@@ -565,10 +565,45 @@ pub struct Discretization {
 /// NLP backend.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Backend {
-    /// SQP with Clarabel QP subproblems.
+    /// SQP with Clarabel QP subproblems (experimental: it does not yet
+    /// converge on the collocation NLPs).
     Sqp,
-    /// IPOPT (optional feature).
+    /// IPOPT (the `ipopt` feature, on by default).
     Ipopt,
+}
+
+impl Backend {
+    /// The backend of a spec that names none: IPOPT in a build that has
+    /// it (it solves every shipped spec), else the SQP.
+    pub const DEFAULT: Backend = if cfg!(feature = "ipopt") {
+        Backend::Ipopt
+    } else {
+        Backend::Sqp
+    };
+}
+
+/// The Hessian of the Lagrangian a solve uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hessian {
+    /// The exact Hessian, by hyper-dual numbers over every kernel.
+    Exact,
+    /// The solver's quasi-Newton model (IPOPT's limited-memory BFGS, the
+    /// SQP's partitioned SR1).
+    Lbfgs,
+}
+
+impl Hessian {
+    /// The Hessian of a spec that names none: exact in the inverse
+    /// formulation (its second derivatives are those of RNEA and the
+    /// contact terms), the quasi-Newton model in the forward one (second
+    /// derivatives through the contact-constrained forward dynamics cost
+    /// far more than the iterations they save).
+    pub fn default_for(formulation: Formulation) -> Hessian {
+        match formulation {
+            Formulation::Inverse => Hessian::Exact,
+            Formulation::Forward => Hessian::Lbfgs,
+        }
+    }
 }
 
 /// Initial guess.
@@ -591,6 +626,9 @@ pub struct SolverOptions {
     pub max_iterations: usize,
     /// Initial guess.
     pub initial_guess: InitialGuess,
+    /// The Hessian of the Lagrangian (`hessian exact | lbfgs`); `None`:
+    /// [`Hessian::default_for`] the formulation.
+    pub hessian: Option<Hessian>,
 }
 
 /// PD gains of one joint.

@@ -44,6 +44,8 @@ pub use costs::CostLower;
 mod dynamics;
 mod events;
 pub(crate) use events::impact_set;
+mod hessian;
+pub use hessian::HESSIAN_WIDTH;
 mod jacobian;
 pub mod kernel;
 mod layout;
@@ -59,6 +61,7 @@ use std::sync::OnceLock;
 
 use humanoid_dynamics::Data;
 use humanoid_nlp::{ConstraintBlock, Element, Nlp};
+use rayon::prelude::*;
 
 use crate::ir::{self, ConstraintKind};
 use crate::source::SrcSpan;
@@ -274,6 +277,11 @@ pub struct GaitNlp {
     /// kernel's one), found at the first Jacobian evaluation
     /// ([`GaitNlp::compressions_of`]); empty for the others.
     compressions: OnceLock<Vec<Vec<Compression>>>,
+    /// Whether [`Nlp::hessian_values`] gives the exact Hessian.
+    exact_hessian: bool,
+    /// Where each instance's local Hessian goes (found at the first
+    /// Hessian evaluation).
+    hessian_plan: OnceLock<hessian::HessianPlan>,
 }
 
 pub(crate) struct Builder<'a> {
@@ -460,6 +468,12 @@ impl GaitNlp {
             element_costs,
             impact_sets,
             compressions: OnceLock::new(),
+            exact_hessian: p
+                .solver
+                .hessian
+                .unwrap_or(ir::Hessian::default_for(p.discretization.formulation))
+                == ir::Hessian::Exact,
+            hessian_plan: OnceLock::new(),
             robot,
         })
     }
@@ -649,6 +663,22 @@ impl GaitNlp {
     }
 }
 
+/// `g` cut into each instance's rows, in the order of the instances (their
+/// rows are consecutive), so that the instances can write them in parallel.
+fn split_rows<'a>(
+    instances: &[Instance],
+    r: &RobotModel,
+    mut g: &'a mut [f64],
+) -> Vec<&'a mut [f64]> {
+    let mut out = Vec::with_capacity(instances.len());
+    for inst in instances {
+        let (head, tail) = std::mem::take(&mut g).split_at_mut(inst.kernel.rows(r));
+        out.push(head);
+        g = tail;
+    }
+    out
+}
+
 impl Nlp for GaitNlp {
     fn num_variables(&self) -> usize {
         self.n
@@ -668,64 +698,83 @@ impl Nlp for GaitNlp {
     }
 
     fn objective(&self, x: &[f64]) -> f64 {
-        let mut buf = [0.0];
+        let terms: Vec<f64> = self
+            .costs
+            .par_iter()
+            .map_init(
+                || Data::<f64>::new(&self.robot.model),
+                |data, ci| {
+                    let mut buf = [0.0];
+                    let loc: Vec<f64> = ci.vars.iter().map(|&v| x[v]).collect();
+                    ci.kernel
+                        .eval(&self.robot, &self.shape, data, &loc, &mut buf);
+                    ci.scale * buf[0]
+                },
+            )
+            .collect();
+        // Summed in the order of the instances, whatever the threads.
         let mut f = 0.0;
-        let mut data = Data::<f64>::new(&self.robot.model);
-        for ci in &self.costs {
-            let loc: Vec<f64> = ci.vars.iter().map(|&v| x[v]).collect();
-            ci.kernel
-                .eval(&self.robot, &self.shape, &mut data, &loc, &mut buf);
-            f += ci.scale * buf[0];
+        for t in terms {
+            f += t;
         }
         f
     }
 
     fn gradient(&self, x: &[f64], grad: &mut [f64]) {
-        let mut data = Data::new(&self.robot.model);
+        let locals: Vec<Vec<f64>> = self
+            .costs
+            .par_iter()
+            .map_init(
+                || Data::new(&self.robot.model),
+                |data, ci| {
+                    let mut local = vec![0.0; ci.vars.len()];
+                    self.dual_jacobian(&ci.kernel, &ci.vars, x, true, data, |_, j, d| local[j] = d);
+                    local
+                },
+            )
+            .collect();
         grad.fill(0.0);
-        for ci in &self.costs {
-            self.dual_jacobian(&ci.kernel, &ci.vars, x, true, &mut data, |_, j, d| {
-                grad[ci.vars[j]] += ci.scale * d
-            });
+        for (ci, local) in self.costs.iter().zip(&locals) {
+            for (&v, &d) in ci.vars.iter().zip(local) {
+                grad[v] += ci.scale * d;
+            }
         }
     }
 
     fn constraints(&self, x: &[f64], g: &mut [f64]) {
-        let mut data = Data::<f64>::new(&self.robot.model);
         let per_node = self.shape.per_node();
         let cache: Vec<Option<Vec<f64>>> = self
             .dyn_nodes
-            .iter()
-            .map(|(s, contacts)| {
-                node_dynamics(
-                    &self.robot,
-                    &self.shape,
-                    &mut data,
-                    &x[*s..s + per_node],
-                    contacts,
-                )
-            })
+            .par_iter()
+            .map_init(
+                || Data::<f64>::new(&self.robot.model),
+                |data, (s, contacts)| {
+                    node_dynamics(
+                        &self.robot,
+                        &self.shape,
+                        data,
+                        &x[*s..s + per_node],
+                        contacts,
+                    )
+                },
+            )
             .collect();
-        let mut ext = Vec::new();
-        for inst in &self.instances {
-            let rows = inst.kernel.rows(&self.robot);
-            let out = &mut g[inst.row..inst.row + rows];
-            ext.clear();
-            let mut ok = true;
-            for &d in &inst.dyn_ids {
-                match &cache[d] {
-                    Some(v) => ext.extend_from_slice(v),
-                    None => ok = false,
+        let outs = split_rows(&self.instances, &self.robot, g);
+        self.instances.par_iter().zip(outs).for_each_init(
+            || (Data::<f64>::new(&self.robot.model), Vec::new()),
+            |(data, ext), (inst, out)| {
+                ext.clear();
+                for &d in &inst.dyn_ids {
+                    match &cache[d] {
+                        Some(v) => ext.extend_from_slice(v),
+                        None => return out.fill(f64::NAN),
+                    }
                 }
-            }
-            if !ok {
-                out.fill(f64::NAN);
-                continue;
-            }
-            let loc: Vec<f64> = inst.vars.iter().map(|&v| x[v]).collect();
-            inst.kernel
-                .eval_ext(&self.robot, &self.shape, &mut data, &loc, &ext, out);
-        }
+                let loc: Vec<f64> = inst.vars.iter().map(|&v| x[v]).collect();
+                inst.kernel
+                    .eval_ext(&self.robot, &self.shape, data, &loc, ext, out);
+            },
+        );
     }
 
     fn jacobian_structure(&self) -> Vec<(usize, usize)> {
@@ -736,8 +785,16 @@ impl Nlp for GaitNlp {
         self.jacobian_values_shared(x, values);
     }
 
+    fn has_hessian(&self) -> bool {
+        self.exact_hessian
+    }
+
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
         self.hess.clone()
+    }
+
+    fn hessian_values(&self, x: &[f64], sigma: f64, lambda: &[f64], values: &mut [f64]) {
+        self.lagrangian_hessian(x, sigma, lambda, values);
     }
 
     fn elements(&self) -> Vec<Element> {

@@ -644,10 +644,11 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
     );
     let solver = get("solver").first().map_or(
         Some(SolverOptions {
-            backend: Backend::Sqp,
+            backend: Backend::DEFAULT,
             tolerance: 1e-6,
             max_iterations: 200,
             initial_guess: InitialGuess::Ik,
+            hessian: None,
         }),
         |(f, b)| solver(c, *f, b),
     );

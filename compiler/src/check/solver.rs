@@ -1,8 +1,10 @@
 //! The `solver` block: the NLP backend and its limits.
 //!
-//! It reads the backend (`sqp` by default, or `ipopt`), a positive
-//! tolerance, the iteration limit and the initial guess (`ik` or a
-//! solution file relative to the spec); every setting is optional.
+//! It reads the backend (`ipopt` by default in a build with IPOPT, else
+//! `sqp`), a positive tolerance, the iteration limit, the initial guess
+//! (`ik` or a solution file relative to the spec) and the Hessian
+//! (`exact` or `lbfgs`, by default exact in the inverse formulation and
+//! lbfgs in the forward one); every setting is optional.
 
 use super::Checker;
 use super::units::Dim;
@@ -15,14 +17,21 @@ pub(super) fn solver(c: &mut Checker, f: FileId, b: &Block) -> Option<SolverOpti
     let fl = c.fields(
         f,
         b,
-        &["backend", "tolerance", "max_iterations", "initial_guess"],
+        &[
+            "backend",
+            "tolerance",
+            "max_iterations",
+            "initial_guess",
+            "hessian",
+        ],
         &[],
     );
     let mut s = SolverOptions {
-        backend: Backend::Sqp,
+        backend: Backend::DEFAULT,
         tolerance: 1e-6,
         max_iterations: 200,
         initial_guess: InitialGuess::Ik,
+        hessian: None,
     };
     let mut ok = true;
     if let Some(e) = c.one(&fl, "backend")
@@ -31,6 +40,15 @@ pub(super) fn solver(c: &mut Checker, f: FileId, b: &Block) -> Option<SolverOpti
         match c.keyword(f, &e.terms[1], &["sqp", "ipopt"], "backend") {
             Some(0) => s.backend = Backend::Sqp,
             Some(_) => s.backend = Backend::Ipopt,
+            None => ok = false,
+        }
+    }
+    if let Some(e) = c.one(&fl, "hessian")
+        && c.arity(f, e, 1, "hessian exact | lbfgs")
+    {
+        match c.keyword(f, &e.terms[1], &["exact", "lbfgs"], "hessian") {
+            Some(0) => s.hessian = Some(Hessian::Exact),
+            Some(_) => s.hessian = Some(Hessian::Lbfgs),
             None => ok = false,
         }
     }

@@ -25,6 +25,7 @@
 use humanoid_dynamics::Data;
 use nalgebra::{Const, DMatrix, U1};
 use num_dual::DualSVec64;
+use rayon::prelude::*;
 
 use super::kernel::{self, Kernel, NodeShape, defect_mid, defect_rows};
 use super::robot::{DerivativeBuffers, RobotModel};
@@ -284,19 +285,15 @@ impl GaitNlp {
     /// the kernels of a node ([`Nlp::jacobian_values`](humanoid_nlp::Nlp::jacobian_values)).
     pub(super) fn jacobian_values_shared(&self, x: &[f64], values: &mut [f64]) {
         let per_node = self.shape.per_node();
-        let mut scratch = Scratch {
+        let new_scratch = || Scratch {
             dual: Data::new(&self.robot.model),
             derivatives: DerivativeBuffers::default(),
         };
         let cache: Vec<Option<(Vec<f64>, DMatrix<f64>)>> = self
             .dyn_nodes
-            .iter()
-            .map(|(s, contacts)| {
-                self.node_dynamics_jacobian(
-                    &mut scratch.derivatives,
-                    &x[*s..s + per_node],
-                    contacts,
-                )
+            .par_iter()
+            .map_init(DerivativeBuffers::default, |bufs, (s, contacts)| {
+                self.node_dynamics_jacobian(bufs, &x[*s..s + per_node], contacts)
             })
             .collect();
         let comps = match self.compressions.get() {
@@ -305,41 +302,53 @@ impl GaitNlp {
                 .compressions_of(&cache)
                 .map(|c| self.compressions.get_or_init(|| c)),
         };
-        for (i, inst) in self.instances.iter().enumerate() {
-            let rows = inst.kernel.rows(&self.robot);
-            let nc = inst.cols.len();
-            let out = &mut values[inst.jac..inst.jac + rows * nc];
-            if inst.dyn_ids.is_empty() {
-                let mut pos = vec![usize::MAX; inst.vars.len()];
-                for (k, &j) in inst.cols.iter().enumerate() {
-                    pos[j] = k;
+        // Each instance's block is its own slice of `values`, in order.
+        let mut blocks = Vec::with_capacity(self.instances.len());
+        let mut rest = values;
+        for inst in &self.instances {
+            let len = inst.kernel.rows(&self.robot) * inst.cols.len();
+            let (head, tail) = std::mem::take(&mut rest).split_at_mut(len);
+            blocks.push(head);
+            rest = tail;
+        }
+        self.instances
+            .par_iter()
+            .zip(blocks)
+            .enumerate()
+            .for_each_init(new_scratch, |scratch, (i, (inst, out))| {
+                let rows = inst.kernel.rows(&self.robot);
+                let nc = inst.cols.len();
+                if inst.dyn_ids.is_empty() {
+                    let mut pos = vec![usize::MAX; inst.vars.len()];
+                    for (k, &j) in inst.cols.iter().enumerate() {
+                        pos[j] = k;
+                    }
+                    self.dual_jacobian(
+                        &inst.kernel,
+                        &inst.vars,
+                        x,
+                        true,
+                        &mut scratch.dual,
+                        |r, j, d| {
+                            if pos[j] != usize::MAX {
+                                out[r * nc + pos[j]] = d;
+                            }
+                        },
+                    );
+                    return;
                 }
-                self.dual_jacobian(
-                    &inst.kernel,
-                    &inst.vars,
-                    x,
-                    true,
-                    &mut scratch.dual,
-                    |r, j, d| {
-                        if pos[j] != usize::MAX {
-                            out[r * nc + pos[j]] = d;
-                        }
-                    },
-                );
-                continue;
-            }
-            let comp = comps.map_or(&[][..], |c| &c[i][..]);
-            match self.chained_jacobian(inst, x, &cache, &mut scratch, comp) {
-                Some(jac) => {
-                    for r in 0..rows {
-                        for (k, &j) in inst.cols.iter().enumerate() {
-                            out[r * nc + k] = jac[(r, j)];
+                let comp = comps.map_or(&[][..], |c| &c[i][..]);
+                match self.chained_jacobian(inst, x, &cache, scratch, comp) {
+                    Some(jac) => {
+                        for r in 0..rows {
+                            for (k, &j) in inst.cols.iter().enumerate() {
+                                out[r * nc + k] = jac[(r, j)];
+                            }
                         }
                     }
+                    None => out.fill(f64::NAN),
                 }
-                None => out.fill(f64::NAN),
-            }
-        }
+            });
     }
 
     /// The node dynamics `[q̈; f_c]` of one node's locals `x_node` and its

@@ -132,6 +132,18 @@ pub struct Overrides {
     pub initial_guess: Option<PathBuf>,
     /// The wall-time budget of the solves (s).
     pub time_limit: Option<f64>,
+    /// The Hessian of the Lagrangian.
+    pub hessian: Option<ir::Hessian>,
+}
+
+/// What a compile through the SQP says before it solves: the SQP is
+/// experimental, and whether this build has IPOPT to use instead.
+pub fn sqp_note() -> &'static str {
+    if cfg!(feature = "ipopt") {
+        "note: the SQP backend is experimental: it does not yet converge on most collocation NLPs (`--backend ipopt` solves every shipped spec)"
+    } else {
+        "note: this build has no IPOPT (built without the default `ipopt` feature), so it solves with the SQP backend, which is experimental: it does not yet converge on most collocation NLPs. Install IPOPT (`bash scripts/install-ipopt.sh`) and build with the default features."
+    }
 }
 
 /// The exit code of a compile stopped by its time limit.
@@ -235,6 +247,7 @@ fn compile(
         max_iterations,
         initial_guess,
         time_limit,
+        hessian,
     } = overrides;
     let out = match checked(spec, pr) {
         Ok(o) => o,
@@ -249,7 +262,13 @@ fn compile(
     if let Some(path) = initial_guess {
         problem.solver.initial_guess = ir::InitialGuess::File(path);
     }
+    if hessian.is_some() {
+        problem.solver.hessian = hessian;
+    }
     let p = &problem;
+    if backend.unwrap_or(p.solver.backend) == ir::Backend::Sqp {
+        eprintln!("{}", sqp_note());
+    }
     let budget = super::run::node_budget(p);
     let bar = (!quiet && !json && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new_spinner();

@@ -1,0 +1,226 @@
+//! The exact Hessian of the Lagrangian (`GaitNlp::lagrangian_hessian`,
+//! hyper-dual tiles over each instance's seeded locals) against two
+//! independent references, on tud17 and Talos at their initial guess and
+//! at a perturbed point, with seeded pseudo-random multipliers:
+//!
+//! * every second derivative by its own scalar hyper-dual pass, every
+//!   local seeded (`GaitNlp::hessian_values_reference`);
+//! * central differences (Richardson-extrapolated) of the gradient of the
+//!   Lagrangian `σ ∇f + Jᵀ λ` from the analytic shared Jacobian, which
+//!   also shows that the declared pattern holds every nonzero.
+//!
+//! The worst entry error must be at most `1e-8 · max(1, max |H|)`.
+
+use std::path::Path;
+
+use humanoid_nlp::Nlp;
+use humanoidc::lower::GaitNlp;
+
+fn lower(spec: &str, nodes: &[usize]) -> GaitNlp {
+    lower_as(spec, nodes, humanoidc::ir::Formulation::Forward)
+}
+
+fn lower_as(spec: &str, nodes: &[usize], f: humanoidc::ir::Formulation) -> GaitNlp {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../specs")
+        .join(spec);
+    let out = humanoidc::check::check_file(&path);
+    let mut p = out.ir.expect("spec checks");
+    p.discretization.formulation = f;
+    for (ph, &n) in p.gait.phases.iter_mut().zip(nodes) {
+        ph.nodes = n;
+    }
+    humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers")
+}
+
+/// A seeded pseudo-random sequence in (−0.5, 0.5).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
+    }
+}
+
+/// The initial point, moved by `amp` times a seeded pseudo-random amount
+/// per variable when `amp > 0`.
+fn point(nlp: &GaitNlp, seed: u64, amp: f64) -> Vec<f64> {
+    let mut x = vec![0.0; nlp.num_variables()];
+    nlp.initial_point(&mut x);
+    let mut r = Lcg(seed);
+    for v in &mut x {
+        *v += amp * r.next();
+    }
+    x
+}
+
+/// `σ ∇f(x) + J(x)ᵀ λ` from the analytic gradient and shared Jacobian.
+fn lagrangian_gradient(nlp: &GaitNlp, x: &[f64], sigma: f64, lambda: &[f64]) -> Vec<f64> {
+    let n = nlp.num_variables();
+    let mut grad = vec![0.0; n];
+    nlp.gradient(x, &mut grad);
+    for g in &mut grad {
+        *g *= sigma;
+    }
+    let js = nlp.jacobian_structure();
+    let mut jac = vec![0.0; js.len()];
+    nlp.jacobian_values(x, &mut jac);
+    for (&(r, c), &v) in js.iter().zip(&jac) {
+        grad[c] += lambda[r] * v;
+    }
+    grad
+}
+
+/// Worst errors of the exact Hessian against the all-dual reference and
+/// against finite differences, and max |H|, at `x`.
+fn errors(nlp: &GaitNlp, x: &[f64], sigma: f64, lambda: &[f64]) -> (f64, f64, f64) {
+    let hs = nlp.hessian_structure();
+    let mut h = vec![0.0; hs.len()];
+    nlp.lagrangian_hessian(x, sigma, lambda, &mut h);
+    assert!(h.iter().all(|v| v.is_finite()));
+    let scale = h.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    let mut reference = vec![0.0; hs.len()];
+    nlp.hessian_values_reference(x, sigma, lambda, &mut reference);
+    let dual_err = h
+        .iter()
+        .zip(&reference)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    // Finite differences, column by column, over the whole lower triangle:
+    // entries outside the pattern must vanish.
+    let n = nlp.num_variables();
+    let mut dense = vec![0.0; n * n];
+    for (&(i, j), &v) in hs.iter().zip(&h) {
+        dense[i * n + j] += v;
+    }
+    // Central differences at small steps, Richardson-extrapolated: the
+    // self-collision distance is regularised (1e-6 m²) and clamps its
+    // segment parameters, so it curves sharply near the guess's symmetric
+    // posture, and a step much above 1e-6 measures that curvature rather
+    // than the second derivative.
+    let step = 1e-6;
+    let diff = |j: usize, d: f64| -> Vec<f64> {
+        let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
+        xp[j] += d;
+        xm[j] -= d;
+        let gp = lagrangian_gradient(nlp, &xp, sigma, lambda);
+        let gm = lagrangian_gradient(nlp, &xm, sigma, lambda);
+        gp.iter()
+            .zip(&gm)
+            .map(|(a, b)| (a - b) / (2.0 * d))
+            .collect()
+    };
+    let mut fd_err = 0.0f64;
+    let mut worst = (0, 0, 0.0, 0.0);
+    for j in 0..n {
+        let (d1, d2) = (diff(j, step), diff(j, step / 2.0));
+        for i in j..n {
+            let fd = (4.0 * d2[i] - d1[i]) / 3.0;
+            let e = (fd - dense[i * n + j]).abs();
+            if e > fd_err {
+                worst = (i, j, dense[i * n + j], fd);
+            }
+            fd_err = fd_err.max(e);
+        }
+    }
+    let name = |v: usize| {
+        nlp.var_blocks
+            .iter()
+            .find(|b| b.start <= v && v < b.start + b.len)
+            .map(|b| format!("{}[{}]", b.name, v - b.start))
+            .unwrap_or_default()
+    };
+    println!(
+        "  worst finite-difference entry ({}, {}): exact {:.9e}, differences {:.9e}",
+        name(worst.0),
+        name(worst.1),
+        worst.2,
+        worst.3
+    );
+    (dual_err, fd_err, scale)
+}
+
+fn check(spec: &str, nodes: &[usize]) {
+    check_nlp(spec, nodes, &lower(spec, nodes));
+}
+
+fn check_nlp(spec: &str, nodes: &[usize], nlp: &GaitNlp) {
+    let mut r = Lcg(0x4e55_1a4e);
+    let lambda: Vec<f64> = (0..nlp.num_rows()).map(|_| 2.0 * r.next()).collect();
+    let sigma = 0.7;
+    for (what, amp) in [("initial guess", 0.0), ("perturbed", 0.02)] {
+        let x = point(nlp, 0x0dd_0003, amp);
+        let (dual, fd, scale) = errors(nlp, &x, sigma, &lambda);
+        println!(
+            "{spec} {nodes:?} at the {what}: max |H| {scale:.3e}, vs all-dual {dual:.2e}, vs finite differences {fd:.2e} (bound {:.2e})",
+            1e-8 * scale
+        );
+        assert!(dual <= 1e-8 * scale, "all-dual {dual:e}, max |H| {scale:e}");
+        assert!(
+            fd <= 1e-8 * scale,
+            "finite differences {fd:e}, max |H| {scale:e}"
+        );
+    }
+}
+
+#[test]
+fn tud17_hessian_matches_all_dual_and_finite_differences() {
+    check("tud17_half_stride.gait", &[2, 2]);
+}
+
+/// The inverse formulation's rows (RNEA, the contact terms, the defects on
+/// `(q, v)`): the Hessian that is its default.
+#[test]
+fn tud17_inverse_hessian_matches_all_dual_and_finite_differences() {
+    let nlp = lower_as(
+        "tud17_half_stride.gait",
+        &[2, 2],
+        humanoidc::ir::Formulation::Inverse,
+    );
+    check_nlp("tud17_half_stride.gait (inverse)", &[2, 2], &nlp);
+}
+
+#[test]
+fn talos_hessian_matches_all_dual_and_finite_differences() {
+    check("talos_half_stride.gait", &[2, 2]);
+}
+
+/// The exact Hessian is what the NLP passes a solver in the inverse
+/// formulation or when the spec says `hessian exact`, and nothing in the
+/// forward formulation otherwise.
+#[test]
+fn the_spec_chooses_the_hessian() {
+    use humanoidc::ir::{Formulation, Hessian};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/five_link_walker.gait");
+    let mut p = humanoidc::check::check_file(&path).ir.expect("checks");
+    assert_eq!(p.solver.hessian, None, "the spec names none");
+    let lowered = |p: &humanoidc::ir::Problem| {
+        humanoidc::solve::run::lower_with_guess(p, None)
+            .expect("lowers")
+            .has_hessian()
+    };
+    p.discretization.formulation = Formulation::Inverse;
+    assert!(lowered(&p), "inverse: exact by default");
+    p.solver.hessian = Some(Hessian::Lbfgs);
+    assert!(!lowered(&p));
+    p.discretization.formulation = Formulation::Forward;
+    p.solver.hessian = None;
+    assert!(!lowered(&p), "forward: the quasi-Newton model by default");
+    p.solver.hessian = Some(Hessian::Exact);
+    assert!(lowered(&p));
+    let mut nlp = lower("five_link_walker.gait", &[5]);
+    assert!(!nlp.has_hessian());
+    nlp.set_exact_hessian(true);
+    assert!(nlp.has_hessian());
+    let x = point(&nlp, 1, 0.0);
+    let lambda = vec![0.5; nlp.num_rows()];
+    let hs = nlp.hessian_structure();
+    let (mut a, mut b) = (vec![0.0; hs.len()], vec![0.0; hs.len()]);
+    nlp.hessian_values(&x, 1.0, &lambda, &mut a);
+    nlp.lagrangian_hessian(&x, 1.0, &lambda, &mut b);
+    assert_eq!(a, b);
+    assert!(a.iter().any(|&v| v != 0.0));
+}
