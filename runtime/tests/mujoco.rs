@@ -22,9 +22,36 @@ use humanoid_runtime::sim::{RunOptions, run_closed_loop};
 use humanoid_runtime::testing::sine_program;
 use nalgebra::{DMatrix, DVector};
 
-/// The flat-foot programs checked: (fixture in `tests/data`, URDF it was
-/// compiled for, relative to the repository).
-const PROGRAMS: &[(&str, &str)] = &[("tud17_compiled.program.bin", "specs/robots/tud17.urdf")];
+/// A flat-foot program checked: a fixture in `tests/data`, the URDF it was
+/// compiled for (relative to the repository), the knee whose tracking is
+/// printed, and whether the run starts in the program's motion
+/// (`RunOptions::moving_start`) rather than from standing.
+struct Case {
+    fixture: &'static str,
+    urdf: &'static str,
+    knee: &'static str,
+    moving_start: bool,
+}
+
+/// The flat-foot programs checked. Talos starts in motion: from standing,
+/// its time-indexed PD has no step-to-step balance feedback to build up the
+/// momentum the gait starts with (docs/runtime.md). Alexander walks in the
+/// project simulator (tests/sim.rs) but not yet within 10 % in MuJoCo
+/// (docs/runtime.md).
+const PROGRAMS: &[Case] = &[
+    Case {
+        fixture: "tud17_compiled.program.bin",
+        urdf: "specs/robots/tud17.urdf",
+        knee: "l_knee",
+        moving_start: false,
+    },
+    Case {
+        fixture: "talos_compiled.program.bin",
+        urdf: "specs/robots/talos_reduced.urdf",
+        knee: "leg_left_4_joint",
+        moving_start: true,
+    },
+];
 
 /// Half strides walked.
 const STEPS: usize = 20;
@@ -76,7 +103,8 @@ fn flat_foot_programs_walk_in_mujoco_as_in_the_project_simulator() {
     let dir = std::env::temp_dir().join(format!("humanoid-mujoco-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     println!("files in {} (removed when the test passes)", dir.display());
-    for (fixture, urdf_path) in PROGRAMS {
+    for case in PROGRAMS {
+        let (fixture, urdf_path) = (case.fixture, case.urdf);
         let name = fixture.split('_').next().unwrap_or(fixture);
         let program = Program::load_embedded(&repo().join("runtime/tests/data").join(fixture))
             .expect("the program loads");
@@ -85,6 +113,7 @@ fn flat_foot_programs_walk_in_mujoco_as_in_the_project_simulator() {
         let model = program_model(&program).expect("model");
         let mut options = RunOptions::for_program(&program);
         options.steps = STEPS;
+        options.moving_start = case.moving_start;
         let exported = export(&model, &program, &options).expect("export");
         let replay = exported.replay;
         let xml = dir.join(format!("{name}.xml"));
@@ -118,7 +147,7 @@ fn flat_foot_programs_walk_in_mujoco_as_in_the_project_simulator() {
         let knee = |joints: Vec<(String, f64)>| {
             joints
                 .into_iter()
-                .find(|(n, _)| n == "l_knee")
+                .find(|(n, _)| n == case.knee)
                 .map_or(f64::NAN, |(_, e)| e)
         };
         let mj_knee = knee(
@@ -143,11 +172,13 @@ fn flat_foot_programs_walk_in_mujoco_as_in_the_project_simulator() {
         let mj_steps = mj["steps_completed"].as_u64().expect("steps") as usize;
         let mj_distance = mj["distance"].as_f64().expect("distance");
         println!(
-            "{name}: {} | MuJoCo {mj_steps}/{STEPS} steps, {mj_distance:.3} m, l_knee RMS {mj_knee:.4} rad | \
-             project simulator {}/{STEPS} steps, {:.3} m, l_knee RMS {our_knee:.4} rad",
+            "{name}: {} | MuJoCo {mj_steps}/{STEPS} steps, {mj_distance:.3} m, {} RMS {mj_knee:.4} rad | \
+             project simulator {}/{STEPS} steps, {:.3} m, {} RMS {our_knee:.4} rad",
             mj["simulator"].as_str().unwrap_or("?"),
+            case.knee,
             ours.steps_completed,
-            ours.distance
+            ours.distance,
+            case.knee
         );
         assert!(
             ours.fall.is_none() && !ours.safe_hold && ours.steps_completed == STEPS,

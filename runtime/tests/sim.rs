@@ -391,6 +391,98 @@ fn the_compiled_tud17_program_walks_twenty_steps() {
     }
 }
 
+/// The program `humanoidc compile specs/talos_half_stride.gait` writes
+/// (kept in `tests/data`; regenerate it when the spec or the lowering
+/// changes): Talos's 12 leg joints, the rest welded, 15 cm steps, 1 kHz PD,
+/// ideal torque sources with the spec's armature, from a moving start as
+/// for Alexander below.
+#[test]
+fn the_compiled_talos_program_walks_twenty_steps_from_a_moving_start() {
+    use humanoid_runtime::Program;
+    use humanoid_runtime::program::Root;
+    use humanoid_runtime::sim::{RunOptions, run_closed_loop};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let urdf =
+        std::fs::read_to_string(dir.join("../specs/robots/talos_reduced.urdf")).expect("urdf");
+    let hash = model_hash(urdf.as_bytes(), Root::Floating.options());
+    let program = Program::load(&dir.join("tests/data/talos_compiled.program.bin"), &hash)
+        .expect("the compiled program loads for this URDF");
+    assert_eq!(program.joints.len(), 12);
+    assert_eq!(program.held.len(), 20);
+    let mut opts = RunOptions::for_program(&program);
+    opts.steps = 20;
+    opts.moving_start = true;
+    let r = run_closed_loop(&program, &opts).expect("run");
+    let knee = r
+        .joints
+        .iter()
+        .find(|j| j.name == "leg_left_4_joint")
+        .expect("knee");
+    println!(
+        "compiled talos: {} steps, {:.3} m (lateral {:.3} m), knee max {:.4} RMS {:.4} rad, RMS roll {:.4} rad",
+        r.steps_completed, r.distance, r.lateral, knee.max_error, knee.rms_error, r.rms_roll
+    );
+    assert!(
+        r.fall.is_none() && !r.safe_hold,
+        "{:?} {:?}",
+        r.fall,
+        r.events
+    );
+    assert_eq!(r.steps_completed, 20);
+    assert!((r.distance - 3.0).abs() < 0.15, "{}", r.distance);
+    assert!(r.lateral.abs() < 0.1, "{}", r.lateral);
+    assert!(knee.rms_error < 0.01, "{}", knee.rms_error);
+}
+
+/// The program `humanoidc compile specs/alexander_half_stride.gait` writes
+/// (kept in `tests/data`; regenerate it when the spec or the lowering
+/// changes): the 49 kg Alexander lower body, 15 cm steps, 1 kHz PD, ideal
+/// torque sources with the spec's armature. It starts in the program's
+/// motion: from standing, time-indexed PD has no step-to-step balance
+/// feedback to build up the momentum the gait starts with
+/// (docs/runtime.md).
+#[test]
+fn the_compiled_alexander_program_walks_twenty_steps_from_a_moving_start() {
+    use humanoid_runtime::Program;
+    use humanoid_runtime::program::Root;
+    use humanoid_runtime::sim::{RunOptions, run_closed_loop};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let urdf = std::fs::read_to_string(dir.join("../specs/robots/alexander_lower_body.urdf"))
+        .expect("urdf");
+    let hash = model_hash(urdf.as_bytes(), Root::Floating.options());
+    let program = Program::load(
+        &dir.join("tests/data/alexander_compiled.program.bin"),
+        &hash,
+    )
+    .expect("the compiled program loads for this URDF");
+    assert_eq!(program.joints.len(), 12);
+    assert!(program.joints.iter().all(|j| j.armature == 0.05));
+    let mut opts = RunOptions::for_program(&program);
+    opts.steps = 20;
+    opts.moving_start = true;
+    let r = run_closed_loop(&program, &opts).expect("run");
+    let knee = r
+        .joints
+        .iter()
+        .find(|j| j.name == "LEFT_KNEE_Y")
+        .expect("knee");
+    println!(
+        "compiled alexander: {} steps, {:.3} m (lateral {:.3} m), knee max {:.4} RMS {:.4} rad, RMS roll {:.4} rad",
+        r.steps_completed, r.distance, r.lateral, knee.max_error, knee.rms_error, r.rms_roll
+    );
+    assert!(
+        r.fall.is_none() && !r.safe_hold,
+        "{:?} {:?}",
+        r.fall,
+        r.events
+    );
+    assert_eq!(r.steps_completed, 20);
+    // 20 steps of 15 cm, without drifting sideways.
+    assert!((r.distance - 3.0).abs() < 0.15, "{}", r.distance);
+    assert!(r.lateral.abs() < 0.1, "{}", r.lateral);
+    assert!(knee.rms_error < 0.01, "{}", knee.rms_error);
+}
+
 /// A program holding the planar five-link walker (RABBIT parameters, point
 /// feet) with its legs spread by `spread` rad each way, ideal torque
 /// sources at 100 N m, kp 400 N m/rad, kd 20 N m s/rad.
