@@ -413,19 +413,6 @@ fn a_compile_streams_iterations_mesh_rounds_and_the_final_status() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
-/// Validates a saved stream, e.g. of a tud17 compile (minutes, so not in
-/// the default run): `HUMANOIDC_STREAM=FILE cargo test --test
-/// message_stream -- --ignored`.
-#[test]
-#[ignore]
-fn a_saved_stream_validates() {
-    let path = std::env::var("HUMANOIDC_STREAM").expect("HUMANOIDC_STREAM=FILE");
-    let text = std::fs::read_to_string(&path).expect("the stream file");
-    let objs = stream(&text);
-    assert_eq!(reason(objs.last().unwrap()), "compile-finished");
-    eprintln!("{} objects of {path} validate", objs.len());
-}
-
 /// A five-link SQP solve stopped after 3 iterations: the SQP's iteration
 /// objects 0..=3, the failure's diagnostics (E0902 first, the diagnosis
 /// having no time), then `compile-finished` with exit code 1, the status

@@ -382,18 +382,25 @@ impl Walker {
         })
     }
 
-    /// Reads the current posture and starts the ramp to the program's start
-    /// posture, taking `max(min_ramp_time, max_i |dq_i| / ramp_speed)`.
-    /// Returns the ramp duration (s).
-    pub fn activate<H: Hardware>(&mut self, hw: &mut H, t: f64) -> f64 {
+    /// Reads the joints and takes their positions (0 where not finite) as
+    /// the last measurement, the setpoint and the safe-hold posture: the
+    /// state both starts of the walker begin from.
+    fn latch_measured<H: Hardware>(&mut self, hw: &mut H) {
         hw.read_joints(&mut self.samples);
-        let mut dist: f64 = 0.0;
         for (h, s) in self.samples.iter().enumerate() {
             let q = if s.q.is_finite() { s.q } else { 0.0 };
             self.prev_q[h] = q;
             self.setpoint_hw[h] = q;
             self.hold_hw[h] = q;
         }
+    }
+
+    /// Reads the current posture and starts the ramp to the program's start
+    /// posture, taking `max(min_ramp_time, max_i |dq_i| / ramp_speed)`.
+    /// Returns the ramp duration (s).
+    pub fn activate<H: Hardware>(&mut self, hw: &mut H, t: f64) -> f64 {
+        self.latch_measured(hw);
+        let mut dist: f64 = 0.0;
         for (i, &h) in self.hw_of.iter().enumerate() {
             self.q_act[i] = self.prev_q[h];
             dist = dist.max((self.q_start[i] - self.q_act[i]).abs());
@@ -426,13 +433,7 @@ impl Walker {
         kin: &mut K,
         t: f64,
     ) -> Mode {
-        hw.read_joints(&mut self.samples);
-        for (h, s) in self.samples.iter().enumerate() {
-            let q = if s.q.is_finite() { s.q } else { 0.0 };
-            self.prev_q[h] = q;
-            self.setpoint_hw[h] = q;
-            self.hold_hw[h] = q;
-        }
+        self.latch_measured(hw);
         for (i, &h) in self.hw_of.iter().enumerate() {
             self.q_meas[i] = self.prev_q[h];
         }

@@ -391,84 +391,39 @@ fn the_compiled_tud17_program_walks_twenty_steps() {
     }
 }
 
-/// The program `humanoidc compile specs/talos_half_stride.gait` writes
-/// (kept in `tests/data`; regenerate it when the spec or the lowering
-/// changes): Talos's 12 leg joints, the rest welded, 15 cm steps, 1 kHz PD,
-/// ideal torque sources with the spec's armature, from a moving start as
-/// for Alexander below.
-#[test]
-fn the_compiled_talos_program_walks_twenty_steps_from_a_moving_start() {
+/// Loads the committed fixture `tests/data/{name}_compiled.program.bin`
+/// (the output of `humanoidc compile specs/{name}_half_stride.gait`;
+/// regenerate it when the spec or the lowering changes) for the URDF
+/// `specs/robots/{urdf}`, and walks it 20 half strides of 15 cm from a
+/// moving start: no fall, no safe hold, 3 m within 15 cm, less than 10 cm of
+/// lateral drift and the knee `knee` tracked to 0.01 rad RMS. From
+/// standing, time-indexed PD has no step-to-step balance feedback to build
+/// up the momentum these gaits start with (docs/runtime.md). Returns the
+/// program.
+fn walks_twenty_from_a_moving_start(
+    name: &str,
+    urdf: &str,
+    knee: &str,
+) -> humanoid_runtime::Program {
     use humanoid_runtime::Program;
     use humanoid_runtime::program::Root;
     use humanoid_runtime::sim::{RunOptions, run_closed_loop};
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let urdf =
-        std::fs::read_to_string(dir.join("../specs/robots/talos_reduced.urdf")).expect("urdf");
-    let hash = model_hash(urdf.as_bytes(), Root::Floating.options());
-    let program = Program::load(&dir.join("tests/data/talos_compiled.program.bin"), &hash)
-        .expect("the compiled program loads for this URDF");
-    assert_eq!(program.joints.len(), 12);
-    assert_eq!(program.held.len(), 20);
-    let mut opts = RunOptions::for_program(&program);
-    opts.steps = 20;
-    opts.moving_start = true;
-    let r = run_closed_loop(&program, &opts).expect("run");
-    let knee = r
-        .joints
-        .iter()
-        .find(|j| j.name == "leg_left_4_joint")
-        .expect("knee");
-    println!(
-        "compiled talos: {} steps, {:.3} m (lateral {:.3} m), knee max {:.4} RMS {:.4} rad, RMS roll {:.4} rad",
-        r.steps_completed, r.distance, r.lateral, knee.max_error, knee.rms_error, r.rms_roll
-    );
-    assert!(
-        r.fall.is_none() && !r.safe_hold,
-        "{:?} {:?}",
-        r.fall,
-        r.events
-    );
-    assert_eq!(r.steps_completed, 20);
-    assert!((r.distance - 3.0).abs() < 0.15, "{}", r.distance);
-    assert!(r.lateral.abs() < 0.1, "{}", r.lateral);
-    assert!(knee.rms_error < 0.01, "{}", knee.rms_error);
-}
-
-/// The program `humanoidc compile specs/alexander_half_stride.gait` writes
-/// (kept in `tests/data`; regenerate it when the spec or the lowering
-/// changes): the 49 kg Alexander lower body, 15 cm steps, 1 kHz PD, ideal
-/// torque sources with the spec's armature. It starts in the program's
-/// motion: from standing, time-indexed PD has no step-to-step balance
-/// feedback to build up the momentum the gait starts with
-/// (docs/runtime.md).
-#[test]
-fn the_compiled_alexander_program_walks_twenty_steps_from_a_moving_start() {
-    use humanoid_runtime::Program;
-    use humanoid_runtime::program::Root;
-    use humanoid_runtime::sim::{RunOptions, run_closed_loop};
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let urdf = std::fs::read_to_string(dir.join("../specs/robots/alexander_lower_body.urdf"))
-        .expect("urdf");
-    let hash = model_hash(urdf.as_bytes(), Root::Floating.options());
+    let text = std::fs::read_to_string(dir.join("../specs/robots").join(urdf)).expect("urdf");
+    let hash = model_hash(text.as_bytes(), Root::Floating.options());
     let program = Program::load(
-        &dir.join("tests/data/alexander_compiled.program.bin"),
+        &dir.join(format!("tests/data/{name}_compiled.program.bin")),
         &hash,
     )
     .expect("the compiled program loads for this URDF");
-    assert_eq!(program.joints.len(), 12);
-    assert!(program.joints.iter().all(|j| j.armature == 0.05));
     let mut opts = RunOptions::for_program(&program);
     opts.steps = 20;
     opts.moving_start = true;
     let r = run_closed_loop(&program, &opts).expect("run");
-    let knee = r
-        .joints
-        .iter()
-        .find(|j| j.name == "LEFT_KNEE_Y")
-        .expect("knee");
+    let k = r.joints.iter().find(|j| j.name == knee).expect("knee");
     println!(
-        "compiled alexander: {} steps, {:.3} m (lateral {:.3} m), knee max {:.4} RMS {:.4} rad, RMS roll {:.4} rad",
-        r.steps_completed, r.distance, r.lateral, knee.max_error, knee.rms_error, r.rms_roll
+        "compiled {name}: {} steps, {:.3} m (lateral {:.3} m), knee max {:.4} RMS {:.4} rad, RMS roll {:.4} rad",
+        r.steps_completed, r.distance, r.lateral, k.max_error, k.rms_error, r.rms_roll
     );
     assert!(
         r.fall.is_none() && !r.safe_hold,
@@ -477,10 +432,30 @@ fn the_compiled_alexander_program_walks_twenty_steps_from_a_moving_start() {
         r.events
     );
     assert_eq!(r.steps_completed, 20);
-    // 20 steps of 15 cm, without drifting sideways.
     assert!((r.distance - 3.0).abs() < 0.15, "{}", r.distance);
     assert!(r.lateral.abs() < 0.1, "{}", r.lateral);
-    assert!(knee.rms_error < 0.01, "{}", knee.rms_error);
+    assert!(k.rms_error < 0.01, "{}", k.rms_error);
+    program
+}
+
+/// Talos's 12 leg joints, the rest welded, 1 kHz PD, ideal torque sources
+/// with the spec's armature.
+#[test]
+fn the_compiled_talos_program_walks_twenty_steps_from_a_moving_start() {
+    let program =
+        walks_twenty_from_a_moving_start("talos", "talos_reduced.urdf", "leg_left_4_joint");
+    assert_eq!(program.joints.len(), 12);
+    assert_eq!(program.held.len(), 20);
+}
+
+/// The 49 kg Alexander lower body, 1 kHz PD, ideal torque sources with the
+/// spec's armature.
+#[test]
+fn the_compiled_alexander_program_walks_twenty_steps_from_a_moving_start() {
+    let program =
+        walks_twenty_from_a_moving_start("alexander", "alexander_lower_body.urdf", "LEFT_KNEE_Y");
+    assert_eq!(program.joints.len(), 12);
+    assert!(program.joints.iter().all(|j| j.armature == 0.05));
 }
 
 /// A program holding the planar five-link walker (RABBIT parameters, point
