@@ -26,6 +26,7 @@ mod costs;
 mod discretization;
 mod feet;
 mod gait;
+pub mod keywords;
 mod mirror;
 mod periodic;
 mod robot;

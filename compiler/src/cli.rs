@@ -167,6 +167,10 @@ pub enum Command {
         #[arg(long)]
         moving_start: bool,
     },
+    /// Language server for `.gait` files over stdio: the checker's
+    /// diagnostics as you type, hover, go-to-definition and completion
+    /// (docs/editors.md).
+    Lsp,
     /// Teach-in: walk a program in the simulator, pausing to let the
     /// operator nudge hip and joint offsets; record them as keyframes.
     Teach {
@@ -255,6 +259,7 @@ pub fn run(cmd: Command) -> i32 {
             message_format,
         } => crate::solve::command::nlp_command(&spec, message_format == MessageFormat::Json),
         Command::Explain { codes, json } => explain(&codes, json),
+        Command::Lsp => crate::lsp::serve(),
         Command::Run {
             program,
             sim: _,

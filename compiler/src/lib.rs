@@ -17,6 +17,7 @@ pub mod emit;
 pub mod guess;
 pub mod ir;
 pub mod lower;
+pub mod lsp;
 pub mod messages;
 pub mod nlp_report;
 pub mod solve;

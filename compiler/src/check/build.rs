@@ -22,6 +22,7 @@ use super::costs::costs;
 use super::discretization::discretization;
 use super::feet::feet;
 use super::gait::gait;
+use super::keywords::TOP;
 use super::mirror::mirror;
 use super::periodic::periodic;
 use super::robot::robot;
@@ -33,20 +34,6 @@ use crate::ir::{self, *};
 use crate::source::{FileId, SrcSpan};
 use humanoid_grammar::{Block, Entry, Expr as AExpr, Span, Stmt, Term};
 use std::collections::BTreeMap;
-
-/// The top-level block kinds.
-const TOP: [&str; 10] = [
-    "robot",
-    "foot",
-    "mirror",
-    "periodic",
-    "gait",
-    "constraint",
-    "cost",
-    "discretization",
-    "solver",
-    "runtime",
-];
 
 /// The settings and nested blocks of one block, as `Checker::fields` sorted
 /// them.
@@ -79,7 +66,7 @@ pub(super) fn args(e: &Entry) -> &[Term] {
 
 /// The parts of `name` that the `*`s of `pattern` match, in order, if it
 /// matches; each `*` takes the shortest part that lets the rest match.
-pub(super) fn glob(pattern: &str, name: &str) -> Option<Vec<String>> {
+pub(crate) fn glob(pattern: &str, name: &str) -> Option<Vec<String>> {
     let mut parts = pattern.split('*');
     let first = parts.next()?;
     let rest: Vec<&str> = parts.collect();

@@ -8,19 +8,12 @@
 
 use super::Checker;
 use super::build::{Ctx, args, block_name_text, block_span};
+use super::keywords::{CONSTRAINT, constraint_kinds, line_starts};
 use super::suggest::similar;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::{self, *};
 use crate::source::FileId;
 use humanoid_grammar::{Block, Entry, Expr as AExpr, Stmt, Term};
-
-/// The constraint keywords, in registry order (`crate::constraint`).
-fn constraint_keywords() -> Vec<&'static str> {
-    ConstraintKind::syntax()
-        .into_iter()
-        .map(|(k, _)| k)
-        .collect()
-}
 
 pub(super) fn constraint(
     c: &mut Checker,
@@ -31,9 +24,8 @@ pub(super) fn constraint(
     gait: Option<&Gait>,
     robot: Option<&ir::Robot>,
 ) -> Option<Constraint> {
-    let kinds = constraint_keywords();
-    let mut keys = vec!["phases"];
-    keys.extend(&kinds);
+    let kinds = constraint_kinds();
+    let keys = line_starts(CONSTRAINT.kind);
     let mut kind_entry: Option<&Entry> = None;
     let mut phases_entry: Option<&Entry> = None;
     for s in &b.body {

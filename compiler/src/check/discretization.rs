@@ -5,6 +5,7 @@
 //! limit; every setting is optional.
 
 use super::Checker;
+use super::keywords::DISCRETIZATION;
 use super::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::*;
@@ -12,18 +13,7 @@ use crate::source::FileId;
 use humanoid_grammar::Block;
 
 pub(super) fn discretization(c: &mut Checker, f: FileId, b: &Block) -> Option<Discretization> {
-    let fl = c.fields(
-        f,
-        b,
-        &[
-            "scheme",
-            "formulation",
-            "refine",
-            "mesh_tolerance",
-            "max_nodes",
-        ],
-        &[],
-    );
+    let fl = c.fields(f, b, DISCRETIZATION.settings, DISCRETIZATION.blocks);
     let mut d = Discretization {
         scheme: Scheme::HermiteSimpson,
         formulation: Formulation::Forward,

@@ -10,6 +10,7 @@
 
 use super::Checker;
 use super::build::{Ctx, Fields, args, block_name_text, block_span};
+use super::keywords::FOOT;
 use super::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::*;
@@ -55,21 +56,7 @@ pub(super) fn feet(
 
 /// One `foot NAME { … }` block.
 fn foot(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block, name: String) -> Option<Foot> {
-    let fl = c.fields(
-        f,
-        b,
-        &[
-            "link",
-            "sole",
-            "point",
-            "offset",
-            "reference",
-            "mu_t",
-            "mu_d",
-            "hip",
-        ],
-        &[],
-    );
+    let fl = c.fields(f, b, FOOT.settings, FOOT.blocks);
     let link = c.required(&fl, "link", b).and_then(|e| {
         if c.arity(f, e, 1, "link LINK") {
             c.link(f, ctx, &e.terms[1])

@@ -12,6 +12,7 @@
 
 use super::Checker;
 use super::build::{Ctx, Fields, args, block_name_text, block_span};
+use super::keywords::{GAIT, PHASE};
 use super::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::*;
@@ -51,7 +52,7 @@ pub(super) fn gait(
     mirror: Option<&Mirror>,
     periodic: &[(FileId, &Block)],
 ) -> Option<Gait> {
-    let fl = c.fields(f, b, &["step", "period", "event"], &["phase"]);
+    let fl = c.fields(f, b, GAIT.settings, GAIT.blocks);
     spans.gait = Some(c.sp(f, b.span));
     let step = step(c, spans, f, b, &fl);
     let period = period(c, f, &fl);
@@ -169,7 +170,7 @@ fn phase(c: &mut Checker, ctx: &Ctx, spans: &mut Spans, f: FileId, p: &Block, w:
         return;
     }
     w.seen.push((name.clone(), c.sp(f, block_span(p))));
-    let pf = c.fields(f, p, &["contact", "nodes", "duration"], &[]);
+    let pf = c.fields(f, p, PHASE.settings, PHASE.blocks);
     let mut contacts: Vec<FootId> = Vec::new();
     if let Some(e) = c.required(&pf, "contact", p) {
         let a = args(e);

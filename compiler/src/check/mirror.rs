@@ -10,6 +10,7 @@
 
 use super::Checker;
 use super::build::{Ctx, Fields, Urdf, args, block_span, glob, unglob};
+use super::keywords::MIRROR;
 use super::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::{self, *};
@@ -31,7 +32,7 @@ pub(super) fn mirror(
     robot: Option<&ir::Robot>,
 ) -> Option<Mirror> {
     let errors_before = c.diags.iter().filter(|d| d.is_error()).count();
-    let fl = c.fields(f, b, &["pair", "map", "self", "sign"], &[]);
+    let fl = c.fields(f, b, MIRROR.settings, MIRROR.blocks);
     spans.mirror = Some(c.sp(f, b.span));
     let (rotational, linear) = signs(c, f, &fl);
     let (jmap, fmap) = maps(c, ctx, f, &fl);

@@ -8,6 +8,7 @@
 
 use super::Checker;
 use super::build::args;
+use super::keywords::PERIODIC;
 use super::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::*;
@@ -22,7 +23,7 @@ pub(super) fn periodic(
     mirror: Option<&Mirror>,
     gait: Option<&Gait>,
 ) -> Option<Periodic> {
-    let fl = c.fields(f, b, &["map", "offset", "apply"], &[]);
+    let fl = c.fields(f, b, PERIODIC.settings, PERIODIC.blocks);
     spans.periodic = Some(c.sp(f, b.span));
     let mut use_mirror = false;
     if let Some(e) = c.one(&fl, "map")

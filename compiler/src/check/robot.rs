@@ -13,6 +13,7 @@
 
 use super::Checker;
 use super::build::{Ctx, Fields, Urdf, args, block_name_text};
+use super::keywords::{JOINT, MOTOR, ROBOT};
 use super::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::{self, *};
@@ -22,17 +23,10 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 /// The settings of a `joint` block.
-const JOINT_KEYS: [&str; 4] = ["position", "velocity", "torque", "armature"];
+const JOINT_KEYS: &[&str] = JOINT.settings;
 
 /// The settings of a `motor` block; the first three are required.
-const MOTOR_KEYS: [&str; 6] = [
-    "resistance",
-    "gear_ratio",
-    "torque_constant",
-    "voltage",
-    "current_limit",
-    "rotor_inertia",
-];
+const MOTOR_KEYS: &[&str] = MOTOR.settings;
 
 /// Checks the `robot` block; the URDF's links and joints go to `ctx`.
 pub(super) fn robot(
@@ -42,7 +36,7 @@ pub(super) fn robot(
     f: FileId,
     b: &Block,
 ) -> Option<ir::Robot> {
-    let fl = c.fields(f, b, &["urdf", "base", "hold"], &["joint", "motor"]);
+    let fl = c.fields(f, b, ROBOT.settings, ROBOT.blocks);
     spans.robot = Some(c.sp(f, b.span));
     let path = urdf(c, ctx, spans, f, b, &fl);
     let base = base(c, f, &fl);
@@ -52,9 +46,9 @@ pub(super) fn robot(
     // Joint overrides: joint NAME|PATTERN { position lo .. hi; velocity …; torque … }
     for jb in &fl.blocks {
         let sub_keys: &[&str] = if jb.kind.name == "joint" {
-            &JOINT_KEYS
+            JOINT_KEYS
         } else {
-            &MOTOR_KEYS
+            MOTOR_KEYS
         };
         let sub = c.fields(f, jb, sub_keys, &[]);
         let ids = match &jb.name {

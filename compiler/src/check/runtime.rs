@@ -12,6 +12,7 @@
 
 use super::Checker;
 use super::build::{Ctx, Fields, args, block_name_text, block_span};
+use super::keywords::{COMPENSATION, PD, RUNTIME, TASK};
 use super::suggest::similar;
 use super::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
@@ -21,12 +22,7 @@ use humanoid_grammar::{Block, BlockName, Expr as AExpr, Term};
 
 /// Checks the `runtime` block.
 pub(super) fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Option<Runtime> {
-    let fl = c.fields(
-        f,
-        b,
-        &["rate", "teach_in", "tracking"],
-        &["pd", "task", "compensation"],
-    );
+    let fl = c.fields(f, b, RUNTIME.settings, RUNTIME.blocks);
     let rate = c.required(&fl, "rate", b).and_then(|e| {
         if !c.arity(f, e, 1, "rate FREQUENCY") {
             return None;
@@ -118,7 +114,7 @@ fn tracking(c: &mut Checker, f: FileId, e: &humanoid_grammar::Entry) -> Option<T
 /// A `pd JOINT|PATTERN { kp …; kd … }` block: the joints and their gains
 /// (not negative).
 fn pd_gains(c: &mut Checker, ctx: &Ctx, f: FileId, sb: &Block) -> Option<(Vec<usize>, f64, f64)> {
-    let sub = c.fields(f, sb, &["kp", "kd"], &[]);
+    let sub = c.fields(f, sb, PD.settings, PD.blocks);
     let ids = match &sb.name {
         Some(BlockName::Ident(i)) => c.joints_named(f, ctx, &i.name, i.span, false),
         Some(BlockName::Pattern(i)) => c.joints_named(f, ctx, &i.name, i.span, true),
@@ -159,7 +155,7 @@ fn pd_gains(c: &mut Checker, ctx: &Ctx, f: FileId, sb: &Block) -> Option<(Vec<us
 
 /// A `task NAME { link …; point …  or  com; directions …; gain … }` block.
 fn task(c: &mut Checker, ctx: &Ctx, f: FileId, sb: &Block) -> Option<Task> {
-    let sub = c.fields(f, sb, &["link", "com", "point", "directions", "gain"], &[]);
+    let sub = c.fields(f, sb, TASK.settings, TASK.blocks);
     let name = block_name_text(sb);
     let point = if sub.has("com") {
         Some(TaskPoint::Com)
@@ -243,7 +239,7 @@ fn gain(c: &mut Checker, f: FileId, sb: &Block, sub: &Fields, n: usize) -> Optio
 /// A `compensation TASK { keyframe TIME [dx, dy, …] … }` block, for a task
 /// declared before it; keyframe times increase.
 fn compensation(c: &mut Checker, f: FileId, sb: &Block, tasks: &[Task]) -> Option<Compensation> {
-    let sub = c.fields(f, sb, &["keyframe"], &[]);
+    let sub = c.fields(f, sb, COMPENSATION.settings, COMPENSATION.blocks);
     let name = block_name_text(sb);
     let Some(ti) = tasks.iter().position(|t| t.name == name) else {
         let s = similar(&name, tasks.iter().map(|t| t.name.as_str()));

@@ -7,6 +7,7 @@
 //! lbfgs in the forward one); every setting is optional.
 
 use super::Checker;
+use super::keywords::SOLVER;
 use super::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::*;
@@ -14,18 +15,7 @@ use crate::source::FileId;
 use humanoid_grammar::{Block, Term};
 
 pub(super) fn solver(c: &mut Checker, f: FileId, b: &Block) -> Option<SolverOptions> {
-    let fl = c.fields(
-        f,
-        b,
-        &[
-            "backend",
-            "tolerance",
-            "max_iterations",
-            "initial_guess",
-            "hessian",
-        ],
-        &[],
-    );
+    let fl = c.fields(f, b, SOLVER.settings, SOLVER.blocks);
     let mut s = SolverOptions {
         backend: Backend::DEFAULT,
         tolerance: 1e-6,
