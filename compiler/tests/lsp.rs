@@ -363,6 +363,30 @@ fn diagnostics_hover_definition_and_completion_over_json_rpc() {
     let at = pos(&text, "phase dls", "left");
     let loc = c.at("textDocument/definition", &uri, at);
     assert_eq!(loc["range"], range(pos(&text, "foot left", "left"), 4));
+    // A compensation's name lands on its task.
+    let at = pos(&text, "compensation r_hip_shift", "r_hip_shift");
+    let loc = c.at("textDocument/definition", &uri, at);
+    assert_eq!(
+        loc["range"],
+        range(pos(&text, "task r_hip_shift", "r_hip_shift"), 11)
+    );
+    // Hover on a link: its mass in the URDF.
+    let urdf_text = std::fs::read_to_string(spec_path().with_file_name("robots/tud17.urdf"))
+        .expect("tud17.urdf");
+    let link = &urdf_text[urdf_text.find("<link name=\"l_hip_x_link\"").expect("link")..];
+    let mass = &link[link.find("<mass value=\"").expect("mass") + 13..];
+    let mass: f64 = mass[..mass.find('"').expect("quote")]
+        .parse()
+        .expect("a number");
+    let h = c.at(
+        "textDocument/hover",
+        &uri,
+        pos(&text, "foot left", "l_hip_x_link"),
+    );
+    assert_eq!(
+        h["contents"]["value"],
+        format!("**link** `l_hip_x_link`: mass {mass} kg")
+    );
     // A joint's definition is its element in the URDF.
     let at = pos(&text, "hold waist_z", "waist_z");
     let loc = c.at("textDocument/definition", &uri, at);
