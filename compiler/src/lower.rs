@@ -423,7 +423,8 @@ impl GaitNlp {
 
         // Sparsity, declared once.
         let jac = structure::jacobian_pattern(&b.instances, &robot, b.jac);
-        let hess = structure::hessian_pattern(&b.instances, &costs, layout.n);
+        let hess =
+            structure::hessian_pattern(&b.instances, &costs, layout.n, &robot, &layout.shape);
         let Builder {
             groups,
             blocks,

@@ -4,7 +4,9 @@
 //! at a perturbed point, with seeded pseudo-random multipliers:
 //!
 //! * every second derivative by its own scalar hyper-dual pass, every
-//!   local seeded (`GaitNlp::hessian_values_reference`);
+//!   local seeded and no curvature assumed
+//!   (`GaitNlp::hessian_values_reference`), which also shows that the
+//!   declared pattern holds every nonzero: nothing falls outside it;
 //! * central differences (Richardson-extrapolated) of the gradient of the
 //!   Lagrangian `σ ∇f + Jᵀ λ` from the analytic shared Jacobian, which
 //!   also shows that the declared pattern holds every nonzero.
@@ -76,15 +78,16 @@ fn lagrangian_gradient(nlp: &GaitNlp, x: &[f64], sigma: f64, lambda: &[f64]) -> 
 }
 
 /// Worst errors of the exact Hessian against the all-dual reference and
-/// against finite differences, and max |H|, at `x`.
-fn errors(nlp: &GaitNlp, x: &[f64], sigma: f64, lambda: &[f64]) -> (f64, f64, f64) {
+/// against finite differences, max |H|, and the largest all-dual second
+/// derivative outside the declared pattern, at `x`.
+fn errors(nlp: &GaitNlp, x: &[f64], sigma: f64, lambda: &[f64]) -> (f64, f64, f64, f64) {
     let hs = nlp.hessian_structure();
     let mut h = vec![0.0; hs.len()];
     nlp.lagrangian_hessian(x, sigma, lambda, &mut h);
     assert!(h.iter().all(|v| v.is_finite()));
     let scale = h.iter().fold(1.0f64, |m, v| m.max(v.abs()));
     let mut reference = vec![0.0; hs.len()];
-    nlp.hessian_values_reference(x, sigma, lambda, &mut reference);
+    let outside = nlp.hessian_values_reference(x, sigma, lambda, &mut reference);
     let dual_err = h
         .iter()
         .zip(&reference)
@@ -140,7 +143,7 @@ fn errors(nlp: &GaitNlp, x: &[f64], sigma: f64, lambda: &[f64]) -> (f64, f64, f6
         worst.2,
         worst.3
     );
-    (dual_err, fd_err, scale)
+    (dual_err, fd_err, scale, outside)
 }
 
 fn check(spec: &str, nodes: &[usize]) {
@@ -153,10 +156,15 @@ fn check_nlp(spec: &str, nodes: &[usize], nlp: &GaitNlp) {
     let sigma = 0.7;
     for (what, amp) in [("initial guess", 0.0), ("perturbed", 0.02)] {
         let x = point(nlp, 0x0dd_0003, amp);
-        let (dual, fd, scale) = errors(nlp, &x, sigma, &lambda);
+        let (dual, fd, scale, outside) = errors(nlp, &x, sigma, &lambda);
         println!(
-            "{spec} {nodes:?} at the {what}: max |H| {scale:.3e}, vs all-dual {dual:.2e}, vs finite differences {fd:.2e} (bound {:.2e})",
+            "{spec} {nodes:?} at the {what}: {} nonzeros, max |H| {scale:.3e}, vs all-dual {dual:.2e}, vs finite differences {fd:.2e} (bound {:.2e}), outside the pattern {outside:.1e}",
+            nlp.hessian_structure().len(),
             1e-8 * scale
+        );
+        assert_eq!(
+            outside, 0.0,
+            "an all-dual second derivative outside the pattern"
         );
         assert!(dual <= 1e-8 * scale, "all-dual {dual:e}, max |H| {scale:e}");
         assert!(
@@ -175,17 +183,26 @@ fn tud17_hessian_matches_all_dual_and_finite_differences() {
 /// `(q, v)`): the Hessian that is its default.
 #[test]
 fn tud17_inverse_hessian_matches_all_dual_and_finite_differences() {
-    let nlp = lower_as(
-        "tud17_half_stride.gait",
-        &[2, 2],
-        humanoidc::ir::Formulation::Inverse,
-    );
-    check_nlp("tud17_half_stride.gait (inverse)", &[2, 2], &nlp);
+    check_inverse("tud17_half_stride.gait");
+}
+
+/// [`check_nlp`] of `spec` in the inverse formulation on 2 + 2 nodes.
+fn check_inverse(spec: &str) {
+    let inverse = humanoidc::ir::Formulation::Inverse;
+    let nlp = lower_as(spec, &[2, 2], inverse);
+    check_nlp(&format!("{spec} (inverse)"), &[2, 2], &nlp);
 }
 
 #[test]
 fn talos_hessian_matches_all_dual_and_finite_differences() {
     check("talos_half_stride.gait", &[2, 2]);
+}
+
+/// Talos in the inverse formulation: its curvature masks and the pattern
+/// they declare.
+#[test]
+fn talos_inverse_hessian_matches_all_dual_and_finite_differences() {
+    check_inverse("talos_half_stride.gait");
 }
 
 /// The exact Hessian is what the NLP passes a solver in the inverse

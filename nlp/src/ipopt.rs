@@ -131,7 +131,8 @@ static SOLVE_LOCK: Mutex<()> = Mutex::new(());
 /// `bound_relax_factor 0`, so that every bound and side holds as the
 /// problem states it (IPOPT's default relaxes each by 1e-8 relative); and
 /// `mumps_pivot_order 0` (AMD), so that a solve is deterministic on one
-/// machine. IPOPT's other options keep their defaults.
+/// machine. With the exact Hessian, `mu_strategy adaptive`. IPOPT's other
+/// options keep their defaults.
 ///
 /// Returns `Err` only for an inconsistent declared structure (see
 /// [`Structure::of`]); how the solve ended is `Solution::status`.
@@ -241,6 +242,14 @@ pub fn solve(nlp: &dyn Nlp, options: &Options) -> Result<Solution, ProblemError>
     // (figures: docs/decisions.md).
     if !map.exact {
         ok &= problem.int("limited_memory_max_history", 10);
+    }
+    // With the exact Hessian the barrier parameter follows IPOPT's
+    // adaptive rule (its quality-function oracle) instead of the monotone
+    // Fiacco–McCormick decrease: the five-link walker's inverse solve took
+    // 27 iterations instead of 61 to the same optimum (figures:
+    // docs/decisions.md). The quasi-Newton solves keep the default.
+    if map.exact {
+        ok &= problem.str("mu_strategy", "adaptive");
     }
     // MUMPS orders its pivots by AMD. Its automatic choice (the default)
     // takes a graph partitioner on large systems, whose ordering varies

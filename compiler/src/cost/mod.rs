@@ -148,8 +148,9 @@ pub trait Term: Sized + Default + Copy {
 
 /// The kernel of a term with one instance per interval
 /// (`CostLower::per_interval`): the instance's locals are node k, node k+1
-/// and the phase duration when it is variable, it reads each of them, and
-/// its one row is [`IntervalKernel::integral`].
+/// and the phase duration when it is variable, it reads the knots'
+/// velocities and torques and the duration, and its one row is
+/// [`IntervalKernel::integral`].
 pub trait IntervalKernel {
     /// The phase duration and the interval's share of it.
     fn interval(&self) -> (Dur, f64);
@@ -164,8 +165,12 @@ impl<K: IntervalKernel> PathKernelRule for K {
         1
     }
 
-    fn direct_locals(&self, _: &NodeShape, locals: usize) -> Vec<bool> {
-        vec![true; locals]
+    /// Both knots' velocities and torques and the duration.
+    fn direct_locals(&self, s: &NodeShape, locals: usize) -> Vec<bool> {
+        let n = s.per_node();
+        (0..locals)
+            .map(|j| j >= 2 * n || (s.nq..s.tau().end).contains(&(j % n)))
+            .collect()
     }
 
     fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {

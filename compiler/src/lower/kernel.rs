@@ -77,6 +77,21 @@ impl NodeShape {
     }
 }
 
+/// How the rows of a kernel instance curve in one of its locals
+/// ([`Kernel::curvature`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Curvature {
+    /// No second derivative with any local: not read, or read in terms
+    /// with constant coefficients only.
+    Flat,
+    /// The rows are affine in all the `Affine` locals together (no second
+    /// derivative between two of them), with coefficients that may
+    /// depend on the `Nonlinear` ones.
+    Affine,
+    /// Any second derivative.
+    Nonlinear,
+}
+
 /// A time value that is a constant or a variable (phase duration).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Dur {
@@ -441,12 +456,38 @@ pub(crate) fn impulse_variables<T: Real>(
     (s.inverse() && s.nm > 0).then(|| DVector::from_vec(block_forces(r, x, s.mid() + s.na, impact)))
 }
 
-/// The rows of [`Kernel::InverseDefect`] at locals `x` into `out`.
-#[allow(clippy::too_many_arguments)]
-fn inverse_defect_rows<T: Real>(
+/// The Hermite–Simpson midpoint `(q_m, v_m)` of an inverse defect's
+/// locals `x` (node k, node k+1, the duration if variable): `q_m = (q_k +
+/// q_{k+1})/2 + h/8 (q̇_k − q̇_{k+1})`, `v_m = (v_k + v_{k+1})/2 + h/8
+/// (a_k − a_{k+1})`, stacked.
+pub(crate) fn inverse_midpoint<T: Real>(
     r: &RobotModel,
     s: &NodeShape,
-    data: &mut Data<T>,
+    (dur, frac): (Dur, f64),
+    x: &[T],
+) -> Vec<T> {
+    let mut out = vec![T::zero(); s.nq + s.nv];
+    let part = DefectPart::Midpoint;
+    inverse_defect_rows(r, s, part, (dur, frac, true), &[], x, &mut out);
+    out
+}
+
+/// What [`inverse_defect_rows`] writes.
+pub(crate) enum DefectPart<'a, T: Real> {
+    /// Every row, the midpoint dynamics in this scratch space.
+    All(&'a mut Data<T>),
+    /// The `(q, v)` defect rows (`nq + nv`).
+    States,
+    /// `[q_m; v_m]` of a Hermite–Simpson defect ([`inverse_midpoint`]).
+    Midpoint,
+}
+
+/// The rows of [`Kernel::InverseDefect`] at locals `x` into `out`, or the
+/// `part` of them.
+pub(crate) fn inverse_defect_rows<T: Real>(
+    r: &RobotModel,
+    s: &NodeShape,
+    part: DefectPart<'_, T>,
     (dur, frac, hs): (Dur, f64, bool),
     contacts: &[usize],
     x: &[T],
@@ -473,9 +514,13 @@ fn inverse_defect_rows<T: Real>(
     let eighth = h / c(8.0);
     let qm = (&q0 + &q1) * half + (&qd0 - &qd1) * eighth;
     let vm = (&v0 + &v1) * half + (&a0 - &a1) * eighth;
-    let um: Vec<T> = u0.iter().zip(&u1).map(|(a, b)| (*a + *b) * half).collect();
+    if let DefectPart::Midpoint = part {
+        for (o, v) in out.iter_mut().zip(qm.iter().chain(vm.iter())) {
+            *o = *v;
+        }
+        return;
+    }
     let am = DVector::from_column_slice(&x[s.mid()..s.mid() + s.nv]);
-    let fm = DVector::from_vec(block_forces(r, x, s.mid() + s.na, contacts));
     let qdm = r.qdot(&qm, &vm);
     let sixth = h / c(6.0);
     let four: T = c(4.0);
@@ -485,6 +530,9 @@ fn inverse_defect_rows<T: Real>(
     for i in 0..s.nv {
         out[s.nq + i] = v1[i] - v0[i] - sixth * (a0[i] + four * am[i] + a1[i]);
     }
+    let DefectPart::All(data) = part else { return };
+    let um: Vec<T> = u0.iter().zip(&u1).map(|(a, b)| (*a + *b) * half).collect();
+    let fm = DVector::from_vec(block_forces(r, x, s.mid() + s.na, contacts));
     r.inverse_residual(
         data,
         &qm,
@@ -644,6 +692,80 @@ impl Kernel {
                     let o = slot * n;
                     m[o + s.acc()..o + s.acc() + s.nv].fill(true);
                     feet(&mut m, o + s.force(), contacts);
+                }
+            }
+        }
+        m
+    }
+
+    /// How the rows curve in each of the `locals` variables of the
+    /// instance ([`Curvature`]): what the Hessian of the Lagrangian can
+    /// hold between two of them. The exact Hessian seeds the `Nonlinear`
+    /// and `Affine` locals and skips the pairs of two `Affine` ones, and
+    /// the declared Hessian pattern holds the same pairs.
+    ///
+    /// In the forward formulation every local is `Nonlinear` (a node's
+    /// dynamics depends on all of its variables). In the inverse one the
+    /// rows are affine in the accelerations, the torques and the contact
+    /// forces: the inverse-dynamics rows `RNEA(q, v, a) − Sᵀτ − J_c(q)ᵀ f`
+    /// and `J_c(q) a + J̇_c(q, v) v` curve in `(q, v)`, with `a` and `f`
+    /// affine and `τ` flat (a constant coefficient); a defect's rows curve
+    /// in both knots' `q`, `v` and `a` (the midpoint state is
+    /// `h/8 (a_k − a_{k+1})` off the chord) and the duration, with the
+    /// midpoint's `a_m` and `f_m` affine; the impact rows `M(q)(v⁺ − v) −
+    /// J_c(q)ᵀ Λ` and `J_c(q) v⁺` curve in `q` alone; the rows that read
+    /// only forces, velocities or placements linearly (continuity and
+    /// periodicity with the impact variables, zero and periodic forces,
+    /// the linear rows) are flat. The other kernels curve in every local
+    /// they read ([`Kernel::declared_columns`]), costs included.
+    pub fn curvature(&self, r: &RobotModel, s: &NodeShape, locals: usize) -> Vec<Curvature> {
+        use Curvature::{Affine, Flat, Nonlinear};
+        if !s.inverse() {
+            return vec![Nonlinear; locals];
+        }
+        let n = s.per_node();
+        let mut m = vec![Flat; locals];
+        let feet = |m: &mut [Curvature], o: usize, contacts: &[usize], c: Curvature| {
+            for &f in contacts {
+                let at = o + r.force_slot(f);
+                m[at..at + r.feet[f].rows.len()].fill(c);
+            }
+        };
+        match self {
+            Kernel::InverseDynamics { contacts } => {
+                m[..s.nq + s.nv].fill(Nonlinear);
+                m[s.acc()..s.acc() + s.nv].fill(Affine);
+                feet(&mut m, s.force(), contacts, Affine);
+            }
+            Kernel::InverseDefect { contacts, hs, .. } => {
+                for o in [0, n] {
+                    m[o..o + s.nq + s.nv].fill(Nonlinear);
+                    m[o + s.acc()..o + s.acc() + s.nv].fill(Nonlinear);
+                }
+                if *hs {
+                    m[s.mid()..s.mid() + s.nv].fill(Affine);
+                    feet(&mut m, s.mid() + s.na, contacts, Affine);
+                }
+                m[2 * n..].fill(Nonlinear);
+            }
+            Kernel::ImpactMap { impact } => {
+                m[..s.nq].fill(Nonlinear);
+                m[s.nq..s.nq + s.nv].fill(Affine);
+                m[s.mid()..s.mid() + s.nv].fill(Affine);
+                feet(&mut m, s.mid() + s.na, impact, Affine);
+            }
+            // v⁺ is the impact variables or v: every row is linear.
+            Kernel::Continuity { impact } | Kernel::Periodic { impact, .. }
+                if impact.is_empty() || s.nm > 0 => {}
+            Kernel::Continuity { .. } | Kernel::Periodic { .. } => {
+                m[..s.nq + s.nv].fill(Nonlinear);
+            }
+            Kernel::PeriodicForce { .. } | Kernel::ZeroForce { .. } | Kernel::Linear { .. } => {}
+            _ => {
+                for (c, d) in m.iter_mut().zip(self.declared_columns(r, s, locals)) {
+                    if d {
+                        *c = Nonlinear;
+                    }
                 }
             }
         }
@@ -890,7 +1012,15 @@ impl Kernel {
                 dur,
                 frac,
                 hs,
-            } => inverse_defect_rows(r, s, data, (*dur, *frac, *hs), contacts, x, out),
+            } => inverse_defect_rows(
+                r,
+                s,
+                DefectPart::All(data),
+                (*dur, *frac, *hs),
+                contacts,
+                x,
+                out,
+            ),
             Kernel::ImpactMap { impact } => {
                 let (q, v, _) = node(s, x, 0);
                 let vp = DVector::from_column_slice(&x[s.mid()..s.mid() + s.nv]);

@@ -5,11 +5,13 @@
 //! variables, row by row in the order of the instances: the values are
 //! written in the pattern's order, each instance at its own offset
 //! ([`Instance::jac`](super::Instance)), with no search. The Hessian of
-//! the Lagrangian is declared as the lower triangle of every instance's
-//! and every cost's locals, plus the whole diagonal (so that every
-//! variable has an entry, even one that no row or cost reads): a solver
-//! without an exact Hessian keeps that block structure instead of assuming
-//! a dense one. An instance that reads the dynamics of a node reads it
+//! the Lagrangian is declared as the lower triangle of the pairs of every
+//! instance's and every cost's locals that its rows curve in (all of them
+//! in the forward formulation; in the inverse one not the torques, nor a
+//! pair of the accelerations and forces its rows are affine in), plus the
+//! whole diagonal (so that every variable has an entry, even one that no
+//! row or cost reads): a solver without an exact Hessian keeps that block
+//! structure instead of assuming a dense one. An instance that reads the dynamics of a node reads it
 //! from one evaluation per distinct `(node, contact set)`, which the
 //! kernels at that node share.
 //!
@@ -20,6 +22,7 @@ use std::collections::BTreeSet;
 
 use humanoid_nlp::Element;
 
+use super::kernel::NodeShape;
 use super::{CostInstance, DurLayout, ElementCosts, Instance, Kernel, PhaseLayout, RobotModel};
 
 /// The Jacobian nonzeros `(row, variable)`, instance by instance, row by
@@ -42,22 +45,27 @@ pub(super) fn jacobian_pattern(
 }
 
 /// The lower-triangle Hessian nonzeros `(i, j)`, `i ≥ j`, sorted: every
-/// pair of locals of an instance or a cost, and the diagonal of all `n`
-/// variables.
+/// pair of locals of an instance or a cost that its rows can curve in
+/// ([`Kernel::curvature`]: two curved locals, not both affine), and the
+/// diagonal of all `n` variables.
 pub(super) fn hessian_pattern(
     instances: &[Instance],
     costs: &[CostInstance],
     n: usize,
+    robot: &RobotModel,
+    shape: &NodeShape,
 ) -> Vec<(usize, usize)> {
+    use super::kernel::Curvature::{Affine, Flat};
     let mut hs_set: BTreeSet<(usize, usize)> = BTreeSet::new();
-    let all_vars = instances
+    let all = instances
         .iter()
-        .map(|i| &i.vars)
-        .chain(costs.iter().map(|c| &c.vars));
-    for vars in all_vars {
-        for &a in vars {
-            for &bb in vars {
-                if a >= bb {
+        .map(|i| (&i.kernel, &i.vars))
+        .chain(costs.iter().map(|c| (&c.kernel, &c.vars)));
+    for (kernel, vars) in all {
+        let curv = kernel.curvature(robot, shape, vars.len());
+        for (&a, &ca) in vars.iter().zip(&curv) {
+            for (&bb, &cb) in vars.iter().zip(&curv) {
+                if a >= bb && ca != Flat && cb != Flat && (ca, cb) != (Affine, Affine) {
                     hs_set.insert((a, bb));
                 }
             }
