@@ -25,13 +25,19 @@
 //!   the program joint's `armature`), and a `<motor>` actuator of gear
 //!   1 without a control range: the replay applies the drive's torque, which
 //!   the drive model limits ([`crate::sim::motor`]);
-//! * per sole of [`SimOptions::soles`] a box whose bottom face is the sole
-//!   (5 mm thick), or for a point foot (zero size) a 5 mm sphere touching
-//!   the ground where the point does; soles collide with the floor plane
-//!   only (not with each other, as in the simulator), with the simulator's
-//!   Coulomb coefficient [`SimOptions::friction`] (the program's feet's
-//!   `mu`) on the pyramidal cone (the simulator's friction pyramid), the
+//! * per sole of [`SimOptions::soles`] a 5 mm box on top of the sole (its
+//!   bottom face is the sole, where the simulator's corner points are), or
+//!   for a point foot (zero size) a 5 mm sphere touching the ground where
+//!   the point does; soles collide with the floor plane only (not with each
+//!   other, as in the simulator), with the simulator's Coulomb coefficient
+//!   [`SimOptions::friction`] (the program's feet's `mu`) on MuJoCo's
+//!   pyramidal cone (`condim` 3: no torsional term; as in the simulator,
+//!   a sole resists turning through the friction at its corners), the
 //!   floor's the same (MuJoCo takes the larger of two geoms');
+//! * the contact as stiff as MuJoCo lets it be at this step
+//!   ([`CONTACT_TIME_CONSTANT`], critically damped `solref` on the floor
+//!   and the soles): the simulator's contact is rigid, and at MuJoCo's
+//!   default 20 ms a landing sole slides and turns before it grips;
 //! * a `<site>` at every URDF link frame (the replay's fall test reads the
 //!   link origins), and massless capsules for the viewer (no contact) from
 //!   each body to its children and welded links, or for a body without
@@ -73,6 +79,13 @@ use crate::walker::{Mode, Walker};
 /// MuJoCo physics step (s): 8 steps per 250 Hz board tick (the walk does
 /// not hinge on it, docs/decisions.md).
 pub const MUJOCO_TIMESTEP: f64 = 5e-4;
+/// Time constant of MuJoCo's contact (s), the `solref` of the floor and
+/// the soles (damping ratio 1): four physics steps. MuJoCo's contact is a
+/// spring-damper that settles in about this time and must keep at least two
+/// steps (its `refsafe` raises a smaller one); the simulator's is rigid. At
+/// MuJoCo's default (20 ms) a landing sole keeps sliding and turning while
+/// its normal force builds up, and the robot turns (docs/decisions.md).
+pub const CONTACT_TIME_CONSTANT: f64 = 4.0 * MUJOCO_TIMESTEP;
 /// Half thickness of a sole box (m).
 pub const SOLE_HALF_THICKNESS: f64 = 0.0025;
 /// Radius of a point foot's sphere (m).
@@ -448,7 +461,7 @@ impl<'a> Writer<'a> {
              </default>\n  \
              <worldbody>\n    \
              <light pos=\"0 0 3\" dir=\"0 0 -1\" directional=\"true\"/>\n    \
-             <geom name=\"floor\" type=\"plane\" size=\"0 0 0.05\" material=\"grid\" contype=\"1\" conaffinity=\"1\" condim=\"3\" friction=\"{mu} 0.005 0.0001\"/>",
+             <geom name=\"floor\" type=\"plane\" size=\"0 0 0.05\" material=\"grid\" contype=\"1\" conaffinity=\"1\" condim=\"3\" friction=\"{mu} 0.005 0.0001\" solref=\"{CONTACT_TIME_CONSTANT} 1\"/>",
             escape(&m.name),
             escape(&self.program.robot),
             self.program.model_hash,
@@ -637,11 +650,15 @@ impl<'a> Writer<'a> {
         }
         for s in self.sim.soles.iter().filter(|s| s.link == link.name) {
             let c = Vector3::from(s.center);
-            let contact = "contype=\"2\" conaffinity=\"1\" condim=\"3\"";
+            let contact = format!(
+                "contype=\"2\" conaffinity=\"1\" condim=\"3\" solref=\"{CONTACT_TIME_CONSTANT} 1\""
+            );
             let mu = self.sim.friction;
             let name = escape(&s.link);
             if s.half_length > 0.0 || s.half_width > 0.0 {
-                let centre = x.transform_point(&(c - Vector3::z() * SOLE_HALF_THICKNESS));
+                // The box lies on the sole: its bottom face is the contact
+                // plane of the simulator's corners.
+                let centre = x.transform_point(&(c + Vector3::z() * SOLE_HALF_THICKNESS));
                 let _ = writeln!(
                     self.out,
                     "{pad}  <geom name=\"sole:{name}\" type=\"box\" size=\"{} {} {SOLE_HALF_THICKNESS}\" pos=\"{}\" quat=\"{}\" {contact} friction=\"{mu} 0.005 0.0001\" rgba=\"0.3 0.3 0.35 1\"/>",

@@ -15,12 +15,12 @@ use std::process::Command;
 use humanoid_dynamics::{Data, Model, ModelOptions, RootJoint};
 use humanoid_runtime::Program;
 use humanoid_runtime::mjcf::export;
-use humanoid_runtime::mjcf::keyframe;
+use humanoid_runtime::mjcf::{POINT_FOOT_RADIUS, keyframe};
 use humanoid_runtime::program::Foot;
 use humanoid_runtime::sim::run::{check_urdf, program_model};
 use humanoid_runtime::sim::{RunOptions, run_closed_loop};
 use humanoid_runtime::testing::sine_program;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Vector3};
 
 /// A flat-foot program checked: a fixture in `tests/data`, the URDF it was
 /// compiled for (relative to the repository), the knee whose tracking is
@@ -33,10 +33,9 @@ struct Case {
     moving_start: bool,
 }
 
-/// The flat-foot programs checked. Talos starts in motion: from standing,
-/// its time-indexed PD has no step-to-step balance feedback to build up the
-/// momentum the gait starts with (docs/runtime.md). Alexander walks in the
-/// project simulator (tests/sim.rs) but not yet within 10 % in MuJoCo
+/// The flat-foot programs checked. Talos and Alexander start in motion:
+/// from standing, their time-indexed PD has no step-to-step balance
+/// feedback to build up the momentum the gait starts with
 /// (docs/runtime.md).
 const PROGRAMS: &[Case] = &[
     Case {
@@ -51,10 +50,20 @@ const PROGRAMS: &[Case] = &[
         knee: "leg_left_4_joint",
         moving_start: true,
     },
+    Case {
+        fixture: "alexander_compiled.program.bin",
+        urdf: "specs/robots/alexander_lower_body.urdf",
+        knee: "LEFT_KNEE_Y",
+        moving_start: true,
+    },
 ];
 
 /// Half strides walked.
 const STEPS: usize = 20;
+
+/// Centre of the soles of the exported-model checks (link frame, m): off
+/// the link origin, so that the check sees where the export puts a sole.
+const SOLE_CENTER: [f64; 3] = [0.03, -0.01, -0.02];
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -266,7 +275,7 @@ fn exported_models_are_the_dynamics_models() {
             .iter()
             .map(|l| Foot {
                 link: (*l).into(),
-                center: [0.0; 3],
+                center: SOLE_CENTER,
                 size,
                 mu: 0.8,
             })
@@ -351,10 +360,40 @@ fn exported_models_are_the_dynamics_models() {
                 worst_site = worst_site.max((x.as_f64().expect("number") - y).abs());
             }
         }
+        // The soles lie where the simulator's contact points are: a box's
+        // bottom corners on the sole's corners, a point foot's sphere one
+        // radius above its point along the link's z.
+        let mut worst_sole = 0.0f64;
+        for s in &options.sim.soles {
+            let x = &data.link_pose[model.link_id(&s.link).expect("sole link").0];
+            let c = Vector3::from(s.center);
+            let expected: Vec<Vector3<f64>> = if s.half_length > 0.0 {
+                [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+                    .iter()
+                    .map(|(a, b)| {
+                        x.transform_point(
+                            &(c + Vector3::new(a * s.half_length, b * s.half_width, 0.0)),
+                        )
+                    })
+                    .collect()
+            } else {
+                vec![x.transform_point(&(c + Vector3::z() * POINT_FOOT_RADIUS))]
+            };
+            let got = mj["soles"][&s.link]
+                .as_array()
+                .expect("a sole geom per sole");
+            assert_eq!(got.len(), expected.len(), "sole {}", s.link);
+            for (g, e) in got.iter().zip(&expected) {
+                for (a, b) in g.as_array().expect("a point").iter().zip(e.iter()) {
+                    worst_sole = worst_sole.max((a.as_f64().expect("number") - b).abs());
+                }
+            }
+        }
+        assert!(worst_sole < 1e-9, "soles differ by {worst_sole} m");
         let mass = mj["total_mass"].as_f64().expect("total mass");
         println!(
             "{} {root:?}: mass {mass:.6} kg (model {:.6}), max |M_mj - M| = {worst:.2e} \
-             (max |M| {:.3}), max link origin gap {worst_site:.2e} m",
+             (max |M| {:.3}), max link origin gap {worst_site:.2e} m, max sole gap {worst_sole:.2e} m",
             model.name,
             model.total_mass,
             expected.amax()

@@ -1,8 +1,11 @@
 #!/usr/bin/env python3
 """Prints, as JSON, what MuJoCo computes for an MJCF at one configuration:
-the total mass, the joint-space mass matrix (armature included) and the
-world position of every site (the exporter puts one at each link frame).
-runtime/tests/mujoco.rs compares them with the dynamics model.
+the total mass, the joint-space mass matrix (armature included), the
+world position of every site (the exporter puts one at each link frame)
+and of every sole geom (`sole:LINK`): a box's four bottom corners, in the
+order (+x, +y), (+x, -y), (-x, +y), (-x, -y) of its own axes, or a
+sphere's centre. runtime/tests/mujoco.rs compares them with the dynamics
+model.
 
 Usage: model_check.py MODEL.xml QPOS_JSON (a JSON list of nq numbers).
 """
@@ -20,8 +23,21 @@ def figures(model, qpos):
     mujoco.mj_forward(model, data)
     m = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, m)
+    soles = {}
+    for g in range(model.ngeom):
+        name = model.geom(g).name
+        if not name.startswith("sole:"):
+            continue
+        p, r, size = data.geom_xpos[g], data.geom_xmat[g].reshape(3, 3), model.geom_size[g]
+        if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+            corners = [(sx, sy) for sx in (1, -1) for sy in (1, -1)]
+            soles[name[5:]] = [(p + r @ np.array([sx * size[0], sy * size[1], -size[2]])).tolist()
+                               for sx, sy in corners]
+        else:
+            soles[name[5:]] = [p.tolist()]
     return {
         "total_mass": float(np.sum(model.body_mass)),
+        "soles": soles,
         "mass_matrix": m.tolist(),
         "sites": {model.site(i).name: data.site_xpos[i].tolist() for i in range(model.nsite)},
     }
