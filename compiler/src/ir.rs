@@ -690,6 +690,19 @@ pub struct Runtime {
     pub teach_in: Option<PathBuf>,
     /// What indexes the references at run time.
     pub tracking: Tracking,
+    /// Feedback on top of the PD loops.
+    pub balance: Balance,
+}
+
+/// The `runtime` block's balance lines (`docs/runtime.md`, "Balance").
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Balance {
+    /// `feedforward torque`: the plan's joint torques added to the PD.
+    pub feedforward: bool,
+    /// `foot_placement [FORWARD, LATERAL]`: gains (s).
+    pub foot_placement: Option<[f64; 2]>,
+    /// `torso { kp; kd }`: gains (rad/rad, s).
+    pub torso: Option<[f64; 2]>,
 }
 
 /// The `runtime` block's `tracking`: time (the default) or a phase

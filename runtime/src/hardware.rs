@@ -6,7 +6,9 @@
 //! setpoints for the measured encoder positions and motor currents. The
 //! trait mirrors that: [`Hardware::read_joints`] fills one [`JointSample`]
 //! per joint, [`Hardware::write_positions`] sends position setpoints (or
-//! [`Hardware::write_torques`] torques where the hardware allows it).
+//! [`Hardware::write_torques`] torques where the hardware allows it), and
+//! [`Hardware::write_feedforward`] torques the loops add to their PD
+//! torque where the boards take them.
 //!
 //! Every method called from the control loop takes preallocated slices and
 //! must not allocate, lock or block for long: it runs inside
@@ -60,6 +62,16 @@ pub trait Hardware {
     /// torque control; returns `false` (and does nothing) otherwise.
     /// Real-time safe.
     fn write_torques(&mut self, tau: &[f64]) -> bool;
+
+    /// Sends feed-forward torques (Nm), one per joint, that the joint loops
+    /// add to their PD torque until the next call (as the ODRI and most
+    /// torque-controlled boards take `tau_ff` beside the position
+    /// setpoint); returns `false` (and does nothing) where the hardware
+    /// runs PD alone. Real-time safe.
+    fn write_feedforward(&mut self, tau: &[f64]) -> bool {
+        let _ = tau;
+        false
+    }
 }
 
 /// A monotonic clock (s). Real-time safe.

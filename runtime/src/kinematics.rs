@@ -34,6 +34,8 @@ pub struct ModelKinematics {
     q: DVector<f64>,
     /// Model configuration index of each program joint.
     q_of: Vec<usize>,
+    /// Model velocity index of each program joint.
+    v_of: Vec<usize>,
     tasks: Vec<TaskCols>,
     /// 6 x nv frame Jacobian scratch.
     jac: Matrix6xX<f64>,
@@ -46,14 +48,19 @@ impl ModelKinematics {
     /// Binds `program`'s joints and tasks to `model`'s links and joints.
     pub fn new(model: Model, program: &Program) -> Result<Self, WalkerError> {
         let mut q_of = Vec::with_capacity(program.joints.len());
+        let mut v_of = Vec::with_capacity(program.joints.len());
         for j in &program.joints {
             let id = model
                 .joint_id(&j.name)
                 .ok_or_else(|| WalkerError::UnknownJoint(j.name.clone()))?;
-            let iq = model
-                .q_index(id)
-                .ok_or_else(|| WalkerError::Invalid(format!("joint {} does not move", j.name)))?;
+            let (Some(iq), Some(iv)) = (model.q_index(id), model.v_index(id)) else {
+                return Err(WalkerError::Invalid(format!(
+                    "joint {} does not move",
+                    j.name
+                )));
+            };
             q_of.push(iq);
+            v_of.push(iv);
         }
         let mut tasks = Vec::new();
         for t in &program.compensation.tasks {
@@ -102,6 +109,7 @@ impl ModelKinematics {
             data,
             q,
             q_of,
+            v_of,
             tasks,
             jac,
             stance,
@@ -111,6 +119,35 @@ impl ModelKinematics {
     /// The model.
     pub fn model(&self) -> &Model {
         &self.model
+    }
+
+    /// Writes the 6 x n frame Jacobian of the point `offset` on `link`
+    /// (row-major, root frame) into `out`, its columns those of task
+    /// `task`'s joints, or of every program joint for `None`.
+    fn link_columns(
+        &mut self,
+        link: LinkId,
+        offset: &Vector3<f64>,
+        task: Option<usize>,
+        out: &mut [f64],
+    ) {
+        humanoid_dynamics::jacobian::frame_jacobian(
+            &self.model,
+            &self.data,
+            link,
+            offset,
+            &mut self.jac,
+        );
+        let cols = match task {
+            Some(k) => &self.tasks[k].v_of,
+            None => &self.v_of,
+        };
+        let n = cols.len();
+        for (c, &iv) in cols.iter().enumerate() {
+            for r in 0..6 {
+                out[r * n + c] = self.jac[(r, iv)];
+            }
+        }
     }
 }
 
@@ -137,6 +174,14 @@ impl TaskKinematics for ModelKinematics {
         Some([p[0], p[1], p[2]])
     }
 
+    fn foot_jacobian(&mut self, step: usize, out: &mut [f64]) -> bool {
+        let Some(&(link, offset)) = self.stance.get(step) else {
+            return false;
+        };
+        self.link_columns(link, &offset, None, out);
+        true
+    }
+
     fn point_jacobian(&mut self, task: usize, out: &mut [f64]) {
         out.fill(0.0);
         let Some(t) = self.tasks.get(task) else {
@@ -144,20 +189,7 @@ impl TaskKinematics for ModelKinematics {
         };
         let n = t.v_of.len();
         match t.point {
-            Point::Link { link, offset } => {
-                humanoid_dynamics::jacobian::frame_jacobian(
-                    &self.model,
-                    &self.data,
-                    link,
-                    &offset,
-                    &mut self.jac,
-                );
-                for (c, &iv) in t.v_of.iter().enumerate() {
-                    for r in 0..6 {
-                        out[r * n + c] = self.jac[(r, iv)];
-                    }
-                }
-            }
+            Point::Link { link, offset } => self.link_columns(link, &offset, Some(task), out),
             Point::Com => {
                 humanoid_dynamics::com::com_jacobian(&self.model, &mut self.data, &self.q);
                 for (c, &iv) in t.v_of.iter().enumerate() {

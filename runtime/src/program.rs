@@ -50,7 +50,7 @@ use sha2::{Digest, Sha256};
 pub use spline::{HermiteSpline, Knot};
 
 /// The program format version this runtime reads and writes.
-pub const FORMAT_VERSION: u32 = 5;
+pub const FORMAT_VERSION: u32 = 6;
 
 /// First bytes of a binary program.
 pub const MAGIC: [u8; 8] = *b"HUMPROG\0";
@@ -563,6 +563,140 @@ pub struct Program {
     /// ([`Self::from_half_stride`]): the walker's phase tracking and the
     /// Poincaré map relabel a state through it.
     pub mirror: MirrorMap,
+    /// Feedback on top of the joint PD loops: the plan's torques as
+    /// feed-forward, foot placement and torso balance ([`Balance`],
+    /// version 6); all off by default.
+    pub balance: Balance,
+}
+
+/// Feedback on top of the joint PD loops (the spec's `runtime` block,
+/// `docs/runtime.md`): each part is off when absent. The walker applies
+/// it ([`crate::walker`], "Balance").
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct Balance {
+    /// The plan's joint torques, added to the PD torque at the
+    /// references' stride time.
+    pub feedforward: Option<FeedForward>,
+    /// The planned motion of the root over the stance foot at the first
+    /// half stride's nodes (the second half is its mirror image): what
+    /// foot placement and torso balance compare the measured state with.
+    /// Empty when neither is on.
+    pub plan: Vec<RootSample>,
+    /// Step-to-step foot placement: the swing foot's touchdown point
+    /// shifted by `gain * (v - v_plan)`.
+    pub foot_placement: Option<FootPlacement>,
+    /// Torso balance through the stance hip.
+    pub torso: Option<TorsoBalance>,
+}
+
+/// The plan's joint torques over the full stride: knots `(t, tau_j)`,
+/// interpolated linearly (the torque jumps at an impact, so the knot
+/// times are non-decreasing and a repeated time is a jump).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FeedForward {
+    /// Knot times (s) in `[0, stride_period]`, non-decreasing.
+    pub t: Vec<f64>,
+    /// Per program joint (program order), the torque at each knot (N m).
+    pub torque: Vec<Vec<f64>>,
+}
+
+impl FeedForward {
+    /// Joint `j`'s planned torque (N m) at stride time `t`: linear between
+    /// knots, the end values outside; at a jump the later knot's value.
+    pub fn eval(&self, j: usize, t: f64) -> f64 {
+        let Some(tau) = self.torque.get(j) else {
+            return 0.0;
+        };
+        let n = self.t.len().min(tau.len());
+        if n == 0 {
+            return 0.0;
+        }
+        if t <= self.t[0] {
+            return tau[0];
+        }
+        if t >= self.t[n - 1] {
+            return tau[n - 1];
+        }
+        let i = self.t[..n].partition_point(|&k| k <= t).clamp(1, n - 1);
+        let (t0, t1) = (self.t[i - 1], self.t[i]);
+        if t1 <= t0 {
+            return tau[i];
+        }
+        tau[i - 1] + (tau[i] - tau[i - 1]) * (t - t0) / (t1 - t0)
+    }
+}
+
+/// The planned root motion over the stance foot at one node of the first
+/// half stride, in the heading frame (the world frame turned by the
+/// root's yaw).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RootSample {
+    /// Time in the first half stride (s).
+    pub t: f64,
+    /// Root origin minus the stance foot's contact point, forward and
+    /// lateral (m).
+    pub position: [f64; 2],
+    /// Its rate (m/s).
+    pub velocity: [f64; 2],
+    /// Root roll and pitch (rad, [`roll_pitch`]).
+    pub roll_pitch: [f64; 2],
+    /// Root angular velocity about its own x and y axes (rad/s).
+    pub rate: [f64; 2],
+}
+
+/// Roll (about x) and pitch (about y) of a root rotation `r_wb`, as
+/// z-y-x Euler angles: `roll = atan2(R_21, R_22)`, `pitch = -asin(R_20)`.
+pub fn roll_pitch(r_wb: &nalgebra::Matrix3<f64>) -> [f64; 2] {
+    [
+        r_wb[(2, 1)].atan2(r_wb[(2, 2)]),
+        (-r_wb[(2, 0)]).clamp(-1.0, 1.0).asin(),
+    ]
+}
+
+/// Interpolates the plan at half-stride time `t` (linear, the end samples
+/// outside).
+pub fn plan_at(plan: &[RootSample], t: f64) -> Option<RootSample> {
+    let (first, last) = (plan.first()?, plan.last()?);
+    if t <= first.t {
+        return Some(*first);
+    }
+    if t >= last.t {
+        return Some(*last);
+    }
+    let i = plan.partition_point(|p| p.t <= t).clamp(1, plan.len() - 1);
+    let (a, b) = (plan[i - 1], plan[i]);
+    let w = if b.t > a.t {
+        (t - a.t) / (b.t - a.t)
+    } else {
+        1.0
+    };
+    let mix = |x: [f64; 2], y: [f64; 2]| [x[0] + w * (y[0] - x[0]), x[1] + w * (y[1] - x[1])];
+    Some(RootSample {
+        t,
+        position: mix(a.position, b.position),
+        velocity: mix(a.velocity, b.velocity),
+        roll_pitch: mix(a.roll_pitch, b.roll_pitch),
+        rate: mix(a.rate, b.rate),
+    })
+}
+
+/// Step-to-step foot placement (Raibert's rule, in the heading frame):
+/// over the late swing the swing foot's target moves by
+/// `gain ⊙ (v − v_plan)`, `v` the root's velocity over the stance foot.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FootPlacement {
+    /// Forward and lateral gain (s).
+    pub gain: [f64; 2],
+}
+
+/// Torso balance: the stance leg's hip joints turn the root back toward
+/// its planned roll and pitch, `Delta = kp e + kd de/dt` (rad).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TorsoBalance {
+    /// Proportional gain (rad/rad).
+    pub kp: f64,
+    /// Rate gain (s).
+    pub kd: f64,
 }
 
 /// What the walker indexes the references by.
@@ -1015,6 +1149,55 @@ impl Program {
             }
             if self.root == Root::Fixed {
                 return bad("phase tracking needs a moving root".into());
+            }
+        }
+        let b = &self.balance;
+        if let Some(ff) = &b.feedforward {
+            let shaped = ff.torque.len() == self.joints.len()
+                && ff.torque.iter().all(|tau| tau.len() == ff.t.len())
+                && !ff.t.is_empty();
+            let finite = ff.torque.iter().flatten().all(|v| v.is_finite());
+            let inside =
+                ff.t.iter()
+                    .all(|t| *t >= -1e-9 && *t <= self.stride_period + 1e-9);
+            if !(shaped && finite && inside && sorted(&mut ff.t.iter().copied())) {
+                return bad(
+                    "the feed-forward torques are not one sorted knot series per joint".into(),
+                );
+            }
+        }
+        let gains = b
+            .foot_placement
+            .iter()
+            .flat_map(|f| f.gain)
+            .chain(b.torso.iter().flat_map(|t| [t.kp, t.kd]));
+        if !gains.into_iter().all(|g| g.is_finite() && g >= 0.0) {
+            return bad("a balance gain is negative or not finite".into());
+        }
+        if b.foot_placement.is_some() || b.torso.is_some() {
+            let half = 0.5 * self.stride_period;
+            let finite = b.plan.iter().all(|s| {
+                [s.t]
+                    .iter()
+                    .chain(&s.position)
+                    .chain(&s.velocity)
+                    .chain(&s.roll_pitch)
+                    .chain(&s.rate)
+                    .all(|v| v.is_finite())
+            });
+            let inside = b.plan.iter().all(|s| s.t >= -1e-9 && s.t <= half + 1e-9);
+            if b.plan.is_empty() || !(finite && inside && sorted(&mut b.plan.iter().map(|s| s.t))) {
+                return bad(
+                    "balance needs the planned root motion, sorted in the first half stride".into(),
+                );
+            }
+            if self.root == Root::Fixed {
+                return bad("foot placement and torso balance need a moving root".into());
+            }
+            for step in 0..2u8 {
+                if self.stance_foot(step).is_none() {
+                    return bad(format!("balance needs a stance foot in half stride {step}"));
+                }
             }
         }
         for t in &self.compensation.joint_teach_in {

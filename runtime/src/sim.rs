@@ -519,6 +519,7 @@ impl Simulator {
             j.q_enc = self.q[j.iq];
             j.dq_enc = self.v[j.iv];
             j.setpoint = j.q_enc;
+            j.drive.feedforward = 0.0;
         }
         self.pgs.reset();
     }
@@ -858,6 +859,13 @@ impl Hardware for Simulator {
     fn write_torques(&mut self, tau: &[f64]) -> bool {
         for (j, t) in self.joints.iter_mut().zip(tau) {
             j.drive.torque_command = Some(*t);
+        }
+        true
+    }
+
+    fn write_feedforward(&mut self, tau: &[f64]) -> bool {
+        for (j, t) in self.joints.iter_mut().zip(tau) {
+            j.drive.feedforward = *t;
         }
         true
     }

@@ -107,6 +107,7 @@ pub fn sine_program(joints: &[&str]) -> Program {
         held: Vec::new(),
         tracking: Default::default(),
         mirror: Default::default(),
+        balance: Default::default(),
     }
 }
 

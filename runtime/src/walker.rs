@@ -56,6 +56,49 @@
 //! encoders) switches `step` and the stance foot. Without an IMU reading
 //! or stance-foot kinematics the walker falls back to time.
 //!
+//! # Balance
+//!
+//! The program's [`crate::program::Balance`] adds feedback on top of the
+//! PD loops, each part off unless the program has it:
+//!
+//! - feed-forward: the plan's joint torques at the references' stride
+//!   time `tau` (scaled by the gait initiation's weight), sent with
+//!   [`Hardware::write_feedforward`] for the joint loops to add to their
+//!   PD torque (zero in safe hold);
+//! - foot placement (Raibert's rule): with `v` the root's velocity over
+//!   the stance foot in the heading frame, from the IMU's rate and the
+//!   encoders' (`v = −R (ω × p_f + J_f dq)`, `p_f` and `J_f` the stance
+//!   contact point and its Jacobian, [`TaskKinematics::foot_jacobian`]),
+//!   and `v_plan` the plan's at the same half-stride time, the swing foot's
+//!   target moves by `Δp = w K (v − v_plan)` (forward, lateral; `K` the
+//!   program's gains), `w` a smoothstep from 0 at [`PLACEMENT_FROM`] of the
+//!   half stride to 1 at [`PLACEMENT_FULL`]; the swing leg's offsets are
+//!   the damped least-squares inverse kinematics of `Δp` (root frame, the
+//!   height kept), `Δq = J_sᵀ (J_s J_sᵀ + λ² I)⁻¹ Δp`. The velocity error
+//!   is latched at [`PLACEMENT_FROM`] (the Poincaré section): the swing
+//!   leg's motion shakes the measured velocity, and a target that
+//!   followed it would feed that back at the control rate;
+//! - the touchdown correction (with foot placement or torso balance): at
+//!   each touchdown the measured joints' difference from the references
+//!   (the landed leg's placement offsets, the new swing leg's lag behind
+//!   a phase that jumped) is latched and fades out over the first
+//!   [`CARRY_UNTIL`] of the half stride, as the transition correction of
+//!   hybrid zero dynamics controllers, so that the setpoints start where
+//!   the joints are;
+//! - torso balance: with `e` the root's roll and pitch minus the plan's
+//!   and `ė` the same of its rates, the stance leg's two hip joints (the
+//!   first joints in program order whose axes span the root's x-y plane,
+//!   [`HIP_AXIS`]) move by `Δ` solving `J_ω Δ = kp e + kd ė` on the x-y
+//!   rows of the stance foot's angular Jacobian: with the foot on the
+//!   ground, that turns the root back by `kp e + kd ė`.
+//!
+//! The second half stride is the mirror image of the first: lateral
+//! quantities and the roll change sign against the plan. The half stride
+//! is phase tracking's, or under time tracking the clock's. All of it
+//! is a function of the measured state and the stride time, so the
+//! Poincaré map ([`crate::sim::poincare`]) stays one of the state (the
+//! latched offsets are gone at its section, mid half stride).
+//!
 //! Faults — a non-finite or stale sample, an encoder jump, a late tick, a
 //! tracking error beyond its bound, a current held at its limit — switch to
 //! safe hold: the last setpoints written before the fault are repeated on
@@ -74,8 +117,8 @@ use nalgebra::{Matrix6, Vector6};
 
 use crate::hardware::{Hardware, Imu, JointSample};
 use crate::program::{
-    CartesianKeyframe, Compensation, JointKeyframe, PhaseTracking, Program, Tracking,
-    spline::lerp_keyframes,
+    CartesianKeyframe, Compensation, JointKeyframe, PhaseTracking, Program, Tracking, plan_at,
+    roll_pitch, spline::lerp_keyframes,
 };
 
 /// Phase tracking's touchdown: the swing foot's contact point at most this
@@ -86,6 +129,32 @@ pub const TOUCHDOWN_HEIGHT: f64 = 1e-3;
 /// Phase tracking looks for the touchdown from this fraction of the
 /// planned half stride on, so that the lift-off does not count.
 pub const TOUCHDOWN_FROM: f64 = 0.5;
+
+/// Foot placement starts to move the swing foot at this fraction of the
+/// half stride ...
+pub const PLACEMENT_FROM: f64 = 0.5;
+
+/// ... and moves it by the whole offset from this fraction on.
+pub const PLACEMENT_FULL: f64 = 0.8;
+
+/// The touchdown correction is gone at this fraction of the half stride
+/// (the Poincaré section's, so that the map stays a function of the
+/// state).
+pub const CARRY_UNTIL: f64 = 0.5;
+
+/// Damping (m) of the swing leg's least-squares inverse kinematics.
+pub const PLACEMENT_DAMPING: f64 = 1e-3;
+
+/// Torso balance takes as hip joints the stance leg's first joints whose
+/// axes have at least this much in the root's x-y plane (and are this far
+/// from parallel).
+pub const HIP_AXIS: f64 = 0.3;
+
+/// `3 x² − 2 x³` of `x` clamped to `[0, 1]`.
+fn smoothstep(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
 
 /// Fault bounds and activation ramp.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -161,6 +230,18 @@ pub trait TaskKinematics {
     fn stance_point(&mut self, step: usize) -> Option<[f64; 3]> {
         let _ = step;
         None
+    }
+
+    /// Writes the 6 x n Jacobian (row-major; rows: linear x y z of the
+    /// contact point of the stance foot of half stride `step`, then angular
+    /// x y z of its link, root-frame axes; columns every program joint in
+    /// program order, root held fixed) into `out` (length 6 n), at the
+    /// configuration of the last [`Self::set_configuration`]: what balance
+    /// reads ([`crate::walker`], "Balance"). Returns `false` (and leaves
+    /// `out` unspecified) when the kinematics has no feet.
+    fn foot_jacobian(&mut self, step: usize, out: &mut [f64]) -> bool {
+        let _ = (step, out);
+        false
     }
 }
 
@@ -269,6 +350,26 @@ pub struct Walker {
     touchdowns: u64,
     /// Stride time of the last running tick (s).
     tau: f64,
+    /// Feed-forward torques (hardware order) written on the last tick.
+    ff_hw: Vec<f64>,
+    /// Measured joint rates of the last tick (program order).
+    dq_meas: Vec<f64>,
+    /// Balance offsets of the last tick (rad, program order).
+    dq_balance: Vec<f64>,
+    /// The touchdown correction: measured joints minus references at the
+    /// last touchdown, faded out over the first [`CARRY_UNTIL`] of the
+    /// half stride (rad, program order).
+    carry: Vec<f64>,
+    /// Touchdown correction plus foot-placement offsets of the last tick
+    /// (rad, program order).
+    dq_place: Vec<f64>,
+    /// 6 x n foot Jacobian scratch.
+    foot_jac: Vec<f64>,
+    /// The half stride of the last balance tick.
+    balance_step: usize,
+    /// Foot placement's velocity error (forward, lateral; m/s), latched
+    /// at [`PLACEMENT_FROM`] of the half stride.
+    place_error: Option<[f64; 2]>,
 }
 
 impl Walker {
@@ -350,6 +451,14 @@ impl Walker {
             step: 0,
             touchdowns: 0,
             tau: 0.0,
+            ff_hw: vec![0.0; n_hw],
+            dq_meas: vec![0.0; n],
+            dq_balance: vec![0.0; n],
+            carry: vec![0.0; n],
+            dq_place: vec![0.0; n],
+            foot_jac: vec![0.0; 6 * n],
+            balance_step: 0,
+            place_error: None,
             period: 1.0 / program.control_rate_hz,
             hw_of,
             n_hw,
@@ -409,10 +518,7 @@ impl Walker {
             .safety
             .min_ramp_time
             .max(dist / self.safety.ramp_speed.max(1e-9));
-        self.dq_jacobi.fill(0.0);
-        self.saturated.fill(0);
-        self.step = 0;
-        self.touchdowns = 0;
+        self.reset_feedback();
         self.mode = Mode::Activating { t0: t, duration };
         self.last_t = t;
         self.first_tick = true;
@@ -437,11 +543,11 @@ impl Walker {
         for (i, &h) in self.hw_of.iter().enumerate() {
             self.q_meas[i] = self.prev_q[h];
         }
+        for (i, &h) in self.hw_of.iter().enumerate() {
+            self.dq_meas[i] = self.samples[h].dq;
+        }
         self.imu = hw.read_imu();
-        self.dq_jacobi.fill(0.0);
-        self.saturated.fill(0);
-        self.step = 0;
-        self.touchdowns = 0;
+        self.reset_feedback();
         self.mode = Mode::Running { t0: t };
         // Already in motion: no gait initiation.
         self.initiation = false;
@@ -455,7 +561,31 @@ impl Walker {
             self.setpoint_hw[self.hw_of[i]] = q;
         }
         hw.write_positions(&self.setpoint_hw);
+        self.write_feedforward(hw);
         self.mode
+    }
+
+    /// Clears the state of the Jacobi compensation, the saturation counts,
+    /// phase tracking and balance, for a start.
+    fn reset_feedback(&mut self) {
+        self.dq_jacobi.fill(0.0);
+        self.saturated.fill(0);
+        self.step = 0;
+        self.touchdowns = 0;
+        self.ff_hw.fill(0.0);
+        self.dq_balance.fill(0.0);
+        self.carry.fill(0.0);
+        self.dq_place.fill(0.0);
+        self.balance_step = 0;
+        self.place_error = None;
+    }
+
+    /// Writes the feed-forward torques of the last tick, if the program
+    /// has any (hardware without feed-forward plays PD alone).
+    fn write_feedforward<H: Hardware>(&mut self, hw: &mut H) {
+        if self.program.balance.feedforward.is_some() {
+            hw.write_feedforward(&self.ff_hw);
+        }
     }
 
     /// Safe stop: holds the last setpoints (written once) and stops.
@@ -465,6 +595,8 @@ impl Walker {
                 self.hold_hw.copy_from_slice(&self.setpoint_hw);
             }
             hw.write_positions(&self.hold_hw);
+            self.ff_hw.fill(0.0);
+            self.write_feedforward(hw);
         }
         self.mode = Mode::Stopped;
         self.log.push(t, EventKind::Deactivated);
@@ -499,11 +631,12 @@ impl Walker {
         self.last_t = t;
         for (i, &h) in self.hw_of.iter().enumerate() {
             self.q_meas[i] = self.samples[h].q;
+            self.dq_meas[i] = self.samples[h].dq;
         }
         for (h, s) in self.samples.iter().enumerate() {
             self.prev_q[h] = s.q;
         }
-        if self.phase.is_some() {
+        if self.phase.is_some() || self.balances() {
             self.imu = hw.read_imu();
         }
         match self.mode {
@@ -527,7 +660,14 @@ impl Walker {
             _ => {}
         }
         self.clamp_and_write(hw);
+        self.write_feedforward(hw);
         self.mode
+    }
+
+    /// Whether the program asks for foot placement or torso balance.
+    fn balances(&self) -> bool {
+        let b = &self.program.balance;
+        b.foot_placement.is_some() || b.torso.is_some()
     }
 
     fn check_faults(&mut self, t: f64) -> Option<EventKind> {
@@ -583,6 +723,9 @@ impl Walker {
         self.mode = Mode::SafeHold;
         self.log.push(t, EventKind::SafeHold);
         hw.write_positions(&self.hold_hw);
+        // The hold is the PD's alone.
+        self.ff_hw.fill(0.0);
+        self.write_feedforward(hw);
     }
 
     /// The stride time of phase tracking (module docs), switching the half
@@ -609,7 +752,7 @@ impl Walker {
     }
 
     fn running_tick<K: TaskKinematics>(&mut self, kin: &mut K, elapsed: f64) {
-        if !self.tasks.is_empty() || self.phase.is_some() {
+        if !self.tasks.is_empty() || self.phase.is_some() || self.balances() {
             kin.set_configuration(&self.q_meas);
         }
         let tau = match self.phase_time(kin) {
@@ -632,6 +775,14 @@ impl Walker {
             let q = j.reference.eval(tau).0;
             self.q_ref[i] = self.q_start[i] + w * (q - self.q_start[i]);
             self.dq_teach[i] = lerp_keyframes(&self.teach[i], |k| (k.t, [k.dq]), tau)[0];
+        }
+        if let Some(ff) = &self.program.balance.feedforward {
+            for (i, &h) in self.hw_of.iter().enumerate() {
+                self.ff_hw[h] = w * ff.eval(i, tau);
+            }
+        }
+        if self.balances() {
+            self.balance_tick(kin, tau, w);
         }
         let dt = self.period;
         let bound = self.safety.max_compensation;
@@ -679,7 +830,122 @@ impl Walker {
             }
         }
         for i in 0..self.q_des.len() {
-            self.q_des[i] = self.q_ref[i] + self.dq_jacobi[i] + self.dq_teach[i];
+            self.q_des[i] =
+                self.q_ref[i] + self.dq_jacobi[i] + self.dq_teach[i] + self.dq_balance[i];
+        }
+    }
+
+    /// Foot placement and torso balance at stride time `tau` (module docs,
+    /// "Balance"), scaled by the gait initiation's weight `w`, into
+    /// `dq_balance`. Expects `kin` at the measured configuration; without
+    /// an IMU reading or foot kinematics the offsets are 0.
+    fn balance_tick<K: TaskKinematics>(&mut self, kin: &mut K, tau: f64, w: f64) {
+        use nalgebra::{Matrix2, Matrix3, Rotation3, Vector2, Vector3};
+        self.dq_balance.fill(0.0);
+        let half = 0.5 * self.program.stride_period;
+        let step = match self.phase {
+            Some(_) => self.step,
+            None => usize::from(tau >= half),
+        };
+        let s = (tau - step as f64 * half).clamp(0.0, half);
+        let frac = s / half;
+        if step != self.balance_step {
+            // Touchdown: the setpoints start at the measured joints.
+            for i in 0..self.carry.len() {
+                self.carry[i] =
+                    self.q_meas[i] - (self.q_ref[i] + self.dq_jacobi[i] + self.dq_teach[i]);
+            }
+            self.balance_step = step;
+        }
+        let n = self.q_des.len();
+        let fade = 1.0 - smoothstep(frac / CARRY_UNTIL);
+        for i in 0..n {
+            self.dq_place[i] = fade * self.carry[i];
+        }
+        let (Some(imu), Some(plan)) = (self.imu, plan_at(&self.program.balance.plan, s)) else {
+            self.dq_balance.copy_from_slice(&self.dq_place);
+            return;
+        };
+        let [qw, qx, qy, qz] = imu.orientation;
+        let r =
+            *nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(qw, qx, qy, qz))
+                .to_rotation_matrix()
+                .matrix();
+        let yaw = r[(1, 0)].atan2(r[(0, 0)]);
+        let r_h = *Rotation3::from_axis_angle(&Vector3::z_axis(), yaw).matrix();
+        // The second half stride is the mirror image of the first: lateral
+        // quantities and the roll change sign.
+        let m = if step == 1 { -1.0 } else { 1.0 };
+        let Some(p_f) = kin.stance_point(step).map(Vector3::from) else {
+            self.dq_balance.copy_from_slice(&self.dq_place);
+            return;
+        };
+        if !kin.foot_jacobian(step, &mut self.foot_jac) {
+            self.dq_balance.copy_from_slice(&self.dq_place);
+            return;
+        }
+        let jac = &self.foot_jac;
+        let mut jdq = Vector3::zeros();
+        for c in 0..n {
+            for a in 0..3 {
+                jdq[a] += jac[a * n + c] * self.dq_meas[c];
+            }
+        }
+        let omega = Vector3::from(imu.angular_velocity);
+        // Root velocity over the stance point, heading frame.
+        let v_h = r_h.transpose() * (-(r * (omega.cross(&p_f) + jdq)));
+        if let Some(fp) = self.program.balance.foot_placement {
+            let now = [v_h[0] - plan.velocity[0], m * v_h[1] - plan.velocity[1]];
+            if frac < PLACEMENT_FROM {
+                self.place_error = None;
+            } else if self.place_error.is_none() {
+                self.place_error = Some(now);
+            }
+            let e = Vector2::from(self.place_error.unwrap_or([0.0; 2]));
+            let wp = w * smoothstep((frac - PLACEMENT_FROM) / (PLACEMENT_FULL - PLACEMENT_FROM));
+            let dp_h = Vector3::new(wp * fp.gain[0] * e[0], wp * m * fp.gain[1] * e[1], 0.0);
+            let dp = r.transpose() * (r_h * dp_h);
+            if wp > 0.0 && kin.foot_jacobian(1 - step, &mut self.foot_jac) {
+                let jac = &self.foot_jac;
+                let mut jjt = Matrix3::identity() * PLACEMENT_DAMPING * PLACEMENT_DAMPING;
+                for a in 0..3 {
+                    for b in 0..3 {
+                        jjt[(a, b)] += (0..n).map(|c| jac[a * n + c] * jac[b * n + c]).sum::<f64>();
+                    }
+                }
+                if let Some(y) = jjt.cholesky().map(|ch| ch.solve(&dp)) {
+                    for c in 0..n {
+                        self.dq_place[c] += (0..3).map(|a| jac[a * n + c] * y[a]).sum::<f64>();
+                    }
+                }
+                // The stance Jacobian again, for the torso.
+                kin.foot_jacobian(step, &mut self.foot_jac);
+            }
+        }
+        self.dq_balance.copy_from_slice(&self.dq_place);
+        if let Some(tb) = self.program.balance.torso {
+            let rp = roll_pitch(&r);
+            let e = Vector2::new(rp[0] - m * plan.roll_pitch[0], rp[1] - plan.roll_pitch[1]);
+            let de = Vector2::new(omega[0] - m * plan.rate[0], omega[1] - plan.rate[1]);
+            let c = w * (tb.kp * e + tb.kd * de);
+            // The stance leg's hip: the first two joints (program order)
+            // whose axes span the root's x-y plane.
+            let jac = &self.foot_jac;
+            let col = |k: usize| Vector2::new(jac[3 * n + k], jac[4 * n + k]);
+            let first = (0..n).find(|&k| col(k).norm() > HIP_AXIS);
+            let second = first.and_then(|a| {
+                (a + 1..n).find(|&k| {
+                    let (u, v) = (col(a), col(k));
+                    (u[0] * v[1] - u[1] * v[0]).abs() > HIP_AXIS * u.norm() * v.norm()
+                })
+            });
+            if let (Some(a), Some(b)) = (first, second) {
+                let j2 = Matrix2::from_columns(&[col(a), col(b)]);
+                if let Some(x) = j2.try_inverse().map(|inv| inv * c) {
+                    self.dq_balance[a] += x[0];
+                    self.dq_balance[b] += x[1];
+                }
+            }
         }
     }
 

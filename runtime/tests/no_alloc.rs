@@ -153,16 +153,15 @@ fn update_allocates_nothing() {
     assert!(w.jacobi_offsets().iter().any(|d| d.abs() > 1e-4));
 }
 
-/// Phase tracking (the compiled five-link walker on the simulator, the
-/// walker reading the IMU and the stance foot's kinematics every tick)
-/// allocates nothing in `update` either, through its touchdowns.
-#[test]
-fn phase_tracked_update_allocates_nothing() {
+/// Runs the committed program `tests/data/{name}_compiled.program.bin` on
+/// the simulator from a moving start for `ticks` physics steps, counting
+/// the allocations of `update`; returns them and the walker.
+fn simulated_allocations(name: &str, ticks: u32) -> (usize, Walker) {
     use humanoid_runtime::Program;
     use humanoid_runtime::hardware::Hardware;
     use humanoid_runtime::sim::{RunOptions, Simulator};
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/five_link_compiled.program.bin");
+        .join(format!("tests/data/{name}_compiled.program.bin"));
     let p = Program::load_embedded(&path).expect("program");
     let model = p.robot_model().expect("model");
     let opts = RunOptions::for_program(&p);
@@ -170,13 +169,13 @@ fn phase_tracked_update_allocates_nothing() {
     assert!(sim.start_moving(&p));
     let mut safety = opts.safety;
     safety.min_ramp_time = 0.0;
+    let every = (1.0 / (p.control_rate_hz * opts.sim.dt)).round() as u32;
     let mut kin = ModelKinematics::new(model, &p).expect("kinematics");
     let mut w = Walker::configure(p, &sim.joint_names(), safety).expect("configure");
     w.activate(&mut sim, 0.0);
     let mut n = 0;
-    // 2 s: about three half strides of 0.7 s.
-    for k in 0..2000u32 {
-        if k % 4 == 0 {
+    for k in 0..ticks {
+        if k % every == 0 {
             let t = sim.time();
             n += allocations(|| {
                 w.update(&mut sim, &mut kin, t);
@@ -184,7 +183,27 @@ fn phase_tracked_update_allocates_nothing() {
         }
         sim.step();
     }
+    (n, w)
+}
+
+/// Phase tracking (the compiled five-link walker on the simulator, the
+/// walker reading the IMU and the stance foot's kinematics every tick)
+/// allocates nothing in `update` either, through its touchdowns.
+#[test]
+fn phase_tracked_update_allocates_nothing() {
+    // 2 s: about three half strides of 0.7 s.
+    let (n, w) = simulated_allocations("five_link", 2000);
     assert_eq!(n, 0, "update allocated {n} times");
     assert!(w.touchdowns() >= 2, "{} touchdowns", w.touchdowns());
     assert!(matches!(w.mode(), Mode::Running { .. }));
+}
+
+/// Nor does balance (Bolt's feed-forward, foot placement, torso balance
+/// and touchdown correction, with the foot Jacobians every tick), through
+/// a touchdown.
+#[test]
+fn balanced_update_allocates_nothing() {
+    let (n, w) = simulated_allocations("bolt", 600);
+    assert_eq!(n, 0, "update allocated {n} times");
+    assert!(w.touchdowns() >= 1, "{} touchdowns", w.touchdowns());
 }

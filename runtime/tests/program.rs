@@ -230,3 +230,43 @@ fn unrolling_refuses_a_non_periodic_half_stride() {
     let e = Program::from_half_stride(half_stride(), &m, 1e-6).expect_err("unknown");
     assert!(e.to_string().contains("l_ankle"), "{e}");
 }
+
+/// The feed-forward torques interpolate linearly between knots, take the
+/// later knot at a repeated time (the jump at an impact) and hold the end
+/// values outside; a series per joint of the knots' length is required.
+#[test]
+fn feedforward_torques_interpolate_jump_and_are_checked() {
+    use humanoid_runtime::program::FeedForward;
+    let ff = FeedForward {
+        t: vec![0.0, 0.2, 0.5, 0.5, 1.0],
+        torque: vec![vec![0.0, 2.0, 1.0, -3.0, -1.0], vec![1.0; 5]],
+    };
+    assert!((ff.eval(0, 0.1) - 1.0).abs() < 1e-12);
+    assert!((ff.eval(0, 0.35) - 1.5).abs() < 1e-12);
+    assert_eq!(ff.eval(0, 0.5), -3.0);
+    assert!((ff.eval(0, 0.75) + 2.0).abs() < 1e-12);
+    assert_eq!((ff.eval(0, -1.0), ff.eval(0, 2.0)), (0.0, -1.0));
+    assert_eq!(ff.eval(1, 0.3), 1.0);
+    let mut p = program();
+    p.balance.feedforward = Some(ff.clone());
+    let bin = p.to_binary().expect("encode");
+    assert_eq!(
+        Program::from_bytes(&bin, &synthetic_model_hash()).expect("decode"),
+        p
+    );
+    let mut short = ff;
+    short.torque[1].pop();
+    p.balance.feedforward = Some(short);
+    assert!(matches!(p.validate(), Err(ProgramError::Invalid(_))));
+}
+
+/// Foot placement and torso balance need the planned root motion and a
+/// moving root.
+#[test]
+fn balance_needs_the_plan_and_a_moving_root() {
+    use humanoid_runtime::program::{TorsoBalance, plan_at};
+    let mut p = program();
+    p.balance.torso = Some(TorsoBalance { kp: 0.5, kd: 0.02 });
+    assert!(matches!(p.validate(), Err(ProgramError::Invalid(_))));
+    assert!(plan_at(&p.balance.plan, 0.1).is_none());
+}

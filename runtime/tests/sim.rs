@@ -425,13 +425,7 @@ fn walks_twenty_from_a_moving_start(
         "compiled {name}: {} steps, {:.3} m (lateral {:.3} m), knee max {:.4} RMS {:.4} rad, RMS roll {:.4} rad",
         r.steps_completed, r.distance, r.lateral, k.max_error, k.rms_error, r.rms_roll
     );
-    assert!(
-        r.fall.is_none() && !r.safe_hold,
-        "{:?} {:?}",
-        r.fall,
-        r.events
-    );
-    assert_eq!(r.steps_completed, 20);
+    assert_eq!(r.shortfall(), None);
     assert!((r.distance - 3.0).abs() < 0.15, "{}", r.distance);
     assert!(r.lateral.abs() < 0.1, "{}", r.lateral);
     assert!(k.rms_error < 0.01, "{}", k.rms_error);

@@ -148,13 +148,27 @@ pub const SOLVER: BlockKeywords = BlockKeywords {
 pub const RUNTIME: BlockKeywords = BlockKeywords {
     kind: "runtime",
     parent: None,
-    settings: &["rate", "teach_in", "tracking"],
-    blocks: &["pd", "task", "compensation"],
+    settings: &[
+        "rate",
+        "teach_in",
+        "tracking",
+        "feedforward",
+        "foot_placement",
+    ],
+    blocks: &["pd", "task", "compensation", "torso"],
 };
 
 /// A `pd` block in `runtime`.
 pub const PD: BlockKeywords = BlockKeywords {
     kind: "pd",
+    parent: Some("runtime"),
+    settings: &["kp", "kd"],
+    blocks: &[],
+};
+
+/// A `torso` block in `runtime`: the torso balance gains.
+pub const TORSO: BlockKeywords = BlockKeywords {
+    kind: "torso",
     parent: Some("runtime"),
     settings: &["kp", "kd"],
     blocks: &[],
@@ -177,7 +191,7 @@ pub const COMPENSATION: BlockKeywords = BlockKeywords {
 };
 
 /// Every block kind, top-level ones in the order `check` lists them.
-pub static BLOCKS: [BlockKeywords; 16] = [
+pub static BLOCKS: [BlockKeywords; 17] = [
     ROBOT,
     FOOT,
     MIRROR,
@@ -194,6 +208,7 @@ pub static BLOCKS: [BlockKeywords; 16] = [
     PD,
     TASK,
     COMPENSATION,
+    TORSO,
 ];
 
 /// The top-level line `include "FILE"` (the grammar's one keyword).

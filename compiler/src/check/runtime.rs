@@ -8,11 +8,14 @@
 //! `task NAME { … }` task-space points (a link point or the centre of mass)
 //! with their directions and a symmetric positive definite gain matrix, and
 //! `compensation NAME { keyframe TIME [..] … }` for a task declared before
-//! it, with keyframe times increasing.
+//! it, with keyframe times increasing; and the balance on top of the PD
+//! loops: `feedforward torque` (or `none`, the default),
+//! `foot_placement [FORWARD, LATERAL]` (gains in s) and
+//! `torso { kp …; kd … }` (kp dimensionless, kd in s), none negative.
 
 use super::Checker;
 use super::build::{Ctx, Fields, args, block_name_text, block_span};
-use super::keywords::{COMPENSATION, PD, RUNTIME, TASK};
+use super::keywords::{COMPENSATION, PD, RUNTIME, TASK, TORSO};
 use super::suggest::similar;
 use super::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
@@ -52,6 +55,21 @@ pub(super) fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Optio
         Some(e) => tracking(c, f, e),
     };
     ok &= tracking.is_some();
+    let feedforward = match c.one(&fl, "feedforward") {
+        None => Some(false),
+        Some(e) => c
+            .arity(f, e, 1, "feedforward torque")
+            .then(|| c.keyword(f, &e.terms[1], &["none", "torque"], "feed-forward"))
+            .flatten()
+            .map(|k| k == 1),
+    };
+    ok &= feedforward.is_some();
+    let foot_placement = match c.one(&fl, "foot_placement") {
+        None => Some(None),
+        Some(e) => foot_placement(c, f, e).map(Some),
+    };
+    ok &= foot_placement.is_some();
+    let mut torso = None;
     let mut pd = Vec::new();
     let mut tasks: Vec<Task> = Vec::new();
     let mut comps = Vec::new();
@@ -76,6 +94,11 @@ pub(super) fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Optio
                 Some(t) => tasks.push(t),
                 None => ok = false,
             },
+            "torso" => match torso_gains(c, f, sb) {
+                // A later block overrides an earlier one.
+                Some(g) => torso = Some(g),
+                None => ok = false,
+            },
             _ => match compensation(c, f, sb, &tasks) {
                 Some(comp) => comps.push(comp),
                 None => ok = false,
@@ -90,7 +113,73 @@ pub(super) fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Optio
         compensation: comps,
         teach_in,
         tracking: tracking.unwrap_or_default(),
+        balance: Balance {
+            feedforward: feedforward.unwrap_or_default(),
+            foot_placement: foot_placement.flatten(),
+            torso,
+        },
     })
+}
+
+/// `foot_placement [FORWARD, LATERAL]`: the two gains (time, not
+/// negative).
+fn foot_placement(c: &mut Checker, f: FileId, e: &humanoid_grammar::Entry) -> Option<[f64; 2]> {
+    if !c.arity(f, e, 1, "foot_placement [0.05 s, 0.2 s]") {
+        return None;
+    }
+    let g = c.vector(f, &e.terms[1], 2, Dim::TIME, "the foot placement gains")?;
+    if g.iter().any(|v| *v < 0.0) {
+        c.push(Diagnostic::error(
+            Code::NotPositive,
+            "foot placement gains must not be negative",
+            c.sp(f, e.terms[1].span()),
+            "negative gain",
+        ));
+        return None;
+    }
+    Some([g[0], g[1]])
+}
+
+/// A `torso { kp …; kd … }` block: the torso balance gains (kp
+/// dimensionless, kd a time; not negative).
+fn torso_gains(c: &mut Checker, f: FileId, sb: &Block) -> Option<[f64; 2]> {
+    let sub = c.fields(f, sb, TORSO.settings, TORSO.blocks);
+    kp_kd(c, f, sb, &sub, (Dim::NONE, Dim::TIME), "torso").map(|(kp, kd)| [kp, kd])
+}
+
+/// The `kp` and `kd` lines (`sub`, the fields of block `sb`), of
+/// dimensions `dims`, neither negative (`what` names the gains in the
+/// error).
+fn kp_kd(
+    c: &mut Checker,
+    f: FileId,
+    sb: &Block,
+    sub: &Fields,
+    dims: (Dim, Dim),
+    what: &str,
+) -> Option<(f64, f64)> {
+    let gain = |c: &mut Checker, key: &str, dim: Dim| {
+        c.required(sub, key, sb).and_then(|e| {
+            c.arity(f, e, 1, &format!("{key} VALUE"))
+                .then(|| c.quantity(f, &e.terms[1], dim, key))
+                .flatten()
+        })
+    };
+    let kp = gain(c, "kp", dims.0);
+    let kd = gain(c, "kd", dims.1);
+    let (Some(kp), Some(kd)) = (kp, kd) else {
+        return None;
+    };
+    if kp < 0.0 || kd < 0.0 {
+        c.push(Diagnostic::error(
+            Code::NotPositive,
+            format!("{what} gains must not be negative"),
+            c.sp(f, block_span(sb)),
+            "negative gain",
+        ));
+        return None;
+    }
+    Some((kp, kd))
 }
 
 /// `tracking time` or `tracking phase VARIABLE`.
@@ -128,28 +217,7 @@ fn pd_gains(c: &mut Checker, ctx: &Ctx, f: FileId, sb: &Block) -> Option<(Vec<us
             return None;
         }
     };
-    let kp = c.required(&sub, "kp", sb).and_then(|e| {
-        c.arity(f, e, 1, "kp VALUE")
-            .then(|| c.quantity(f, &e.terms[1], Dim::ROT_STIFFNESS, "kp"))
-            .flatten()
-    });
-    let kd = c.required(&sub, "kd", sb).and_then(|e| {
-        c.arity(f, e, 1, "kd VALUE")
-            .then(|| c.quantity(f, &e.terms[1], Dim::ROT_DAMPING, "kd"))
-            .flatten()
-    });
-    let (Some(kp), Some(kd)) = (kp, kd) else {
-        return None;
-    };
-    if kp < 0.0 || kd < 0.0 {
-        c.push(Diagnostic::error(
-            Code::NotPositive,
-            "PD gains must not be negative",
-            c.sp(f, block_span(sb)),
-            "negative gain",
-        ));
-        return None;
-    }
+    let (kp, kd) = kp_kd(c, f, sb, &sub, (Dim::ROT_STIFFNESS, Dim::ROT_DAMPING), "PD")?;
     Some((ids, kp, kd))
 }
 

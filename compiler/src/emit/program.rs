@@ -53,6 +53,17 @@
 //! variable that does not increase strictly from node to node cannot index
 //! the references, and the program is not written ([`EmitError::Tracking`]).
 //!
+//! # Balance
+//!
+//! With `feedforward torque` the program carries the solved joint torques
+//! at the nodes over the full stride (`humanoid_runtime::program::FeedForward`;
+//! the second half through the mirror map, `tau_j(t + T/2) = s_j
+//! tau_{m(j)}(t)`, as the references); with `foot_placement` or `torso`
+//! the planned root motion over the stance foot at the first half
+//! stride's nodes (`RootSample`: heading-frame position and velocity,
+//! roll, pitch and their rates about the root axes), from the same
+//! kinematics as the phase variable.
+//!
 //! # Model binding
 //!
 //! The program embeds the URDF text and the spec's base kind as its root
@@ -62,9 +73,10 @@
 
 use humanoid_runtime::Program;
 use humanoid_runtime::program::{
-    CartesianKeyframe, Compensation, HalfStride, HeldJoint, HermiteSpline, JacobiTask, JointLimits,
-    JointProgram, Knot, MirrorMap, MotorData, PdGains, Phase, PhaseSample, PhaseTracking,
-    PhaseVariable, Root, Sha256Digest, TaskPoint, Tracking, model_hash,
+    Balance, CartesianKeyframe, Compensation, FeedForward, FootPlacement, HalfStride, HeldJoint,
+    HermiteSpline, JacobiTask, JointLimits, JointProgram, Knot, MirrorMap, MotorData, PdGains,
+    Phase, PhaseSample, PhaseTracking, PhaseVariable, Root, RootSample, Sha256Digest, TaskPoint,
+    TorsoBalance, Tracking, model_hash, roll_pitch,
 };
 
 use super::EmitError;
@@ -385,6 +397,7 @@ pub fn build_program(
         held: held_joints(ir),
         tracking: Tracking::Time,
         mirror: MirrorMap::default(),
+        balance: Balance::default(),
     };
     let mut program = Program::from_half_stride(
         HalfStride {
@@ -400,18 +413,36 @@ pub fn build_program(
     };
     if let Some(variable) = variable {
         program.tracking = Tracking::Phase(phase_tracking(solved, &program, variable)?);
-        program.validate()?;
     }
+    program.balance = balance(ir, solved, &program)?;
+    program.validate()?;
     Ok(program)
 }
 
-/// The planned phase variable over the first half stride and the root's
-/// planned motion at its start (module docs).
-fn phase_tracking(
+/// The planned state at one node of the first half stride, about the
+/// stance foot of the node's phase.
+struct StanceState {
+    /// Time in the half stride (s).
+    t: f64,
+    /// Root rotation `R_WB`.
+    r_wb: nalgebra::Matrix3<f64>,
+    /// The stance foot's contact point in the root frame (m).
+    foot: nalgebra::Vector3<f64>,
+    /// World velocity of the root origin (m/s): its velocity over the
+    /// stance foot, which the plan holds still.
+    velocity: nalgebra::Vector3<f64>,
+    /// Root orientation (`[w, x, y, z]`) and angular velocity (root frame).
+    motion: ([f64; 4], [f64; 3]),
+}
+
+/// The planned states of the first half stride's nodes on the program's
+/// own robot model ([`StanceState`]); `what` names the feature that needs
+/// them in the error of a phase without a stance foot.
+fn stance_states(
     solved: &SolvedGait,
     program: &Program,
-    variable: PhaseVariable,
-) -> Result<PhaseTracking, EmitError> {
+    what: &str,
+) -> Result<Vec<StanceState>, EmitError> {
     let model = program.robot_model()?;
     let mut data = humanoid_dynamics::Data::new(&model);
     let r = &solved.robot;
@@ -427,14 +458,12 @@ fn phase_tracking(
             Some((i, model.q_index(id)?))
         })
         .collect();
-    let mut samples: Vec<PhaseSample> = Vec::new();
-    let mut start = None;
+    let mut states = Vec::new();
     for p in &solved.phases {
         let Some(&foot) = p.contacts.first() else {
             return Err(EmitError::Tracking(format!(
-                "phase {} has no stance foot to measure {} from",
+                "phase {} has no stance foot to measure {what} from",
                 p.name,
-                variable.name()
             )));
         };
         let foot = r.feet.get(foot).map(|f| f.link.clone()).unwrap_or_default();
@@ -459,33 +488,125 @@ fn phase_tracking(
             let c = nalgebra::Vector3::from(center);
             let pf = humanoid_dynamics::jacobian::point_position(&model, &data, link, &c);
             let (p_root, r_wb) = root_pose(&model, &q);
-            let theta = variable.value(&r_wb, &(r_wb.transpose() * (pf - p_root)));
-            if start.is_none() {
-                start = Some(root_motion(&model, &r_wb, &n.v));
-            }
-            match samples.last() {
-                Some(last) if n.t - last.t <= SAME_TIME => {}
-                Some(last) if theta <= last.theta => {
-                    return Err(EmitError::Tracking(format!(
-                        "{} does not increase over the half stride: {:.4} m at {:.4} s after {:.4} m at {:.4} s",
-                        variable.name(),
-                        theta,
-                        n.t,
-                        last.theta,
-                        last.t
-                    )));
+            let at = |i: usize| n.v.get(i).copied().unwrap_or(0.0);
+            let velocity = match model.root {
+                humanoid_dynamics::RootJoint::Floating => {
+                    r_wb * nalgebra::Vector3::new(at(0), at(1), at(2))
                 }
-                _ => samples.push(PhaseSample { t: n.t, theta }),
-            }
+                humanoid_dynamics::RootJoint::Planar => nalgebra::Vector3::new(at(0), 0.0, at(1)),
+                humanoid_dynamics::RootJoint::Fixed => nalgebra::Vector3::zeros(),
+            };
+            states.push(StanceState {
+                t: n.t,
+                r_wb,
+                foot: r_wb.transpose() * (pf - p_root),
+                velocity,
+                motion: root_motion(&model, &r_wb, &n.v),
+            });
         }
     }
-    let (start_orientation, start_angular_velocity) =
-        start.ok_or_else(|| EmitError::Mismatch("the solved gait has no nodes".into()))?;
+    Ok(states)
+}
+
+/// The planned phase variable over the first half stride and the root's
+/// planned motion at its start (module docs).
+fn phase_tracking(
+    solved: &SolvedGait,
+    program: &Program,
+    variable: PhaseVariable,
+) -> Result<PhaseTracking, EmitError> {
+    let states = stance_states(solved, program, variable.name())?;
+    let mut samples: Vec<PhaseSample> = Vec::new();
+    for n in &states {
+        let theta = variable.value(&n.r_wb, &n.foot);
+        match samples.last() {
+            Some(last) if n.t - last.t <= SAME_TIME => {}
+            Some(last) if theta <= last.theta => {
+                return Err(EmitError::Tracking(format!(
+                    "{} does not increase over the half stride: {:.4} m at {:.4} s after {:.4} m at {:.4} s",
+                    variable.name(),
+                    theta,
+                    n.t,
+                    last.theta,
+                    last.t
+                )));
+            }
+            _ => samples.push(PhaseSample { t: n.t, theta }),
+        }
+    }
+    let (start_orientation, start_angular_velocity) = states
+        .first()
+        .map(|n| n.motion)
+        .ok_or_else(|| EmitError::Mismatch("the solved gait has no nodes".into()))?;
     Ok(PhaseTracking {
         variable,
         samples,
         start_orientation,
         start_angular_velocity,
+    })
+}
+
+/// The spec's balance (module docs, "Balance"): the plan's torques over
+/// the full stride (the second half through the mirror map, as the
+/// references) and, for foot placement or torso balance, the planned
+/// root motion over the stance foot at the first half stride's nodes.
+fn balance(ir: &Problem, solved: &SolvedGait, program: &Program) -> Result<Balance, EmitError> {
+    let Some(rt) = &ir.runtime else {
+        return Ok(Balance::default());
+    };
+    let b = &rt.balance;
+    let half = 0.5 * program.stride_period;
+    let feedforward = if b.feedforward {
+        let r = &solved.robot;
+        let nodes = || solved.phases.iter().flat_map(|p| &p.nodes);
+        let mut t: Vec<f64> = nodes().map(|n| n.t).collect();
+        t.extend(nodes().map(|n| n.t + half));
+        let first = |name: &str| -> Result<Vec<f64>, EmitError> {
+            let k = r.tau_names.iter().position(|n| n == name).ok_or_else(|| {
+                EmitError::Mismatch(format!("joint {name} has no torque in the solved gait"))
+            })?;
+            Ok(nodes()
+                .map(|n| n.tau.get(k).copied().unwrap_or(0.0))
+                .collect())
+        };
+        let mirror = &program.mirror;
+        let mut torque = Vec::with_capacity(program.joints.len());
+        for j in &program.joints {
+            let mut tau = first(&j.name)?;
+            let s = mirror.sign(&j.name);
+            tau.extend(first(mirror.mirror_joint(&j.name))?.iter().map(|v| s * v));
+            torque.push(tau);
+        }
+        Some(FeedForward { t, torque })
+    } else {
+        None
+    };
+    let foot_placement = b.foot_placement.map(|gain| FootPlacement { gain });
+    let torso = b.torso.map(|[kp, kd]| TorsoBalance { kp, kd });
+    let mut plan: Vec<RootSample> = Vec::new();
+    if foot_placement.is_some() || torso.is_some() {
+        for n in stance_states(solved, program, "the balance")? {
+            if plan.last().is_some_and(|last| n.t - last.t <= SAME_TIME) {
+                continue;
+            }
+            let yaw = n.r_wb[(1, 0)].atan2(n.r_wb[(0, 0)]);
+            let (s, c) = yaw.sin_cos();
+            let heading = |v: nalgebra::Vector3<f64>| [c * v[0] + s * v[1], -s * v[0] + c * v[1]];
+            let w = n.motion.1;
+            plan.push(RootSample {
+                t: n.t,
+                position: heading(-(n.r_wb * n.foot)),
+                velocity: heading(n.velocity),
+                roll_pitch: roll_pitch(&n.r_wb),
+                rate: [w[0], w[1]],
+            });
+        }
+    }
+    Ok(Balance {
+        feedforward,
+        plan,
+        foot_placement,
+        torso,
     })
 }
 

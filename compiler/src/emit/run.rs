@@ -93,6 +93,30 @@ pub fn actuators(program: &Program) -> String {
     o
 }
 
+/// The printed balance on top of the PD loops (`docs/runtime.md`,
+/// "Balance"), one line; empty when the program has none.
+pub fn balance(program: &Program) -> String {
+    let b = &program.balance;
+    let mut parts = Vec::new();
+    if b.feedforward.is_some() {
+        parts.push("feed-forward of the planned torques".to_string());
+    }
+    if let Some(f) = b.foot_placement {
+        parts.push(format!(
+            "foot placement, gains {} s forward, {} s lateral",
+            f.gain[0], f.gain[1]
+        ));
+    }
+    if let Some(t) = b.torso {
+        parts.push(format!("torso balance, kp {}, kd {} s", t.kp, t.kd));
+    }
+    if parts.is_empty() {
+        String::new()
+    } else {
+        format!("balance: {}\n", parts.join("; "))
+    }
+}
+
 /// The printed summary of a run.
 pub fn summary(r: &RunReport) -> String {
     let mut o = String::new();
@@ -196,10 +220,11 @@ type Ran = (RunReport, Option<Result<FixedPoint, PoincareError>>);
 /// `json`.
 fn run(args: &RunArgs, json: bool) -> Result<Ran, String> {
     let i = load_inputs(args)?;
+    let head = format!("{}{}", actuators(&i.program), balance(&i.program));
     if json {
-        eprint!("{}", actuators(&i.program));
+        eprint!("{head}");
     } else {
-        print!("{}", actuators(&i.program));
+        print!("{head}");
     }
     let report = run_model(&i.program, i.model.clone(), &i.options).map_err(|e| e.to_string())?;
     let map = matches!(i.program.tracking, Tracking::Phase(_)).then(|| {

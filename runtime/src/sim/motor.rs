@@ -8,7 +8,8 @@
 //! `tau_d = kp (q_d - q_m) + kd (dq_d - dq)` with the setpoint's rate
 //! `dq_d = (q_d[k] - q_d[k-1]) / T_b` (0 on the first tick), so that the
 //! damping acts on the tracking error and not against the motion the
-//! walker asks for.
+//! walker asks for. A feed-forward torque `tau_ff` from the walker
+//! (`Hardware::write_feedforward`) is added: `tau_d + tau_ff`.
 //!
 //! A DC motor: for `tau_d` the board wants the current
 //! `i_d = tau_d / (K G)` and sets the PWM voltage
@@ -36,6 +37,8 @@ pub struct Drive {
     pub voltage: f64,
     /// Torque mode: commanded joint torque (Nm) instead of the PD loop.
     pub torque_command: Option<f64>,
+    /// Feed-forward torque (Nm) added to the PD torque.
+    pub feedforward: f64,
     /// Armature current of the last physics step (A); 0 for a torque
     /// source.
     pub current: f64,
@@ -55,6 +58,7 @@ impl Drive {
             actuator,
             voltage: 0.0,
             torque_command: None,
+            feedforward: 0.0,
             current: 0.0,
             torque: 0.0,
             held_torque: 0.0,
@@ -62,8 +66,8 @@ impl Drive {
         }
     }
 
-    /// Board tick: sets the held voltage (or torque) from the PD law (or
-    /// the torque command) at encoder reading `q_meas` (rad) and speed `dq`
+    /// Board tick: sets the held voltage (or torque) from the PD law plus
+    /// the feed-forward (or the torque command) at encoder reading `q_meas` (rad) and speed `dq`
     /// (rad/s), `period` (s) after the previous tick.
     pub fn board_tick(&mut self, setpoint: f64, q_meas: f64, dq: f64, period: f64) {
         let dq_d = match self.prev_setpoint {
@@ -71,9 +75,9 @@ impl Drive {
             _ => 0.0,
         };
         self.prev_setpoint = Some(setpoint);
-        let tau_d = self
-            .torque_command
-            .unwrap_or(self.gains.kp * (setpoint - q_meas) + self.gains.kd * (dq_d - dq));
+        let tau_d = self.torque_command.unwrap_or(
+            self.gains.kp * (setpoint - q_meas) + self.gains.kd * (dq_d - dq) + self.feedforward,
+        );
         match self.actuator {
             Actuator::DcMotor { motor: m, .. } => {
                 let kg = m.torque_per_ampere();
@@ -203,6 +207,25 @@ mod tests {
         d.board_tick(-1.0, 0.0, 0.0, 0.004);
         assert_eq!(d.torque(0.0), -5.0);
         assert_eq!((d.current, d.pwm(), d.voltage), (0.0, 0.0, 0.0));
+    }
+
+    /// The feed-forward torque adds to the PD torque, before the torque
+    /// bound; the torque command replaces both.
+    #[test]
+    fn the_feedforward_adds_to_the_pd_torque() {
+        let mut d = Drive::new(
+            PdGains { kp: 10.0, kd: 0.0 },
+            Actuator::TorqueSource { tau_max: 5.0 },
+        );
+        d.feedforward = 1.5;
+        d.board_tick(0.1, 0.0, 0.0, 0.004);
+        assert!((d.torque(0.0) - 2.5).abs() < 1e-12);
+        d.feedforward = 4.5;
+        d.board_tick(0.1, 0.0, 0.0, 0.004);
+        assert_eq!(d.torque(0.0), 5.0);
+        d.torque_command = Some(-0.5);
+        d.board_tick(0.1, 0.0, 0.0, 0.004);
+        assert_eq!(d.torque(0.0), -0.5);
     }
 
     /// A motor without a supply voltage is not voltage-limited: at 1000

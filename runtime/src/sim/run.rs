@@ -207,6 +207,26 @@ pub struct RunReport {
     pub series: Series,
 }
 
+impl RunReport {
+    /// Why the run did not walk every half stride asked for: its fall, its
+    /// safe hold (with the walker's events) or the steps it stopped at;
+    /// `None` when it walked them all.
+    pub fn shortfall(&self) -> Option<String> {
+        if let Some(f) = &self.fall {
+            return Some(format!("fell at {:.3} s: {}", f.t, f.reason));
+        }
+        if self.safe_hold {
+            return Some(format!("held safe: {:?}", self.events));
+        }
+        (self.steps_completed < self.steps_requested).then(|| {
+            format!(
+                "{} of {} half strides",
+                self.steps_completed, self.steps_requested
+            )
+        })
+    }
+}
+
 /// Runs `program` in closed loop on the simulated robot of the URDF it
 /// embeds, with its root ([`Program::robot_model`]).
 pub fn run_closed_loop(program: &Program, options: &RunOptions) -> Result<RunReport, RunError> {

@@ -259,6 +259,7 @@ pub fn tud17_walk(urdf: &str, p: &WalkParams) -> Result<Program, String> {
         held: Vec::new(),
         tracking: Default::default(),
         mirror: Default::default(),
+        balance: Default::default(),
     };
     Program::from_half_stride(
         HalfStride {
