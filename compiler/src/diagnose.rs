@@ -70,6 +70,7 @@ use humanoid_nlp::{ConstraintBlock, Nlp, Options, Solution, SolveStatus};
 
 use crate::ir::{self, Backend};
 use crate::lower::{GaitNlp, Group, GroupKind, LowerError, RobotModel};
+use crate::solve::progress::{Stage, StageHook};
 use crate::solve::run::{block_tally, bound_violation, group_violations, run_backend};
 
 /// Iteration limit of each relaxed solve (the kinematic problems settle in
@@ -321,6 +322,21 @@ struct Settle<'o> {
     /// End of the diagnosis's budget ([`DIAGNOSIS_SECONDS`]); set when a
     /// solve was skipped for it.
     deadline: (Instant, &'o Cell<bool>),
+    /// Told which relaxed solve starts.
+    stage: Option<StageHook>,
+}
+
+/// Which relaxed problem of a step of the diagnosis [`Settle::run`]
+/// solves: the `k`-th (from 1) of `n`, without what the text says.
+struct Which(usize, usize, String);
+
+impl Which {
+    /// The relaxed problem of candidate `i` (from 0) of `n` in `nlp`,
+    /// without `group`.
+    fn group(i: usize, n: usize, nlp: &GaitNlp, group: usize) -> Self {
+        let g = &nlp.groups[group];
+        Which(i + 1, n, format!("`{}` ({})", g.name, g.what))
+    }
 }
 
 /// Outcome of [`Settle::run`].
@@ -340,11 +356,12 @@ impl Settle<'_> {
     /// trying the others guards the verdict. Gives the least violated
     /// final point, the iterations of all the solves run, and `None` if no
     /// solve ran.
-    fn run(&self, nlp: &GaitNlp, dropped: &[usize]) -> Option<Settled> {
+    fn run(&self, nlp: &GaitNlp, dropped: &[usize], which: Which) -> Option<Settled> {
         let mut relaxed = Relaxed::new(nlp, dropped);
         let mut out: Option<Settled> = None;
         let mut iterations = 0;
-        for start in &self.starts {
+        let Which(k, n, without) = which;
+        for (i, start) in self.starts.iter().enumerate() {
             let (deadline, spent) = self.deadline;
             let left = deadline
                 .saturating_duration_since(Instant::now())
@@ -354,6 +371,15 @@ impl Settle<'_> {
                 break;
             }
             relaxed.start.clone_from(start);
+            if let Some(hook) = &self.stage {
+                hook(Stage::Relaxed {
+                    k,
+                    n,
+                    without: without.clone(),
+                    start: i + 1,
+                    starts: self.starts.len(),
+                });
+            }
             let opts = Options {
                 time_limit: Some(self.opts.time_limit.unwrap_or(f64::INFINITY).min(left)),
                 ..self.opts.clone()
@@ -398,12 +424,14 @@ fn filter(
     settle: &Settle,
 ) -> Vec<Suspect> {
     cands.sort_by(|a, b| b.2.total_cmp(&a.2).then(a.0.cmp(&b.0)));
+    let n = cands.len();
     let mut out: Vec<Suspect> = cands
         .into_iter()
-        .map(|(group, rows, violation)| {
+        .enumerate()
+        .map(|(i, (group, rows, violation))| {
             let mut dropped = base.to_vec();
             dropped.push(group);
-            let r = settle.run(nlp, &dropped);
+            let r = settle.run(nlp, &dropped, Which::group(i, n, nlp, group));
             Suspect {
                 group,
                 rows,
@@ -439,9 +467,10 @@ fn deletion_filter(
     cands.sort_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(&b.0)));
     let mut dropped = base.to_vec();
     let mut out = Vec::new();
-    for (group, rows, violation) in cands {
+    let n = cands.len();
+    for (i, (group, rows, violation)) in cands.into_iter().enumerate() {
         dropped.push(group);
-        let r = settle.run(nlp, &dropped);
+        let r = settle.run(nlp, &dropped, Which::group(i, n, nlp, group));
         let still_infeasible = r.as_ref().is_some_and(|r| r.infeasible);
         let in_conflict = r.as_ref().is_some_and(|r| r.violation <= FEASIBLE);
         if !still_infeasible {
@@ -474,21 +503,36 @@ fn rank(out: &mut [Suspect]) {
     });
 }
 
+/// How the relaxed solves of [`diagnose`] run.
+pub struct DiagnoseOptions<'a> {
+    /// The failed solve's backend.
+    pub backend: Backend,
+    /// The failed solve's options; their log, if any, gets the relaxed
+    /// solves' iteration lines.
+    pub opts: &'a Options,
+    /// The wall time (s) the relaxed solves may take in all
+    /// ([`DIAGNOSIS_SECONDS`] by default).
+    pub seconds: f64,
+    /// Called as each relaxed solve starts ([`Stage::Relaxed`]).
+    pub stage: Option<StageHook>,
+}
+
 /// Ranks the groups violated at `sol` (a failed solve of `nlp`) by
 /// re-solving without each (see the module docs). `tol` is the violation
-/// above which a group is a candidate; `opts` and `backend` are those of
-/// the failed solve (pass `opts` without a log); `seconds` is the wall time
-/// (s) the relaxed solves may take in all ([`DIAGNOSIS_SECONDS`] by
-/// default).
+/// above which a group is a candidate.
 pub fn diagnose(
     p: &ir::Problem,
     nlp: &GaitNlp,
     sol: &Solution,
     tol: f64,
-    backend: Backend,
-    opts: &Options,
-    seconds: f64,
+    run: &DiagnoseOptions<'_>,
 ) -> Diagnosis {
+    let DiagnoseOptions {
+        backend,
+        opts,
+        seconds,
+        ..
+    } = *run;
     let mut budget = opts.clone();
     budget.max_iterations = RELAXED_ITERATIONS;
     budget.time_limit = Some(RELAXED_SECONDS);
@@ -504,6 +548,7 @@ pub fn diagnose(
                 + Duration::from_secs_f64(if seconds > 0.0 { seconds.min(1e9) } else { 0.0 }),
             &spent,
         ),
+        stage: run.stage.clone(),
     };
     if let Ok(kin) = RobotModel::from_ir(p)
         .map_err(LowerError::from)
@@ -513,7 +558,8 @@ pub fn diagnose(
         let dynamic: Vec<usize> = (0..kin.groups.len())
             .filter(|&g| kin.group_reads_dynamics(g))
             .collect();
-        if let Some(r) = settle.run(&kin, &dynamic)
+        let without = "the dynamics, forces and contact conditions (the kinematic relaxation)";
+        if let Some(r) = settle.run(&kin, &dynamic, Which(1, 1, without.into()))
             && r.infeasible
         {
             let cands = Relaxed::new(&kin, &dynamic).group_violations(&r.solution);
@@ -533,7 +579,8 @@ pub fn diagnose(
         starts: vec![pushed(nlp, &sol.x), pushed(nlp, &nlp.x0)],
         ..settle
     };
-    if let Some(r) = whole.run(nlp, &[])
+    let without = "the objective (the whole problem for feasibility)";
+    if let Some(r) = whole.run(nlp, &[], Which(1, 1, without.into()))
         && r.violation <= FEASIBLE
     {
         return Diagnosis {

@@ -127,14 +127,7 @@ impl IterationSink {
 
     fn take_line(&mut self, text: &str) {
         let text = text.trim_end();
-        let header = if text.starts_with("humanoid-nlp SQP:") {
-            Some("sqp")
-        } else if text.starts_with("ipopt:") {
-            Some("ipopt")
-        } else {
-            None
-        };
-        if let Some(b) = header {
+        if let Some(b) = solver_header(text) {
             self.backend = Some(b);
             self.solve = Some(self.solve.map_or(0, |s| s + 1));
             return;
@@ -155,16 +148,36 @@ impl IterationSink {
 
 impl Write for IterationSink {
     fn write(&mut self, data: &[u8]) -> std::io::Result<usize> {
-        self.buf.extend_from_slice(data);
-        while let Some(i) = self.buf.iter().position(|&b| b == b'\n') {
-            let line: Vec<u8> = self.buf.drain(..=i).collect();
-            let text = String::from_utf8_lossy(&line[..line.len() - 1]).into_owned();
-            self.take_line(&text);
-        }
+        let mut buf = std::mem::take(&mut self.buf);
+        split_lines(&mut buf, data, |line| self.take_line(line));
+        self.buf = buf;
         Ok(data.len())
     }
     fn flush(&mut self) -> std::io::Result<()> {
         Ok(())
+    }
+}
+
+/// Appends `data` to `buf` and hands every complete line (without its
+/// newline) to `line`; the unfinished rest stays in `buf`. Log sinks get
+/// their text in pieces of any size.
+pub fn split_lines(buf: &mut Vec<u8>, data: &[u8], mut line: impl FnMut(&str)) {
+    buf.extend_from_slice(data);
+    while let Some(i) = buf.iter().position(|&b| b == b'\n') {
+        let l: Vec<u8> = buf.drain(..=i).collect();
+        line(&String::from_utf8_lossy(&l[..l.len() - 1]));
+    }
+}
+
+/// The backend whose iteration table a solver's header line starts
+/// (`humanoid-nlp SQP: …`, `ipopt: …`), `None` for any other line.
+pub fn solver_header(text: &str) -> Option<&'static str> {
+    if text.starts_with("humanoid-nlp SQP:") {
+        Some("sqp")
+    } else if text.starts_with("ipopt:") {
+        Some("ipopt")
+    } else {
+        None
     }
 }
 

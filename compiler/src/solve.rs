@@ -43,6 +43,7 @@
 
 pub mod command;
 pub mod mesh;
+pub mod progress;
 pub mod run;
 
 pub use run::{SolveError, SolveOptions, Solved, solve_problem};

@@ -1,11 +1,12 @@
 //! `--message-format json` of `compile`, `nlp`, `run` and `check`: every
 //! stdout line is one object that validates against the documented schema
-//! (`docs/messages.schema.json`, read here by a small validator of the
-//! JSON Schema keywords the file uses), and the objects' figures agree
-//! with each other and with what the command wrote.
+//! (`docs/messages.schema.json`, by the `jsonschema` crate), and the
+//! objects' figures agree with each other and with what the command
+//! wrote.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::OnceLock;
 
 use serde_json::Value;
 
@@ -13,131 +14,28 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-fn schema() -> Value {
-    let text = std::fs::read_to_string(root().join("docs/messages.schema.json"))
-        .expect("docs/messages.schema.json");
-    serde_json::from_str(&text).expect("the schema is JSON")
+/// The schema's validator (draft 2020-12; its `$ref`s are all inside the
+/// file, so nothing is fetched).
+fn validator() -> &'static jsonschema::Validator {
+    static V: OnceLock<jsonschema::Validator> = OnceLock::new();
+    V.get_or_init(|| {
+        let text = std::fs::read_to_string(root().join("docs/messages.schema.json"))
+            .expect("docs/messages.schema.json");
+        let schema: Value = serde_json::from_str(&text).expect("the schema is JSON");
+        jsonschema::draft202012::new(&schema).expect("the schema is a valid draft 2020-12 schema")
+    })
 }
 
-/// The JSON type names `v` has (an integer is also a number).
-fn has_type(v: &Value, t: &str) -> bool {
-    match t {
-        "null" => v.is_null(),
-        "boolean" => v.is_boolean(),
-        "string" => v.is_string(),
-        "array" => v.is_array(),
-        "object" => v.is_object(),
-        "number" => v.is_number(),
-        "integer" => v.is_i64() || v.is_u64(),
-        other => panic!("the validator has no type `{other}`"),
-    }
-}
-
-/// Validates `v` against `s` (within `root`, for `$ref`), returning what
-/// fails. Supports `$ref` (`#/$defs/NAME`), `oneOf`, `type`, `const`,
-/// `enum`, `required`, `properties`, `items`, `minimum` and `pattern` (of
-/// the one form the schema uses, `^[EW][0-9]{4}$`); any other keyword is
-/// an error, so that the schema cannot say more than this checks.
-fn validate(root: &Value, s: &Value, v: &Value, at: &str) -> Vec<String> {
-    let mut errs = Vec::new();
-    let Some(obj) = s.as_object() else {
-        return vec![format!("{at}: schema is not an object")];
-    };
-    for (k, want) in obj {
-        match k.as_str() {
-            "$schema" | "$id" | "title" | "description" | "$defs" => {}
-            "$ref" => {
-                let name = want
-                    .as_str()
-                    .and_then(|r| r.strip_prefix("#/$defs/"))
-                    .unwrap_or_else(|| panic!("unsupported $ref {want}"));
-                let def = &root["$defs"][name];
-                assert!(!def.is_null(), "no $defs/{name}");
-                errs.extend(validate(root, def, v, at));
-            }
-            "oneOf" => {
-                let ok = want
-                    .as_array()
-                    .expect("oneOf is an array")
-                    .iter()
-                    .filter(|alt| validate(root, alt, v, at).is_empty())
-                    .count();
-                if ok != 1 {
-                    errs.push(format!("{at}: {ok} of oneOf match {v}"));
-                }
-            }
-            "type" => {
-                let types: Vec<&str> = match want {
-                    Value::String(t) => vec![t.as_str()],
-                    Value::Array(ts) => ts.iter().filter_map(Value::as_str).collect(),
-                    _ => panic!("bad type {want}"),
-                };
-                if !types.iter().any(|t| has_type(v, t)) {
-                    errs.push(format!("{at}: {v} is not {types:?}"));
-                }
-            }
-            "const" => {
-                if v != want {
-                    errs.push(format!("{at}: {v} is not {want}"));
-                }
-            }
-            "enum" => {
-                if !want.as_array().expect("enum array").contains(v) {
-                    errs.push(format!("{at}: {v} is not one of {want}"));
-                }
-            }
-            "required" => {
-                for f in want.as_array().expect("required array") {
-                    let f = f.as_str().expect("field name");
-                    if v.get(f).is_none() {
-                        errs.push(format!("{at}: no field `{f}`"));
-                    }
-                }
-            }
-            "properties" => {
-                if let Some(o) = v.as_object() {
-                    for (f, fs) in want.as_object().expect("properties object") {
-                        if let Some(fv) = o.get(f) {
-                            errs.extend(validate(root, fs, fv, &format!("{at}.{f}")));
-                        }
-                    }
-                }
-            }
-            "items" => {
-                if let Some(a) = v.as_array() {
-                    for (i, item) in a.iter().enumerate() {
-                        errs.extend(validate(root, want, item, &format!("{at}[{i}]")));
-                    }
-                }
-            }
-            "minimum" => {
-                if let (Some(x), Some(m)) = (v.as_f64(), want.as_f64())
-                    && x < m
-                {
-                    errs.push(format!("{at}: {x} < {m}"));
-                }
-            }
-            "pattern" => {
-                assert_eq!(want, "^[EW][0-9]{4}$", "unsupported pattern");
-                if let Some(t) = v.as_str() {
-                    let b = t.as_bytes();
-                    let ok = b.len() == 5
-                        && (b[0] == b'E' || b[0] == b'W')
-                        && b[1..].iter().all(u8::is_ascii_digit);
-                    if !ok {
-                        errs.push(format!("{at}: `{t}` is not a code"));
-                    }
-                }
-            }
-            other => panic!("the validator has no keyword `{other}`"),
-        }
-    }
-    errs
+/// What `v` breaks of the schema (empty: it validates).
+fn violations(v: &Value) -> Vec<String> {
+    validator()
+        .iter_errors(v)
+        .map(|e| format!("{}: {e}", e.instance_path()))
+        .collect()
 }
 
 /// Parses every stdout line and validates it; the objects in order.
 fn stream(stdout: &str) -> Vec<Value> {
-    let s = schema();
     assert!(!stdout.trim().is_empty(), "no output");
     stdout
         .lines()
@@ -145,7 +43,7 @@ fn stream(stdout: &str) -> Vec<Value> {
         .map(|(i, line)| {
             let v: Value = serde_json::from_str(line)
                 .unwrap_or_else(|e| panic!("line {} is not JSON ({e}): {line}", i + 1));
-            let errs = validate(&s, &s, &v, "$");
+            let errs = violations(&v);
             assert!(errs.is_empty(), "line {}: {errs:?}\n{line}", i + 1);
             v
         })
@@ -175,16 +73,16 @@ fn reason(v: &Value) -> &str {
     v["reason"].as_str().unwrap_or("")
 }
 
-/// The validator rejects what the schema excludes: a missing field, a
-/// wrong type, another schema version, an unknown reason.
+/// The schema rejects what it excludes: a missing field, a wrong type,
+/// another schema version, an unknown reason, a negative count, a
+/// diagnostic code of another form.
 #[test]
-fn the_validator_rejects_objects_off_the_schema() {
-    let s = schema();
+fn the_schema_rejects_objects_off_it() {
     let good: Value = serde_json::json!({
         "reason": "iteration", "schema_version": 1, "solve": 0, "backend": "ipopt",
         "iteration": 3, "objective": 1.5, "primal": 1e-3, "dual": null, "time": 0.25,
     });
-    assert!(validate(&s, &s, &good, "$").is_empty());
+    assert_eq!(violations(&good), Vec::<String>::new());
     let mut missing = good.clone();
     missing.as_object_mut().unwrap().remove("primal");
     let mut typed = good.clone();
@@ -195,8 +93,18 @@ fn the_validator_rejects_objects_off_the_schema() {
     unknown["reason"] = "progress".into();
     let mut negative = good.clone();
     negative["iteration"] = (-1).into();
-    for bad in [missing, typed, version, unknown, negative] {
-        assert!(!validate(&s, &s, &bad, "$").is_empty(), "accepted {bad}");
+    let code: Value = serde_json::json!({
+        "reason": "diagnostic", "schema_version": 1, "severity": "error",
+        "code": "E0102", "message": "m", "primary": null, "secondary": [],
+        "hint": null, "suggestions": [],
+    });
+    assert_eq!(violations(&code), Vec::<String>::new());
+    let mut lower = code.clone();
+    lower["code"] = "e0102".into();
+    let mut long = code.clone();
+    long["code"] = "E01023".into();
+    for bad in [missing, typed, version, unknown, negative, lower, long] {
+        assert!(!violations(&bad).is_empty(), "accepted {bad}");
     }
 }
 
@@ -313,25 +221,27 @@ fn a_run_streams_its_final_status() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
-/// A five-link compile with IPOPT: iteration objects numbered 0, 1, … in
-/// each solve, one mesh-round object per round, and `compile-finished`
-/// whose objective is the weighted sum of its cost terms and the last
-/// logged objective, whose iterations are the last solve's, and whose
-/// files exist.
+/// Compiles `spec` with `args` as a message stream into a fresh
+/// directory, and checks what the stream of an optimal compile has: every
+/// line valid; IPOPT iteration objects numbered 0, 1, … in each solve,
+/// `coarse` solves of `refine` passes before one per mesh round; the
+/// rounds numbered 0, 1, …, the last within the tolerance and on the
+/// result's grid; one `compile-finished`, last, optimal, whose objective
+/// is the weighted sum of its cost terms and the last logged objective,
+/// whose iterations are the last solve's, and whose files (the program
+/// among them) exist. Gives the directory, the objects and stderr.
 #[cfg(feature = "ipopt")]
-#[test]
-fn a_compile_streams_iterations_mesh_rounds_and_the_final_status() {
-    let out = tmp("compile");
-    let (code, stdout, stderr) = humanoidc(&[
-        "compile",
-        "--backend",
-        "ipopt",
-        "--message-format",
-        "json",
-        "-o",
-        out.to_str().unwrap(),
-        "specs/five_link_walker.gait",
-    ]);
+fn optimal_compile(
+    name: &str,
+    spec: &str,
+    args: &[&str],
+    coarse: u64,
+) -> (PathBuf, Vec<Value>, String) {
+    let out = tmp(name);
+    let mut all = vec!["compile", spec, "--message-format", "json", "-o"];
+    all.push(out.to_str().unwrap());
+    all.extend(args);
+    let (code, stdout, stderr) = humanoidc(&all);
     assert_eq!(code, 0, "{stderr}");
     assert!(
         stderr.contains("  wrote "),
@@ -348,6 +258,8 @@ fn a_compile_streams_iterations_mesh_rounds_and_the_final_status() {
     );
     let res = &last["result"];
     assert_eq!(res["status"], "optimal");
+    assert_eq!(res["optimal"], true);
+    assert_eq!(res["stopped"], false);
     assert_eq!(last["exit_code"], 0);
 
     let iterations: Vec<&Value> = objs.iter().filter(|o| reason(o) == "iteration").collect();
@@ -362,17 +274,26 @@ fn a_compile_streams_iterations_mesh_rounds_and_the_final_status() {
         assert_eq!(its, (0..its.len() as u64).collect::<Vec<_>>(), "solve {s}");
     }
     assert!(iterations.iter().all(|o| o["backend"] == "ipopt"));
-    // One mesh round per solve on the spec's grid and each refined one.
-    assert_eq!(rounds.len() as u64, solves);
+    // The coarse passes, then one solve per mesh round: the spec's grid
+    // and each refined one.
+    assert!(!rounds.is_empty());
+    assert_eq!(rounds.len() as u64 + coarse, solves);
     assert_eq!(rounds.len() as u64, res["mesh_rounds"].as_u64().unwrap());
     for (i, r) in rounds.iter().enumerate() {
         assert_eq!(r["round"], i);
     }
     let final_round = rounds.last().unwrap();
     assert_eq!(final_round["above"], 0);
+    assert!(final_round["failed"].is_null());
     assert!(final_round["worst"].as_f64().unwrap() <= final_round["tolerance"].as_f64().unwrap());
+    let nodes: u64 = res["phases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["nodes"].as_u64().unwrap())
+        .sum();
     assert_eq!(
-        final_round["total_nodes"], res["phases"][0]["nodes"],
+        final_round["total_nodes"], nodes,
         "the result is on the last round's grid"
     );
     let last_it = iterations.last().unwrap();
@@ -401,7 +322,13 @@ fn a_compile_streams_iterations_mesh_rounds_and_the_final_status() {
         .iter()
         .map(|f| f.as_str().unwrap())
         .collect();
-    for name in ["solution.json", "report.md", "program.bin"] {
+    for name in [
+        "solution.json",
+        "report.md",
+        "contact.svg",
+        "report.html",
+        "program.bin",
+    ] {
         assert!(
             files.iter().any(|f| f.ends_with(name)),
             "{name} in {files:?}"
@@ -410,6 +337,113 @@ fn a_compile_streams_iterations_mesh_rounds_and_the_final_status() {
     for f in &files {
         assert!(Path::new(f).is_file(), "{f}");
     }
+    // Under json no progress lines (and no bar: stderr is a pipe).
+    assert!(
+        !stderr.lines().any(|l| l.starts_with("progress: ")),
+        "{stderr}"
+    );
+    plotted_integrands_integrate_to_the_cost_terms(&out, spec);
+    (out, objs, stderr)
+}
+
+/// The cost panels of `contact.svg` for the compile into `out` of `spec`:
+/// each term's plotted integrand ([`plot::cost_integrand`] at the frames
+/// the plot samples, the control rate) integrated by the trapezoidal rule
+/// over the first half stride is the term's value in `solution.json`.
+///
+/// Within 1e-3 relative. The value is the kernels' quadrature on the
+/// grid: Simpson on the linear torques for `torque_squared` and
+/// `joule_loss`, exact for them. The plot samples the same
+/// piecewise-linear torques at the control rate (1 kHz), so the only
+/// differences are the trapezoid's: `Δt²/12` times the integrand's
+/// curvature inside the intervals, and where two samples straddle a phase
+/// boundary, at which the torques jump (tud17's touchdown), at most half
+/// the jump times `Δt`. Measured: 1.1e-4 for the five-link walker (one
+/// phase) and 5.4e-4 for tud17 (two).
+///
+/// [`plot::cost_integrand`]: humanoidc::emit::plot::cost_integrand
+#[cfg(feature = "ipopt")]
+fn plotted_integrands_integrate_to_the_cost_terms(out: &Path, spec: &str) {
+    use humanoidc::emit::{plot, program::control_rate, unroll};
+    let text = std::fs::read_to_string(out.join("solution.json")).expect("solution.json");
+    let g: humanoidc::solve::SolvedGait = serde_json::from_str(&text).expect("a solved gait");
+    let ir = humanoidc::check::check_file(&root().join(spec))
+        .ir
+        .expect("the spec checks");
+    let mirror = unroll::Mirror::of(&g, &ir);
+    let frames = unroll::frames(&g, &mirror, control_rate(&ir), plot::HALVES);
+    assert_eq!(ir.costs.len(), g.cost_terms.len());
+    for (term, c) in ir.costs.iter().zip(&g.cost_terms) {
+        assert_eq!(term.kind.name(), c.name);
+        let (_, integrand) = plot::cost_integrand(term, &g, &ir);
+        let pts: Vec<(f64, f64)> = frames
+            .iter()
+            .filter(|f| f.half == 0)
+            .map(|f| (f.t, integrand(f)))
+            .collect();
+        assert!(pts.len() > 100, "{} samples", pts.len());
+        let integral: f64 = pts
+            .windows(2)
+            .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
+            .sum();
+        eprintln!(
+            "{spec} {}: plotted {integral:e}, solution {:e}, relative {:.1e}",
+            c.name,
+            c.value,
+            (integral - c.value).abs() / c.value.abs()
+        );
+        assert!(
+            (integral - c.value).abs() <= 1e-3 * c.value.abs(),
+            "{spec} {}: plotted {integral:e}, solution {:e}",
+            c.name,
+            c.value
+        );
+    }
+}
+
+/// A five-link compile with IPOPT (see [`optimal_compile`]): one phase,
+/// no coarse pass, `torque_squared`.
+#[cfg(feature = "ipopt")]
+#[test]
+fn a_compile_streams_iterations_mesh_rounds_and_the_final_status() {
+    let (out, objs, _) = optimal_compile(
+        "compile",
+        "specs/five_link_walker.gait",
+        &["--backend", "ipopt"],
+        0,
+    );
+    let res = &objs.last().unwrap()["result"];
+    assert_eq!(res["cost_terms"][0]["name"], "torque_squared");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The whole `humanoidc compile specs/tud17_half_stride.gait` as a message
+/// stream (see [`optimal_compile`]): its `refine 2` coarse passes before
+/// the mesh rounds, no diagnostic, two phases, the `joule_loss per step`
+/// that is the objective, and the tolerance of 1e-4 met. The one tud17
+/// compile of the suite (a minute or two).
+#[cfg(feature = "ipopt")]
+#[test]
+fn a_tud17_compile_streams_a_valid_and_complete_message_stream() {
+    let (out, objs, _) = optimal_compile("tud17", "specs/tud17_half_stride.gait", &[], 2);
+    assert!(!objs.iter().any(|o| reason(o) == "diagnostic"));
+    let last = objs.last().unwrap();
+    let res = &last["result"];
+    assert_eq!(res["phases"].as_array().unwrap().len(), 2);
+    let terms = res["cost_terms"].as_array().unwrap();
+    assert_eq!(terms.len(), 1, "{terms:?}");
+    assert_eq!(terms[0]["name"], "joule_loss");
+    assert_eq!(terms[0]["weight"], 1.0);
+    assert!(terms[0]["value"].as_f64().unwrap() > 0.0);
+    let rounds: Vec<&Value> = objs.iter().filter(|o| reason(o) == "mesh-round").collect();
+    assert!(rounds.iter().all(|r| r["tolerance"] == 1e-4));
+    assert!(
+        last["files"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f.as_str().unwrap().ends_with("animation.html"))
+    );
     let _ = std::fs::remove_dir_all(&out);
 }
 

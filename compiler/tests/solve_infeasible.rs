@@ -89,6 +89,39 @@ fn unreachable_step_is_infeasible_and_names_reach_and_step() {
             "line {line} of `{name}` not shown:\n{stderr}"
         );
     }
+    // The diagnosis's progress, as plain lines (stderr is a pipe): the
+    // kinematic relaxation first, then the deletion filter's relaxed
+    // solves 1 to n, each naming the group it leaves out, with the
+    // iterations of the solver's log.
+    let relaxed: Vec<&str> = stderr
+        .lines()
+        .filter_map(|l| l.strip_prefix("progress: diagnosis: relaxed solve "))
+        .collect();
+    assert!(
+        relaxed.first().is_some_and(|l| l.starts_with(
+            "1 of 1, without the dynamics, forces and contact conditions (the kinematic relaxation), start 1 of 3"
+        )),
+        "{stderr}"
+    );
+    let filter: Vec<(usize, usize)> = relaxed
+        .iter()
+        .filter(|l| l.contains(", without `"))
+        .filter_map(|l| {
+            let (k, rest) = l.split_once(" of ")?;
+            Some((k.parse().ok()?, rest.split(',').next()?.parse().ok()?))
+        })
+        .collect();
+    let n = filter.first().map_or(0, |f| f.1);
+    assert!(n >= 3, "{stderr}");
+    let mut ks: Vec<usize> = filter.iter().map(|f| f.0).collect();
+    ks.dedup();
+    assert_eq!(ks, (1..=n).collect::<Vec<_>>(), "{stderr}");
+    assert!(filter.iter().all(|f| f.1 == n));
+    assert!(relaxed.iter().any(|l| l.contains(", without `reach` (")));
+    assert!(
+        relaxed.iter().any(|l| l.contains(": iteration ")),
+        "{stderr}"
+    );
 }
 
 /// A feasible spec whose solve is cut off by the iteration limit is not

@@ -5,7 +5,7 @@
 
 use nalgebra::DVector;
 
-use super::{CostKernel, Term};
+use super::{CostKernel, Instant, Term};
 use crate::constraint::{KernelInput, PathKernelRule, only};
 use crate::lower::kernel::{Dur, NodeShape};
 use crate::lower::robot::{Real, RobotModel, c};
@@ -15,8 +15,18 @@ use crate::lower::{CostLower, LowerError};
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct FriDeviation;
 
-/// `Σ (N_x² + N_y²) / F_z²` at one node times its trapezoidal weight
-/// `w T`. Reads the node's contact forces; locals: the node, the duration
+/// The integrand: `Σ (N_x² + N_y²) / F_z²` over the `(N_x, N_y, F_z)` of
+/// the feet in contact, the squared distance of each foot's FRI from its
+/// sole reference point.
+pub fn integrand<T: Real>(contacts: impl IntoIterator<Item = (T, T, T)>) -> T {
+    let mut acc = T::zero();
+    for (nx, ny, fz) in contacts {
+        acc += (nx * nx + ny * ny) / (fz * fz);
+    }
+    acc
+}
+
+/// The [`integrand`] at one node times its trapezoidal weight `w T`. Reads the node's contact forces; locals: the node, the duration
 /// when it is variable.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FriKernel {
@@ -32,6 +42,11 @@ pub struct FriKernel {
 impl Term for FriDeviation {
     type Kernel = FriKernel;
     const NAME: &'static str = "fri_deviation";
+    const INTEGRAND: (&'static str, &'static str) = ("sum |p_FRI - p_r|^2", "m^2");
+
+    fn integrand(&self, at: &Instant<'_>) -> f64 {
+        integrand(at.contacts.iter().copied())
+    }
 
     fn lower(&self, l: &mut CostLower<'_>) -> Result<(), LowerError> {
         l.per_node(|contacts, dur, weight| {
@@ -64,11 +79,7 @@ impl PathKernelRule for FriKernel {
         let KernelInput { r, x, forces, .. } = k;
         let h = self.dur.get(x);
         let f = DVector::from_column_slice(forces);
-        let mut acc = T::zero();
-        for w in r.wrenches(&self.contacts, &f) {
-            let fz = w[2];
-            acc += (w[3] * w[3] + w[4] * w[4]) / (fz * fz);
-        }
-        out[0] = acc * h * c(self.weight);
+        let ws = r.wrenches(&self.contacts, &f);
+        out[0] = integrand(ws.iter().map(|w| (w[3], w[4], w[2]))) * h * c(self.weight);
     }
 }

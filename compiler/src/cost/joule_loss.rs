@@ -2,10 +2,18 @@
 //! `∫ Σ R_i (u_i / (G_i K_i))² dt`: the squared torques weighted by each
 //! motor's `R / (G K)²`. It needs the motor data of every free joint.
 
-use super::torque_squared::TorqueKernel;
-use super::{CostCheck, CostKernel, Term};
+use super::torque_squared::{TorqueKernel, integrand};
+use super::{CostCheck, CostKernel, Instant, Term};
 use crate::diagnostic::{Code, Diagnostic};
+use crate::ir;
 use crate::lower::{CostLower, LowerError};
+
+/// A joint's weight in the loss, `R / (G K)²` of its motor; `None`
+/// without motor data.
+pub fn weight(j: &ir::Joint) -> Option<f64> {
+    j.motor
+        .map(|m| m.resistance / (m.gear_ratio * m.torque_constant).powi(2))
+}
 
 /// The motors' Joule loss.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -14,6 +22,17 @@ pub struct JouleLoss;
 impl Term for JouleLoss {
     type Kernel = TorqueKernel;
     const NAME: &'static str = "joule_loss";
+    const INTEGRAND: (&'static str, &'static str) = ("sum R (tau/(G K))^2", "W");
+
+    /// NaN for a joint without motor data (which the check rejects).
+    fn integrand(&self, at: &Instant<'_>) -> f64 {
+        let w: Vec<f64> = at
+            .joints
+            .iter()
+            .map(|j| weight(j).unwrap_or(f64::NAN))
+            .collect();
+        integrand(&w, at.tau.iter().copied())
+    }
 
     fn check(&self, p: &mut CostCheck<'_>) -> bool {
         let Some(r) = p.robot else {
@@ -48,10 +67,7 @@ impl Term for JouleLoss {
         let mut w = vec![1.0; l.shape().nu];
         for (a, id) in l.robot().act_ir.iter().enumerate() {
             let j = &l.problem().robot.joints[id.0];
-            let m = j
-                .motor
-                .ok_or_else(|| LowerError::MissingMotor(j.name.clone()))?;
-            w[a] = m.resistance / (m.gear_ratio * m.torque_constant).powi(2);
+            w[a] = weight(j).ok_or_else(|| LowerError::MissingMotor(j.name.clone()))?;
         }
         l.per_interval(|dur, frac| {
             CostKernel::JouleLoss(TorqueKernel {

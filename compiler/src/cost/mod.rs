@@ -4,9 +4,12 @@
 //! ([`Term::check`]), its IR form (the module's type, a variant of
 //! [`CostKind`]), its normalisation ([`Term::normalisation`]), where its
 //! instances lie in the quadrature ([`Term::lower`]: one per interval or
-//! one per node) and its kernel (an `eval` generic over the scalar,
-//! [`PathKernelRule`], as the constraint kernels have; a kernel per
-//! interval gives its share of the integral, [`IntervalKernel`]). The
+//! one per node), its integrand (what it integrates over time at one
+//! instant: a function generic over the scalar that its kernel's
+//! quadrature evaluates, and [`Term::integrand`] at `f64` for the plots)
+//! and its kernel (an `eval` generic over the scalar, [`PathKernelRule`],
+//! as the constraint kernels have; a kernel per interval gives its share
+//! of the integral, [`IntervalKernel`]). The
 //! `cost` block's line syntax, `WEIGHT * TERM per step`, is shared by
 //! every term and is read by the checker (`check/costs.rs`); the
 //! normalisation by the step (`per step`) and the weight apply to every
@@ -72,8 +75,18 @@ macro_rules! cost_terms {
             }
 
             /// The term's own normalisation (see [`Term::normalisation`]).
-            pub fn normalisation(&self, p: &ir::Problem, robot: &RobotModel) -> f64 {
-                match self { $( CostKind::$name(t) => t.normalisation(p, robot), )+ }
+            pub fn normalisation(&self, p: &ir::Problem, mass: f64) -> f64 {
+                match self { $( CostKind::$name(t) => t.normalisation(p, mass), )+ }
+            }
+
+            /// The term's integrand at one instant (see [`Term::integrand`]).
+            pub fn integrand(&self, at: &Instant<'_>) -> f64 {
+                match self { $( CostKind::$name(t) => t.integrand(at), )+ }
+            }
+
+            /// The integrand's formula and unit (see [`Term::INTEGRAND`]).
+            pub fn integrand_label(&self) -> (&'static str, &'static str) {
+                match self { $( CostKind::$name(_) => <$module::$term as Term>::INTEGRAND, )+ }
             }
 
             /// Pushes the term's instances (see [`Term::lower`]).
@@ -129,6 +142,10 @@ pub trait Term: Sized + Default + Copy {
     /// Its spec name.
     const NAME: &'static str;
 
+    /// Its integrand's formula and unit, as the plots label them (before
+    /// the normalisations, which the plots apply).
+    const INTEGRAND: (&'static str, &'static str);
+
     /// Checks what the term needs of the robot, reporting what is missing;
     /// `false` drops the term.
     fn check(&self, _: &mut CostCheck<'_>) -> bool {
@@ -136,10 +153,16 @@ pub trait Term: Sized + Default + Copy {
     }
 
     /// The factor the integral is divided by besides the step of
-    /// `per step` (1 unless the term has its own normalisation).
-    fn normalisation(&self, _: &ir::Problem, _: &RobotModel) -> f64 {
+    /// `per step` (1 unless the term has its own normalisation), for a
+    /// robot of total mass `mass` \[kg\].
+    fn normalisation(&self, _: &ir::Problem, _mass: f64) -> f64 {
         1.0
     }
+
+    /// What the term integrates over time at the instant `at`, unweighted
+    /// and before its normalisations: the module's integrand function,
+    /// which its kernel's quadrature evaluates at the knots, at `f64`.
+    fn integrand(&self, at: &Instant<'_>) -> f64;
 
     /// Pushes its instances over the half stride, through
     /// `CostLower::per_interval` or `CostLower::per_node`.
@@ -178,6 +201,34 @@ impl<K: IntervalKernel> PathKernelRule for K {
         let h = dur.get(k.x) * c(frac);
         out[0] = self.integral(k.s, k.x, h);
     }
+}
+
+/// One instant of a motion as [`Term::integrand`] reads it: the solved
+/// gait's quantities, for the plots.
+#[derive(Clone, Copy, Debug)]
+pub struct Instant<'a> {
+    /// The spec's joint of each torque (the actuated joints in order).
+    pub joints: &'a [&'a ir::Joint],
+    /// The torques \[N m\].
+    pub tau: &'a [f64],
+    /// The actuated joints' velocities.
+    pub v: &'a [f64],
+    /// `(N_x, N_y, F_z)` of each foot in contact: the moment about the
+    /// sole reference point and the normal force.
+    pub contacts: &'a [(f64, f64, f64)],
+}
+
+/// What a term's unweighted integral over the half stride is multiplied
+/// by before its weight: `1/s` for `per step` (eq. 5) over the term's own
+/// normalisation, for a robot of total mass `mass` \[kg\]. The
+/// lowering's cost factor and the plots' integrands both apply it.
+pub fn factor(p: &ir::Problem, term: &ir::CostTerm, mass: f64) -> f64 {
+    let per_step = if term.per_step && p.gait.step > 0.0 {
+        1.0 / p.gait.step
+    } else {
+        1.0
+    };
+    per_step / term.kind.normalisation(p, mass)
 }
 
 /// Knot `k` of a per-interval instance's locals `x` (0: node k, 1: node

@@ -1,7 +1,7 @@
 //! `torque_squared`: the integral of Σ u_i² over the half stride, and the
 //! kernel it shares with `joule_loss` (a weighted sum of squared torques).
 
-use super::{CostKernel, IntervalKernel, Term, knot};
+use super::{CostKernel, Instant, IntervalKernel, Term, knot};
 use crate::lower::kernel::{Dur, NodeShape};
 use crate::lower::robot::{Real, c};
 use crate::lower::{CostLower, LowerError};
@@ -10,10 +10,20 @@ use crate::lower::{CostLower, LowerError};
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct TorqueSquared;
 
+/// The integrand of `torque_squared` (every weight 1) and `joule_loss`:
+/// `Σ w_i u_i²` of the torques `u`.
+pub fn integrand<T: Real>(w: &[f64], u: impl IntoIterator<Item = T>) -> T {
+    let mut acc = T::zero();
+    for (&w, u) in w.iter().zip(u) {
+        acc += c::<T>(w) * u * u;
+    }
+    acc
+}
+
 /// One interval's `∫ Σ w_i u_i²` by Simpson's rule on the torques, which
 /// is exact for linear torques: `h/6 (L_k + 4 L_m + L_{k+1})` with
-/// `L = Σ w_i u_i²` and the midpoint torques the knots' mean. Locals: node
-/// k, node k+1, the duration when it is variable.
+/// `L` the [`integrand`] and the midpoint torques the knots' mean. Locals:
+/// node k, node k+1, the duration when it is variable.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TorqueKernel {
     /// Weight per actuated joint.
@@ -27,6 +37,11 @@ pub struct TorqueKernel {
 impl Term for TorqueSquared {
     type Kernel = TorqueKernel;
     const NAME: &'static str = "torque_squared";
+    const INTEGRAND: (&'static str, &'static str) = ("sum tau^2", "N^2 m^2");
+
+    fn integrand(&self, at: &Instant<'_>) -> f64 {
+        integrand(&vec![1.0; at.tau.len()], at.tau.iter().copied())
+    }
 
     fn lower(&self, l: &mut CostLower<'_>) -> Result<(), LowerError> {
         let w = vec![1.0; l.shape().nu];
@@ -49,11 +64,9 @@ impl IntervalKernel for TorqueKernel {
     fn integral<T: Real>(&self, s: &NodeShape, x: &[T], h: T) -> T {
         let half: T = c(0.5);
         let ((_, u0), (_, u1)) = (knot(s, x, 0), knot(s, x, 1));
-        let mut acc = T::zero();
-        for i in 0..s.nu {
-            let um = (u0[i] + u1[i]) * half;
-            acc += c::<T>(self.w[i]) * (u0[i] * u0[i] + c::<T>(4.0) * um * um + u1[i] * u1[i]);
-        }
-        acc * h / c(6.0)
+        let um = u0.iter().zip(u1).map(|(&a, &b)| (a + b) * half);
+        let w = &self.w;
+        let ends = integrand(w, u0.iter().copied()) + integrand(w, u1.iter().copied());
+        (ends + c::<T>(4.0) * integrand(w, um)) * h / c(6.0)
     }
 }

@@ -23,7 +23,8 @@
 //!   and each foot's sole over t, with each stance foot's sole as a box
 //!   over its contact interval.
 //! * `contact.svg`: over two strides, one panel per cost term of the spec
-//!   with its integrand (what the term integrates over time; unweighted),
+//!   with its integrand ([`cost_integrand`]: what the term integrates over
+//!   time, the cost kernel's own function, unweighted),
 //!   the friction-cone margin `μ_t F_z − ‖F_t‖` \[N\] of each foot in
 //!   contact, and each foot's normal force `F_z` \[N\] with the FRI
 //!   threshold dashed.
@@ -732,77 +733,49 @@ fn equal_scales(panel: &Panel, height: u32) -> (f64, f64, f64, f64) {
 }
 
 /// A cost term's integrand at a frame.
-type Integrand<'a> = Box<dyn Fn(&Frame) -> f64 + 'a>;
+pub type Integrand<'a> = Box<dyn Fn(&Frame) -> f64 + 'a>;
 
-/// The integrand of cost term `name` at frame `f` (unweighted; see
-/// `crate::cost`), with its unit, or `None` for a term it does not know.
-fn cost_integrand<'a>(
-    name: &str,
+/// The integrand of the spec's cost term `term` at a frame, as
+/// `contact.svg` draws it, with its axis label: the term's own integrand
+/// ([`crate::cost::Term::integrand`], the function its kernel's
+/// quadrature evaluates) times its factor ([`crate::cost::factor`]: `per
+/// step` and its normalisation), unweighted. Over the half stride it
+/// integrates to the term's value in the solution's cost terms.
+pub fn cost_integrand<'a>(
+    term: &'a crate::ir::CostTerm,
     solved: &'a SolvedGait,
     ir: &'a Problem,
-) -> Option<(String, Integrand<'a>)> {
+) -> (String, Integrand<'a>) {
     let r = &solved.robot;
-    match name {
-        "torque_squared" => Some((
-            "sum tau^2 [N^2 m^2]".into(),
-            Box::new(|f: &Frame| f.tau.iter().map(|u| u * u).sum()),
-        )),
-        "joule_loss" => {
-            let w: Vec<f64> = r
-                .tau_names
-                .iter()
-                .map(|n| {
-                    ir.robot
-                        .joints
-                        .iter()
-                        .find(|j| j.name == *n)
-                        .and_then(|j| j.motor)
-                        .map_or(0.0, |m| {
-                            m.resistance / (m.gear_ratio * m.torque_constant).powi(2)
-                        })
-                })
-                .collect();
-            Some((
-                "sum R (tau/(G K))^2 [W]".into(),
-                Box::new(move |f: &Frame| f.tau.iter().zip(&w).map(|(u, w)| w * u * u).sum()),
-            ))
-        }
-        "specific_resistance" => {
-            let nominal: f64 = ir.gait.nominal_durations().iter().sum();
-            let v = ir.gait.step / nominal.max(1e-9);
-            let mgv = (r.mass * 9.81 * v).max(1e-9);
-            Some((
-                "sum |tau dq/dt| / (m g v) [1/s]".into(),
-                Box::new(move |f: &Frame| {
-                    f.tau
-                        .iter()
-                        .zip(&f.v)
-                        .map(|(u, v)| (u * v).abs())
-                        .sum::<f64>()
-                        / mgv
-                }),
-            ))
-        }
-        "fri_deviation" => Some((
-            "sum |p_FRI - p_r|^2 [m^2]".into(),
-            Box::new(|f: &Frame| {
-                f.sample
-                    .wrenches
-                    .iter()
-                    .flatten()
-                    .map(|w| {
-                        let fz = w.force[2];
-                        if fz > 0.0 {
-                            (w.torque[0].powi(2) + w.torque[1].powi(2)) / (fz * fz)
-                        } else {
-                            0.0
-                        }
-                    })
-                    .sum()
-            }),
-        )),
-        _ => None,
-    }
+    let joints: Vec<&crate::ir::Joint> = r
+        .tau_names
+        .iter()
+        .filter_map(|n| ir.robot.joints.iter().find(|j| j.name == *n))
+        .collect();
+    let factor = crate::cost::factor(ir, term, r.mass);
+    let (expr, unit) = term.kind.integrand_label();
+    let label = if term.per_step {
+        format!("{expr} / step [{unit}/m]")
+    } else {
+        format!("{expr} [{unit}]")
+    };
+    let f = move |f: &Frame| {
+        let contacts: Vec<(f64, f64, f64)> = f
+            .sample
+            .wrenches
+            .iter()
+            .flatten()
+            .map(|w| (w.torque[0], w.torque[1], w.force[2]))
+            .collect();
+        let at = crate::cost::Instant {
+            joints: &joints,
+            tau: &f.tau,
+            v: &f.v,
+            contacts: &contacts,
+        };
+        factor * term.kind.integrand(&at)
+    };
+    (label, Box::new(f))
 }
 
 /// Runs of `(t, y)` where `y` is defined, split where it is not and at
@@ -837,11 +810,10 @@ pub fn contact_svg(solved: &SolvedGait, ir: &Problem, rate: f64) -> Result<Strin
     let vlines = boundaries(solved, HALVES);
     let mut panels = Vec::new();
     let mut keys = Vec::new();
-    for (i, c) in solved.cost_terms.iter().enumerate() {
-        let Some((unit, integrand)) = cost_integrand(&c.name, solved, ir) else {
-            continue;
-        };
-        let mut p = Panel::new(format!("cost {}: integrand", c.name), "t [s]", &unit);
+    for (i, term) in ir.costs.iter().enumerate() {
+        let name = term.kind.name();
+        let (label, integrand) = cost_integrand(term, solved, ir);
+        let mut p = Panel::new(format!("cost {name}: integrand"), "t [s]", &label);
         let col = color(PALETTE.len() - 1 - i);
         p.series.push(Series {
             runs: runs(&fr, |f| Some(integrand(f))),
@@ -850,7 +822,7 @@ pub fn contact_svg(solved: &SolvedGait, ir: &Problem, rate: f64) -> Result<Strin
         });
         p.vlines = vlines.clone();
         keys.push(Key {
-            label: c.name.clone(),
+            label: name.to_string(),
             color: col,
             stroke: Stroke::Solid,
         });

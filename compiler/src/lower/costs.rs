@@ -24,12 +24,7 @@ pub(super) fn costs(
     let mut cost_terms = Vec::new();
     let mut costs = Vec::new();
     for (ti, term) in p.costs.iter().enumerate() {
-        let mut factor = if term.per_step && p.gait.step > 0.0 {
-            1.0 / p.gait.step
-        } else {
-            1.0
-        };
-        factor /= term.kind.normalisation(p, robot);
+        let factor = crate::cost::factor(p, term, robot.model.total_mass);
         cost_terms.push(CostInfo {
             name: term.kind.name().to_string(),
             weight: term.weight,

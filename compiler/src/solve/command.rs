@@ -1,13 +1,13 @@
 //! The `nlp` and `compile` subcommands (wired into [`crate::cli`]).
 
 use crate::diagnostic::Code;
-use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 use humanoid_nlp::LogSink;
 
 use super::GaitStatus;
+use super::progress::Progress;
 use super::run::{SolveOptions, Solved, nlp_options, solve_problem};
 use crate::check::{CheckOutput, check_file};
 use crate::diagnostic::{Diagnostic, Severity};
@@ -97,28 +97,6 @@ fn nlp_structure(nlp: &GaitNlp) -> Value {
             "rows": n,
         })).collect::<Vec<_>>(),
     })
-}
-
-/// Forwards log lines to an indicatif bar so that they print above it.
-struct BarWriter {
-    bar: indicatif::ProgressBar,
-    buf: Vec<u8>,
-}
-
-impl Write for BarWriter {
-    fn write(&mut self, data: &[u8]) -> std::io::Result<usize> {
-        self.buf.extend_from_slice(data);
-        while let Some(i) = self.buf.iter().position(|&b| b == b'\n') {
-            let line: Vec<u8> = self.buf.drain(..=i).collect();
-            let text = String::from_utf8_lossy(&line[..line.len() - 1]).into_owned();
-            self.bar.println(&text);
-            self.bar.tick();
-        }
-        Ok(data.len())
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
 }
 
 /// What `compile`'s options override of the spec.
@@ -270,23 +248,13 @@ fn compile(
         eprintln!("{}", sqp_note());
     }
     let budget = super::run::node_budget(p);
-    let bar = (!quiet && !json && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new_spinner();
-        b.set_message(format!("solving {}", spec.display()));
-        b.enable_steady_tick(std::time::Duration::from_millis(120));
-        b
-    });
-    let log: Option<LogSink> = if quiet {
-        None
-    } else if json {
-        Some(Arc::new(Mutex::new(IterationSink::new())))
-    } else if let Some(b) = &bar {
-        Some(Arc::new(Mutex::new(BarWriter {
-            bar: b.clone(),
-            buf: Vec::new(),
-        })))
-    } else {
-        Some(Arc::new(Mutex::new(std::io::stderr())))
+    // The progress display reads the solvers' log lines, and prints them
+    // unless quiet; under json they become `iteration` objects instead.
+    let progress = (!json).then(|| Progress::new(!quiet));
+    let log: Option<LogSink> = match &progress {
+        Some(pg) => Some(pg.log(!quiet)),
+        None if quiet => None,
+        None => Some(Arc::new(Mutex::new(IterationSink::new()))),
     };
     // Each grid that solves leaves solution.json and report.md, so that a
     // compile stopped later (time limit, Ctrl-C) or failing has its last
@@ -332,11 +300,12 @@ fn compile(
             });
             f
         }),
+        stage: progress.as_ref().map(Progress::hook),
         ..SolveOptions::default()
     };
     let solved = solve_problem(p, Some(&out.sources), &opts);
-    if let Some(b) = bar {
-        b.finish_and_clear();
+    if let Some(pg) = &progress {
+        pg.finish();
     }
     let Solved {
         gait,
@@ -501,8 +470,7 @@ fn compile(
             &out.sources,
             (&nlp, &solution),
             gait.status,
-            backend,
-            diagnosis_seconds,
+            (backend, diagnosis_seconds, progress.as_ref()),
             pr,
         );
     }
@@ -559,16 +527,25 @@ fn diagnose_failure(
     sources: &Sources,
     (nlp, solution): (&GaitNlp, &humanoid_nlp::Solution),
     status: GaitStatus,
-    backend: ir::Backend,
-    budget: f64,
+    (backend, budget, progress): (ir::Backend, f64, Option<&Progress>),
     pr: &Printer,
 ) -> i32 {
     let tol = p.solver.tolerance.max(1e-6);
-    let opts = nlp_options(p, None);
+    // The relaxed solves' iterations reach the progress display only.
+    let opts = nlp_options(p, progress.map(|pg| pg.log(false)));
     eprintln!(
         "diagnosing: relaxed solves of the problem without each violated constraint group (at most {budget} s, `--diagnosis-seconds`)"
     );
-    let diagnosis = crate::diagnose::diagnose(p, nlp, solution, tol, backend, &opts, budget);
+    let run = crate::diagnose::DiagnoseOptions {
+        backend,
+        opts: &opts,
+        seconds: budget,
+        stage: progress.map(Progress::hook),
+    };
+    let diagnosis = crate::diagnose::diagnose(p, nlp, solution, tol, &run);
+    if let Some(pg) = progress {
+        pg.finish();
+    }
     if diagnosis.incomplete {
         pr.say(&format!(
             "  the diagnosis stopped at its {budget} s budget: groups without a relaxed result were not tested"

@@ -11,6 +11,7 @@ use humanoid_dynamics::Data;
 use humanoid_nlp::{LogSink, Nlp, Options, Solution};
 use nalgebra::DVector;
 
+use super::progress::{Stage, StageHook};
 use super::{
     BlockReport, CostTermValue, FootInfo, FootShape, GaitStatus, Kkt, NlpDims, NodeState,
     PhaseTrajectory, RobotInfo, SolvedGait, SpecSpan, Wrench,
@@ -43,6 +44,9 @@ pub struct SolveOptions {
     /// measured or its solve fails (as the iteration log's `mesh round`
     /// lines).
     pub mesh_round: Option<MeshHook>,
+    /// Called as each solve starts, with which one it is (the progress
+    /// display, [`super::progress`]).
+    pub stage: Option<StageHook>,
 }
 
 /// See [`SolveOptions::mesh_round`]: the round's index, the round, and
@@ -181,6 +185,12 @@ pub fn solve_problem(
             c(p, g);
         }
     };
+    let stage = |s: Stage| {
+        if let Some(hook) = &opts.stage {
+            hook(s);
+        }
+    };
+    let last_round = p.discretization.mesh_tolerance.map(|_| MAX_MESH_ROUNDS);
     let refine = opts.refine.unwrap_or(p.discretization.refine);
     let mut guess = opts.guess.clone();
     // Coarse passes: each halves the nodes of every phase of the next.
@@ -194,10 +204,20 @@ pub fn solve_problem(
             ph.nodes = n;
         }
         let nlp = lower_with_guess(&coarse, guess.as_ref())?;
+        stage(Stage::Coarse {
+            pass: refine + 1 - pass,
+            of: refine,
+            nodes: coarse.gait.nodes(),
+        });
         let sol = run_backend(backend, &nlp, &left(&nlp_opts))?;
         guess = Some(build_gait(&coarse, sources, &nlp, &sol, backend, 0.0));
     }
     let mut nlp = lower_with_guess(p, guess.as_ref())?;
+    stage(Stage::Round {
+        round: 0,
+        last: last_round,
+        nodes: p.gait.nodes(),
+    });
     let mut solution = run_backend(backend, &nlp, &left(&nlp_opts))?;
     let mut problem = p.clone();
     let mut gait = build_gait(&problem, sources, &nlp, &solution, backend, 0.0);
@@ -275,6 +295,11 @@ pub fn solve_problem(
                 )),
                 ..left(&nlp_opts)
             };
+            stage(Stage::Round {
+                round: rounds.len(),
+                last: last_round,
+                nodes: finer.gait.nodes(),
+            });
             let finer_sol = run_backend(backend, &finer_nlp, &warm_opts)?;
             let status = GaitStatus::from(finer_sol.status);
             stopped |= stops(status);
