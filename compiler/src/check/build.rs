@@ -641,7 +641,7 @@ pub(super) fn build(c: &mut Checker, blocks: &[(FileId, Block)]) -> Option<ir::P
     );
     let runtime = get("runtime")
         .first()
-        .and_then(|(f, b)| runtime(c, &ctx, *f, b));
+        .and_then(|(f, b)| runtime(c, &ctx, *f, b, gait.as_ref(), &spans));
     if let Some(g) = &gait {
         unused_feet(c, &ctx, g);
         crate::constraint::swing_height::slope_warnings(

@@ -2,8 +2,8 @@
 //!
 //! It reads the control rate (required, positive), the teach-in file and
 //! `tracking time` (the default) or `tracking phase hip_forward` (the
-//! references indexed by the root's forward position over the stance foot),
-//! and checks its blocks: `pd JOINT|PATTERN { kp …; kd … }` gains (not
+//! references indexed by the root's forward position over the stance foot,
+//! so every phase needs a foot in contact), and checks its blocks: `pd JOINT|PATTERN { kp …; kd … }` gains (not
 //! negative; a later block overrides an earlier one for the same joint),
 //! `task NAME { … }` task-space points (a link point or the centre of mass)
 //! with their directions and a symmetric positive definite gain matrix, and
@@ -24,7 +24,14 @@ use crate::source::FileId;
 use humanoid_grammar::{Block, BlockName, Expr as AExpr, Term};
 
 /// Checks the `runtime` block.
-pub(super) fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Option<Runtime> {
+pub(super) fn runtime(
+    c: &mut Checker,
+    ctx: &Ctx,
+    f: FileId,
+    b: &Block,
+    gait: Option<&Gait>,
+    spans: &Spans,
+) -> Option<Runtime> {
     let fl = c.fields(f, b, RUNTIME.settings, RUNTIME.blocks);
     let rate = c.required(&fl, "rate", b).and_then(|e| {
         if !c.arity(f, e, 1, "rate FREQUENCY") {
@@ -52,7 +59,7 @@ pub(super) fn runtime(c: &mut Checker, ctx: &Ctx, f: FileId, b: &Block) -> Optio
     let mut ok = true;
     let tracking = match c.one(&fl, "tracking") {
         None => Some(Tracking::Time),
-        Some(e) => tracking(c, f, e),
+        Some(e) => tracking(c, f, e, gait, spans),
     };
     ok &= tracking.is_some();
     let feedforward = match c.one(&fl, "feedforward") {
@@ -182,8 +189,15 @@ fn kp_kd(
     Some((kp, kd))
 }
 
-/// `tracking time` or `tracking phase VARIABLE`.
-fn tracking(c: &mut Checker, f: FileId, e: &humanoid_grammar::Entry) -> Option<Tracking> {
+/// `tracking time` or `tracking phase VARIABLE`; phase tracking needs a
+/// foot in contact in every phase of `gait`.
+fn tracking(
+    c: &mut Checker,
+    f: FileId,
+    e: &humanoid_grammar::Entry,
+    gait: Option<&Gait>,
+    spans: &Spans,
+) -> Option<Tracking> {
     let Some(kind) = e.terms.get(1) else {
         c.arity(f, e, 1, "tracking time");
         return None;
@@ -194,8 +208,29 @@ fn tracking(c: &mut Checker, f: FileId, e: &humanoid_grammar::Entry) -> Option<T
             if !c.arity(f, e, 2, "tracking phase hip_forward") {
                 return None;
             }
-            c.keyword(f, &e.terms[2], &["hip_forward"], "phase variable")
-                .map(|_| Tracking::HipForward)
+            c.keyword(f, &e.terms[2], &["hip_forward"], "phase variable")?;
+            let phases = gait.map_or(&[][..], |g| &g.phases[..]);
+            if let Some((i, p)) = phases
+                .iter()
+                .enumerate()
+                .find(|(_, p)| p.contacts.is_empty())
+            {
+                let mut d = Diagnostic::error(
+                    Code::PhaseTrackingWithoutStance,
+                    format!(
+                        "phase tracking measures the phase variable from the stance foot, but phase `{}` has no foot in contact",
+                        p.name
+                    ),
+                    c.sp(f, e.terms[2].span()),
+                    "needs a stance foot in every phase",
+                );
+                if let Some(span) = spans.phases.get(i) {
+                    d = d.with_label(*span, "no foot in contact in this phase");
+                }
+                c.push(d);
+                return None;
+            }
+            Some(Tracking::HipForward)
         }
     }
 }

@@ -237,6 +237,10 @@ codes! {
     /// `step_width` on a robot without a pair of feet: no `pair` of feet in
     /// the `mirror` block, and not exactly two feet.
     StepWidthWithoutFeetPair = "E0509" => "pair the feet in the `mirror` block (`pair left <-> right`)";
+    /// `tracking phase` with a phase that has no foot in contact: the phase
+    /// variable is measured from the stance foot, and a flight phase has
+    /// none.
+    PhaseTrackingWithoutStance = "E0510" => "give every phase a foot in contact, or use `tracking time`";
     /// Warning: a foot that is never in contact and named by no event.
     FootNeverInContact = "W0001" => "put the foot in a phase's contacts, or drop it";
     /// Warning: position bounds wider than the URDF limits.
