@@ -93,16 +93,17 @@ fn the_schema_rejects_objects_off_it() {
     unknown["reason"] = "progress".into();
     let mut negative = good.clone();
     negative["iteration"] = (-1).into();
+    let id = humanoidc::diagnostic::Code::UnknownJoint.id();
     let code: Value = serde_json::json!({
         "reason": "diagnostic", "schema_version": 1, "severity": "error",
-        "code": "E0102", "message": "m", "primary": null, "secondary": [],
+        "code": id, "message": "m", "primary": null, "secondary": [],
         "hint": null, "suggestions": [],
     });
     assert_eq!(violations(&code), Vec::<String>::new());
     let mut lower = code.clone();
-    lower["code"] = "e0102".into();
+    lower["code"] = id.to_lowercase().into();
     let mut long = code.clone();
-    long["code"] = "E01023".into();
+    long["code"] = format!("{id}3").into();
     for bad in [missing, typed, version, unknown, negative, lower, long] {
         assert!(!violations(&bad).is_empty(), "accepted {bad}");
     }
