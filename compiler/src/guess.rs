@@ -32,7 +32,6 @@ use crate::solve::SolvedGait;
 /// Fills `nlp.x0` with the Sect. 4.3 heuristic.
 pub fn heuristic(p: &ir::Problem, nlp: &mut GaitNlp) {
     let r = &nlp.robot;
-    let nq = r.nq;
     let nv = r.nv;
     let step = p.gait.step;
     let durations = p.gait.nominal_durations();
@@ -160,17 +159,11 @@ pub fn heuristic(p: &ir::Problem, nlp: &mut GaitNlp) {
                 share.iter_mut().for_each(|a| *a /= sum);
             }
             let tau = split_torques(nlp, &qs[k], &vs[k], &acc, contacts, &share);
-            let s0 = nlp.node_start(pi, k);
-            x[s0..s0 + nq].copy_from_slice(qs[k].as_slice());
-            x[s0 + nq..s0 + nq + nv].copy_from_slice(vs[k].as_slice());
-            x[s0 + nq + nv..s0 + nq + nv + tau.len()].copy_from_slice(&tau);
+            set_node(nlp, &mut x, pi, k, qs[k].as_slice(), vs[k].as_slice(), &tau);
         }
         t0 += d;
     }
-    clamp(nlp, &mut x);
-    nlp.x0 = x;
-    nlp.fill_node_dynamics();
-    nlp.place_feet_at_nodes();
+    finish(nlp, x);
 }
 
 /// Fills `nlp.x0` from a previous solution: node states where the grids
@@ -201,17 +194,31 @@ pub fn from_solution(nlp: &mut GaitNlp, prev: &SolvedGait) {
             } else {
                 prev.sample(t).map(|s| (s.q, s.v, s.tau))
             };
-            if let Some((q, v, tau)) = sample {
-                let s0 = nlp.node_start(pi, k);
-                if q.len() == nq && v.len() == nv && tau.len() == nlp.robot.nu() {
-                    x[s0..s0 + nq].copy_from_slice(&q);
-                    x[s0 + nq..s0 + nq + nv].copy_from_slice(&v);
-                    x[s0 + nq + nv..s0 + nq + nv + tau.len()].copy_from_slice(&tau);
-                }
+            if let Some((q, v, tau)) = sample
+                && q.len() == nq
+                && v.len() == nv
+                && tau.len() == nlp.robot.nu()
+            {
+                set_node(nlp, &mut x, pi, k, &q, &v, &tau);
             }
         }
         t0 += d;
     }
+    finish(nlp, x);
+}
+
+/// Writes `[q; v; τ]` into node `k` of phase `pi` of `x`.
+fn set_node(nlp: &GaitNlp, x: &mut [f64], pi: usize, k: usize, q: &[f64], v: &[f64], tau: &[f64]) {
+    let s0 = nlp.node_start(pi, k);
+    let (nq, nv) = (q.len(), v.len());
+    x[s0..s0 + nq].copy_from_slice(q);
+    x[s0 + nq..s0 + nq + nv].copy_from_slice(v);
+    x[s0 + nq + nv..s0 + nq + nv + tau.len()].copy_from_slice(tau);
+}
+
+/// Makes `x` (clamped to the bounds) the initial point of `nlp`, with the
+/// node dynamics and the foot placements that follow from it.
+fn finish(nlp: &mut GaitNlp, mut x: Vec<f64>) {
     clamp(nlp, &mut x);
     nlp.x0 = x;
     nlp.fill_node_dynamics();

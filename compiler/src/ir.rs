@@ -192,6 +192,15 @@ impl Robot {
             .filter(|(_, j)| j.is_free())
             .map(|(i, j)| (JointId(i), j))
     }
+
+    /// The joint of URDF name `name`, with its index.
+    pub fn joint_named(&self, name: &str) -> Option<(JointId, &Joint)> {
+        self.joints
+            .iter()
+            .enumerate()
+            .find(|(_, j)| j.name == name)
+            .map(|(i, j)| (JointId(i), j))
+    }
 }
 
 /// Contact geometry of a foot.

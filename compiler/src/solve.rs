@@ -64,70 +64,9 @@ pub struct SpecSpan {
     pub col: u32,
 }
 
-/// How the solve ended (mirrors `humanoid_nlp::SolveStatus`, serialisable).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum GaitStatus {
-    /// KKT conditions met to the tolerance.
-    Optimal,
-    /// KKT conditions met to the acceptable tolerance only.
-    Acceptable,
-    /// Locally infeasible.
-    Infeasible,
-    /// Objective unbounded below.
-    Unbounded,
-    /// Iteration limit reached.
-    MaxIterations,
-    /// Line search stalled.
-    LineSearchFailed,
-    /// Subproblem failure or non-finite values.
-    NumericalError,
-    /// Wall-clock limit reached.
-    TimeLimit,
-    /// Stopped by the user (Ctrl-C).
-    Interrupted,
-}
-
-impl GaitStatus {
-    /// `true` for `Optimal` and `Acceptable`.
-    pub fn is_success(self) -> bool {
-        matches!(self, GaitStatus::Optimal | GaitStatus::Acceptable)
-    }
-}
-
-impl From<humanoid_nlp::SolveStatus> for GaitStatus {
-    fn from(s: humanoid_nlp::SolveStatus) -> Self {
-        use humanoid_nlp::SolveStatus as S;
-        match s {
-            S::Optimal => GaitStatus::Optimal,
-            S::Acceptable => GaitStatus::Acceptable,
-            S::Infeasible => GaitStatus::Infeasible,
-            S::Unbounded => GaitStatus::Unbounded,
-            S::MaxIterations => GaitStatus::MaxIterations,
-            S::LineSearchFailed => GaitStatus::LineSearchFailed,
-            S::NumericalError => GaitStatus::NumericalError,
-            S::TimeLimit => GaitStatus::TimeLimit,
-            S::Interrupted => GaitStatus::Interrupted,
-        }
-    }
-}
-
-impl std::fmt::Display for GaitStatus {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let s = match self {
-            GaitStatus::Optimal => "optimal",
-            GaitStatus::Acceptable => "acceptable",
-            GaitStatus::Infeasible => "infeasible",
-            GaitStatus::Unbounded => "unbounded",
-            GaitStatus::MaxIterations => "maximum iterations",
-            GaitStatus::LineSearchFailed => "line search failed",
-            GaitStatus::NumericalError => "numerical error",
-            GaitStatus::TimeLimit => "time limit",
-            GaitStatus::Interrupted => "interrupted",
-        };
-        f.write_str(s)
-    }
-}
+/// How the solve ended: the solver's status, which the solution files
+/// carry by its snake_case name.
+pub type GaitStatus = humanoid_nlp::SolveStatus;
 
 /// Unscaled KKT residuals (infinity norms) of the final NLP iterate.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -401,6 +340,22 @@ pub struct Sample {
     pub com: [f64; 3],
 }
 
+impl Sample {
+    /// Node `n` of phase `phase`, as the sample at time `t`.
+    pub fn at_node(n: &NodeState, phase: usize, t: f64) -> Sample {
+        Sample {
+            t,
+            phase,
+            q: n.q.clone(),
+            v: n.v.clone(),
+            tau: n.tau.clone(),
+            wrenches: n.wrenches.clone(),
+            feet: n.feet.clone(),
+            com: n.com,
+        }
+    }
+}
+
 /// CoP, ZMP, FRI and GCoM of a sample (see the module docs).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Derived {
@@ -485,16 +440,7 @@ impl SolvedGait {
         let nodes = &phase.nodes;
         if nodes.len() < 2 {
             let n = nodes.first()?;
-            return Some(Sample {
-                t,
-                phase: pi,
-                q: n.q.clone(),
-                v: n.v.clone(),
-                tau: n.tau.clone(),
-                wrenches: n.wrenches.clone(),
-                feet: n.feet.clone(),
-                com: n.com,
-            });
+            return Some(Sample::at_node(n, pi, t));
         }
         let k = nodes
             .windows(2)

@@ -29,6 +29,38 @@ fn shown(path: &Path) -> PathBuf {
         .unwrap_or(abs)
 }
 
+/// Checks `specs/NAME` with its first `from` replaced by `to` (which must be
+/// there).
+fn check_spec_with(name: &str, from: &str, to: &str) -> CheckOutput {
+    let path = repo().join("specs").join(name);
+    let text = std::fs::read_to_string(&path).expect("spec");
+    assert!(text.contains(from), "{name} has no `{from}`");
+    check_source(&path, text.replacen(from, to, 1))
+}
+
+/// The 1-based number of the first line of `text` that `is` picks.
+fn line_where(text: &str, is: impl Fn(&str) -> bool) -> usize {
+    text.lines().position(is).expect("the line") + 1
+}
+
+/// The line (1-based) of a diagnostic's primary label.
+fn primary_line(out: &CheckOutput, d: &humanoidc::diagnostic::Diagnostic) -> usize {
+    let p = d.primary.as_ref().expect("placed");
+    out.sources.line_col(p.span.file, p.span.start).0
+}
+
+/// Checks `text` as the spec at `path`, which must check (exit 0) with
+/// exactly one diagnostic, `code` at `line`.
+fn one_warning(path: &Path, text: String, code: Code, line: usize) -> CheckOutput {
+    let out = check_source(path, text);
+    assert_eq!(out.exit_code(), 0, "{:?}", out.diagnostics);
+    assert_eq!(out.diagnostics.len(), 1, "{:?}", out.diagnostics);
+    let d = &out.diagnostics[0];
+    assert_eq!(d.code, code);
+    assert_eq!(primary_line(&out, d), line);
+    out
+}
+
 /// Checks a file, showing it by its repository-relative path.
 fn check_case(path: &Path) -> CheckOutput {
     let text = std::fs::read_to_string(path).expect("read case");
@@ -175,15 +207,7 @@ fn shipped_specs_have_the_papers_shape() {
     );
     // Mirror signs from the URDF axes: hip roll flips, knee pitch keeps.
     let m = p.mirror.expect("mirror");
-    let id = |n: &str| {
-        humanoidc::ir::JointId(
-            p.robot
-                .joints
-                .iter()
-                .position(|j| j.name == n)
-                .expect("joint"),
-        )
-    };
+    let id = |n: &str| p.robot.joint_named(n).expect("joint").0;
     assert_eq!(m.joint(id("l_hip_x")), Some((id("r_hip_x"), -1.0)));
     assert_eq!(m.joint(id("l_hip_z")), Some((id("r_hip_z"), -1.0)));
     assert_eq!(m.joint(id("r_knee")), Some((id("l_knee"), 1.0)));
@@ -385,18 +409,8 @@ fn zmp_on_point_feet_is_a_warning() {
     let text = std::fs::read_to_string(&path)
         .expect("case")
         .replace("cop_in_sole", "zmp_in_hull");
-    let line = text
-        .lines()
-        .position(|l| l.contains("zmp_in_hull"))
-        .expect("the constraint")
-        + 1;
-    let out = check_source(&path, text);
-    assert_eq!(out.exit_code(), 0, "{:?}", out.diagnostics);
-    assert_eq!(out.diagnostics.len(), 1, "{:?}", out.diagnostics);
-    let d = &out.diagnostics[0];
-    assert_eq!(d.code, Code::ZmpOnPointFeet);
-    let p = d.primary.as_ref().expect("placed");
-    assert_eq!(out.sources.line_col(p.span.file, p.span.start).0, line);
+    let line = line_where(&text, |l| l.contains("zmp_in_hull"));
+    one_warning(&path, text, Code::ZmpOnPointFeet, line);
 }
 
 /// `impact_impulse off` leaves the impulses free: W0007 at its line, the
@@ -414,11 +428,7 @@ fn impact_impulse_is_on_by_default_and_off_is_a_warning() {
         .iter()
         .position(|c| matches!(c.kind, ConstraintKind::ImpactImpulse(k) if k.on))
         .expect("a default impact_impulse");
-    let touchdown = text
-        .lines()
-        .position(|l| l.trim_start().starts_with("event touchdown"))
-        .expect("a touchdown")
-        + 1;
+    let touchdown = line_where(&text, |l| l.trim_start().starts_with("event touchdown"));
     let span = p.spans.constraints[i];
     assert_eq!(on.sources.line_col(span.file, span.start).0, touchdown);
 
@@ -427,18 +437,8 @@ fn impact_impulse_is_on_by_default_and_off_is_a_warning() {
         "constraint free_impact {\n    phases all\n    impact_impulse off\n}\n\nconstraint limits {",
     );
     assert_ne!(off, text, "the spec has a `constraint limits` block");
-    let line = off
-        .lines()
-        .position(|l| l.contains("impact_impulse off"))
-        .expect("the line")
-        + 1;
-    let out = check_source(&path, off);
-    assert_eq!(out.exit_code(), 0, "{:?}", out.diagnostics);
-    assert_eq!(out.diagnostics.len(), 1, "{:?}", out.diagnostics);
-    let d = &out.diagnostics[0];
-    assert_eq!(d.code, Code::ImpactImpulseOff);
-    let pd = d.primary.as_ref().expect("placed");
-    assert_eq!(out.sources.line_col(pd.span.file, pd.span.start).0, line);
+    let line = line_where(&off, |l| l.contains("impact_impulse off"));
+    let out = one_warning(&path, off, Code::ImpactImpulseOff, line);
     let p = out.ir.expect("checks");
     let kinds: Vec<_> = p
         .constraints
@@ -475,11 +475,7 @@ fn placeholder_urdf_limits_are_a_warning_until_the_spec_replaces_them() {
         kept.push_str(l);
         kept.push('\n');
     }
-    let urdf_line = kept
-        .lines()
-        .position(|l| l.trim_start().starts_with("urdf "))
-        .expect("the urdf line")
-        + 1;
+    let urdf_line = line_where(&kept, |l| l.trim_start().starts_with("urdf "));
     let out = check_source(&path, kept);
     assert_eq!(out.exit_code(), 0, "{:?}", out.diagnostics);
     let kinds: Vec<&str> = out
@@ -487,8 +483,7 @@ fn placeholder_urdf_limits_are_a_warning_until_the_spec_replaces_them() {
         .iter()
         .map(|d| {
             assert_eq!(d.code, Code::PlaceholderLimit, "{d:?}");
-            let p = d.primary.as_ref().expect("placed");
-            assert_eq!(out.sources.line_col(p.span.file, p.span.start).0, urdf_line);
+            assert_eq!(primary_line(&out, d), urdf_line);
             assert!(
                 d.message.contains("FL_HAA") && d.message.contains("FR_KFE"),
                 "{}",
@@ -507,13 +502,11 @@ fn placeholder_urdf_limits_are_a_warning_until_the_spec_replaces_them() {
 /// tud17 and nothing else.
 #[test]
 fn a_pattern_with_two_stars_names_the_joints_it_matches() {
-    let path = repo().join("specs/tud17_half_stride.gait");
-    let text = std::fs::read_to_string(&path).expect("spec").replacen(
+    let out = check_spec_with(
+        "tud17_half_stride.gait",
         "    joint l_knee {",
         "    joint *_hip_* { velocity -5 rad/s .. 5 rad/s }\n    joint l_knee {",
-        1,
     );
-    let out = check_source(&path, text);
     assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
     let p = out.ir.expect("checks");
     let mut hips = Vec::new();
@@ -537,22 +530,9 @@ fn every_documented_pattern_form_names_its_joints() {
     let out = check_file(&repo().join("tests/cases/ok/patterns.gait"));
     assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
     let p = out.ir.expect("checks");
-    let joint = |n: &str| {
-        p.robot
-            .joints
-            .iter()
-            .find(|j| j.name == n)
-            .unwrap_or_else(|| panic!("{n}"))
-    };
-    let id = |n: &str| {
-        humanoidc::ir::JointId(
-            p.robot
-                .joints
-                .iter()
-                .position(|j| j.name == n)
-                .unwrap_or_else(|| panic!("{n}")),
-        )
-    };
+    let named = |n: &str| p.robot.joint_named(n).unwrap_or_else(|| panic!("{n}"));
+    let joint = |n: &str| named(n).1;
+    let id = |n: &str| named(n).0;
     let pi = std::f64::consts::PI;
     for side in ["l", "r"] {
         let knee = joint(&format!("{side}_knee"));
@@ -608,22 +588,14 @@ fn every_documented_pattern_form_names_its_joints() {
 /// knee at pi - 1.5 rad.
 #[test]
 fn a_plain_number_and_an_angle_add_up_to_an_angle() {
-    let path = repo().join("specs/tud17_half_stride.gait");
-    let text = std::fs::read_to_string(&path).expect("spec").replacen(
+    let out = check_spec_with(
+        "tud17_half_stride.gait",
         "joint l_knee { position 0 deg .. 120 deg }",
         "joint l_knee { position 0 deg .. pi - 1.5 rad }",
-        1,
     );
-    assert!(text.contains("pi - 1.5 rad"), "the spec's knee line");
-    let out = check_source(&path, text);
     assert!(out.diagnostics.is_empty(), "{:?}", out.diagnostics);
     let p = out.ir.expect("checks");
-    let knee = p
-        .robot
-        .joints
-        .iter()
-        .find(|j| j.name == "l_knee")
-        .expect("knee");
+    let (_, knee) = p.robot.joint_named("l_knee").expect("knee");
     let upper = knee.position.expect("bounds").upper;
     assert!(
         (upper - (std::f64::consts::PI - 1.5)).abs() < 1e-12,
@@ -689,12 +661,7 @@ fn urdf_transmissions_are_imported_and_said() {
         .collect();
     assert_eq!(named, ["r_hip", "l_knee", "r_knee"]);
     let p = out.ir.expect("ir");
-    let hip = p
-        .robot
-        .joints
-        .iter()
-        .find(|j| j.name == "l_hip")
-        .expect("l_hip");
+    let (_, hip) = p.robot.joint_named("l_hip").expect("l_hip");
     assert_eq!(hip.armature(), 0.1);
 }
 

@@ -72,6 +72,13 @@ fn out_dir(name: &str) -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR")).join(name)
 }
 
+/// [`out_dir`] `name`, holding every output of the point-foot gait.
+fn point_foot_outputs(name: &str) -> PathBuf {
+    let dir = out_dir(name);
+    emit_into(&dir, &gait(FootShape::Point));
+    dir
+}
+
 struct Csv {
     header: Vec<String>,
     rows: Vec<Vec<String>>,
@@ -139,8 +146,7 @@ fn writes_every_file() {
 
 #[test]
 fn csv_header_and_values() {
-    let dir = out_dir("emit_csv");
-    emit_into(&dir, &gait(FootShape::Point));
+    let dir = point_foot_outputs("emit_csv");
     let csv = Csv::read(&dir.join(files::TRAJECTORY));
     assert_eq!(
         csv.header[..10],
@@ -234,8 +240,7 @@ fn flat_sole_cop_is_clamped_fri_is_not() {
 
 #[test]
 fn report_lines_and_snapshot() {
-    let dir = out_dir("emit_report");
-    emit_into(&dir, &gait(FootShape::Point));
+    let dir = point_foot_outputs("emit_report");
     let report = std::fs::read_to_string(dir.join(files::REPORT)).expect("report");
     assert!(report.contains("| status | optimal |"));
     assert!(report.contains("| iterations | 17 |"));
@@ -252,8 +257,7 @@ fn report_lines_and_snapshot() {
 
 #[test]
 fn svgs_contain_their_series() {
-    let dir = out_dir("emit_svg");
-    emit_into(&dir, &gait(FootShape::Point));
+    let dir = point_foot_outputs("emit_svg");
     let angles = std::fs::read_to_string(dir.join(files::JOINT_ANGLES)).expect("svg");
     let torques = std::fs::read_to_string(dir.join(files::TORQUES)).expect("svg");
     let ground = std::fs::read_to_string(dir.join(files::GROUND)).expect("svg");
@@ -275,8 +279,7 @@ fn svgs_contain_their_series() {
 
 #[test]
 fn report_html_has_the_tables_and_the_plots_inline() {
-    let dir = out_dir("emit_report_html");
-    emit_into(&dir, &gait(FootShape::Point));
+    let dir = point_foot_outputs("emit_report_html");
     let md = std::fs::read_to_string(dir.join(files::REPORT)).expect("report.md");
     let html = std::fs::read_to_string(dir.join(files::REPORT_HTML)).expect("report.html");
     // One HTML table per Markdown table (each has one `|---|` rule row).
@@ -310,8 +313,7 @@ fn report_html_has_the_tables_and_the_plots_inline() {
 
 #[test]
 fn program_round_trips_through_the_runtime_loader() {
-    let dir = out_dir("emit_program");
-    emit_into(&dir, &gait(FootShape::Point));
+    let dir = point_foot_outputs("emit_program");
     let (ir, text) = problem();
     let urdf = std::fs::read(&ir.robot.urdf).expect("urdf");
     let hash = model_hash(&urdf, "root=planar");

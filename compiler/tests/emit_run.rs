@@ -47,6 +47,15 @@ fn report() -> RunReport {
     }
 }
 
+/// The columns of the summary's `l_knee` row.
+fn knee_row(summary: &str) -> Vec<&str> {
+    let row = summary
+        .lines()
+        .find(|l| l.starts_with("l_knee"))
+        .expect("knee row");
+    row.split_whitespace().collect()
+}
+
 #[test]
 fn summary_names_steps_fall_and_tracking() {
     let s = summary(&report());
@@ -54,11 +63,7 @@ fn summary_names_steps_fall_and_tracking() {
     assert!(s.contains("distance walked: 0.6100 m (lateral -0.0120 m)\n"));
     assert!(s.contains("fall: at 4.200 s: torso tilt 0.52 rad\n"));
     assert!(s.contains("peak current: 2.750 A\n"));
-    let row = s
-        .lines()
-        .find(|l| l.starts_with("l_knee"))
-        .expect("knee row");
-    let cols: Vec<&str> = row.split_whitespace().collect();
+    let cols = knee_row(&s);
     assert_eq!(cols, ["l_knee", "0.02130", "0.00810", "4.000", "2.750"]);
 }
 
@@ -72,11 +77,7 @@ fn a_torque_source_reports_no_current() {
     r.peak_current = None;
     let s = summary(&r);
     assert!(!s.contains("peak current:"), "{s}");
-    let row = s
-        .lines()
-        .find(|l| l.starts_with("l_knee"))
-        .expect("knee row");
-    let cols: Vec<&str> = row.split_whitespace().collect();
+    let cols = knee_row(&s);
     assert_eq!(cols, ["l_knee", "0.02130", "0.00810", "4.000", "-"]);
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("emit_run_torque_files");
     let files = write_run(&dir, &r).expect("written");

@@ -13,51 +13,19 @@
 //!
 //! The worst entry error must be at most `1e-8 · max(1, max |H|)`.
 
-use std::path::Path;
-
 use humanoid_nlp::Nlp;
 use humanoidc::lower::GaitNlp;
+
+mod common;
 
 fn lower(spec: &str, nodes: &[usize]) -> GaitNlp {
     lower_as(spec, nodes, humanoidc::ir::Formulation::Forward)
 }
 
 fn lower_as(spec: &str, nodes: &[usize], f: humanoidc::ir::Formulation) -> GaitNlp {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../specs")
-        .join(spec);
-    let out = humanoidc::check::check_file(&path);
-    let mut p = out.ir.expect("spec checks");
+    let mut p = common::spec_problem(spec, Some(nodes));
     p.discretization.formulation = f;
-    for (ph, &n) in p.gait.phases.iter_mut().zip(nodes) {
-        ph.nodes = n;
-    }
     humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers")
-}
-
-/// A seeded pseudo-random sequence in (−0.5, 0.5).
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
-    }
-}
-
-/// The initial point, moved by `amp` times a seeded pseudo-random amount
-/// per variable when `amp > 0`.
-fn point(nlp: &GaitNlp, seed: u64, amp: f64) -> Vec<f64> {
-    let mut x = vec![0.0; nlp.num_variables()];
-    nlp.initial_point(&mut x);
-    let mut r = Lcg(seed);
-    for v in &mut x {
-        *v += amp * r.next();
-    }
-    x
 }
 
 /// `σ ∇f(x) + J(x)ᵀ λ` from the analytic gradient and shared Jacobian.
@@ -151,11 +119,11 @@ fn check(spec: &str, nodes: &[usize]) {
 }
 
 fn check_nlp(spec: &str, nodes: &[usize], nlp: &GaitNlp) {
-    let mut r = Lcg(0x4e55_1a4e);
+    let mut r = common::Lcg(0x4e55_1a4e);
     let lambda: Vec<f64> = (0..nlp.num_rows()).map(|_| 2.0 * r.next()).collect();
     let sigma = 0.7;
     for (what, amp) in [("initial guess", 0.0), ("perturbed", 0.02)] {
-        let x = point(nlp, 0x0dd_0003, amp);
+        let x = common::perturbed(nlp, 0x0dd_0003, amp);
         let (dual, fd, scale, outside) = errors(nlp, &x, sigma, &lambda);
         println!(
             "{spec} {nodes:?} at the {what}: {} nonzeros, max |H| {scale:.3e}, vs all-dual {dual:.2e}, vs finite differences {fd:.2e} (bound {:.2e}), outside the pattern {outside:.1e}",
@@ -211,7 +179,7 @@ fn talos_inverse_hessian_matches_all_dual_and_finite_differences() {
 #[test]
 fn the_spec_chooses_the_hessian() {
     use humanoidc::ir::{Formulation, Hessian};
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/five_link_walker.gait");
+    let path = common::spec_path("five_link_walker.gait");
     let mut p = humanoidc::check::check_file(&path).ir.expect("checks");
     assert_eq!(p.solver.hessian, None, "the spec names none");
     let lowered = |p: &humanoidc::ir::Problem| {
@@ -232,7 +200,7 @@ fn the_spec_chooses_the_hessian() {
     assert!(!nlp.has_hessian());
     nlp.set_exact_hessian(true);
     assert!(nlp.has_hessian());
-    let x = point(&nlp, 1, 0.0);
+    let x = common::perturbed(&nlp, 1, 0.0);
     let lambda = vec![0.5; nlp.num_rows()];
     let hs = nlp.hessian_structure();
     let (mut a, mut b) = (vec![0.0; hs.len()], vec![0.0; hs.len()]);

@@ -6,8 +6,6 @@
 //! vanish; its shared Jacobian matches the per-kernel duals; and solved,
 //! it reaches the forward optimum.
 
-use std::path::Path;
-
 use humanoid_nlp::Nlp;
 use humanoidc::ir::{Formulation, Problem};
 use humanoidc::lower::GaitNlp;
@@ -15,63 +13,13 @@ use humanoidc::lower::GaitNlp;
 mod common;
 
 fn problem(spec: &str, nodes: Option<&[usize]>, f: Formulation) -> Problem {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../specs")
-        .join(spec);
-    let out = humanoidc::check::check_file(&path);
-    let mut p = out.ir.expect("spec checks");
-    if let Some(nodes) = nodes {
-        for (ph, &n) in p.gait.phases.iter_mut().zip(nodes) {
-            ph.nodes = n;
-        }
-    }
+    let mut p = common::spec_problem(spec, nodes);
     p.discretization.formulation = f;
     p
 }
 
 fn lower(spec: &str, nodes: Option<&[usize]>, f: Formulation) -> GaitNlp {
     humanoidc::solve::run::lower_with_guess(&problem(spec, nodes, f), None).expect("lowers")
-}
-
-/// Largest `|a − b| / (1 + max_row |b|)` between the shared and the
-/// per-kernel dual Jacobian at the guess and at a perturbed point, and the
-/// constraint values equal bit for bit.
-fn shared_jacobian_error(nlp: &GaitNlp) -> f64 {
-    let nnz = nlp.jacobian_structure().len();
-    let js = nlp.jacobian_structure();
-    let mut worst = 0.0f64;
-    let mut x0 = vec![0.0; nlp.num_variables()];
-    nlp.initial_point(&mut x0);
-    let mut s = 0x1a7e_u64;
-    let x1: Vec<f64> = x0
-        .iter()
-        .map(|v| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            v + 0.05 * (((s >> 11) as f64) / ((1u64 << 53) as f64) - 0.5)
-        })
-        .collect();
-    for x in [x0, x1] {
-        let mut shared = vec![0.0; nnz];
-        let mut reference = vec![0.0; nnz];
-        nlp.jacobian_values(&x, &mut shared);
-        nlp.jacobian_values_unshared(&x, &mut reference);
-        assert!(reference.iter().all(|v| v.is_finite()));
-        let mut row_scale = vec![0.0f64; nlp.num_rows()];
-        for (k, &(r, _)) in js.iter().enumerate() {
-            row_scale[r] = row_scale[r].max(reference[k].abs());
-        }
-        for (k, (a, b)) in shared.iter().zip(&reference).enumerate() {
-            worst = worst.max((a - b).abs() / (1.0 + row_scale[js[k].0]));
-        }
-        let m = nlp.num_rows();
-        let (mut g, mut g_ref) = (vec![0.0; m], vec![0.0; m]);
-        nlp.constraints(&x, &mut g);
-        nlp.constraints_unshared(&x, &mut g_ref);
-        assert_eq!(g, g_ref);
-    }
-    worst
 }
 
 #[test]
@@ -81,9 +29,9 @@ fn inverse_shared_jacobian_matches_per_kernel_duals() {
         ("tud17_half_stride.gait", Some(&[5, 3][..])),
     ] {
         let nlp = lower(spec, nodes, Formulation::Inverse);
-        let e = shared_jacobian_error(&nlp);
-        eprintln!("{spec}: max relative difference {e:e}");
-        assert!(e <= 1e-12, "{spec}: max relative difference {e:e}");
+        // At the guess and at a perturbed point.
+        let points = [0.0, 0.05].map(|amp| common::perturbed(&nlp, 0x1a7e, amp));
+        common::assert_shared_jacobian(spec, &nlp, points);
     }
 }
 
@@ -214,7 +162,7 @@ fn five_link_inverse_reaches_the_forward_optimum() {
 
 #[test]
 fn the_spec_chooses_the_formulation() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/five_link_walker.gait");
+    let path = common::spec_path("five_link_walker.gait");
     let text = std::fs::read_to_string(&path).expect("spec");
     let plain = humanoidc::check::check_source(&path, text.clone());
     let ir = plain.ir.expect("checks");

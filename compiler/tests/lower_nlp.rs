@@ -9,32 +9,11 @@ use std::path::Path;
 use humanoid_nlp::{Nlp, Structure};
 use humanoidc::lower::GaitNlp;
 
-fn lower(spec: &str, nodes: Option<&[usize]>) -> GaitNlp {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../specs")
-        .join(spec);
-    let out = humanoidc::check::check_file(&path);
-    let mut p = out.ir.expect("spec checks");
-    if let Some(nodes) = nodes {
-        for (ph, &n) in p.gait.phases.iter_mut().zip(nodes) {
-            ph.nodes = n;
-        }
-    }
-    humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers")
-}
+mod common;
 
-/// The initial point moved by a seeded pseudo-random amount per variable.
-fn perturbed(nlp: &GaitNlp, seed: u64, amp: f64) -> Vec<f64> {
-    let mut x = vec![0.0; nlp.num_variables()];
-    nlp.initial_point(&mut x);
-    let mut s = seed;
-    for v in &mut x {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        *v += amp * (((s >> 11) as f64) / ((1u64 << 53) as f64) - 0.5);
-    }
-    x
+fn lower(spec: &str, nodes: Option<&[usize]>) -> GaitNlp {
+    humanoidc::solve::run::lower_with_guess(&common::spec_problem(spec, nodes), None)
+        .expect("lowers")
 }
 
 /// Checks the element contract of `nlp`; returns (elements, unowned rows).
@@ -43,8 +22,8 @@ fn check_partition(nlp: &GaitNlp) -> (usize, usize) {
     let elements = &st.elements;
     assert!(!elements.is_empty());
     let (n, m) = (st.n, st.m);
-    let xa = perturbed(nlp, 0x5eed_0001, 0.02);
-    let xb = perturbed(nlp, 0x5eed_0002, 0.02);
+    let xa = common::perturbed(nlp, 0x5eed_0001, 0.02);
+    let xb = common::perturbed(nlp, 0x5eed_0002, 0.02);
 
     // Objective parts sum to the gradient.
     for x in [&xa, &xb] {
@@ -138,52 +117,22 @@ fn tud17_elements() {
     assert_eq!(unowned, 1);
 }
 
-/// Largest `|a − b| / (1 + max_row |b|)` between the shared and the
-/// per-kernel Jacobian at two perturbed points (round-off relative to the
-/// row's scale: the chain rule sums the same terms in another order).
-fn shared_jacobian_error(nlp: &GaitNlp) -> f64 {
-    let nnz = nlp.jacobian_structure().len();
-    let mut worst = 0.0f64;
-    for seed in [0x0dd_0001, 0x0dd_0002] {
-        let x = perturbed(nlp, seed, 0.05);
-        let mut shared = vec![0.0; nnz];
-        let mut reference = vec![0.0; nnz];
-        nlp.jacobian_values(&x, &mut shared);
-        nlp.jacobian_values_unshared(&x, &mut reference);
-        assert!(reference.iter().all(|v| v.is_finite()));
-        let js = nlp.jacobian_structure();
-        let mut row_scale = vec![0.0f64; nlp.num_rows()];
-        for (k, &(r, _)) in js.iter().enumerate() {
-            row_scale[r] = row_scale[r].max(reference[k].abs());
-        }
-        for (k, (a, b)) in shared.iter().zip(&reference).enumerate() {
-            worst = worst.max((a - b).abs() / (1.0 + row_scale[js[k].0]));
-        }
-        // Values are bit-for-bit those of the kernels one by one.
-        let m = nlp.num_rows();
-        let mut g = vec![0.0; m];
-        nlp.constraints(&x, &mut g);
-        let mut g_ref = vec![0.0; m];
-        nlp.constraints_unshared(&x, &mut g_ref);
-        assert_eq!(g, g_ref);
-    }
-    worst
+/// [`common::assert_shared_jacobian`] at two perturbed points.
+fn assert_shared_jacobian(label: &str, nlp: &GaitNlp) {
+    let points = [0x0dd_0001, 0x0dd_0002].map(|seed| common::perturbed(nlp, seed, 0.05));
+    common::assert_shared_jacobian(label, nlp, points);
 }
 
 #[test]
 fn five_link_walker_shared_jacobian_matches_per_kernel_duals() {
     let nlp = lower("five_link_walker.gait", None);
-    let e = shared_jacobian_error(&nlp);
-    eprintln!("five-link: max relative difference {e:e}");
-    assert!(e <= 1e-12, "max relative difference {e:e}");
+    assert_shared_jacobian("five-link", &nlp);
 }
 
 #[test]
 fn tud17_shared_jacobian_matches_per_kernel_duals() {
     let nlp = lower("tud17_half_stride.gait", Some(&[5, 3]));
-    let e = shared_jacobian_error(&nlp);
-    eprintln!("tud17: max relative difference {e:e}");
-    assert!(e <= 1e-12, "max relative difference {e:e}");
+    assert_shared_jacobian("tud17", &nlp);
 }
 
 /// The kinematic form adds the stance-hold rows (both knots' `q`), whose
@@ -192,11 +141,7 @@ fn tud17_shared_jacobian_matches_per_kernel_duals() {
 #[test]
 fn tud17_kinematic_form_jacobian_matches_per_kernel_duals() {
     let full = lower("tud17_half_stride.gait", Some(&[5, 3]));
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/tud17_half_stride.gait");
-    let mut p = humanoidc::check::check_file(&path).ir.expect("spec checks");
-    for (ph, n) in p.gait.phases.iter_mut().zip([5, 3]) {
-        ph.nodes = n;
-    }
+    let p = common::spec_problem("tud17_half_stride.gait", Some(&[5, 3]));
     let robot = humanoidc::lower::RobotModel::from_ir(&p).expect("robot");
     let mut kin = GaitNlp::kinematic(&p, robot).expect("lowers");
     assert!(
@@ -204,9 +149,7 @@ fn tud17_kinematic_form_jacobian_matches_per_kernel_duals() {
         "stance-hold rows appended"
     );
     kin.x0 = full.x0.clone();
-    let e = shared_jacobian_error(&kin);
-    eprintln!("tud17 kinematic form: max relative difference {e:e}");
-    assert!(e <= 1e-12, "max relative difference {e:e}");
+    assert_shared_jacobian("tud17 kinematic form", &kin);
 }
 
 #[test]
@@ -280,8 +223,7 @@ fn the_base_quaternion_is_unit_at_the_first_node() {
 /// the dynamics defects and the contact-force conditions.
 #[test]
 fn the_kinematic_form_holds_the_stance_foot_in_place() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/five_link_walker.gait");
-    let p = humanoidc::check::check_file(&path).ir.expect("spec checks");
+    let p = common::spec_problem("five_link_walker.gait", None);
     let robot = humanoidc::lower::RobotModel::from_ir(&p).expect("robot");
     let full = GaitNlp::new(&p, robot.clone()).expect("lowers");
     let kin = GaitNlp::kinematic(&p, robot).expect("lowers");
@@ -487,8 +429,7 @@ fn specific_resistance_takes_its_speed_at_the_middle_of_a_ranged_period() {
     // range's middle), so at the same point the two NLPs have the same
     // cost.
     use humanoidc::ir::{CostKind, CostTerm, Period};
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/tud17_half_stride.gait");
-    let base = humanoidc::check::check_file(&path).ir.expect("spec checks");
+    let base = common::spec_problem("tud17_half_stride.gait", None);
     let with_period = |period| {
         let mut p = base.clone();
         p.gait.period = period;
@@ -502,7 +443,7 @@ fn specific_resistance_takes_its_speed_at_the_middle_of_a_ranged_period() {
     let ranged = with_period(Period::Between(1.0, 2.0));
     let fixed = with_period(Period::Fixed(1.5));
     assert_eq!(ranged.num_variables(), fixed.num_variables());
-    let x = perturbed(&fixed, 7, 0.05);
+    let x = common::perturbed(&fixed, 7, 0.05);
     let (a, b) = (ranged.objective(&x), fixed.objective(&x));
     assert!(b > 1e-3, "cost {b}");
     assert!((a - b).abs() <= 1e-12 * b, "ranged {a} against fixed {b}");
@@ -513,7 +454,7 @@ fn specific_resistance_takes_its_speed_at_the_middle_of_a_ranged_period() {
 /// exactly that much on the joints it names, and nowhere else.
 #[test]
 fn a_joint_armature_needs_no_motor_data() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/five_link_walker.gait");
+    let path = common::spec_path("five_link_walker.gait");
     let text = std::fs::read_to_string(&path).expect("spec").replacen(
         "    joint *_knee {",
         "    joint *_hip { armature 0.83 kg*m^2 }\n    joint *_knee {",

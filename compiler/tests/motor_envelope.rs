@@ -18,8 +18,7 @@ mod common;
 fn the_rows_are_current_and_voltage_against_the_kept_limits() {
     let p = common::tud17(Some(4));
     let nlp = humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers");
-    let mut x = vec![0.0; nlp.num_variables()];
-    nlp.initial_point(&mut x);
+    let mut x = common::guess(&nlp);
     // Torques and rates large enough to leave the envelope somewhere.
     let r = &nlp.robot;
     let (nq, nv, nu) = (r.nq, r.nv, r.nu());
@@ -71,8 +70,7 @@ fn the_rows_are_current_and_voltage_against_the_kept_limits() {
 fn the_verification_measures_the_envelope() {
     let p = common::tud17(Some(4));
     let nlp = humanoidc::solve::run::lower_with_guess(&p, None).expect("lowers");
-    let mut x = vec![0.0; nlp.num_variables()];
-    nlp.initial_point(&mut x);
+    let mut x = common::guess(&nlp);
     let r = &nlp.robot;
     let (nq, nv) = (r.nq, r.nv);
     // The knee's torque at 3 A everywhere (17.3 N m): 0.6 A above 80 %.

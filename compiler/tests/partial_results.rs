@@ -4,22 +4,18 @@
 
 #![cfg(feature = "ipopt")]
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
+mod common;
+
 fn compile(out: &Path, args: &[&str]) -> (i32, String, String) {
-    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/five_link_walker.gait");
-    let o = Command::new(env!("CARGO_BIN_EXE_humanoidc"))
-        .args(["compile", "-q", "--backend", "ipopt", "-o"])
-        .arg(out)
-        .args(args)
-        .arg(&spec)
-        .output()
-        .expect("humanoidc runs");
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
+    common::run(
+        Command::new(env!("CARGO_BIN_EXE_humanoidc"))
+            .args(["compile", "-q", "--backend", "ipopt", "-o"])
+            .arg(out)
+            .args(args)
+            .arg(common::spec_path("five_link_walker.gait")),
     )
 }
 
@@ -33,36 +29,35 @@ fn cost(stdout: &str) -> f64 {
         .unwrap_or_else(|| panic!("no cost in {stdout}"))
 }
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("humanoidc-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// A stopped compile's partial result in `out`: `error` in its stderr,
+/// `says` in report.md, a solution.json and no program.
+fn assert_partial(out: &Path, stderr: &str, error: &str, says: &str) {
+    assert!(stderr.contains(error), "{stderr}");
+    let report = std::fs::read_to_string(out.join("report.md")).expect("report.md");
+    assert!(report.contains(says), "{report}");
+    assert!(out.join("solution.json").exists());
+    assert!(!out.join("program.json").exists());
 }
 
 #[test]
 fn a_stopped_compile_leaves_a_solution_to_restart_from() {
-    let full = dir("full");
+    let full = common::fresh_dir("full");
     let (code, stdout, stderr) = compile(&full, &[]);
     assert_eq!(code, 0, "{stdout}\n{stderr}");
     let optimum = cost(&stdout);
 
-    let stopped = dir("stopped");
+    let stopped = common::fresh_dir("stopped");
     let (code, stdout, stderr) = compile(&stopped, &["--time-limit", "0.05"]);
     assert_eq!(code, 3, "{stdout}\n{stderr}");
-    assert!(
-        stderr.contains("error[E0905]: The time limit (0.05 s) stopped the compile"),
-        "{stderr}"
+    assert_partial(
+        &stopped,
+        &stderr,
+        "error[E0905]: The time limit (0.05 s) stopped the compile",
+        "**Partial result.** The time limit",
     );
-    let report = std::fs::read_to_string(stopped.join("report.md")).expect("report.md");
-    assert!(
-        report.contains("**Partial result.** The time limit"),
-        "{report}"
-    );
-    assert!(!stopped.join("program.json").exists());
     let guess = stopped.join("solution.json");
-    assert!(guess.exists());
 
-    let restarted = dir("restarted");
+    let restarted = common::fresh_dir("restarted");
     let guess = guess.to_str().expect("utf-8 path");
     let (code, stdout, stderr) = compile(&restarted, &["--initial-guess", guess]);
     assert_eq!(code, 0, "{stdout}\n{stderr}");
@@ -81,8 +76,8 @@ fn a_stopped_compile_leaves_a_solution_to_restart_from() {
 #[cfg(unix)]
 #[test]
 fn ctrl_c_stops_a_compile_and_leaves_its_iterate() {
-    let out = dir("interrupted");
-    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/tud17_half_stride.gait");
+    let out = common::fresh_dir("interrupted");
+    let spec = common::spec_path("tud17_half_stride.gait");
     let child = Command::new(env!("CARGO_BIN_EXE_humanoidc"))
         .args(["compile", "-q", "-o"])
         .arg(&out)
@@ -101,16 +96,11 @@ fn ctrl_c_stops_a_compile_and_leaves_its_iterate() {
     let o = child.wait_with_output().expect("humanoidc ends");
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(130), "{stderr}");
-    assert!(
-        stderr.contains("error[E0906]: Ctrl-C stopped the compile"),
-        "{stderr}"
+    assert_partial(
+        &out,
+        &stderr,
+        "error[E0906]: Ctrl-C stopped the compile",
+        "**Partial result.** Ctrl-C stopped the compile",
     );
-    let report = std::fs::read_to_string(out.join("report.md")).expect("report.md");
-    assert!(
-        report.contains("**Partial result.** Ctrl-C stopped the compile"),
-        "{report}"
-    );
-    assert!(out.join("solution.json").exists());
-    assert!(!out.join("program.json").exists());
     let _ = std::fs::remove_dir_all(out);
 }

@@ -259,12 +259,7 @@ fn joint_plots_pair_the_legs_and_dash_the_bounds() {
     // Where the bounds lie: the knee's [0, 1.5] rad and the hip's ±1.5
     // rad, 10 rad/s and 100 N m on both sides.
     let (ir, _) = problem();
-    let knee = ir
-        .robot
-        .joints
-        .iter()
-        .find(|j| j.name == "l_knee")
-        .expect("knee");
+    let (_, knee) = ir.robot.joint_named("l_knee").expect("knee");
     let pos = knee.position.expect("bounds");
     assert_eq!((pos.lower, pos.upper), (0.0, 1.5));
 }

@@ -17,14 +17,8 @@ use nalgebra::{DVector, Vector3};
 
 mod common;
 
-fn spec(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../specs")
-        .join(name)
-}
-
 fn checked(name: &str) -> Problem {
-    let out = humanoidc::check::check_file(&spec(name));
+    let out = humanoidc::check::check_file(&common::spec_path(name));
     assert!(
         out.diagnostics.iter().all(|d| !d.is_error()),
         "{:?}",
@@ -265,9 +259,9 @@ fn on_by_default_for_a_lateral_dimension() {
     assert!(s.on && s.clearance == 0.01 && s.pairs.len() == 1);
     assert!(find(&checked("five_link_walker.gait")).is_none());
 
-    let text = std::fs::read_to_string(spec("bolt_half_stride.gait")).expect("spec")
+    let text = std::fs::read_to_string(common::spec_path("bolt_half_stride.gait")).expect("spec")
         + "\nconstraint loose {\n    phases all\n    self_collision off\n}\n";
-    let out = humanoidc::check::check_source(&spec("bolt_half_stride.gait"), text);
+    let out = humanoidc::check::check_source(&common::spec_path("bolt_half_stride.gait"), text);
     let w: Vec<Code> = out.diagnostics.iter().map(|d| d.code).collect();
     assert_eq!(w, [Code::SelfCollisionOff]);
     let p = out.ir.expect("checks");

@@ -10,23 +10,19 @@ use humanoidc::diagnostic::Code;
 use std::path::Path;
 use std::process::Command;
 
+mod common;
+
 /// Runs `humanoidc compile -q ARGS SPEC` (SPEC relative to the repository
 /// root), checks that it exits 1, and gives its stdout and stderr.
 fn compile_fails(spec: &str, args: &[&str]) -> (String, String) {
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(spec);
-    let out = Command::new(env!("CARGO_BIN_EXE_humanoidc"))
-        .args(["compile", "-q"])
-        .args(args)
-        .arg(&spec)
-        .output()
-        .expect("humanoidc runs");
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(
-        out.status.code(),
-        Some(1),
-        "stdout:\n{stdout}\nstderr:\n{stderr}"
+    let (code, stdout, stderr) = common::run(
+        Command::new(env!("CARGO_BIN_EXE_humanoidc"))
+            .args(["compile", "-q"])
+            .args(args)
+            .arg(&spec),
     );
+    assert_eq!(code, 1, "stdout:\n{stdout}\nstderr:\n{stderr}");
     (stdout, stderr)
 }
 
@@ -194,8 +190,7 @@ fn a_diagnosis_out_of_time_blames_nothing() {
 #[cfg(feature = "ipopt")]
 #[test]
 fn a_motion_below_the_ground_is_an_error_and_writes_nothing() {
-    let dir = std::env::temp_dir().join(format!("humanoidc-below-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = common::fresh_dir("below");
     let out = dir.to_str().expect("utf-8 path");
     let (stdout, stderr) = compile_fails(
         "tests/cases/solve/below_ground.gait",

@@ -2,17 +2,10 @@
 //! fixed order: the NLP's values, Jacobian, gradient and Hessian are bit
 //! for bit the same at 1 and 2 threads, and so is a whole solve.
 
-use std::path::Path;
-
 use humanoid_nlp::Nlp;
 use humanoidc::lower::GaitNlp;
 
-fn problem(spec: &str) -> humanoidc::ir::Problem {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../specs")
-        .join(spec);
-    humanoidc::check::check_file(&path).ir.expect("spec checks")
-}
+mod common;
 
 fn pool(threads: usize) -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new()
@@ -52,7 +45,7 @@ fn evaluations(nlp: &GaitNlp) -> Vec<u64> {
 
 #[test]
 fn tud17_evaluations_are_the_same_bits_at_1_and_2_threads() {
-    let mut p = problem("tud17_half_stride.gait");
+    let mut p = common::spec_problem("tud17_half_stride.gait", None);
     for ph in &mut p.gait.phases {
         ph.nodes = 3;
     }
@@ -71,7 +64,7 @@ fn tud17_evaluations_are_the_same_bits_at_1_and_2_threads() {
 #[test]
 fn five_link_solution_is_the_same_bits_at_1_and_2_threads() {
     use humanoidc::solve::run::{SolveOptions, solve_problem};
-    let p = problem("five_link_walker.gait");
+    let p = common::spec_problem("five_link_walker.gait", None);
     let solve = |threads: usize| {
         pool(threads).install(|| {
             let s = solve_problem(&p, None, &SolveOptions::default()).expect("solves");

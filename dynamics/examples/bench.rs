@@ -257,16 +257,12 @@ fn main() {
     println!("constrained_derivatives_us {t_an:.3}");
     println!("constrained_derivatives_ad_us {t_ad:.3}");
     println!("# AD / analytic {:.2}", t_ad / t_an);
-    let diff = [
-        (&an.dqdd_dq, &acc.d_dq),
-        (&an.dqdd_dv, &acc.d_dv),
-        (&an.dqdd_dtau, &acc.d_du),
-        (&an.df_dq, &frc.d_dq),
-        (&an.df_dv, &frc.d_dv),
-        (&an.df_dtau, &frc.d_du),
-    ]
-    .iter()
-    .map(|(a, b)| (*a - *b).amax())
-    .fold(0.0, f64::max);
+    let ad = acc.jacobians().into_iter().chain(frc.jacobians());
+    let diff = an
+        .jacobians()
+        .into_iter()
+        .zip(ad)
+        .map(|(a, b)| (a - b).amax())
+        .fold(0.0, f64::max);
     println!("# analytic vs AD max abs difference {diff:.3e}");
 }

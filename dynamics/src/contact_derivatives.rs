@@ -53,6 +53,20 @@ pub struct ConstrainedDerivatives {
     pub df_dtau: DMatrix<f64>,
 }
 
+impl ConstrainedDerivatives {
+    /// The six Jacobians: of `a`, then of `f`, each in `q`, `v` and `τ`.
+    pub fn jacobians(&self) -> [&DMatrix<f64>; 6] {
+        [
+            &self.dqdd_dq,
+            &self.dqdd_dv,
+            &self.dqdd_dtau,
+            &self.df_dq,
+            &self.df_dv,
+            &self.df_dtau,
+        ]
+    }
+}
+
 /// Buffers of [`constrained_dynamics_derivatives`] for one model and one
 /// set of contacts.
 #[derive(Debug, Clone)]

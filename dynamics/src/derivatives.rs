@@ -61,6 +61,13 @@ pub struct Derivatives {
     pub d_du: DMatrix<f64>,
 }
 
+impl Derivatives {
+    /// The three Jacobians, in `q`, `v` and `u`.
+    pub fn jacobians(&self) -> [&DMatrix<f64>; 3] {
+        [&self.d_dq, &self.d_dv, &self.d_du]
+    }
+}
+
 fn seed(re: f64, k: Option<usize>) -> Dual {
     match k {
         Some(i) => Dual::from_re(re).derivative(i),

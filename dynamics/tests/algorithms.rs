@@ -26,6 +26,14 @@ fn random_state(model: &Model, seed: u64) -> (DVector<f64>, DVector<f64>, DVecto
     (q, v, w)
 }
 
+/// Kinematics data of `model` with the link poses at `q`.
+fn posed(model: &Model, q: &DVector<f64>) -> Data<f64> {
+    let mut data = Data::<f64>::new(model);
+    kinematics::forward_kinematics(model, &mut data, q);
+    kinematics::link_poses(model, &mut data);
+    data
+}
+
 fn dual(x: &DVector<f64>) -> DVector<Dual64> {
     x.map(Dual64::from_re)
 }
@@ -250,11 +258,7 @@ fn planar_root_restricts_the_floating_model() {
     for k in 3..pl.nq {
         qf[k + 4] = qp[k];
     }
-    let (mut dp, mut df) = (Data::<f64>::new(&pl), Data::<f64>::new(&fl));
-    kinematics::forward_kinematics(&pl, &mut dp, &qp);
-    kinematics::link_poses(&pl, &mut dp);
-    kinematics::forward_kinematics(&fl, &mut df, &qf);
-    kinematics::link_poses(&fl, &mut df);
+    let (mut dp, mut df) = (posed(&pl, &qp), posed(&fl, &qf));
     for l in 0..pl.links.len() {
         assert!((dp.link_pose[l].trans - df.link_pose[l].trans).norm() < 1e-14);
         assert!((dp.link_pose[l].rot - df.link_pose[l].rot).norm() < 1e-14);
@@ -304,11 +308,7 @@ fn held_joint_equals_free_joint_at_that_value() {
             }
         };
     }
-    let (mut dh, mut df) = (Data::<f64>::new(&hm), Data::<f64>::new(&free));
-    kinematics::forward_kinematics(&hm, &mut dh, &qh);
-    kinematics::link_poses(&hm, &mut dh);
-    kinematics::forward_kinematics(&free, &mut df, &qf);
-    kinematics::link_poses(&free, &mut df);
+    let (mut dh, mut df) = (posed(&hm, &qh), posed(&free, &qf));
     for l in 0..free.links.len() {
         assert!((dh.link_pose[l].trans - df.link_pose[l].trans).norm() < 1e-14);
     }
@@ -377,9 +377,7 @@ fn restricted_kinematics_equal_the_full_passes_on_their_links() {
     ] {
         let model = robot(file, root);
         let (q, v, _) = random_state(&model, 7);
-        let mut full = Data::<f64>::new(&model);
-        kinematics::forward_kinematics(&model, &mut full, &q);
-        kinematics::link_poses(&model, &mut full);
+        let full = posed(&model, &q);
         let mut full_b = Data::<f64>::new(&model);
         bias_kinematics(&model, &mut full_b, &q, &v);
         let offset = Vector3::new(0.01, 0.02, -0.03);

@@ -347,15 +347,8 @@ fn analytic_contact_dynamics_derivatives_match_dual() {
         for (a, b) in pairs {
             worst = worst.max((a - b).amax() / (1.0 + b.amax()));
         }
-        let mats = [
-            (&d.dqdd_dq, &acc.d_dq),
-            (&d.dqdd_dv, &acc.d_dv),
-            (&d.dqdd_dtau, &acc.d_du),
-            (&d.df_dq, &frc.d_dq),
-            (&d.df_dv, &frc.d_dv),
-            (&d.df_dtau, &frc.d_du),
-        ];
-        for (a, b) in mats {
+        let ad = acc.jacobians().into_iter().chain(frc.jacobians());
+        for (a, b) in d.jacobians().into_iter().zip(ad) {
             assert_eq!(a.shape(), b.shape());
             if !b.is_empty() {
                 worst = worst.max((a - b).amax() / (1.0 + b.amax()));

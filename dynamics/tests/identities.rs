@@ -86,6 +86,22 @@ fn for_models(mut check: impl FnMut(&Model, &mut ChaCha8Rng)) {
     }
 }
 
+/// A relative error of one identity on one model, drawing from `rng`.
+type Check = fn(&Model, &mut ChaCha8Rng) -> f64;
+
+/// Asserts that `what`, the largest error of the identity over the models
+/// at `f64` (`check64`) and at dual numbers (`check_dual`, the same check),
+/// is below `tol` in both; prints both.
+fn assert_identity(what: &str, check64: Check, check_dual: Check, tol: f64) {
+    let (mut e64, mut ed) = (0.0f64, 0.0f64);
+    for_models(|m, rng| {
+        e64 = e64.max(check64(m, rng));
+        ed = ed.max(check_dual(m, rng));
+    });
+    println!("{what}: rel {e64:e} (f64), {ed:e} (dual)");
+    assert!(e64 < tol && ed < tol, "{e64} {ed}");
+}
+
 /// ABA(q, v, RNEA(q, v, qdd)) = qdd.
 fn aba_inverts_rnea<T: Parts>(model: &Model, rng: &mut ChaCha8Rng) -> f64 {
     let (q, v, qdd) = random_state::<T>(model, rng);
@@ -97,13 +113,12 @@ fn aba_inverts_rnea<T: Parts>(model: &Model, rng: &mut ChaCha8Rng) -> f64 {
 
 #[test]
 fn aba_of_rnea_is_identity_f64_and_dual() {
-    let (mut e64, mut ed) = (0.0f64, 0.0f64);
-    for_models(|m, rng| {
-        e64 = e64.max(aba_inverts_rnea::<f64>(m, rng));
-        ed = ed.max(aba_inverts_rnea::<Dual64>(m, rng));
-    });
-    println!("ABA(RNEA(qdd)) - qdd: rel {e64:e} (f64), {ed:e} (dual)");
-    assert!(e64 < 1e-10 && ed < 1e-10, "{e64} {ed}");
+    assert_identity(
+        "ABA(RNEA(qdd)) - qdd",
+        aba_inverts_rnea::<f64>,
+        aba_inverts_rnea::<Dual64>,
+        1e-10,
+    );
 }
 
 /// CRBA: symmetric, positive definite, and `M a = RNEA(q, 0, a) - RNEA(q, 0, 0)`.
@@ -164,13 +179,12 @@ fn energy_check<T: Parts>(model: &Model, rng: &mut ChaCha8Rng) -> f64 {
 
 #[test]
 fn kinetic_energy_is_half_vmv_f64_and_dual() {
-    let (mut e64, mut ed) = (0.0f64, 0.0f64);
-    for_models(|m, rng| {
-        e64 = e64.max(energy_check::<f64>(m, rng));
-        ed = ed.max(energy_check::<Dual64>(m, rng));
-    });
-    println!("KE - v^T M v / 2: rel {e64:e} (f64), {ed:e} (dual)");
-    assert!(e64 < 1e-13 && ed < 1e-13, "{e64} {ed}");
+    assert_identity(
+        "KE - v^T M v / 2",
+        energy_check::<f64>,
+        energy_check::<Dual64>,
+        1e-13,
+    );
 }
 
 /// h_G = A_G v (centroidal matrix against the direct momentum sum).
@@ -194,13 +208,12 @@ fn centroidal_matrix_check<T: Parts>(model: &Model, rng: &mut ChaCha8Rng) -> f64
 
 #[test]
 fn centroidal_matrix_maps_velocity_to_momentum_f64_and_dual() {
-    let (mut e64, mut ed) = (0.0f64, 0.0f64);
-    for_models(|m, rng| {
-        e64 = e64.max(centroidal_matrix_check::<f64>(m, rng));
-        ed = ed.max(centroidal_matrix_check::<Dual64>(m, rng));
-    });
-    println!("A_G v - h_G: rel {e64:e} (f64), {ed:e} (dual)");
-    assert!(e64 < 1e-13 && ed < 1e-13, "{e64} {ed}");
+    assert_identity(
+        "A_G v - h_G",
+        centroidal_matrix_check::<f64>,
+        centroidal_matrix_check::<Dual64>,
+        1e-13,
+    );
 }
 
 /// Free flight without gravity: RK4 on ABA for 5 ms (50 steps of 0.1 ms);

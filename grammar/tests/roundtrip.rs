@@ -29,6 +29,22 @@ fn stripped(mut f: File) -> File {
     f
 }
 
+/// `src`, which parses without errors and prints back as written.
+fn canonical(src: &str) -> File {
+    let p = parse(src);
+    assert!(p.errors.is_empty(), "{:?}", p.errors);
+    assert_eq!(print(&p.file), src);
+    p.file
+}
+
+/// The first item of [`canonical`] `src`, a block.
+fn canonical_block(src: &str) -> humanoid_grammar::Block {
+    match canonical(src).items.into_iter().next() {
+        Some(humanoid_grammar::Item::Block(b)) => b,
+        other => panic!("a block, not {other:?}"),
+    }
+}
+
 fn assert_roundtrip(src: &str) {
     let first = parse(src);
     if !first.errors.is_empty() {
@@ -90,9 +106,7 @@ fn printer_output_is_canonical() {
 #[test]
 fn precedence_and_negation_survive_printing() {
     let src = "c {\n    h x >= -2 cm * sin(pi * t / (T - 1 s)) ^ 2 - -1 cm\n    v [-1, 1, -1]\n    velocity -6 rad/s .. 6 rad/s\n}\n";
-    let p = parse(src);
-    assert!(p.errors.is_empty(), "{:?}", p.errors);
-    assert_eq!(print(&p.file), src);
+    canonical(src);
 }
 
 #[test]
@@ -152,14 +166,9 @@ proptest! {
 /// pattern (`pair *_HAA <-> *_HAA`), while `x * y` and `x*2` stay products.
 #[test]
 fn leading_star_patterns_after_a_key() {
-    use humanoid_grammar::{BinOp, Expr, Item, Stmt, Term};
+    use humanoid_grammar::{BinOp, Expr, Stmt, Term};
     let src = "mirror {\n    pair *_HAA <-> *_HAA\n    k x * y\n}\n";
-    let p = parse(src);
-    assert!(p.errors.is_empty(), "{:?}", p.errors);
-    assert_eq!(print(&p.file), src);
-    let Item::Block(b) = &p.file.items[0] else {
-        panic!("a block")
-    };
+    let b = canonical_block(src);
     let Stmt::Entry(pair) = &b.body[0] else {
         panic!("an entry")
     };
@@ -182,14 +191,9 @@ fn leading_star_patterns_after_a_key() {
 /// (`pd *_hip_* { … }`, `pair l_*_* <-> r_*_*`); `x * 2` stays a product.
 #[test]
 fn patterns_with_several_stars() {
-    use humanoid_grammar::{BinOp, BlockName, Expr, Item, Stmt, Term};
+    use humanoid_grammar::{BinOp, BlockName, Expr, Stmt, Term};
     let src = "runtime {\n    pd *_hip_* {\n        kp 1\n    }\n    pair l_*_* <-> r_*_*\n    k x * 2\n}\n";
-    let p = parse(src);
-    assert!(p.errors.is_empty(), "{:?}", p.errors);
-    assert_eq!(print(&p.file), src);
-    let Item::Block(b) = &p.file.items[0] else {
-        panic!("a block")
-    };
+    let b = canonical_block(src);
     let Stmt::Block(pd) = &b.body[0] else {
         panic!("a nested block")
     };

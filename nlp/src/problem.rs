@@ -273,6 +273,11 @@ impl Element {
 
 /// How a solve ended. Never an `Err`, never a panic.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum SolveStatus {
     /// Scaled KKT conditions met to `Options::tolerance`.
     Optimal,

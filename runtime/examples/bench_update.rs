@@ -13,9 +13,9 @@ use std::time::Instant;
 use humanoid_dynamics::{Model, ModelOptions};
 use humanoid_runtime::Walker;
 use humanoid_runtime::kinematics::ModelKinematics;
-use humanoid_runtime::program::{CartesianKeyframe, JacobiTask, TaskPoint};
+use humanoid_runtime::program::{JacobiTask, TaskPoint};
 use humanoid_runtime::testing::{
-    ScriptedHardware, hold_program, tud17_bent_knees, tud17_hip_shift_tasks,
+    ScriptedHardware, hold_program, ramp_keyframes, tud17_bent_knees, tud17_hip_shift_tasks,
 };
 use humanoid_runtime::walker::{Mode, SafetyConfig};
 
@@ -56,16 +56,7 @@ fn main() {
             orientation: [false; 3],
             joints: names.clone(),
             gain: vec![10.0, 0.0, 0.0, 10.0],
-            heuristic: vec![
-                CartesianKeyframe {
-                    t: 0.0,
-                    dp: [0.0; 3],
-                },
-                CartesianKeyframe {
-                    t: 0.5,
-                    dp: [0.005, 0.01, 0.0],
-                },
-            ],
+            heuristic: ramp_keyframes(0.5, [0.005, 0.01, 0.0]),
             teach_in: Vec::new(),
         }]
     };

@@ -25,6 +25,17 @@ pub fn paper_motor() -> MotorData {
     }
 }
 
+/// Cartesian keyframes from no offset at `t = 0` to `dp` at `t` (m).
+pub fn ramp_keyframes(t: f64, dp: [f64; 3]) -> Vec<CartesianKeyframe> {
+    vec![
+        CartesianKeyframe {
+            t: 0.0,
+            dp: [0.0; 3],
+        },
+        CartesianKeyframe { t, dp },
+    ]
+}
+
 /// The reflected rotor inertia of [`paper_motor`]'s drive, `G² J` with
 /// tud17's 1.1e-6 kg m² rotor (kg m²).
 pub const PAPER_ARMATURE: f64 = 100.0 * 100.0 * 1.1e-6;

@@ -22,12 +22,32 @@ fn same_all(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| same(*x, *y))
 }
 
-fn names<'a>(it: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
-    it.collect()
-}
-
 fn list(xs: &[&str]) -> String {
     xs.join(", ")
+}
+
+/// The lines for the `what` (links or joints) of one robot that the other
+/// lacks: `expected`'s missing from `given`, then `given`'s extra.
+fn missing_and_extra<'a>(
+    out: &mut Vec<String>,
+    what: &str,
+    expected: impl Iterator<Item = &'a str>,
+    given: impl Iterator<Item = &'a str>,
+) {
+    let (expected, given): (Vec<&str>, Vec<&str>) = (expected.collect(), given.collect());
+    let absent = |xs: &[&'a str], from: &[&str]| -> Vec<&'a str> {
+        xs.iter().copied().filter(|n| !from.contains(n)).collect()
+    };
+    let (missing, extra) = (absent(&expected, &given), absent(&given, &expected));
+    if !missing.is_empty() {
+        out.push(format!("{what} missing: {}", list(&missing)));
+    }
+    if !extra.is_empty() {
+        out.push(format!(
+            "{what} not in the program's robot: {}",
+            list(&extra)
+        ));
+    }
 }
 
 /// The differences of `given` from `expected` (the robot the program was
@@ -41,32 +61,18 @@ pub fn urdf_differences(expected: &UrdfRobot, given: &UrdfRobot) -> Vec<String> 
             given.name, expected.name
         ));
     }
-    let el = names(expected.links.iter().map(|l| l.name.as_str()));
-    let gl = names(given.links.iter().map(|l| l.name.as_str()));
-    let missing: Vec<&str> = el.iter().copied().filter(|n| !gl.contains(n)).collect();
-    let extra: Vec<&str> = gl.iter().copied().filter(|n| !el.contains(n)).collect();
-    if !missing.is_empty() {
-        out.push(format!("links missing: {}", list(&missing)));
-    }
-    if !extra.is_empty() {
-        out.push(format!(
-            "links not in the program's robot: {}",
-            list(&extra)
-        ));
-    }
-    let ej = names(expected.joints.iter().map(|j| j.name.as_str()));
-    let gj = names(given.joints.iter().map(|j| j.name.as_str()));
-    let missing: Vec<&str> = ej.iter().copied().filter(|n| !gj.contains(n)).collect();
-    let extra: Vec<&str> = gj.iter().copied().filter(|n| !ej.contains(n)).collect();
-    if !missing.is_empty() {
-        out.push(format!("joints missing: {}", list(&missing)));
-    }
-    if !extra.is_empty() {
-        out.push(format!(
-            "joints not in the program's robot: {}",
-            list(&extra)
-        ));
-    }
+    missing_and_extra(
+        &mut out,
+        "links",
+        expected.links.iter().map(|l| l.name.as_str()),
+        given.links.iter().map(|l| l.name.as_str()),
+    );
+    missing_and_extra(
+        &mut out,
+        "joints",
+        expected.joints.iter().map(|j| j.name.as_str()),
+        given.joints.iter().map(|j| j.name.as_str()),
+    );
     for e in &expected.joints {
         let Some(g) = given.joints.iter().find(|g| g.name == e.name) else {
             continue;

@@ -11,8 +11,8 @@ use humanoid_runtime::program::{
     CartesianKeyframe, JacobiTask, JointKeyframe, JointTeachIn, TaskPoint,
 };
 use humanoid_runtime::testing::{
-    ConstantJacobian, ScriptedHardware, hold_program, sine_program, tud17_bent_knees,
-    tud17_hip_shift_tasks,
+    ConstantJacobian, ScriptedHardware, hold_program, ramp_keyframes, sine_program,
+    tud17_bent_knees, tud17_hip_shift_tasks,
 };
 use humanoid_runtime::walker::{Mode, SafetyConfig};
 
@@ -73,16 +73,7 @@ fn update_allocates_nothing() {
         orientation: [false; 3],
         joints: names.iter().map(|s| s.to_string()).collect(),
         gain: vec![10.0],
-        heuristic: vec![
-            CartesianKeyframe {
-                t: 0.0,
-                dp: [0.0; 3],
-            },
-            CartesianKeyframe {
-                t: 0.5,
-                dp: [0.0, 0.01, 0.0],
-            },
-        ],
+        heuristic: ramp_keyframes(0.5, [0.0, 0.01, 0.0]),
         teach_in: vec![CartesianKeyframe {
             t: 0.3,
             dp: [0.0, 0.002, 0.0],

@@ -247,6 +247,26 @@ impl Checker {
         all.first().copied()
     }
 
+    /// Reports `what` `name` declared again at `again` after `first`.
+    pub(super) fn declared_twice(
+        &mut self,
+        code: Code,
+        what: &str,
+        name: &str,
+        again: SrcSpan,
+        first: SrcSpan,
+    ) {
+        self.push(
+            Diagnostic::error(
+                code,
+                format!("{what} `{name}` is declared twice"),
+                again,
+                "declared again here",
+            )
+            .with_label(first, "first declared here"),
+        );
+    }
+
     /// The single entry `key`, reported when missing (or given twice).
     pub(super) fn required<'b>(
         &mut self,
@@ -683,14 +703,12 @@ fn constraints(
     for &(f, b) in blocks {
         let name = block_name_text(b);
         if let Some((_, first)) = seen.iter().find(|(n, _)| *n == name) {
-            c.push(
-                Diagnostic::error(
-                    Code::ConstraintTwice,
-                    format!("constraint `{name}` is declared twice"),
-                    c.sp(f, block_span(b)),
-                    "declared again here",
-                )
-                .with_label(*first, "first declared here"),
+            c.declared_twice(
+                Code::ConstraintTwice,
+                "constraint",
+                &name,
+                c.sp(f, block_span(b)),
+                *first,
             );
             continue;
         }

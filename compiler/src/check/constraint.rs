@@ -130,6 +130,7 @@ pub(super) fn constraint(
         feet,
         gait,
         robot,
+        form: "",
     };
     let kind = ConstraintKind::parse(kname, &mut parse)?;
     Some(Constraint { name, phases, kind })

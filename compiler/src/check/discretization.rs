@@ -7,7 +7,6 @@
 use super::Checker;
 use super::keywords::DISCRETIZATION;
 use super::units::Dim;
-use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::*;
 use crate::source::FileId;
 use humanoid_grammar::Block;
@@ -52,12 +51,7 @@ pub(super) fn discretization(c: &mut Checker, f: FileId, b: &Block) -> Option<Di
     {
         let v = c.quantity(f, &e.terms[1], Dim::NONE, "the mesh tolerance")?;
         if !(v > 0.0 && v.is_finite()) {
-            c.push(Diagnostic::error(
-                Code::NotPositive,
-                "the mesh tolerance must be positive",
-                c.sp(f, e.terms[1].span()),
-                "not positive",
-            ));
+            c.not_positive("the mesh tolerance", c.sp(f, e.terms[1].span()));
             return None;
         }
         d.mesh_tolerance = Some(v);

@@ -30,14 +30,12 @@ pub(super) fn feet(
         let f = *f;
         let name = block_name_text(b);
         if let Some((_, first)) = ctx.feet.iter().find(|(n, _)| *n == name) {
-            c.push(
-                Diagnostic::error(
-                    Code::FootTwice,
-                    format!("foot `{name}` is declared twice"),
-                    c.sp(f, block_span(b)),
-                    "declared again here",
-                )
-                .with_label(*first, "first declared here"),
+            c.declared_twice(
+                Code::FootTwice,
+                "foot",
+                &name,
+                c.sp(f, block_span(b)),
+                *first,
             );
             ok = false;
             continue;
@@ -214,12 +212,7 @@ fn sole(
         match (l, w) {
             (Some(l), Some(w)) if l > 0.0 && w > 0.0 => Some((l, w)),
             (Some(_), Some(_)) => {
-                c.push(Diagnostic::error(
-                    Code::NotPositive,
-                    "sole length and width must be positive",
-                    c.sp(f, e.span),
-                    "not positive",
-                ));
+                c.not_positive("sole length and width", c.sp(f, e.span));
                 None
             }
             _ => None,

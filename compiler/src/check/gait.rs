@@ -110,20 +110,7 @@ pub(super) fn gait(
 fn step(c: &mut Checker, spans: &mut Spans, f: FileId, b: &Block, fl: &Fields) -> Option<f64> {
     c.required(fl, "step", b).and_then(|e| {
         spans.step = Some(c.sp(f, e.span));
-        if !c.arity(f, e, 1, "step LENGTH") {
-            return None;
-        }
-        let v = c.quantity(f, &e.terms[1], Dim::LENGTH, "the step length")?;
-        if v <= 0.0 {
-            c.push(Diagnostic::error(
-                Code::NotPositive,
-                "the step length must be positive",
-                c.sp(f, e.terms[1].span()),
-                "not positive",
-            ));
-            return None;
-        }
-        Some(v)
+        c.positive(f, e, "step LENGTH", Dim::LENGTH, "the step length")
     })
 }
 
@@ -139,12 +126,7 @@ fn period(c: &mut Checker, f: FileId, fl: &Fields) -> Option<Period> {
         }
         .filter(|p| match p {
             Period::Fixed(v) | Period::Between(v, _) if *v <= 0.0 => {
-                c.push(Diagnostic::error(
-                    Code::NotPositive,
-                    "the period must be positive",
-                    c.sp(f, e.terms[1].span()),
-                    "not positive",
-                ));
+                c.not_positive("the period", c.sp(f, e.terms[1].span()));
                 false
             }
             _ => true,
@@ -157,14 +139,12 @@ fn period(c: &mut Checker, f: FileId, fl: &Fields) -> Option<Period> {
 fn phase(c: &mut Checker, ctx: &Ctx, spans: &mut Spans, f: FileId, p: &Block, w: &mut Walk) {
     let name = block_name_text(p);
     if let Some((_, first)) = w.seen.iter().find(|(n, _)| *n == name) {
-        c.push(
-            Diagnostic::error(
-                Code::PhaseTwice,
-                format!("phase `{name}` is declared twice"),
-                c.sp(f, block_span(p)),
-                "declared again here",
-            )
-            .with_label(*first, "first declared here"),
+        c.declared_twice(
+            Code::PhaseTwice,
+            "phase",
+            &name,
+            c.sp(f, block_span(p)),
+            *first,
         );
         w.ok = false;
         return;
@@ -310,12 +290,7 @@ fn duration(c: &mut Checker, f: FileId, p: &Block, pf: &Fields, w: &mut Walk) ->
         if let Duration::Fixed(v) | Duration::Between(v, _) = d
             && v <= 0.0
         {
-            c.push(Diagnostic::error(
-                Code::NotPositive,
-                "a phase duration must be positive",
-                c.sp(f, a[0].span()),
-                "not positive",
-            ));
+            c.not_positive("a phase duration", c.sp(f, a[0].span()));
             return None;
         }
         Some(d)

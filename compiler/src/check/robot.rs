@@ -524,12 +524,7 @@ fn motor(c: &mut Checker, b: JointBlock<'_>) {
             if let Some(v) = vals[k]
                 && v <= 0.0
             {
-                c.push(Diagnostic::error(
-                    Code::NotPositive,
-                    format!("{key} must be positive"),
-                    c.sp(f, e.terms[1].span()),
-                    "not positive",
-                ));
+                c.not_positive(key, c.sp(f, e.terms[1].span()));
                 vals[k] = None;
             }
         }

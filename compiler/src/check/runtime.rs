@@ -33,22 +33,9 @@ pub(super) fn runtime(
     spans: &Spans,
 ) -> Option<Runtime> {
     let fl = c.fields(f, b, RUNTIME.settings, RUNTIME.blocks);
-    let rate = c.required(&fl, "rate", b).and_then(|e| {
-        if !c.arity(f, e, 1, "rate FREQUENCY") {
-            return None;
-        }
-        let v = c.quantity(f, &e.terms[1], Dim::FREQUENCY, "the control rate")?;
-        if v <= 0.0 {
-            c.push(Diagnostic::error(
-                Code::NotPositive,
-                "the control rate must be positive",
-                c.sp(f, e.terms[1].span()),
-                "not positive",
-            ));
-            return None;
-        }
-        Some(v)
-    });
+    let rate = c
+        .required(&fl, "rate", b)
+        .and_then(|e| c.positive(f, e, "rate FREQUENCY", Dim::FREQUENCY, "the control rate"));
     let teach_in = c.one(&fl, "teach_in").and_then(|e| match e.terms.get(1) {
         Some(Term::Str(s)) if e.terms.len() == 2 => Some(c.dir(f).join(&s.value)),
         _ => {

@@ -9,7 +9,6 @@
 use super::Checker;
 use super::keywords::SOLVER;
 use super::units::Dim;
-use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::*;
 use crate::source::FileId;
 use humanoid_grammar::{Block, Term};
@@ -48,12 +47,7 @@ pub(super) fn solver(c: &mut Checker, f: FileId, b: &Block) -> Option<SolverOpti
         match c.quantity(f, &e.terms[1], Dim::NONE, "the tolerance") {
             Some(v) if v > 0.0 => s.tolerance = v,
             Some(_) => {
-                c.push(Diagnostic::error(
-                    Code::NotPositive,
-                    "the tolerance must be positive",
-                    c.sp(f, e.terms[1].span()),
-                    "not positive",
-                ));
+                c.not_positive("the tolerance", c.sp(f, e.terms[1].span()));
                 ok = false;
             }
             None => ok = false,

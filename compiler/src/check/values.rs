@@ -11,8 +11,8 @@ use super::Checker;
 use super::units::{self, Dim};
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir;
-use crate::source::FileId;
-use humanoid_grammar::{BinOp, Expr, Ident, Term};
+use crate::source::{FileId, SrcSpan};
+use humanoid_grammar::{BinOp, Entry, Expr, Ident, Term};
 
 /// Names an expression may use besides constants.
 pub(crate) struct ExprEnv<'a> {
@@ -378,6 +378,37 @@ impl Checker {
                 None
             }
         }
+    }
+
+    /// Reports that `what` must be positive, at `span`.
+    pub(crate) fn not_positive(&mut self, what: &str, span: SrcSpan) {
+        self.push(Diagnostic::error(
+            Code::NotPositive,
+            format!("{what} must be positive"),
+            span,
+            "not positive",
+        ));
+    }
+
+    /// The one value of entry `e` (written `form`): `what`, a positive
+    /// quantity of dimension `want`.
+    pub(crate) fn positive(
+        &mut self,
+        f: FileId,
+        e: &Entry,
+        form: &str,
+        want: Dim,
+        what: &str,
+    ) -> Option<f64> {
+        if !self.arity(f, e, 1, form) {
+            return None;
+        }
+        let v = self.quantity(f, &e.terms[1], want, what)?;
+        if v <= 0.0 {
+            self.not_positive(what, self.sp(f, e.terms[1].span()));
+            return None;
+        }
+        Some(v)
     }
 
     /// A whole number >= 0.

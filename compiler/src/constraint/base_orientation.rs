@@ -33,7 +33,7 @@ impl Kind for BaseOrientation {
         &[("base_orientation", "base_orientation <= ANGLE")];
 
     fn parse(_: &str, p: &mut Parse<'_, '_>) -> Option<Self> {
-        let v = p.relation_at(OpKind::Le, "base_orientation <= ANGLE", 0)?;
+        let v = p.relation_at(OpKind::Le, 0)?;
         let max = p.angle_bound(v)?;
         if p.robot.is_some_and(|r| r.base == ir::BaseKind::Fixed) {
             let d = Diagnostic::error(

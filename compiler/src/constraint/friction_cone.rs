@@ -47,7 +47,7 @@ impl Kind for FrictionCone {
         &[("friction_cone", "friction_cone [margin SHARE]")];
 
     fn parse(_: &str, p: &mut Parse<'_, '_>) -> Option<Self> {
-        let margin = p.margin("friction_cone [margin SHARE]")?;
+        let margin = p.margin()?;
         Some(FrictionCone { margin })
     }
 

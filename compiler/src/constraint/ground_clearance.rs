@@ -12,7 +12,7 @@ use super::{
     Instant, KernelInput, Kind, Lower, Measure, Parse, PathKernel, PathKernelRule, Site, only,
 };
 use crate::ir;
-use crate::lower::kernel::{NodeShape, node};
+use crate::lower::kernel::NodeShape;
 use crate::lower::robot::{Real, RobotModel, c};
 
 /// The swing feet above the ground.
@@ -105,12 +105,9 @@ impl PathKernelRule for ClearanceKernel {
         only(locals, 0..s.nq)
     }
 
-    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
-        let KernelInput { r, s, data, x, .. } = k;
-        let (q, _, _) = node(s, x, 0);
-        r.foot_kinematics(data, &q, self.foot, None);
-        let (p, rot) = r.foot_pose(data, self.foot);
-        let (ks, n) = corners(r, self.foot);
+    fn eval<T: Real>(&self, mut k: KernelInput<'_, T>, out: &mut [T]) {
+        let (p, rot) = k.foot_pose(self.foot, None);
+        let (ks, n) = corners(k.r, self.foot);
         for (o, k) in out.iter_mut().zip(&ks[..n]) {
             *o = (p + rot * k.map(c::<T>)).z;
         }

@@ -75,13 +75,10 @@ impl Kind for ImpactImpulse {
                 Some(ImpactImpulse { on: false })
             }
             _ => {
-                let d = Diagnostic::error(
-                    Code::MalformedConstraint,
-                    "expected `impact_impulse` or `impact_impulse off`",
-                    p.line_span(),
+                p.malformed_as(
+                    "`impact_impulse` or `impact_impulse off`",
                     "malformed constraint",
                 );
-                p.c.push(d);
                 None
             }
         }

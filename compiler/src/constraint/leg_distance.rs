@@ -48,7 +48,7 @@ impl Kind for LegDistance {
         &[("leg_distance", "leg_distance LEFT RIGHT >= LENGTH")];
 
     fn parse(_: &str, p: &mut Parse<'_, '_>) -> Option<Self> {
-        let v = p.relation_at(OpKind::Ge, "leg_distance LEFT RIGHT >= LENGTH", 2)?;
+        let v = p.relation_at(OpKind::Ge, 2)?;
         let left = p.foot(0)?;
         let right = p.foot(1)?;
         if left == right {
@@ -60,25 +60,12 @@ impl Kind for LegDistance {
             );
             return None;
         }
-        let min = p.quantity(v, Dim::LENGTH, "the leg distance")?;
-        if min < 0.0 {
-            p.error_at(
-                v,
-                Code::NotPositive,
-                "the leg distance must not be negative",
-                "negative",
-            );
-            return None;
-        }
+        let min = p.non_negative(v, Dim::LENGTH, "the leg distance")?;
         Some(LegDistance { left, right, min })
     }
 
     fn sites(&self, at: &Instant<'_>) -> Vec<Site> {
-        if at.robot.planar {
-            Vec::new()
-        } else {
-            vec![Site::Node]
-        }
+        Site::node_if(!at.robot.planar)
     }
 
     fn lower(&self, l: &mut Lower<'_, '_>, _: Site) {

@@ -10,7 +10,7 @@ use super::{
 };
 use crate::check::units::Dim;
 use crate::diagnostic::{Code, Diagnostic};
-use crate::lower::kernel::{NodeShape, node};
+use crate::lower::kernel::NodeShape;
 use crate::lower::robot::{Real, RobotModel, c};
 use humanoid_grammar::OpKind;
 
@@ -37,7 +37,7 @@ impl Kind for LegReach {
     const SYNTAX: &'static [(&'static str, &'static str)] = &[("leg_reach", "leg_reach <= LENGTH")];
 
     fn parse(_: &str, p: &mut Parse<'_, '_>) -> Option<Self> {
-        let v = p.relation_at(OpKind::Le, "leg_reach <= LENGTH", 0)?;
+        let v = p.relation_at(OpKind::Le, 0)?;
         let max = p.quantity(v, Dim::LENGTH, "the leg reach")?;
         if max <= 0.0 {
             p.error_at(
@@ -123,12 +123,10 @@ impl PathKernelRule for ReachKernel {
         only(locals, 0..s.nq)
     }
 
-    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
-        let KernelInput { r, s, data, x, .. } = k;
-        let (q, _, _) = node(s, x, 0);
-        r.foot_kinematics(data, &q, self.foot, Some(self.hip));
-        let (p, _) = r.foot_pose(data, self.foot);
-        let h: Vector3<T> = r.link_origin(data, self.hip);
+    fn eval<T: Real>(&self, mut k: KernelInput<'_, T>, out: &mut [T]) {
+        let (p, _) = k.foot_pose(self.foot, Some(self.hip));
+        let r = k.r;
+        let h: Vector3<T> = r.link_origin(k.data, self.hip);
         out[0] = c(self.max);
         if r.planar {
             out[1] = h[0] - p[0];

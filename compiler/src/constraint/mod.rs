@@ -16,13 +16,13 @@
 //! numbers for the Jacobian), which trait objects cannot carry.
 
 use humanoid_dynamics::Data;
-use nalgebra::{DVector, Vector3};
+use nalgebra::{DVector, Matrix3, Vector3};
 
 use crate::check::Checker;
 use crate::check::build::Ctx;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::{self, BoundSet, FootId, PhaseId};
-use crate::lower::kernel::{Dur, Kernel, NodeShape};
+use crate::lower::kernel::{Dur, Kernel, NodeShape, node};
 use crate::lower::robot::{Real, RobotModel, c};
 use crate::lower::{Builder, GroupKind};
 use crate::source::{FileId, SrcSpan};
@@ -61,7 +61,10 @@ macro_rules! constraint_kinds {
             /// keyword names no kind or the line has errors (reported).
             pub(crate) fn parse(keyword: &str, p: &mut Parse<'_, '_>) -> Option<ConstraintKind> {
                 $(
-                    if <$module::$kind as Kind>::SYNTAX.iter().any(|s| s.0 == keyword) {
+                    if let Some(&(_, form)) =
+                        <$module::$kind as Kind>::SYNTAX.iter().find(|s| s.0 == keyword)
+                    {
+                        p.form = form;
                         return <$module::$kind as Kind>::parse(keyword, p).map(ConstraintKind::$name);
                     }
                 )+
@@ -207,6 +210,21 @@ pub struct KernelInput<'a, T: Real> {
     pub forces: &'a [T],
 }
 
+impl<T: Real> KernelInput<'_, T> {
+    /// The pose `(p, R)` of foot `foot` at the node the locals start with,
+    /// after computing in `data` the link poses of the foot's chain and of
+    /// link `also`, when given.
+    pub fn foot_pose(
+        &mut self,
+        foot: usize,
+        also: Option<humanoid_dynamics::LinkId>,
+    ) -> (Vector3<T>, Matrix3<T>) {
+        let (q, _, _) = node(self.s, self.x, 0);
+        self.r.foot_kinematics(self.data, &q, foot, also);
+        self.r.foot_pose(self.data, foot)
+    }
+}
+
 /// Adds the constraint `kind`, named `name`, over all phases of `g` with
 /// the spec span `span`, unless a constraint of the spec is of that kind:
 /// a physical-validity kind the checker puts into every spec that does not
@@ -296,6 +314,17 @@ pub enum Site {
     },
 }
 
+impl Site {
+    /// The whole node where `applies`, else no site.
+    pub fn node_if(applies: bool) -> Vec<Site> {
+        if applies {
+            vec![Site::Node]
+        } else {
+            Vec::new()
+        }
+    }
+}
+
 /// One instant of a phase: a node of the grid, or a sample of the 1 kHz
 /// verification.
 pub struct Instant<'a> {
@@ -360,9 +389,27 @@ pub struct Parse<'c, 'a> {
     pub(crate) gait: Option<&'a ir::Gait>,
     /// The robot, when it checked.
     pub(crate) robot: Option<&'a ir::Robot>,
+    /// The syntax line of the keyword (from its kind's [`Kind::SYNTAX`]).
+    pub(crate) form: &'static str,
 }
 
 impl Parse<'_, '_> {
+    /// Reports the line as malformed: it should read `expected`.
+    pub fn malformed_as(&mut self, expected: &str, label: &str) {
+        let d = Diagnostic::error(
+            Code::MalformedConstraint,
+            format!("expected {expected}"),
+            self.line_span(),
+            label,
+        );
+        self.c.push(d);
+    }
+
+    /// Reports the line as not of its keyword's syntax line.
+    pub fn malformed(&mut self, label: &str) {
+        self.malformed_as(&format!("`{}`", self.form), label);
+    }
+
     /// The line's arguments (after the keyword).
     pub fn args(&self) -> &[Term] {
         &self.entry.terms[1..]
@@ -389,7 +436,7 @@ impl Parse<'_, '_> {
     /// The line's optional `margin SHARE` (its only arguments): the share
     /// of a limit kept back for feedback on hardware, 0 without it; `None`
     /// after reporting a malformed line or a share outside [0, 100 %).
-    pub fn margin(&mut self, form: &str) -> Option<f64> {
+    pub fn margin(&mut self) -> Option<f64> {
         match self.args() {
             [] => Some(0.0),
             [Term::Expr(humanoid_grammar::Expr::Ident(i)), _] if i.name == "margin" => {
@@ -406,13 +453,7 @@ impl Parse<'_, '_> {
                 Some(m)
             }
             _ => {
-                let d = Diagnostic::error(
-                    Code::MalformedConstraint,
-                    format!("expected `{form}`"),
-                    self.line_span(),
-                    "malformed constraint",
-                );
-                self.c.push(d);
+                self.malformed("malformed constraint");
                 None
             }
         }
@@ -425,8 +466,9 @@ impl Parse<'_, '_> {
     }
 
     /// The line as `ARGS… OP VALUE` with the operator `want` at argument
-    /// `at` and one value after it; gives the value's argument index.
-    pub fn relation_at(&mut self, want: OpKind, form: &str, at: usize) -> Option<usize> {
+    /// `at` and one value after it (the keyword's syntax line); gives the
+    /// value's argument index.
+    pub fn relation_at(&mut self, want: OpKind, at: usize) -> Option<usize> {
         let a = self.args();
         let pos = a.iter().position(|t| matches!(t, Term::Op(..)));
         let label = match pos {
@@ -438,13 +480,7 @@ impl Parse<'_, '_> {
             }
             _ => "malformed constraint",
         };
-        let d = Diagnostic::error(
-            Code::MalformedConstraint,
-            format!("expected `{form}`"),
-            self.line_span(),
-            label,
-        );
-        self.c.push(d);
+        self.malformed(label);
         None
     }
 
@@ -516,17 +552,28 @@ impl Parse<'_, '_> {
 
     /// An angle bound at argument `i`, not negative.
     pub fn angle_bound(&mut self, i: usize) -> Option<f64> {
-        let max = self.quantity(i, crate::check::units::Dim::ANGLE, "the orientation bound")?;
-        if max < 0.0 {
+        self.non_negative(i, crate::check::units::Dim::ANGLE, "the orientation bound")
+    }
+
+    /// `what`, a quantity of dimension `want` at argument `i`, not
+    /// negative.
+    pub fn non_negative(
+        &mut self,
+        i: usize,
+        want: crate::check::units::Dim,
+        what: &str,
+    ) -> Option<f64> {
+        let v = self.quantity(i, want, what)?;
+        if v < 0.0 {
             self.error_at(
                 i,
                 Code::NotPositive,
-                "the orientation bound must not be negative",
+                format!("{what} must not be negative"),
                 "negative",
             );
             return None;
         }
-        Some(max)
+        Some(v)
     }
 
     /// The feet in contact in the constraint's phases, with the phase.

@@ -61,7 +61,7 @@ impl Kind for MotorEnvelope {
         &[("motor_envelope", "motor_envelope [margin SHARE]")];
 
     fn parse(_: &str, p: &mut Parse<'_, '_>) -> Option<Self> {
-        let margin = p.margin("motor_envelope [margin SHARE]")?;
+        let margin = p.margin()?;
         let robot = p.robot?;
         let joints: Vec<JointEnvelope> = robot
             .free_joints()
@@ -121,24 +121,20 @@ impl Kind for MotorEnvelope {
             };
             let current = m.tau[a] / e.kg;
             let name = &m.problem.robot.joints[e.joint.0].name;
-            if let Some(imax) = e.current {
+            let volts = e.resistance * current + e.kg * m.v[r.act_v[a]];
+            let limits = [
+                e.current.map(|imax| {
+                    let excess = current.abs() - keep * imax;
+                    ("motor current |I| − (1 − m) I_max", "A", excess)
+                }),
+                e.voltage.map(|u| {
+                    let excess = volts.abs() - keep * u;
+                    ("motor voltage |R I + K G q̇| − (1 − m) U", "V", excess)
+                }),
+            ];
+            for (what, unit, excess) in limits.into_iter().flatten() {
                 let n = name.clone();
-                m.offer(
-                    "motor current |I| − (1 − m) I_max",
-                    "A",
-                    current.abs() - keep * imax,
-                    move || n,
-                );
-            }
-            if let Some(u) = e.voltage {
-                let volts = e.resistance * current + e.kg * m.v[r.act_v[a]];
-                let n = name.clone();
-                m.offer(
-                    "motor voltage |R I + K G q̇| − (1 − m) U",
-                    "V",
-                    volts.abs() - keep * u,
-                    move || n,
-                );
+                m.offer(what, unit, excess, move || n);
             }
         }
     }

@@ -33,7 +33,7 @@ impl Kind for NormalForce {
         &[("normal_force", "normal_force >= FORCE")];
 
     fn parse(_: &str, p: &mut Parse<'_, '_>) -> Option<Self> {
-        let v = p.relation_at(OpKind::Ge, "normal_force >= FORCE", 0)?;
+        let v = p.relation_at(OpKind::Ge, 0)?;
         let min = p.quantity(v, Dim::FORCE, "the minimum normal force")?;
         if min < 0.0 {
             let d = Diagnostic::error(

@@ -177,24 +177,17 @@ impl Kind for SelfCollision {
                 None
             }
             _ => {
-                let d = Diagnostic::error(
-                    Code::MalformedConstraint,
-                    "expected `self_collision`, `self_collision off` or `self_collision clearance LENGTH`",
-                    p.line_span(),
+                p.malformed_as(
+                    "`self_collision`, `self_collision off` or `self_collision clearance LENGTH`",
                     "malformed constraint",
                 );
-                p.c.push(d);
                 None
             }
         }
     }
 
     fn sites(&self, at: &Instant<'_>) -> Vec<Site> {
-        if !self.on || at.robot.planar {
-            Vec::new()
-        } else {
-            vec![Site::Node]
-        }
+        Site::node_if(self.on && !at.robot.planar)
     }
 
     fn lower(&self, l: &mut Lower<'_, '_>, _: Site) {

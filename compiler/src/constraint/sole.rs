@@ -60,7 +60,7 @@ impl Kind for Sole {
     ];
 
     fn parse(keyword: &str, p: &mut Parse<'_, '_>) -> Option<Self> {
-        let margin = p.margin(&format!("{keyword} [margin SHARE]"))?;
+        let margin = p.margin()?;
         let point = match keyword {
             "cop_in_sole" => SolePoint::Cop,
             "fri_in_sole" => SolePoint::Fri,

@@ -8,7 +8,7 @@
 use super::leg_distance::LateralKernel;
 use super::{Instant, Kind, Lower, Measure, Parse, PathKernel, Site};
 use crate::check::units::Dim;
-use crate::diagnostic::{Code, Diagnostic};
+use crate::diagnostic::Code;
 use crate::ir::FootId;
 use humanoid_grammar::Term;
 
@@ -23,8 +23,6 @@ pub struct StepWidth {
     pub pairs: Vec<(FootId, FootId)>,
 }
 
-const FORM: &str = "step_width LENGTH .. LENGTH";
-
 impl Kind for StepWidth {
     type Kernel = LateralKernel;
     const SYNTAX: &'static [(&'static str, &'static str)] =
@@ -32,13 +30,7 @@ impl Kind for StepWidth {
 
     fn parse(_: &str, p: &mut Parse<'_, '_>) -> Option<Self> {
         let [t @ Term::Range(..)] = p.args() else {
-            let d = Diagnostic::error(
-                Code::MalformedConstraint,
-                format!("expected `{FORM}`"),
-                p.line_span(),
-                "malformed constraint",
-            );
-            p.c.push(d);
+            p.malformed("malformed constraint");
             return None;
         };
         let t = t.clone();
@@ -60,11 +52,7 @@ impl Kind for StepWidth {
     }
 
     fn sites(&self, at: &Instant<'_>) -> Vec<Site> {
-        if at.robot.planar {
-            Vec::new()
-        } else {
-            vec![Site::Node]
-        }
+        Site::node_if(!at.robot.planar)
     }
 
     fn lower(&self, l: &mut Lower<'_, '_>, _: Site) {

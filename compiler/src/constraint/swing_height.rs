@@ -13,7 +13,7 @@ use crate::check::units::Dim;
 use crate::check::values::ExprEnv;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::ir::{self, EventKind, Expr, FootId};
-use crate::lower::kernel::{Dur, NodeShape, eval_expr, node};
+use crate::lower::kernel::{Dur, NodeShape, eval_expr};
 use crate::lower::robot::{Real, RobotModel, c};
 use humanoid_grammar::{OpKind, Term};
 
@@ -51,7 +51,7 @@ impl Kind for SwingHeight {
         &[("swing_height", "swing_height FOOT >= PROFILE")];
 
     fn parse(_: &str, p: &mut Parse<'_, '_>) -> Option<Self> {
-        let v = p.relation_at(OpKind::Ge, "swing_height FOOT >= PROFILE", 1)?;
+        let v = p.relation_at(OpKind::Ge, 1)?;
         let foot = p.foot(0)?;
         p.swing_foot(foot, 0);
         let Term::Expr(e) = &p.entry.terms[1 + v] else {
@@ -116,11 +116,7 @@ impl Kind for SwingHeight {
     }
 
     fn sites(&self, at: &Instant<'_>) -> Vec<Site> {
-        if at.start || at.end || at.contacts.contains(&self.foot.0) {
-            Vec::new()
-        } else {
-            vec![Site::Node]
-        }
+        Site::node_if(!(at.start || at.end || at.contacts.contains(&self.foot.0)))
     }
 
     fn lower(&self, l: &mut Lower<'_, '_>, _: Site) {
@@ -162,12 +158,9 @@ impl PathKernelRule for HeightKernel {
         m
     }
 
-    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
-        let KernelInput { r, s, data, x, .. } = k;
-        let (q, _, _) = node(s, x, 0);
-        r.foot_kinematics(data, &q, self.foot, None);
-        let (p, _) = r.foot_pose(data, self.foot);
-        let d = self.dur.get(x);
+    fn eval<T: Real>(&self, mut k: KernelInput<'_, T>, out: &mut [T]) {
+        let (p, _) = k.foot_pose(self.foot, None);
+        let d = self.dur.get(k.x);
         let t = d * c(self.at);
         out[0] = p[2] - eval_expr(&self.profile, t, Some((self.phase, d)), &self.durations);
     }

@@ -7,7 +7,7 @@ use super::{
     orientation_cone,
 };
 use crate::ir::FootId;
-use crate::lower::kernel::{NodeShape, node};
+use crate::lower::kernel::NodeShape;
 use crate::lower::robot::{Real, RobotModel, rpy};
 use humanoid_grammar::OpKind;
 
@@ -35,7 +35,7 @@ impl Kind for SwingOrientation {
         &[("swing_orientation", "swing_orientation FOOT <= ANGLE")];
 
     fn parse(_: &str, p: &mut Parse<'_, '_>) -> Option<Self> {
-        let v = p.relation_at(OpKind::Le, "swing_orientation FOOT <= ANGLE", 1)?;
+        let v = p.relation_at(OpKind::Le, 1)?;
         let foot = p.foot(0)?;
         p.swing_foot(foot, 0);
         let max = p.angle_bound(v)?;
@@ -43,11 +43,7 @@ impl Kind for SwingOrientation {
     }
 
     fn sites(&self, at: &Instant<'_>) -> Vec<Site> {
-        if at.contacts.contains(&self.foot.0) {
-            Vec::new()
-        } else {
-            vec![Site::Node]
-        }
+        Site::node_if(!at.contacts.contains(&self.foot.0))
     }
 
     fn lower(&self, l: &mut Lower<'_, '_>, _: Site) {
@@ -83,11 +79,8 @@ impl PathKernelRule for OrientationKernel {
         only(locals, 0..s.nq)
     }
 
-    fn eval<T: Real>(&self, k: KernelInput<'_, T>, out: &mut [T]) {
-        let KernelInput { r, s, data, x, .. } = k;
-        let (q, _, _) = node(s, x, 0);
-        r.foot_kinematics(data, &q, self.foot, None);
-        let (_, rot) = r.foot_pose(data, self.foot);
-        orientation_cone(r, self.max, &rpy(&rot), out);
+    fn eval<T: Real>(&self, mut k: KernelInput<'_, T>, out: &mut [T]) {
+        let (_, rot) = k.foot_pose(self.foot, None);
+        orientation_cone(k.r, self.max, &rpy(&rot), out);
     }
 }

@@ -53,18 +53,7 @@ pub fn node_samples(solved: &SolvedGait) -> Vec<Sample> {
         .phases
         .iter()
         .enumerate()
-        .flat_map(|(pi, p)| {
-            p.nodes.iter().map(move |n| Sample {
-                t: n.t,
-                phase: pi,
-                q: n.q.clone(),
-                v: n.v.clone(),
-                tau: n.tau.clone(),
-                wrenches: n.wrenches.clone(),
-                feet: n.feet.clone(),
-                com: n.com,
-            })
-        })
+        .flat_map(|(pi, p)| p.nodes.iter().map(move |n| Sample::at_node(n, pi, n.t)))
         .collect()
 }
 

@@ -228,7 +228,7 @@ pub fn solve_problem(
     // Refine only a solved grid; a refined solve that fails ends the loop
     // with the last one that solved.
     if let Some(tol) = p.discretization.mesh_tolerance
-        && GaitStatus::from(solution.status).is_success()
+        && solution.status.is_success()
     {
         let max_nodes = node_budget(p);
         let mut rounds = Vec::new();
@@ -301,7 +301,7 @@ pub fn solve_problem(
                 nodes: finer.gait.nodes(),
             });
             let finer_sol = run_backend(backend, &finer_nlp, &warm_opts)?;
-            let status = GaitStatus::from(finer_sol.status);
+            let status = finer_sol.status;
             stopped |= stops(status);
             if !status.is_success() {
                 // Nothing lost: the last grid that solved stays the result.
@@ -575,7 +575,7 @@ pub fn build_gait(
         phases,
         step_length: p.gait.step,
         duration: t0,
-        status: GaitStatus::from(sol.status),
+        status: sol.status,
         iterations: sol.iterations,
         solve_time,
         backend: match backend {

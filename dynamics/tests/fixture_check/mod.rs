@@ -94,35 +94,27 @@ fn num(v: &Value, what: &str) -> Result<f64, String> {
         .ok_or_else(|| format!("{what}: expected a number"))
 }
 
-fn vec3(v: &Value, what: &str) -> Result<Vector3<f64>, String> {
-    let a = v
-        .as_array()
-        .ok_or_else(|| format!("{what}: expected an array"))?;
-    if a.len() != 3 {
-        return Err(format!("{what}: expected 3 numbers"));
+/// The three entries of the array `v`, each read by `item` (`items` names
+/// them in the message when `v` is not an array of three).
+fn triple<T>(
+    v: &Value,
+    what: &str,
+    items: &str,
+    item: impl Fn(&Value, &str) -> Result<T, String>,
+) -> Result<[T; 3], String> {
+    match v.as_array().map(Vec::as_slice) {
+        Some([a, b, c]) => Ok([item(a, what)?, item(b, what)?, item(c, what)?]),
+        _ => Err(format!("{what}: expected an array of 3 {items}")),
     }
-    Ok(Vector3::new(
-        num(&a[0], what)?,
-        num(&a[1], what)?,
-        num(&a[2], what)?,
-    ))
+}
+
+fn vec3(v: &Value, what: &str) -> Result<Vector3<f64>, String> {
+    triple(v, what, "numbers", num).map(Vector3::from)
 }
 
 fn mat3(v: &Value, what: &str) -> Result<Matrix3<f64>, String> {
-    let rows = v
-        .as_array()
-        .ok_or_else(|| format!("{what}: expected rows"))?;
-    if rows.len() != 3 {
-        return Err(format!("{what}: expected 3 rows"));
-    }
-    let mut m = Matrix3::zeros();
-    for (i, r) in rows.iter().enumerate() {
-        let r = vec3(r, what)?;
-        for j in 0..3 {
-            m[(i, j)] = r[j];
-        }
-    }
-    Ok(m)
+    let rows = triple(v, what, "rows", vec3)?;
+    Ok(Matrix3::from_rows(&rows.map(|r| r.transpose())))
 }
 
 fn field<'a>(v: &'a Value, key: &str, what: &str) -> Result<&'a Value, String> {

@@ -121,34 +121,16 @@ mod tests {
     fn point_mass_impulses() {
         let w = DMatrix::identity(3, 3);
         let mut p = Pgs::new(1, 3);
-        let l = p.solve(
-            &w,
-            &DVector::from_vec(vec![0.1, 0.0, -1.0]),
-            &[0.0],
-            &[true],
-            0.5,
-            20,
-        );
+        // The impulse on a pre-impact velocity `u0`, μ = 0.5, 20 sweeps.
+        let mut impulse =
+            |u0: [f64; 3]| p.solve(&w, &DVector::from_row_slice(&u0), &[0.0], &[true], 0.5, 20);
+        let l = impulse([0.1, 0.0, -1.0]);
         assert!((l[2] - 1.0).abs() < 1e-12);
         assert!((l[0] + 0.1).abs() < 1e-12);
-        let l = p.solve(
-            &w,
-            &DVector::from_vec(vec![2.0, 0.0, -1.0]),
-            &[0.0],
-            &[true],
-            0.5,
-            20,
-        );
+        let l = impulse([2.0, 0.0, -1.0]);
         assert!((l[0] + 0.5).abs() < 1e-12);
         // Separating: no impulse.
-        let l = p.solve(
-            &w,
-            &DVector::from_vec(vec![2.0, 0.0, 1.0]),
-            &[0.0],
-            &[true],
-            0.5,
-            20,
-        );
+        let l = impulse([2.0, 0.0, 1.0]);
         assert_eq!(l, DVector::zeros(3));
         let m = p.project(&w, &[0.003], &[true], 10);
         assert!((m[2] - 0.003).abs() < 1e-15);
