@@ -68,16 +68,9 @@ pub struct SpecSpan {
 /// carry by its snake_case name.
 pub type GaitStatus = humanoid_nlp::SolveStatus;
 
-/// Unscaled KKT residuals (infinity norms) of the final NLP iterate.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Kkt {
-    /// Largest constraint or bound violation.
-    pub primal: f64,
-    /// `‖∇f + Jᵀλ + z‖∞`.
-    pub dual: f64,
-    /// Largest complementarity product.
-    pub complementarity: f64,
-}
+/// Unscaled KKT residuals (infinity norms) of the final NLP iterate: the
+/// solver's.
+pub type Kkt = humanoid_nlp::KktResiduals;
 
 /// Geometry of a foot.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -326,6 +326,7 @@ impl fmt::Display for SolveStatus {
 
 /// Unscaled KKT residuals at the returned point (infinity norms).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct KktResiduals {
     /// Largest constraint or bound violation.
     pub primal: f64,

@@ -13,7 +13,7 @@ use nalgebra::DVector;
 
 use super::progress::{Stage, StageHook};
 use super::{
-    BlockReport, CostTermValue, FootInfo, FootShape, GaitStatus, Kkt, NlpDims, NodeState,
+    BlockReport, CostTermValue, FootInfo, FootShape, GaitStatus, NlpDims, NodeState,
     PhaseTrajectory, RobotInfo, SolvedGait, SpecSpan, Wrench,
 };
 use crate::ir;
@@ -582,11 +582,7 @@ pub fn build_gait(
             ir::Backend::Sqp => "sqp".into(),
             ir::Backend::Ipopt => "ipopt".into(),
         },
-        kkt: Kkt {
-            primal: sol.kkt.primal,
-            dual: sol.kkt.dual,
-            complementarity: sol.kkt.complementarity,
-        },
+        kkt: sol.kkt,
         objective: sol.objective,
         cost_terms,
         violations,
