@@ -91,7 +91,10 @@ fn errors(nlp: &GaitNlp, x: &[f64], sigma: f64, lambda: &[f64]) -> (f64, f64, f6
     let bound = 1e-8 * scale;
     let richardson = |j: usize, h: f64| -> Vec<f64> {
         let (d1, d2) = (diff(j, h), diff(j, h / 2.0));
-        d1.iter().zip(&d2).map(|(a, b)| (4.0 * b - a) / 3.0).collect()
+        d1.iter()
+            .zip(&d2)
+            .map(|(a, b)| (4.0 * b - a) / 3.0)
+            .collect()
     };
     let mut fd_err = 0.0f64;
     let mut worst = (0, 0, 0.0, 0.0);
